@@ -1,0 +1,291 @@
+"""Fixed-step time integrators: the classical RK4 table, a generic step, and numba loops.
+
+Kernels here import only numpy and numba, take arrays and scalars in SI units and never raise;
+the Python layer (:mod:`uqrotor.solvers.transient`) validates and packs the inputs.
+
+Equation of motion integrated (``n`` DOFs, state ``(q, v)``)::
+
+    M q'' + (C + omega(t) G) q' + K q = f_static + f_unbalance(t) + f_rotating(t)
+                                        + sum_b f_bearing_b(q, q', omega(t))
+
+with ``Minv = M^-1`` passed in. Unbalance forces follow de Castro et al. (2008), eq. 9 (with
+the angular-acceleration term); rotating forces have magnitude ``(P0 + me omega^2) * factor``
+where ``factor`` is a piecewise-constant k-1 sequence (one entry per update interval, measured
+from the start of the simulation, held constant within an integrator step). Bearing forces are
+the closed-form short-bearing forces of :mod:`uqrotor.kernels.short_bearing`, evaluated at
+every RK stage with the journal position relative to the bearing centre.
+
+Status codes returned by the loops (the campaign convention of docs/design/schema.md):
+``0`` finished, ``2`` contact (eccentricity ratio >= ``contact_ratio`` in some bearing),
+``4`` non-finite state (step too large, or the journal left the clearance within a step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from uqrotor.kernels.short_bearing import short_bearing_force
+
+__all__ = [
+    "RK4_A",
+    "RK4_B",
+    "RK4_C",
+    "rk4_step",
+    "speed_profile_at",
+    "rk4_short_bearing_run",
+]
+
+#: Butcher table of the classical 4th-order Runge-Kutta method.
+RK4_A = np.array([[0.0, 0.0, 0.0, 0.0],
+                  [0.5, 0.0, 0.0, 0.0],
+                  [0.0, 0.5, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0]])
+RK4_B = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
+
+STATUS_FINISHED = 0
+STATUS_CONTACT = 2
+STATUS_NONFINITE = 4
+
+
+def rk4_step(fun, t, y, dt):
+    """One classical RK4 step of ``y' = fun(t, y)`` (any callable; Python level).
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(t, y) -> dy/dt`` (ndarray of the shape of ``y``).
+    t : float
+        Current time, s.
+    y : ndarray
+        Current state.
+    dt : float
+        Step, s.
+
+    Returns
+    -------
+    ndarray
+        State at ``t + dt``.
+    """
+    k1 = fun(t, y)
+    k2 = fun(t + 0.5 * dt, y + 0.5 * dt * k1)
+    k3 = fun(t + 0.5 * dt, y + 0.5 * dt * k2)
+    k4 = fun(t + dt, y + dt * k3)
+    return y + dt * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+
+
+@njit(cache=True)
+def speed_profile_at(t, profile):
+    """Speed (rad/s), angular acceleration (rad/s^2) and shaft angle (rad) at time ``t``.
+
+    ``profile = [initial_speed, acceleration, ramp_end, initial_angle]``: linear ramp until
+    ``ramp_end`` (s), then constant speed (see :class:`uqrotor.physics.loads.SpeedProfile`).
+    """
+    w0 = profile[0]
+    a = profile[1]
+    te = profile[2]
+    phi0 = profile[3]
+    if t < te:
+        return w0 + a * t, a, phi0 + w0 * t + 0.5 * a * t * t
+    w1 = w0 + a * te
+    return w1, 0.0, phi0 + w0 * te + 0.5 * a * te * te + w1 * (t - te)
+
+
+@njit(cache=True)
+def _acceleration(t, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
+                  unb_dof, unb_moment, unb_phase,
+                  rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                  brg_dof, brg_param, brg_centre, profile):
+    n = q.size
+    w, alpha, phi = speed_profile_at(t, profile)
+    f = f_static.copy()
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += K[i, j] * q[j] + (C[i, j] + w * G[i, j]) * v[j]
+        f[i] -= s
+    for u in range(unb_moment.size):
+        psi = phi + unb_phase[u]
+        c = math.cos(psi)
+        sn = math.sin(psi)
+        f[unb_dof[u, 0]] += unb_moment[u] * (w * w * c + alpha * sn)
+        f[unb_dof[u, 1]] += unb_moment[u] * (w * w * sn - alpha * c)
+    n_fac = rot_factor.shape[1]
+    for r in range(rot_magnitude.size):
+        k = k_fac[r]
+        if k > n_fac - 1:
+            k = n_fac - 1
+        p = (rot_magnitude[r] + rot_moment[r] * w * w) * rot_factor[r, k]
+        psi = phi + rot_phase[r]
+        f[rot_dof[r, 0]] += p * math.cos(psi)
+        f[rot_dof[r, 1]] += p * math.sin(psi)
+    for b in range(brg_dof.shape[0]):
+        ix = brg_dof[b, 0]
+        iy = brg_dof[b, 1]
+        fx, fy = short_bearing_force(q[ix] - brg_centre[b, 0], q[iy] - brg_centre[b, 1],
+                                     v[ix], v[iy], w, brg_param[b, 0], brg_param[b, 1],
+                                     brg_param[b, 2], brg_param[b, 3])
+        out_fb[b, 0] = fx
+        out_fb[b, 1] = fy
+        f[ix] += fx
+        f[iy] += fy
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += minv[i, j] * f[j]
+        out_a[i] = s
+
+
+@njit(cache=True)
+def _set_factors(i_step, dt, rot_interval, n_fac, k_fac):
+    for r in range(rot_interval.size):
+        k = int(math.floor(i_step * dt / rot_interval[r] + 1e-9))
+        k_fac[r] = k if k < n_fac else n_fac - 1
+
+
+@njit(cache=True)
+def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
+                          minv, K, C, G, f_static,
+                          unb_dof, unb_moment, unb_phase,
+                          rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                          rot_interval, brg_dof, brg_param, brg_centre, profile):
+    """Integrate the rotor-bearing equations with fixed-step RK4 and short-bearing forces.
+
+    Parameters
+    ----------
+    q0, v0 : ndarray (n,)
+        Initial displacements (m, rad) and velocities.
+    t0, dt : float
+        Start time and step, s.
+    n_steps, save_every : int
+        Number of steps; the state is stored every ``save_every`` steps (and at the event).
+    contact_ratio : float
+        Eccentricity ratio that ends the run with status 2 (e.g. 0.98).
+    minv, K, C, G : ndarray (n, n)
+        Inverse mass matrix, stiffness (N/m), damping (N s/m), gyroscopic matrix (multiplied
+        by the current speed, N s/m per rad/s).
+    f_static : ndarray (n,)
+        Static forces, N.
+    unb_dof : int64 (n_u, 2); unb_moment, unb_phase : (n_u,)
+        Unbalance DOF pairs, moments m e (kg m), phases (rad).
+    rot_dof : int64 (n_r, 2); rot_magnitude, rot_moment, rot_phase : (n_r,)
+        Rotating loads: constant part (N), coefficient of omega^2 (kg m), phase (rad).
+    rot_factor : (n_r, n_fac); rot_interval : (n_r,)
+        k-1 factors per update interval (s); the last factor is held beyond the sequence.
+    brg_dof : int64 (n_b, 2); brg_param : (n_b, 4); brg_centre : (n_b, 2)
+        Bearing DOF pairs; ``[radius, length, clearance, viscosity]`` (m, m, m, Pa s); bush
+        centre positions (m).
+    profile : ndarray (4,)
+        Speed profile, see :func:`speed_profile_at`.
+
+    Returns
+    -------
+    (t, q, v, fb, factor, n_saved, status, steps_done, event_time)
+        Stored times (s), states, bearing forces (N, (n_saved, n_b, 2)), applied k-1 factors
+        ((n_saved, n_r)), the number of stored rows, status code, steps taken, time of the
+        event (NaN if none).
+    """
+    n = q0.size
+    n_b = brg_dof.shape[0]
+    n_r = rot_magnitude.size
+    n_save = n_steps // save_every + 2
+    t_out = np.empty(n_save)
+    q_out = np.empty((n_save, n))
+    v_out = np.empty((n_save, n))
+    fb_out = np.zeros((n_save, n_b, 2))
+    fac_out = np.ones((n_save, n_r))
+    k_fac = np.zeros(n_r, dtype=np.int64)
+    q = q0.copy()
+    v = v0.copy()
+    a1 = np.empty(n)
+    a2 = np.empty(n)
+    a3 = np.empty(n)
+    a4 = np.empty(n)
+    fb = np.zeros((n_b, 2))
+    fb_tmp = np.zeros((n_b, 2))
+    qs = np.empty(n)
+    vs = np.empty(n)
+    status = STATUS_FINISHED
+    event_time = math.nan
+    n_fac = rot_factor.shape[1]
+
+    _set_factors(0, dt, rot_interval, n_fac, k_fac)
+    _acceleration(t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
+                  unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                  brg_dof, brg_param, brg_centre, profile)
+    t_out[0] = t0
+    q_out[0] = q
+    v_out[0] = v
+    fb_out[0] = fb
+    for r in range(n_r):
+        fac_out[0, r] = rot_factor[r, k_fac[r]]
+    n_saved = 1
+    step = 0
+    while step < n_steps:
+        t = t0 + step * dt
+        _set_factors(step, dt, rot_interval, n_fac, k_fac)
+        # stage 1 (a1 from the previous step's end state is not reused: k_fac may change)
+        _acceleration(t, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
+                      unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                      brg_dof, brg_param, brg_centre, profile)
+        for i in range(n):
+            qs[i] = q[i] + 0.5 * dt * v[i]
+            vs[i] = v[i] + 0.5 * dt * a1[i]
+        v2 = vs.copy()
+        _acceleration(t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C, G, f_static,
+                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        for i in range(n):
+            qs[i] = q[i] + 0.5 * dt * v2[i]
+            vs[i] = v[i] + 0.5 * dt * a2[i]
+        v3 = vs.copy()
+        _acceleration(t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C, G, f_static,
+                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        for i in range(n):
+            qs[i] = q[i] + dt * v3[i]
+            vs[i] = v[i] + dt * a3[i]
+        v4 = vs.copy()
+        _acceleration(t + dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G, f_static,
+                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        finite = True
+        for i in range(n):
+            q[i] += dt * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
+            v[i] += dt * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) / 6.0
+            if not (math.isfinite(q[i]) and math.isfinite(v[i])):
+                finite = False
+        step += 1
+        t_new = t0 + step * dt
+        if not finite:
+            status = STATUS_NONFINITE
+            event_time = t_new
+            break
+        contact = False
+        for b in range(n_b):
+            ex = (q[brg_dof[b, 0]] - brg_centre[b, 0]) / brg_param[b, 2]
+            ey = (q[brg_dof[b, 1]] - brg_centre[b, 1]) / brg_param[b, 2]
+            if ex * ex + ey * ey >= contact_ratio * contact_ratio:
+                contact = True
+        if contact:
+            status = STATUS_CONTACT
+            event_time = t_new
+        if step % save_every == 0 or contact or step == n_steps:
+            _set_factors(step, dt, rot_interval, n_fac, k_fac)
+            _acceleration(t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
+                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                          rot_factor, brg_dof, brg_param, brg_centre, profile)
+            t_out[n_saved] = t_new
+            q_out[n_saved] = q
+            v_out[n_saved] = v
+            fb_out[n_saved] = fb
+            for r in range(n_r):
+                fac_out[n_saved, r] = rot_factor[r, k_fac[r]]
+            n_saved += 1
+        if contact:
+            break
+    return (t_out[:n_saved], q_out[:n_saved], v_out[:n_saved], fb_out[:n_saved],
+            fac_out[:n_saved], n_saved, status, step, event_time)
