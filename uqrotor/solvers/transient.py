@@ -1,0 +1,943 @@
+"""Nonlinear transient of a rotor on fluid-film bearings, bearing forces at every RK stage.
+
+=============================  ===============================================================
+name                           job
+=============================  ===============================================================
+``TransientModel``             matrices ``M, K, C, G`` + bearings at DOF pairs + loads
+``ShortBearing``               closed-form short (Ocvirk) bearing with the bearing protocol;
+                               selects the numba path
+``rigid_rotor``                4-DOF rigid rotor on two bearings (tests, Lund's criterion)
+``jeffcott_rotor``             6-DOF Jeffcott rotor: disk on a massless shaft, two journals
+``simulate_transient``         fixed-step RK4 from an equilibrium or a given state
+``TransientResult``            histories, status/message/success, events -> ``xr.Dataset``
+=============================  ===============================================================
+
+Equation of motion (``n`` DOFs, SI units)::
+
+    M q'' + (C + omega(t) G) q' + K q = f_static + f_unbalance + f_rotating + sum f_bearing
+
+Two paths compute the same thing: a numba loop
+(:func:`uqrotor.kernels.integrators.rk4_short_bearing_run`) when every bearing offers
+``short_bearing_parameters()`` (as :class:`ShortBearing` does), and a Python loop over
+:class:`uqrotor.solvers.stepper.RK4Stepper` for any object with
+``force(x, y, vx, vy, speed) -> (Fx, Fy)`` and ``radial_clearance`` (the finite-length
+``JournalBearing``). Status codes: 0 finished, 2 contact (eccentricity ratio >=
+``contact_ratio``, default 0.98), 4 non-finite state. See docs/design/transient.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import platform
+from dataclasses import dataclass, field
+from importlib import metadata
+
+import numpy as np
+from scipy import optimize
+
+from uqrotor.errors import ConvergenceError, InvalidInputError
+from uqrotor.kernels.integrators import rk4_short_bearing_run, speed_profile_at
+from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
+from uqrotor.physics.loads import (
+    STANDARD_GRAVITY,
+    K1RandomLoad,
+    RotatingLoad,
+    SpeedProfile,
+    Unbalance,
+)
+from uqrotor.solvers.stepper import RK4Stepper
+from uqrotor.validation import (
+    check_array_finite,
+    check_choice,
+    check_int,
+    check_positive,
+    check_range,
+)
+
+__all__ = [
+    "ShortBearing",
+    "BearingAttachment",
+    "TransientModel",
+    "StaticState",
+    "TransientResult",
+    "rigid_rotor",
+    "jeffcott_rotor",
+    "simulate_transient",
+    "METHODS",
+    "STATUS_MESSAGES",
+]
+
+#: Integration paths accepted by :func:`simulate_transient`.
+METHODS = ("auto", "numba", "python")
+#: Status codes (docs/design/schema.md campaign convention) and their meaning.
+STATUS_MESSAGES = {
+    0: "The end of the integration interval was reached.",
+    2: "Journal contact: eccentricity ratio reached the contact limit.",
+    4: "Non-finite state: reduce the time step (or the journal left the clearance).",
+}
+
+
+# --------------------------------------------------------------------------------------------
+# short bearing with the bearing protocol
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ShortBearingEquilibrium:
+    """Static equilibrium of a :class:`ShortBearing` (global frame, SI)."""
+
+    x: float
+    y: float
+    eccentricity_ratio: float
+    attitude_angle: float
+    stiffness: np.ndarray
+    damping: np.ndarray
+    iterations: int
+    residual: float
+
+
+@dataclass(frozen=True)
+class ShortBearing:
+    """Short (Ocvirk, pi-film) journal bearing with squeeze terms, in closed form.
+
+    Implements the bearing protocol (``force``, ``coefficients_at``, ``equilibrium``,
+    ``radial_clearance``) with :func:`uqrotor.kernels.short_bearing.short_bearing_force`,
+    and ``short_bearing_parameters()``, which lets :func:`simulate_transient` use the numba
+    path.
+
+    Parameters
+    ----------
+    radius, length, radial_clearance : float
+        Journal radius, bearing length, radial clearance, m (> 0).
+    viscosity : float
+        Dynamic viscosity, Pa s (> 0).
+
+    Examples
+    --------
+    >>> b = ShortBearing(0.05, 0.05, 90e-6, 0.02)
+    >>> eq = b.equilibrium((0.0, -1000.0), 300.0)
+    >>> fx, fy = b.force(eq.x, eq.y, 0.0, 0.0, 300.0)
+    >>> round(fx, 6), round(fy, 3)
+    (0.0, 1000.0)
+    """
+
+    radius: float
+    length: float
+    radial_clearance: float
+    viscosity: float
+
+    def __post_init__(self) -> None:
+        for name, unit in (("radius", "m"), ("length", "m"), ("radial_clearance", "m"),
+                           ("viscosity", "Pa s")):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name), unit))
+
+    def short_bearing_parameters(self) -> tuple[float, float, float, float]:
+        """``(radius, length, radial_clearance, viscosity)`` for the numba kernels."""
+        return self.radius, self.length, self.radial_clearance, self.viscosity
+
+    def force(self, x, y, vx, vy, speed) -> tuple[float, float]:
+        """Film force on the journal, N (global frame); NaN at or beyond the clearance."""
+        return short_bearing_force(float(x), float(y), float(vx), float(vy), float(speed),
+                                   self.radius, self.length, self.radial_clearance,
+                                   self.viscosity)
+
+    def coefficients_at(self, x, y, speed) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness (N/m) and damping (N s/m), ``K = -dF/dq``, ``C = -dF/dq'``.
+
+        Central differences of the closed-form force with steps of 1e-6 c and
+        1e-6 c omega (relative truncation error ~1e-12).
+        """
+        c = self.radial_clearance
+        hq = 1e-6 * c
+        hv = 1e-6 * c * max(abs(float(speed)), 1.0)
+        K = np.empty((2, 2))
+        C = np.empty((2, 2))
+        for j in range(2):
+            dq = np.zeros(2)
+            dq[j] = hq
+            fp = np.array(self.force(x + dq[0], y + dq[1], 0.0, 0.0, speed))
+            fm = np.array(self.force(x - dq[0], y - dq[1], 0.0, 0.0, speed))
+            K[:, j] = -(fp - fm) / (2 * hq)
+            dv = np.zeros(2)
+            dv[j] = hv
+            fp = np.array(self.force(x, y, dv[0], dv[1], speed))
+            fm = np.array(self.force(x, y, -dv[0], -dv[1], speed))
+            C[:, j] = -(fp - fm) / (2 * hv)
+        return K, C
+
+    def equilibrium(self, load, speed) -> ShortBearingEquilibrium:
+        """Journal position under ``load = (Wx, Wy)`` (N, applied to the journal), rad/s."""
+        w = check_array_finite("load", load, shape=(2,))
+        magnitude = float(np.hypot(w[0], w[1]))
+        check_positive("load magnitude", magnitude, "N")
+        omega = check_positive("speed", speed, "rad/s")
+        eps, att, x, y, it, res = short_bearing_equilibrium(
+            magnitude, omega, self.radius, self.length, self.radial_clearance, self.viscosity)
+        # kernel solves for a downward load; rotate (0, -1) onto the load direction
+        rot = math.atan2(w[1], w[0]) + 0.5 * math.pi
+        cr, sr = math.cos(rot), math.sin(rot)
+        xg, yg = cr * x - sr * y, sr * x + cr * y
+        K, C = self.coefficients_at(xg, yg, omega)
+        return ShortBearingEquilibrium(xg, yg, eps, att, K, C, int(it), float(res))
+
+
+# --------------------------------------------------------------------------------------------
+# model
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BearingAttachment:
+    """A bearing acting on the DOF pair ``(dof_x, dof_y)``; bush centre at ``centre`` (m)."""
+
+    bearing: object
+    dof_x: int
+    dof_y: int
+    name: str
+    centre: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class StaticState:
+    """Static equilibrium of a :class:`TransientModel` (Newton-type solve, scipy ``hybr``).
+
+    Attributes
+    ----------
+    displacement : ndarray
+        DOF values, m (rad for rotations).
+    success : bool
+    iterations : int
+        Residual evaluations.
+    residual : float
+        Max |force residual| / max(|static force|, 1 N).
+    message : str
+    """
+
+    displacement: np.ndarray
+    success: bool
+    iterations: int
+    residual: float
+    message: str
+
+
+def _as_square(name: str, value, n: int | None) -> np.ndarray:
+    arr = check_array_finite(name, value)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or (n is not None and arr.shape[0] != n):
+        want = "a square 2-D array" if n is None else f"an array of shape ({n}, {n})"
+        raise InvalidInputError(f"{name} must be {want}, got shape {arr.shape}")
+    return arr
+
+
+@dataclass(frozen=True)
+class TransientModel:
+    """A linear rotor (matrices) carrying nonlinear bearings and loads.
+
+    Build it with :meth:`from_matrices`, :func:`rigid_rotor` or :func:`jeffcott_rotor`.
+
+    Attributes
+    ----------
+    mass, stiffness, damping, gyroscopic : ndarray (n, n)
+        ``M`` (kg, kg m^2), ``K`` (N/m), ``C`` (N s/m) and ``G`` (multiplied by the speed
+        in rad/s); ``M`` must be invertible.
+    bearings : tuple of BearingAttachment
+    static_force : ndarray (n,)
+        N (e.g. gravity along -y).
+    unbalances : tuple of Unbalance
+    rotating_loads : tuple of RotatingLoad or K1RandomLoad
+    dof_names : tuple of str
+    nodes : tuple of (name, dof_x, dof_y)
+        Translation DOF pairs reported as ``displacement(time, node, direction)``.
+    """
+
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    gyroscopic: np.ndarray
+    bearings: tuple[BearingAttachment, ...]
+    static_force: np.ndarray
+    unbalances: tuple[Unbalance, ...] = ()
+    rotating_loads: tuple[RotatingLoad | K1RandomLoad, ...] = ()
+    dof_names: tuple[str, ...] = ()
+    nodes: tuple[tuple[str, int, int], ...] = ()
+    mass_inverse: np.ndarray = field(default=None, repr=False)
+
+    @classmethod
+    def from_matrices(cls, M, K, C=None, G=None, *, bearings=(), static_force=None,
+                      unbalances=(), rotating_loads=(), dof_names=None,
+                      nodes=None) -> TransientModel:
+        """Validate and assemble a model.
+
+        Parameters
+        ----------
+        M, K : array_like (n, n)
+            Mass and stiffness matrices.
+        C, G : array_like (n, n), optional
+            Damping and gyroscopic matrices (zero if omitted).
+        bearings : sequence
+            ``(bearing, dof_x, dof_y)`` or ``(bearing, dof_x, dof_y, name)`` or
+            :class:`BearingAttachment`.
+        static_force : array_like (n,), optional
+            N. Zero if omitted.
+        unbalances : sequence of Unbalance
+        rotating_loads : sequence of RotatingLoad or K1RandomLoad
+        dof_names : sequence of str, optional
+            Default ``q0, q1, ...``.
+        nodes : sequence of (name, dof_x, dof_y), optional
+            Default: the bearing DOF pairs.
+        """
+        M = _as_square("M", M, None)
+        n = M.shape[0]
+        K = _as_square("K", K, n)
+        C = np.zeros((n, n)) if C is None else _as_square("C", C, n)
+        G = np.zeros((n, n)) if G is None else _as_square("G", G, n)
+        try:
+            minv = np.linalg.inv(M)
+        except np.linalg.LinAlgError:
+            raise InvalidInputError("M must be invertible, got a singular matrix") from None
+        if not np.all(np.isfinite(minv)) or np.linalg.cond(M) > 1e14:
+            raise InvalidInputError(f"M must be invertible, got condition number "
+                                    f"{np.linalg.cond(M):.3g}")
+        f = np.zeros(n) if static_force is None else check_array_finite(
+            "static_force", static_force, shape=(n,))
+
+        def dof(name, value):
+            d = check_int(name, value, minimum=0)
+            if d >= n:
+                raise InvalidInputError(f"{name} must be < {n} (number of DOFs), got {d}")
+            return d
+
+        attached = []
+        for i, b in enumerate(bearings):
+            if isinstance(b, BearingAttachment):
+                item = b
+            else:
+                b = tuple(b)
+                if len(b) not in (3, 4):
+                    raise InvalidInputError(f"bearings[{i}] must be (bearing, dof_x, dof_y[, name])"
+                                            f", got {b!r}")
+                name = b[3] if len(b) == 4 else f"bearing_{i + 1}"
+                item = BearingAttachment(b[0], b[1], b[2], str(name))
+            if not callable(getattr(item.bearing, "force", None)) or not hasattr(
+                    item.bearing, "radial_clearance"):
+                raise InvalidInputError(f"bearings[{i}] must have force(x, y, vx, vy, speed) and "
+                                        f"radial_clearance, got {item.bearing!r}")
+            item = dataclasses.replace(item, dof_x=dof(f"bearings[{i}] dof_x", item.dof_x),
+                                       dof_y=dof(f"bearings[{i}] dof_y", item.dof_y),
+                                       centre=tuple(check_array_finite(
+                                           f"bearings[{i}] centre", item.centre, shape=(2,))))
+            attached.append(item)
+        for u in unbalances:
+            if not isinstance(u, Unbalance):
+                raise InvalidInputError(f"unbalances must hold Unbalance objects, got {u!r}")
+            dof("unbalance dof_x", u.dof_x)
+            dof("unbalance dof_y", u.dof_y)
+        for r in rotating_loads:
+            if not isinstance(r, RotatingLoad | K1RandomLoad):
+                raise InvalidInputError(
+                    f"rotating_loads must hold RotatingLoad or K1RandomLoad objects, got {r!r}")
+            base = r.load if isinstance(r, K1RandomLoad) else r
+            dof("rotating load dof_x", base.dof_x)
+            dof("rotating load dof_y", base.dof_y)
+        names = tuple(f"q{i}" for i in range(n)) if dof_names is None else tuple(
+            str(s) for s in dof_names)
+        if len(names) != n:
+            raise InvalidInputError(f"dof_names must have {n} entries, got {len(names)}")
+        if nodes is None:
+            node_list = tuple((a.name, a.dof_x, a.dof_y) for a in attached)
+        else:
+            node_list = tuple((str(nm), dof("node dof_x", dx), dof("node dof_y", dy))
+                              for nm, dx, dy in nodes)
+        return cls(M, K, C, G, tuple(attached), f, tuple(unbalances), tuple(rotating_loads),
+                   names, node_list, minv)
+
+    @property
+    def n_dof(self) -> int:
+        """Number of DOFs."""
+        return self.mass.shape[0]
+
+    def with_loads(self, *, unbalances=None, rotating_loads=None,
+                   static_force=None) -> TransientModel:
+        """A copy with other loads (validated again)."""
+        return TransientModel.from_matrices(
+            self.mass, self.stiffness, self.damping, self.gyroscopic, bearings=self.bearings,
+            static_force=self.static_force if static_force is None else static_force,
+            unbalances=self.unbalances if unbalances is None else unbalances,
+            rotating_loads=self.rotating_loads if rotating_loads is None else rotating_loads,
+            dof_names=self.dof_names, nodes=self.nodes)
+
+    def bearing_forces(self, q, v, speed) -> np.ndarray:
+        """Bearing film forces ``(n_bearings, 2)`` (N) at state ``(q, v)`` and speed (rad/s)."""
+        out = np.empty((len(self.bearings), 2))
+        for b, a in enumerate(self.bearings):
+            out[b] = a.bearing.force(q[a.dof_x] - a.centre[0], q[a.dof_y] - a.centre[1],
+                                     v[a.dof_x], v[a.dof_y], speed)
+        return out
+
+    def static_equilibrium(self, speed: float, q_guess=None, *, tol: float = 1e-10,
+                           raise_on_failure: bool = True) -> StaticState:
+        """Static equilibrium ``K q = f_static + f_bearing(q, 0, speed)`` (loads other than
+        the static force excluded).
+
+        The unknowns are scaled by the bearing clearance; the default guess puts every
+        journal at 0.5 c below its bush centre and the other DOFs at 0. Raises
+        :class:`uqrotor.errors.ConvergenceError` on failure unless ``raise_on_failure`` is
+        False.
+        """
+        omega = check_positive("speed", speed, "rad/s")
+        n = self.n_dof
+        scale = min((a.bearing.radial_clearance for a in self.bearings), default=1e-4)
+        if q_guess is None:
+            q0 = np.zeros(n)
+            for a in self.bearings:
+                q0[a.dof_x] = a.centre[0]
+                q0[a.dof_y] = a.centre[1] - 0.5 * a.bearing.radial_clearance
+        else:
+            q0 = check_array_finite("q_guess", q_guess, shape=(n,))
+        fref = max(float(np.max(np.abs(self.static_force))), 1.0)
+        zero = np.zeros(n)
+
+        def residual(z):
+            q = z * scale
+            r = self.static_force - self.stiffness @ q
+            fb = self.bearing_forces(q, zero, omega)
+            if not np.all(np.isfinite(fb)):
+                return np.full(n, 1e3)
+            for b, a in enumerate(self.bearings):
+                r[a.dof_x] += fb[b, 0]
+                r[a.dof_y] += fb[b, 1]
+            return r / fref
+
+        sol = optimize.root(residual, q0 / scale, method="hybr", tol=tol)
+        res = float(np.max(np.abs(residual(sol.x))))
+        ok = bool(sol.success and res < 1e-8)
+        state = StaticState(sol.x * scale, ok, int(sol.nfev), res, str(sol.message))
+        if not ok and raise_on_failure:
+            raise ConvergenceError(f"static equilibrium did not converge: {sol.message} "
+                                   f"(residual {res:.3g})", iterations=int(sol.nfev),
+                                   residual=res)
+        return state
+
+
+def rigid_rotor(mass: float, bearings, *, span: float = 1.0,
+                transverse_inertia: float | None = None, polar_inertia: float = 0.0,
+                gravity: float = STANDARD_GRAVITY) -> TransientModel:
+    """Rigid rotor on two bearings, DOFs ``(x1, y1, x2, y2)`` of the two journal centres.
+
+    The centre of mass is mid-span. With ``q_c = (q1 + q2)/2`` and tilt
+    ``(q2 - q1)/span``, ``M = m/4 [[1, 1], [1, 1]] + I_t/span^2 [[1, -1], [-1, 1]]`` per
+    direction; ``I_t = m span^2 / 4`` (the default) makes ``M = diag(m/2)`` so each journal is
+    Lund's single-mass rotor carrying ``W/2``. Gyroscopic coupling of the tilts with
+    ``polar_inertia`` ``I_p``: ``G`` acts on ``(theta_x, theta_y) = (-tilt_y, tilt_x)``
+    with ``I_p omega [[0, 1], [-1, 0]]`` (spin about +z). Gravity along -y.
+
+    Parameters
+    ----------
+    mass : float
+        Rotor mass, kg.
+    bearings : bearing or (bearing, bearing)
+        Bearing objects at the two ends.
+    span : float, optional
+        Bearing span, m. Default 1.
+    transverse_inertia, polar_inertia : float, optional
+        About the centre of mass, kg m^2.
+    gravity : float, optional
+        m/s^2; 0 for a vertical rotor. Default 9.80665.
+    """
+    m = check_positive("mass", mass, "kg")
+    s = check_positive("span", span, "m")
+    it = 0.25 * m * s * s if transverse_inertia is None else check_positive(
+        "transverse_inertia", transverse_inertia, "kg m^2")
+    ip = check_range("polar_inertia", polar_inertia, 0.0, math.inf, "kg m^2")
+    g = check_range("gravity", gravity, 0.0, math.inf, "m/s^2")
+    pair = tuple(bearings) if isinstance(bearings, list | tuple) else (bearings, bearings)
+    if len(pair) != 2:
+        raise InvalidInputError(f"bearings must be one bearing or a pair, got {len(pair)}")
+    m2 = 0.25 * m * np.array([[1.0, 1.0], [1.0, 1.0]]) + it / s ** 2 * np.array(
+        [[1.0, -1.0], [-1.0, 1.0]])
+    M = np.zeros((4, 4))
+    for d in range(2):
+        idx = [d, d + 2]
+        M[np.ix_(idx, idx)] = m2
+    # tilts: tx = (x2 - x1)/s, ty = (y2 - y1)/s; generalised moments from I_p omega:
+    # I_t tx'' + I_p omega ty' = ..., I_t ty'' - I_p omega tx' = ...  (spin +z, x -> y)
+    T = np.array([[-1.0, 0.0, 1.0, 0.0], [0.0, -1.0, 0.0, 1.0]]) / s
+    G = T.T @ (ip * np.array([[0.0, 1.0], [-1.0, 0.0]])) @ T
+    f = M @ np.array([0.0, -g, 0.0, -g])
+    return TransientModel.from_matrices(
+        M, np.zeros((4, 4)), None, G, static_force=f,
+        bearings=[(pair[0], 0, 1, "bearing_1"), (pair[1], 2, 3, "bearing_2")],
+        dof_names=("x1", "y1", "x2", "y2"),
+        nodes=(("journal_1", 0, 1), ("journal_2", 2, 3)))
+
+
+def jeffcott_rotor(disk_mass: float, shaft_stiffness: float, bearings, *,
+                   journal_mass: float, shaft_damping: float = 0.0,
+                   gravity: float = STANDARD_GRAVITY) -> TransientModel:
+    """Jeffcott rotor: a disk on a massless shaft between two journals, 6 DOFs.
+
+    DOFs ``(xd, yd, x1, y1, x2, y2)``. The disk is mid-span, so the shaft's elastic energy is
+    ``k/2 |q_d - (q_1 + q_2)/2|^2`` per direction: the disk deflection relative to the chord
+    through the journals. On rigid bearings the first natural frequency is
+    ``sqrt(k / disk_mass)``.
+
+    Parameters
+    ----------
+    disk_mass : float
+        kg.
+    shaft_stiffness : float
+        Lateral stiffness at the disk with the journals fixed, N/m.
+    bearings : bearing or (bearing, bearing)
+    journal_mass : float
+        Mass of each journal, kg (> 0: ``M`` must be invertible).
+    shaft_damping : float, optional
+        Viscous damping parallel to the shaft stiffness, N s/m. Default 0.
+    gravity : float, optional
+        m/s^2. Default 9.80665.
+    """
+    md = check_positive("disk_mass", disk_mass, "kg")
+    k = check_positive("shaft_stiffness", shaft_stiffness, "N/m")
+    mj = check_positive("journal_mass", journal_mass, "kg")
+    cs = check_range("shaft_damping", shaft_damping, 0.0, math.inf, "N s/m")
+    g = check_range("gravity", gravity, 0.0, math.inf, "m/s^2")
+    pair = tuple(bearings) if isinstance(bearings, list | tuple) else (bearings, bearings)
+    if len(pair) != 2:
+        raise InvalidInputError(f"bearings must be one bearing or a pair, got {len(pair)}")
+    M = np.diag([md, md, mj, mj, mj, mj])
+    link = np.array([[1.0, -0.5, -0.5], [-0.5, 0.25, 0.25], [-0.5, 0.25, 0.25]])
+    # disk deflection relative to the journals' mean: k (xd - (x1 + x2)/2)
+    K = np.zeros((6, 6))
+    C = np.zeros((6, 6))
+    for d in range(2):
+        idx = [d, 2 + d, 4 + d]
+        K[np.ix_(idx, idx)] = k * link
+        C[np.ix_(idx, idx)] = cs * link
+    f = M @ np.array([0.0, -g, 0.0, -g, 0.0, -g])
+    return TransientModel.from_matrices(
+        M, K, C, None, static_force=f,
+        bearings=[(pair[0], 2, 3, "bearing_1"), (pair[1], 4, 5, "bearing_2")],
+        dof_names=("xd", "yd", "x1", "y1", "x2", "y2"),
+        nodes=(("disk", 0, 1), ("journal_1", 2, 3), ("journal_2", 4, 5)))
+
+
+# --------------------------------------------------------------------------------------------
+# result
+# --------------------------------------------------------------------------------------------
+@dataclass
+class TransientResult:
+    """Histories of a transient (scipy ``OdeResult``-style status fields).
+
+    Attributes
+    ----------
+    time : ndarray (n_t,)
+        s.
+    displacement, velocity : ndarray (n_t, n_dof)
+        m (rad), m/s (rad/s).
+    speed, angle : ndarray (n_t,)
+        Speed (rad/s) and shaft angle (rad).
+    bearing_force : ndarray (n_t, n_b, 2)
+        Film force on each journal, N.
+    journal_position : ndarray (n_t, n_b, 2)
+        Journal centre relative to the bush centre, m.
+    eccentricity_ratio : ndarray (n_t, n_b)
+    random_load_factor : ndarray (n_t, n_r)
+        Factor applied to each rotating load (1 for deterministic ones).
+    random_load_sequences : list of RandomLoadSequence or None
+        The drawn k-1 sequences (None for deterministic rotating loads).
+    status : int
+        0 finished, 2 contact, 4 non-finite state.
+    message : str
+    n_steps : int
+        Steps taken.
+    events : dict
+        Event name -> time (s), e.g. ``{"contact": 0.73}``.
+    dt : float
+        Step, s.
+    method : str
+        ``"numba"`` or ``"python"``.
+    """
+
+    time: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    speed: np.ndarray
+    angle: np.ndarray
+    bearing_force: np.ndarray
+    journal_position: np.ndarray
+    eccentricity_ratio: np.ndarray
+    random_load_factor: np.ndarray
+    random_load_sequences: list
+    status: int
+    message: str
+    n_steps: int
+    events: dict
+    dt: float
+    method: str
+    dof_names: tuple = ()
+    nodes: tuple = ()
+    bearing_names: tuple = ()
+    seed_entropy: str = "none"
+
+    @property
+    def success(self) -> bool:
+        """True if the end time was reached (status 0)."""
+        return self.status == 0
+
+    def node_displacement(self, node: str) -> np.ndarray:
+        """``(n_t, 2)`` x/y displacement of a named node, m."""
+        for name, dx, dy in self.nodes:
+            if name == node:
+                return self.displacement[:, [dx, dy]]
+        raise InvalidInputError(f"node must be one of {[n for n, _, _ in self.nodes]}, "
+                                f"got {node!r}")
+
+    def to_dataset(self, config_text: str = ""):
+        """``xr.Dataset`` of kind ``transient/1`` (docs/design/schema.md)."""
+        import xarray as xr
+
+        node_names = [n for n, _, _ in self.nodes]
+        ndx = [[dx, dy] for _, dx, dy in self.nodes]
+        coords = {"time": ("time", self.time, {"units": "s", "long_name": "time"}),
+                  "direction": ("direction", ["x", "y"]),
+                  "dof": ("dof", list(self.dof_names)),
+                  "bearing": ("bearing", list(self.bearing_names))}
+        data = {
+            "speed": (("time",), self.speed, {"units": "rad/s", "long_name": "rotor speed"}),
+            "shaft_angle": (("time",), self.angle, {"units": "rad", "long_name": "shaft angle"}),
+            "dof_displacement": (("time", "dof"), self.displacement,
+                                 {"units": "m or rad", "long_name": "generalised displacement"}),
+            "dof_velocity": (("time", "dof"), self.velocity,
+                             {"units": "m/s or rad/s", "long_name": "generalised velocity"}),
+            "journal_position": (("time", "bearing", "direction"), self.journal_position,
+                                 {"units": "m", "long_name": "journal centre rel. bush centre"}),
+            "eccentricity_ratio": (("time", "bearing"), self.eccentricity_ratio,
+                                   {"units": "1", "long_name": "journal eccentricity ratio"}),
+            "bearing_force": (("time", "bearing", "direction"), self.bearing_force,
+                              {"units": "N", "long_name": "film force on the journal"}),
+        }
+        if node_names:
+            coords["node"] = ("node", node_names)
+            data["displacement"] = (("time", "node", "direction"), self.displacement[:, ndx],
+                                    {"units": "m", "long_name": "node displacement"})
+            data["velocity"] = (("time", "node", "direction"), self.velocity[:, ndx],
+                                {"units": "m/s", "long_name": "node velocity"})
+        n_r = self.random_load_factor.shape[1]
+        if n_r:
+            coords["rotating_load"] = ("rotating_load", np.arange(n_r))
+            data["rotating_load_factor"] = (("time", "rotating_load"), self.random_load_factor,
+                                            {"units": "1", "long_name": "P_rand / P applied"})
+        k1 = [(i, s) for i, s in enumerate(self.random_load_sequences) if s is not None]
+        if k1:
+            # schema's random_load_factor(time): the first k-1 load
+            data["random_load_factor"] = (("time",), self.random_load_factor[:, k1[0][0]],
+                                          {"units": "1", "long_name": "k-1 factor P_rand/P"})
+            n_up = max(s.factor.size for _, s in k1)
+            sign = np.zeros((len(k1), n_up), dtype=np.int8)
+            delta = np.full((len(k1), n_up), np.nan)
+            for j, (_, s) in enumerate(k1):
+                sign[j, :s.factor.size] = s.sign
+                delta[j, :s.factor.size] = s.delta_percent
+            coords["k1_load"] = ("k1_load", [i for i, _ in k1])
+            coords["k1_update"] = ("k1_update", np.arange(n_up))
+            data["k1_sign"] = (("k1_load", "k1_update"), sign,
+                               {"units": "1", "long_name": "k-1 drawn sign"})
+            data["k1_delta_percent"] = (("k1_load", "k1_update"), delta,
+                                        {"units": "percent", "long_name": "k-1 drawn dP1"})
+            data["k1_update_interval"] = (("k1_load",), [s.update_interval for _, s in k1],
+                                          {"units": "s", "long_name": "k-1 update interval"})
+        ds = xr.Dataset({k: xr.Variable(*v) for k, v in data.items()},
+                        coords={k: xr.Variable(*v) for k, v in coords.items()})
+        ds["speed_rpm"] = ("time", self.speed * 30.0 / math.pi,
+                           {"units": "rpm", "long_name": "rotor speed"})
+        ds.attrs.update(_provenance(config_text, self.seed_entropy))
+        ds.attrs.update({"uqrotor_schema": "transient/1", "status": int(self.status),
+                         "message": self.message, "success": int(self.success),
+                         "n_steps": int(self.n_steps), "time_step": float(self.dt),
+                         "method": self.method,
+                         "event_contact_time": float(self.events.get("contact", np.nan)),
+                         "event_nonfinite_time": float(self.events.get("nonfinite", np.nan))})
+        return ds
+
+    def to_netcdf(self, path, config_text: str = "") -> None:
+        """Write :meth:`to_dataset` to a netCDF file."""
+        self.to_dataset(config_text).to_netcdf(path)
+
+
+def _provenance(config_text: str, seed_entropy: str) -> dict:
+    # TODO(lead): replace with uqrotor.storage.provenance once it exists
+    def version(pkg):
+        try:
+            return metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            return "unknown"
+
+    import datetime
+
+    return {"uqrotor_version": version("uqrotor"),
+            "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "python_version": platform.python_version(),
+            "numpy_version": np.__version__, "scipy_version": version("scipy"),
+            "numba_version": version("numba"), "xarray_version": version("xarray"),
+            "chaospy_version": version("chaospy"), "salib_version": version("SALib"),
+            "git_commit": "unknown", "config_text": config_text,
+            "seed_entropy": seed_entropy}
+
+
+# --------------------------------------------------------------------------------------------
+# simulation
+# --------------------------------------------------------------------------------------------
+def _draw_sequences(model: TransientModel, rng, duration: float, dt: float):
+    sequences = []
+    for r in model.rotating_loads:
+        if isinstance(r, K1RandomLoad):
+            if not isinstance(rng, np.random.Generator):
+                raise InvalidInputError(
+                    "rng must be a numpy.random.Generator when the model has a K1RandomLoad, "
+                    f"got {rng!r}")
+            n_up, interval = r.n_updates(duration, dt)
+            sequences.append(r.draw(n_up, rng, update_interval=interval))
+        else:
+            sequences.append(None)
+    return sequences
+
+
+def _pack_loads(model: TransientModel, sequences):
+    unb_dof = np.array([[u.dof_x, u.dof_y] for u in model.unbalances], dtype=np.int64
+                       ).reshape(-1, 2)
+    unb_moment = np.array([u.moment for u in model.unbalances], dtype=float)
+    unb_phase = np.array([u.phase for u in model.unbalances], dtype=float)
+    bases = [r.load if isinstance(r, K1RandomLoad) else r for r in model.rotating_loads]
+    rot_dof = np.array([[b.dof_x, b.dof_y] for b in bases], dtype=np.int64).reshape(-1, 2)
+    rot_mag = np.array([b.magnitude for b in bases], dtype=float)
+    rot_moment = np.array([b.unbalance_moment for b in bases], dtype=float)
+    rot_phase = np.array([b.phase for b in bases], dtype=float)
+    n_fac = max([1] + [s.factor.size for s in sequences if s is not None])
+    rot_factor = np.ones((len(bases), n_fac))
+    rot_interval = np.full(len(bases), 1e300)
+    for i, s in enumerate(sequences):
+        if s is not None:
+            rot_factor[i, :s.factor.size] = s.factor
+            rot_factor[i, s.factor.size:] = s.factor[-1]
+            rot_interval[i] = s.update_interval
+    return (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase,
+            rot_factor, rot_interval)
+
+
+def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
+                       initial_state="equilibrium", rng: np.random.Generator | None = None,
+                       save_every: int = 1, method: str = "auto", contact_ratio: float = 0.98,
+                       seed_entropy: int | str | None = None) -> TransientResult:
+    """Integrate the nonlinear rotor-bearing equations with fixed-step RK4.
+
+    Bearing forces are recomputed at every RK stage. The run stops with status 2 when any
+    bearing reaches ``contact_ratio`` (reported in ``events["contact"]``), status 4 on a
+    non-finite state. Step size: resolve the fastest relevant period (bearing-film modes,
+    the running speed) with >= ~50 steps; see docs/design/transient.md.
+
+    Parameters
+    ----------
+    model : TransientModel
+    speed : float or SpeedProfile
+        Constant speed (rad/s) or a profile (times from 0).
+    t_end : float
+        End time, s (the run starts at t = 0).
+    dt : float
+        Step, s.
+    initial_state : "equilibrium" or (q0, v0), optional
+        ``"equilibrium"``: static equilibrium at the initial speed, zero velocity.
+    rng : numpy.random.Generator, optional
+        Required if the model has a :class:`K1RandomLoad`; sequences are drawn in the order
+        of ``model.rotating_loads``.
+    save_every : int, optional
+        Store every ``save_every``-th step (>= 1). Default 1.
+    method : {"auto", "numba", "python"}, optional
+        ``"auto"``: numba when every bearing has ``short_bearing_parameters()``.
+    contact_ratio : float, optional
+        Eccentricity ratio that counts as contact, (0, 1]. Default 0.98.
+    seed_entropy : int or str, optional
+        Stored in the dataset attributes (docs/design/rng.md).
+
+    Returns
+    -------
+    TransientResult
+
+    Examples
+    --------
+    >>> model = rigid_rotor(50.0, ShortBearing(0.025, 0.02, 50e-6, 0.02))
+    >>> res = simulate_transient(model, 300.0, 0.05, 2e-5, save_every=50)
+    >>> res.success, res.n_steps
+    (True, 2500)
+    """
+    if not isinstance(model, TransientModel):
+        raise InvalidInputError(f"model must be a TransientModel, got {model!r}")
+    profile = speed if isinstance(speed, SpeedProfile) else SpeedProfile.constant(
+        check_range("speed", speed, 0.0, math.inf, "rad/s"))
+    t_end = check_positive("t_end", t_end, "s")
+    dt = check_positive("dt", dt, "s")
+    n_steps = int(math.ceil(t_end / dt - 1e-9))
+    save_every = check_int("save_every", save_every, minimum=1)
+    check_choice("method", method, METHODS)
+    contact_ratio = check_range("contact_ratio", contact_ratio, 0.0, 1.0, low_inclusive=False)
+    n = model.n_dof
+    if isinstance(initial_state, str):
+        check_choice("initial_state", initial_state, ("equilibrium",))
+        w0 = float(profile.speed(0.0))
+        q0 = model.static_equilibrium(w0).displacement
+        v0 = np.zeros(n)
+    else:
+        try:
+            q0, v0 = initial_state
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"initial_state must be 'equilibrium' or (q0, v0), got "
+                                    f"{initial_state!r}") from None
+        q0 = check_array_finite("initial_state q0", q0, shape=(n,))
+        v0 = check_array_finite("initial_state v0", v0, shape=(n,))
+    short = all(callable(getattr(a.bearing, "short_bearing_parameters", None))
+                for a in model.bearings)
+    if method == "numba" and not short:
+        raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
+                                "short_bearing_parameters(), got 'numba'")
+    use_numba = method == "numba" or (method == "auto" and short)
+    sequences = _draw_sequences(model, rng, n_steps * dt, dt)
+    packed = _pack_loads(model, sequences)
+    if use_numba:
+        out = _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed)
+    else:
+        out = _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio,
+                          packed)
+    t, q, v, fb, fac, status, steps, event_time = out
+    prof = profile.as_array()
+    w = np.array([speed_profile_at(ti, prof)[0] for ti in t])
+    ang = np.array([speed_profile_at(ti, prof)[2] for ti in t])
+    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
+    jp = np.stack([q[:, [a.dof_x, a.dof_y]] for a in model.bearings], axis=1) - centre \
+        if model.bearings else np.zeros((t.size, 0, 2))
+    clear = np.array([a.bearing.radial_clearance for a in model.bearings])
+    ecc = np.hypot(jp[..., 0], jp[..., 1]) / clear if model.bearings else np.zeros((t.size, 0))
+    events = {}
+    if status == 2:
+        events["contact"] = float(event_time)
+    elif status == 4:
+        events["nonfinite"] = float(event_time)
+    message = STATUS_MESSAGES[int(status)]
+    if status:
+        message += f" (t = {event_time:.6g} s)"
+    return TransientResult(
+        time=t, displacement=q, velocity=v, speed=w, angle=ang, bearing_force=fb,
+        journal_position=jp, eccentricity_ratio=ecc, random_load_factor=fac,
+        random_load_sequences=sequences, status=int(status), message=message,
+        n_steps=int(steps), events=events, dt=dt, method="numba" if use_numba else "python",
+        dof_names=model.dof_names, nodes=model.nodes,
+        bearing_names=tuple(a.name for a in model.bearings),
+        seed_entropy="none" if seed_entropy is None else str(seed_entropy))
+
+
+def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
+    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
+     rot_interval) = packed
+    brg_dof = np.array([[a.dof_x, a.dof_y] for a in model.bearings], dtype=np.int64
+                       ).reshape(-1, 2)
+    brg_param = np.array([a.bearing.short_bearing_parameters() for a in model.bearings],
+                         dtype=float).reshape(-1, 4)
+    brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
+    t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
+        q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
+        model.mass_inverse, model.stiffness, model.damping, model.gyroscopic,
+        model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment,
+        rot_phase, rot_factor, rot_interval, brg_dof, brg_param, brg_centre,
+        profile.as_array())
+    return t, q, v, fb, fac, status, steps, event_time
+
+
+class _PythonRHS:
+    """Right-hand side for the Python path; remembers the bearing forces of stage 1."""
+
+    def __init__(self, model, profile, packed, dt):
+        self.model = model
+        self.profile = profile.as_array()
+        (self.unb_dof, self.unb_moment, self.unb_phase, self.rot_dof, self.rot_mag,
+         self.rot_moment, self.rot_phase, self.rot_factor, self.rot_interval) = packed
+        self.dt = dt
+        self.n = model.n_dof
+        self.k_fac = np.zeros(self.rot_mag.size, dtype=int)
+        self.capture = False
+        self.stage1_fb = np.zeros((len(model.bearings), 2))
+
+    def set_step(self, step: int) -> None:
+        n_fac = self.rot_factor.shape[1]
+        self.k_fac = np.minimum(np.floor(step * self.dt / self.rot_interval + 1e-9),
+                                n_fac - 1).astype(int)
+
+    def factors(self) -> np.ndarray:
+        return self.rot_factor[np.arange(self.rot_mag.size), self.k_fac]
+
+    def __call__(self, t, y):
+        m = self.model
+        n = self.n
+        q, v = y[:n], y[n:]
+        w, alpha, phi = speed_profile_at(t, self.profile)
+        f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
+        if self.unb_moment.size:
+            psi = phi + self.unb_phase
+            c, s = np.cos(psi), np.sin(psi)
+            np.add.at(f, self.unb_dof[:, 0], self.unb_moment * (w * w * c + alpha * s))
+            np.add.at(f, self.unb_dof[:, 1], self.unb_moment * (w * w * s - alpha * c))
+        if self.rot_mag.size:
+            p = (self.rot_mag + self.rot_moment * w * w) * self.factors()
+            psi = phi + self.rot_phase
+            np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
+            np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))
+        fb = m.bearing_forces(q, v, w)
+        if self.capture:
+            self.stage1_fb = fb
+            self.capture = False
+        for b, a in enumerate(m.bearings):
+            f[a.dof_x] += fb[b, 0]
+            f[a.dof_y] += fb[b, 1]
+        return np.concatenate([v, m.mass_inverse @ f])
+
+
+def _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
+    n = model.n_dof
+    rhs = _PythonRHS(model, profile, packed, dt)
+    clear = np.array([a.bearing.radial_clearance for a in model.bearings])
+    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
+    bx = [a.dof_x for a in model.bearings]
+    by = [a.dof_y for a in model.bearings]
+
+    def contact(t, y):
+        if not bx:
+            return None
+        e = np.hypot(y[bx] - centre[:, 0], y[by] - centre[:, 1]) / clear
+        if np.max(e) >= contact_ratio:
+            return 2, STATUS_MESSAGES[2]
+        return None
+
+    stepper = RK4Stepper(rhs, 0.0, np.concatenate([q0, v0]), n_steps * dt, dt,
+                         events=(contact,))
+    times, states, forces, factors = [0.0], [stepper.y.copy()], [None], []
+    rhs.set_step(0)
+    factors.append(rhs.factors())
+    pending = 0  # stored row whose bearing forces are those of the next step's stage 1
+    while stepper.status == "running":
+        rhs.set_step(stepper.n_steps)
+        rhs.capture = pending is not None
+        stepper.step()
+        if pending is not None:
+            forces[pending] = rhs.stage1_fb
+            pending = None
+        k = stepper.n_steps
+        if k % save_every == 0 or stepper.status != "running":
+            times.append(stepper.t)
+            states.append(stepper.y.copy())
+            forces.append(None)
+            rhs.set_step(k)
+            factors.append(rhs.factors())
+            pending = len(forces) - 1
+    if pending is not None:
+        y = states[pending]
+        with np.errstate(all="ignore"):
+            forces[pending] = model.bearing_forces(y[:n], y[n:], float(
+                speed_profile_at(times[pending], rhs.profile)[0]))
+    status = 0 if stepper.status == "finished" else int(stepper.event_code)
+    event_time = np.nan if status == 0 else float(stepper.event_time)
+    y = np.array(states)
+    nb = len(model.bearings)
+    return (np.array(times), y[:, :n], y[:, n:], np.array(forces).reshape(-1, nb, 2),
+            np.array(factors).reshape(len(times), -1), status, stepper.n_steps, event_time)
