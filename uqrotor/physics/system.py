@@ -1,0 +1,319 @@
+"""Rotor-bearing system: rotor + journal bearings + spring supports + pedestals + loads.
+
+DOF layout (docs/design/rotor_model.md): the rotor DOFs ``4 * node + (0: x, 1: y, 2: rot_x,
+3: rot_y)`` first, then two DOFs (x, y) per pedestal in the order given. Equation of motion::
+
+    M q'' + (C + Omega G) q' + K q = f_gravity + f_static + f_unbalance(t) + f_bearings
+
+``K`` and ``C`` hold the shaft, the spring supports and the pedestal-to-ground springs and
+dampers; the journal bearings are *not* in them (nonlinear forces, see
+:meth:`RotorSystem.bearing_force_vector` and :meth:`RotorSystem.bearing_matrices`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uqrotor.errors import InvalidInputError
+from uqrotor.physics.rotor.rotor import DOF_PER_NODE, Rotor
+from uqrotor.physics.rotor.supports import (
+    RIGID_STIFFNESS_FACTOR,
+    BearingSupport,
+    Pedestal,
+    Probe,
+    SpringSupport,
+    StaticLoad,
+    Unbalance,
+)
+from uqrotor.validation import check_array_finite
+
+__all__ = ["RotorSystem", "STANDARD_GRAVITY"]
+
+#: m/s^2
+STANDARD_GRAVITY = 9.80665
+
+
+@dataclass(frozen=True)
+class RotorSystem:
+    """A rotor on its supports, with loads and probes.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    bearings : sequence of BearingSupport
+    supports : sequence of SpringSupport
+    pedestals : sequence of Pedestal
+    unbalances : sequence of Unbalance
+    static_loads : sequence of StaticLoad
+    probes : sequence of Probe
+    gravity : (float, float)
+        Gravitational acceleration (g_x, g_y), m/s^2, global frame: ``(0, -9.80665)`` for a
+        horizontal rotor, ``(0, 0)`` for a vertical one.
+    name : str
+
+    Examples
+    --------
+    >>> from uqrotor.physics.rotor.material import Material
+    >>> from uqrotor.physics.rotor.elements import ShaftElement
+    >>> steel = Material(2.1e11, 7850.0, poisson_ratio=0.3)
+    >>> rotor = Rotor([ShaftElement(0.25, 0.05, steel)] * 4)
+    >>> s = RotorSystem(rotor, supports=[SpringSupport("a", 0, 1e7), SpringSupport("b", 4, 1e7)])
+    >>> s.n_dof, s.mass_matrix().shape
+    (20, (20, 20))
+    """
+
+    rotor: Rotor
+    bearings: Sequence[BearingSupport] = field(default_factory=tuple)
+    supports: Sequence[SpringSupport] = field(default_factory=tuple)
+    pedestals: Sequence[Pedestal] = field(default_factory=tuple)
+    unbalances: Sequence[Unbalance] = field(default_factory=tuple)
+    static_loads: Sequence[StaticLoad] = field(default_factory=tuple)
+    probes: Sequence[Probe] = field(default_factory=tuple)
+    gravity: tuple[float, float] = (0.0, -STANDARD_GRAVITY)
+    name: str = "rotor system"
+
+    def __post_init__(self) -> None:
+        for attr in ("bearings", "supports", "pedestals", "unbalances", "static_loads",
+                     "probes"):
+            object.__setattr__(self, attr, tuple(getattr(self, attr)))
+        g = check_array_finite("gravity", self.gravity, (2,))
+        object.__setattr__(self, "gravity", (float(g[0]), float(g[1])))
+        n = self.rotor.n_nodes
+        for item in (*self.bearings, *self.supports, *self.unbalances, *self.static_loads,
+                     *self.probes):
+            if item.node >= n:
+                raise InvalidInputError(
+                    f"node must be in [0, {n - 1}] (rotor nodes), got {item.node}")
+        names = [p.name for p in self.pedestals]
+        if len(set(names)) != len(names):
+            raise InvalidInputError(f"pedestal names must be unique, got {names}")
+        bnames = [b.name for b in self.bearings]
+        if len(set(bnames)) != len(bnames):
+            raise InvalidInputError(f"bearing names must be unique, got {bnames}")
+        used = [b.pedestal for b in self.bearings if b.pedestal is not None]
+        for p in used:
+            if p not in names:
+                raise InvalidInputError(f"pedestal must be one of {names}, got {p!r}")
+        if len(set(used)) != len(used):
+            raise InvalidInputError(f"each pedestal must carry one bearing, got {used}")
+
+    # ------------------------------------------------------------------ DOFs
+    @property
+    def n_dof(self) -> int:
+        """Total DOFs: rotor (4 per node) + 2 per pedestal."""
+        return self.rotor.n_dof + 2 * len(self.pedestals)
+
+    def pedestal_dofs(self, name: str) -> tuple[int, int]:
+        """Global (x, y) DOF indices of pedestal ``name``."""
+        for i, p in enumerate(self.pedestals):
+            if p.name == name:
+                j = self.rotor.n_dof + 2 * i
+                return j, j + 1
+        raise InvalidInputError(
+            f"pedestal must be one of {[p.name for p in self.pedestals]}, got {name!r}")
+
+    def bearing_attachments(self) -> list[tuple[object, int, int, int, int]]:
+        """``(bearing, dof_x, dof_y, housing_dof_x or -1, housing_dof_y or -1)`` per bearing.
+
+        The film force (Fx, Fy) from ``bearing.force(rx, ry, vrx, vry, speed)`` acts on the
+        journal DOFs with ``+`` and on the housing DOFs with ``-``, where
+        ``r = q[dof] - q[housing_dof] - offset`` (housing term 0 when -1; offsets from
+        :meth:`bearing_offsets`).
+        """
+        out = []
+        for b in self.bearings:
+            hx, hy = self.pedestal_dofs(b.pedestal) if b.pedestal is not None else (-1, -1)
+            j = DOF_PER_NODE * b.node
+            out.append((b.bearing, j, j + 1, hx, hy))
+        return out
+
+    def bearing_offsets(self) -> np.ndarray:
+        """Bush-centre offsets (a_x, a_y) per bearing, shape (n_bearings, 2), m."""
+        return np.array([b.offset for b in self.bearings], dtype=float).reshape(-1, 2)
+
+    def bearing_names(self) -> list[str]:
+        """Bearing names in order."""
+        return [b.name for b in self.bearings]
+
+    # ------------------------------------------------------------- matrices
+    def _pad(self, a: np.ndarray) -> np.ndarray:
+        out = np.zeros((self.n_dof, self.n_dof), dtype=a.dtype)
+        out[: a.shape[0], : a.shape[1]] = a
+        return out
+
+    def rigid_support_stiffness(self) -> float:
+        """Penalty stiffness of ``rigid`` supports, N/m."""
+        return RIGID_STIFFNESS_FACTOR * float(np.max(np.diag(self.rotor.stiffness_matrix())))
+
+    def mass_matrix(self) -> np.ndarray:
+        """Global mass matrix, rotor + pedestal masses (kg, kg m^2)."""
+        m = self._pad(self.rotor.mass_matrix())
+        for p in self.pedestals:
+            jx, jy = self.pedestal_dofs(p.name)
+            m[jx, jx] += p.mass[0]
+            m[jy, jy] += p.mass[1]
+        return m
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """Shaft + spring supports + pedestal-to-ground stiffness (no journal bearings), N/m."""
+        k = self._pad(self.rotor.stiffness_matrix())
+        for s in self.supports:
+            j = DOF_PER_NODE * s.node
+            ks = self.rigid_support_stiffness() * np.eye(2) if s.rigid else s.stiffness
+            k[j:j + 2, j:j + 2] += ks
+        for p in self.pedestals:
+            jx, _ = self.pedestal_dofs(p.name)
+            k[jx:jx + 2, jx:jx + 2] += p.stiffness
+        return k
+
+    def damping_matrix(self) -> np.ndarray:
+        """Rayleigh shaft damping + support and pedestal dampers (no bearings), N s/m."""
+        c = self._pad(self.rotor.damping_matrix())
+        for s in self.supports:
+            j = DOF_PER_NODE * s.node
+            c[j:j + 2, j:j + 2] += s.damping
+        for p in self.pedestals:
+            jx, _ = self.pedestal_dofs(p.name)
+            c[jx:jx + 2, jx:jx + 2] += p.damping
+        return c
+
+    def gyroscopic_matrix(self) -> np.ndarray:
+        """Gyroscopic matrix G (skew), to be multiplied by the spin speed (rad/s)."""
+        return self._pad(self.rotor.gyroscopic_matrix())
+
+    # ---------------------------------------------------------------- loads
+    def translation_vector(self, direction: str) -> np.ndarray:
+        """Unit rigid translation along ``direction`` ("x" or "y") of every node and pedestal."""
+        k = {"x": 0, "y": 1}[direction]
+        v = np.zeros(self.n_dof)
+        v[k: self.rotor.n_dof: DOF_PER_NODE] = 1.0
+        v[self.rotor.n_dof + k:: 2] = 1.0
+        return v
+
+    def gravity_force(self) -> np.ndarray:
+        """Consistent nodal weight vector ``M (g_x t_x + g_y t_y)``, N (and N m)."""
+        a = self.gravity[0] * self.translation_vector("x") + self.gravity[1] \
+            * self.translation_vector("y")
+        return self.mass_matrix() @ a
+
+    def static_force(self) -> np.ndarray:
+        """Gravity + static loads + the preload of offset spring supports ``K_s a``, N."""
+        f = self.gravity_force()
+        for ld in self.static_loads:
+            j = DOF_PER_NODE * ld.node
+            f[j] += ld.force[0]
+            f[j + 1] += ld.force[1]
+        for s in self.supports:
+            if s.offset != (0.0, 0.0):
+                j = DOF_PER_NODE * s.node
+                ks = self.rigid_support_stiffness() * np.eye(2) if s.rigid else s.stiffness
+                f[j:j + 2] += ks @ np.asarray(s.offset)
+        return f
+
+    def unbalance_force_shape(self) -> np.ndarray:
+        """Complex unbalance shape ``f0`` (kg m) of all unbalances.
+
+        The unbalance force at shaft angle ``theta(t)`` (rad, from +x in the rotation sense),
+        speed ``theta'`` and angular acceleration ``theta''`` is
+        ``f(t) = Re[f0 exp(i theta) (theta'^2 - i theta'')]``; per unbalance ``m e`` at phase
+        ``phi``: ``f0_x = m e exp(i phi)``, ``f0_y = -i m e exp(i phi)``, i.e.
+        ``Fx = m e (theta'^2 cos(theta + phi) + theta'' sin(theta + phi))``,
+        ``Fy = m e (theta'^2 sin(theta + phi) - theta'' cos(theta + phi))`` (paper 002 eq. 9).
+        """
+        f = np.zeros(self.n_dof, dtype=complex)
+        for u in self.unbalances:
+            j = DOF_PER_NODE * u.node
+            a = u.mass_radius * np.exp(1j * u.phase)
+            f[j] += a
+            f[j + 1] += -1j * a
+        return f
+
+    # ------------------------------------------------------------- bearings
+    def bearing_relative_state(self, q: np.ndarray,
+                               qd: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Journal positions and velocities relative to the bush, each (n_bearings, 2), m, m/s."""
+        nb = len(self.bearings)
+        r = np.zeros((nb, 2))
+        v = np.zeros((nb, 2))
+        off = self.bearing_offsets()
+        for i, (_, jx, jy, hx, hy) in enumerate(self.bearing_attachments()):
+            r[i] = q[[jx, jy]] - off[i]
+            if qd is not None:
+                v[i] = qd[[jx, jy]]
+            if hx >= 0:
+                r[i] -= q[[hx, hy]]
+                if qd is not None:
+                    v[i] -= qd[[hx, hy]]
+        return r, v
+
+    def bearing_forces(self, q: np.ndarray, qd: np.ndarray | None,
+                       speed: float) -> np.ndarray:
+        """Film forces on the journals, (n_bearings, 2), N."""
+        r, v = self.bearing_relative_state(q, qd)
+        out = np.zeros_like(r)
+        for i, b in enumerate(self.bearings):
+            out[i] = b.bearing.force(r[i, 0], r[i, 1], v[i, 0], v[i, 1], speed)
+        return out
+
+    def scatter_bearing_forces(self, forces: np.ndarray) -> np.ndarray:
+        """Global force vector from per-bearing film forces (+ on journal, - on housing)."""
+        f = np.zeros(self.n_dof)
+        for i, (_, jx, jy, hx, hy) in enumerate(self.bearing_attachments()):
+            f[jx] += forces[i, 0]
+            f[jy] += forces[i, 1]
+            if hx >= 0:
+                f[hx] -= forces[i, 0]
+                f[hy] -= forces[i, 1]
+        return f
+
+    def bearing_force_vector(self, q: np.ndarray, qd: np.ndarray | None,
+                             speed: float) -> np.ndarray:
+        """Global vector of the film forces at state (q, qd), speed in rad/s, N."""
+        return self.scatter_bearing_forces(self.bearing_forces(q, qd, speed))
+
+    def scatter_bearing_matrices(self, coefficients: Sequence[np.ndarray]) -> np.ndarray:
+        """Global matrix from per-bearing 2x2 matrices (journal-housing coupling)."""
+        out = np.zeros((self.n_dof, self.n_dof))
+        for kb, (_, jx, jy, hx, hy) in zip(coefficients, self.bearing_attachments()):
+            j = [jx, jy]
+            out[np.ix_(j, j)] += kb
+            if hx >= 0:
+                h = [hx, hy]
+                out[np.ix_(h, h)] += kb
+                out[np.ix_(j, h)] -= kb
+                out[np.ix_(h, j)] -= kb
+        return out
+
+    def bearing_coefficients(self, q: np.ndarray,
+                             speed: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per-bearing (K, C) 2x2 lists at the journal positions of ``q``."""
+        r, _ = self.bearing_relative_state(q)
+        ks, cs = [], []
+        for i, b in enumerate(self.bearings):
+            k, c = b.bearing.coefficients_at(r[i, 0], r[i, 1], speed)
+            ks.append(np.asarray(k, dtype=float))
+            cs.append(np.asarray(c, dtype=float))
+        return ks, cs
+
+    def bearing_matrices(self, q: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Global linearised bearing stiffness and damping at ``q`` (n_dof x n_dof)."""
+        ks, cs = self.bearing_coefficients(q, speed)
+        return self.scatter_bearing_matrices(ks), self.scatter_bearing_matrices(cs)
+
+    # --------------------------------------------------------------- probes
+    def probe_vector(self, probe: Probe) -> np.ndarray:
+        """Real vector ``p`` with ``reading = p @ q`` for ``probe`` (m per m)."""
+        p = np.zeros(self.n_dof)
+        j = DOF_PER_NODE * probe.node
+        c, s = np.cos(probe.angle), np.sin(probe.angle)
+        p[j] = c
+        p[j + 1] = s
+        if probe.relative_to_housing:
+            for _, jx, _, hx, hy in self.bearing_attachments():
+                if jx == j and hx >= 0:
+                    p[hx] -= c
+                    p[hy] -= s
+        return p

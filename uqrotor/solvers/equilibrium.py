@@ -1,0 +1,152 @@
+"""Kinetostatic equilibrium of a rotor-bearing system (Newton on all DOFs).
+
+Solves ``R(q) = K q - f_static - f_bearings(q, 0, Omega) = 0`` where ``K`` holds the shaft,
+spring supports and pedestals, ``f_static`` gravity, static loads and support preloads and
+``f_bearings`` the nonlinear film forces (journal minus housing minus bush offset). The
+Jacobian is ``K + K_b(q)`` with the bearings' linearised stiffness ``K_b``.
+
+Start: every journal bearing is replaced by an isotropic spring, the linear problem gives
+each bearing's share of the load, the bearing's own equilibrium under that share places the
+journal; then damped Newton (step halving keeps every eccentricity ratio < 0.999 and lets the
+residual decrease).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uqrotor.errors import EquilibriumError, InvalidInputError
+from uqrotor.physics.system import RotorSystem
+from uqrotor.solvers.results import EquilibriumResult
+from uqrotor.validation import check_finite, check_int, check_positive
+
+__all__ = ["solve_equilibrium"]
+
+_MAX_ECC = 0.999
+
+
+def _eccentricities(system: RotorSystem, q: np.ndarray) -> np.ndarray:
+    r, _ = system.bearing_relative_state(q)
+    c = np.array([b.bearing.radial_clearance for b in system.bearings])
+    return np.hypot(r[:, 0], r[:, 1]) / c if len(c) else np.zeros(0)
+
+
+def _initial_guess(system: RotorSystem, k: np.ndarray, f: np.ndarray,
+                   speed: float) -> np.ndarray:
+    nb = len(system.bearings)
+    if nb == 0:
+        return np.linalg.solve(k, f)
+    scale = np.linalg.norm(f) + 1.0
+    c = np.array([b.bearing.radial_clearance for b in system.bearings])
+    k0 = [scale / (0.3 * ci) * np.eye(2) for ci in c]
+    kt = k + system.scatter_bearing_matrices(k0)
+    off = system.bearing_offsets()
+    # springs anchored at the bush centres: preload k0 a on journal, -k0 a on housing
+    pre = system.scatter_bearing_forces(np.array([k0[i] @ off[i] for i in range(nb)]))
+    q = np.linalg.solve(kt, f + pre)
+    r, _ = system.bearing_relative_state(q)
+    for i, (b, jx, jy, _, _) in enumerate(system.bearing_attachments()):
+        load = k0[i] @ r[i]  # force the rest of the system applies to the journal
+        eq = b.equilibrium(tuple(load), speed)
+        q[[jx, jy]] += np.array([eq.x, eq.y]) - r[i]
+    return q
+
+
+def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
+                      max_iterations: int = 100, initial: np.ndarray | None = None,
+                      config_text: str = "") -> EquilibriumResult:
+    """Static equilibrium of ``system`` at spin ``speed`` (rad/s).
+
+    Parameters
+    ----------
+    system : RotorSystem
+    speed : float
+        Spin speed, rad/s (> 0 when the system has journal bearings: a film at rest carries
+        no load).
+    tol : float
+        Convergence when ``||R|| <= tol (||f_static|| + max|K| c_min)`` and the last Newton
+        step is below ``tol`` times the smallest clearance.
+    max_iterations : int
+    initial : ndarray, optional
+        Starting DOF vector (e.g. the equilibrium at a neighbouring speed).
+
+    Returns
+    -------
+    EquilibriumResult
+
+    Raises
+    ------
+    EquilibriumError
+        Newton did not converge (with ``iterations`` and ``residual``) or the journal
+        would touch the bush.
+    InvalidInputError
+        Bad ``speed``, ``tol`` or ``max_iterations``.
+    """
+    speed = check_finite("speed", speed, "rad/s")
+    check_positive("tol", tol)
+    check_int("max_iterations", max_iterations, 1)
+    nb = len(system.bearings)
+    if nb and speed <= 0:
+        raise InvalidInputError(
+            f"speed must be > 0 rad/s for a system with journal bearings, got {speed}")
+    k = system.stiffness_matrix()
+    f = system.static_force()
+    if initial is not None:
+        q = np.array(initial, dtype=float)
+        if q.shape != (system.n_dof,):
+            raise InvalidInputError(f"initial must have shape ({system.n_dof},), got {q.shape}")
+    else:
+        q = _initial_guess(system, k, f, speed)
+    c_min = min([b.bearing.radial_clearance for b in system.bearings], default=1e-3)
+    fscale = np.linalg.norm(f) + np.max(np.abs(np.diag(k))) * c_min * 1e-6
+
+    def residual(qv):
+        return k @ qv - f - system.bearing_force_vector(qv, None, speed)
+
+    if np.any(_eccentricities(system, q) >= _MAX_ECC):
+        raise EquilibriumError("starting point puts a journal in contact with its bush",
+                               iterations=0, residual=float("nan"))
+    res = residual(q)
+    rnorm = np.linalg.norm(res) / fscale
+    it = 0
+    step_norm = np.inf
+    while it < max_iterations:
+        if rnorm <= tol and step_norm <= tol * c_min * 10:
+            break
+        kb, _ = system.bearing_matrices(q, speed)
+        try:
+            dq = -np.linalg.solve(k + kb, res)
+        except np.linalg.LinAlgError as exc:
+            raise EquilibriumError(f"singular Jacobian at iteration {it}: {exc}",
+                                   iterations=it, residual=rnorm) from None
+        alpha = 1.0
+        for _ in range(30):
+            qn = q + alpha * dq
+            if np.all(_eccentricities(system, qn) < _MAX_ECC):
+                rn = residual(qn)
+                rn_norm = np.linalg.norm(rn) / fscale
+                if np.isfinite(rn_norm) and (rn_norm < rnorm or rnorm <= tol
+                                             or rn_norm <= 10 * tol):
+                    break
+            alpha *= 0.5
+        else:
+            raise EquilibriumError(
+                f"line search failed at Newton iteration {it} (residual {rnorm:.3g})",
+                iterations=it, residual=rnorm)
+        step_norm = alpha * np.max(np.abs(dq[: system.rotor.n_dof: 1])) if len(dq) else 0.0
+        q, res, rnorm = qn, rn, rn_norm
+        it += 1
+    else:
+        raise EquilibriumError(
+            f"Newton did not converge in {max_iterations} iterations "
+            f"(residual {rnorm:.3g} > tol {tol:g})", iterations=it, residual=rnorm)
+    r, _ = system.bearing_relative_state(q)
+    forces = system.bearing_forces(q, None, speed)
+    ks, cs = system.bearing_coefficients(q, speed) if nb else ([], [])
+    return EquilibriumResult(
+        speed=speed, displacement=q, journal_position=r,
+        eccentricity_ratio=_eccentricities(system, q), bearing_force=forces,
+        stiffness=np.array(ks).reshape(nb, 2, 2), damping=np.array(cs).reshape(nb, 2, 2),
+        bearing_names=system.bearing_names(), n_nodes=system.rotor.n_nodes,
+        iterations=it, residual=float(rnorm), status=0,
+        message=f"converged in {it} Newton iterations", config_text=config_text)
