@@ -1,0 +1,548 @@
+"""Finite-length Reynolds equation: assembly, projected red-black SOR, force integration.
+
+Pure numba kernels: float64 arrays and scalars in SI units, no Python objects, never raise.
+The Python layer (:mod:`uqrotor.physics.bearing.reynolds`) validates inputs, builds the grid,
+the Dirichlet mask and the trigonometric tables, and interprets the returned status.
+
+Equation (bush at rest, journal surface speed ``omega R``, global frame of
+``docs/design/frames.md``; ``theta`` from +x in the rotation sense, ``z`` from the mid-plane)::
+
+    1/R^2 d/dtheta(G dp/dtheta) + d/dz(G dp/dz) = omega/2 dh/dtheta + dh/dt,   G = h^3/(12 mu)
+
+    h(theta, z) = c + dh(theta, z) - (x + tx z) cos(theta) - (y + ty z) sin(theta)
+
+Discretisation: conservative second-order finite volumes on the uniform node grid
+``theta_i = theta0 + i dtheta`` (periodic, ``i = 0..m-1``) and ``z_j = -L/2 + j dz``
+(``j = 0..n-1``; rows 0 and n-1 are the bearing ends, always Dirichlet). Face film thickness
+is evaluated exactly at the face from the journal position (plus the mean of ``dh``); face
+viscosity is the mean of the two nodes. The Couette term uses face thicknesses,
+``(h_e - h_w)/dtheta``, so the discrete flow balance is exact.
+
+Cavitation (``cav_mode``): 0 = none (full Sommerfeld, negative gauge pressures allowed),
+1 = Swift-Stieber / Reynolds condition by projection ``p = max(p, p_cav)`` inside the SOR sweep
+(Christopherson's method: the free boundary then satisfies p = dp/dn = 0 to grid accuracy).
+
+Speed: every node's update is ``p_GS = cE p_E + cW p_W + cN p_N + cS p_S - b`` with the five
+coefficients pre-divided by the diagonal; Dirichlet nodes carry ``c* = 0, b = -p_fixed`` so the
+sweep has no branch on the mask. A cold start begins from the short-bearing (Ocvirk) pressure
+profile of the same film, scaled for the finite length, which halves the sweep count.
+
+Stopping rule (``tol``): the largest SOR update relative to the largest pressure, AND the change
+of the film force between successive sweeps relative to its magnitude, both below ``tol``. The
+relative residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes is computed once at the end
+and returned with the sweep count, so a caller can judge (and tests check) what it got.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "GEO_SIZE",
+    "STATE_SIZE",
+    "OPTS_SIZE",
+    "STATUS_CONVERGED",
+    "STATUS_MAX_ITER",
+    "STATUS_CONTACT",
+    "trig_tables",
+    "film_thickness",
+    "assemble",
+    "sor_solve",
+    "integrate_force",
+    "residual_norm",
+    "film_force",
+    "film_perturbations",
+]
+
+# Packed argument layouts (kept stable: the transient kernels call film_force directly).
+#   geo   = [clearance, radius, length, theta0, p_cav]
+#   state = [x, y, tilt_x, tilt_y, vx, vy, vtilt_x, vtilt_y, omega]
+#   opts  = [cav_mode, omega_sor, tol, max_iter, cold_start, symmetric]
+GEO_SIZE = 5
+STATE_SIZE = 9
+OPTS_SIZE = 6
+
+STATUS_CONVERGED = 0
+STATUS_MAX_ITER = 1
+STATUS_CONTACT = 2
+
+
+@njit(cache=True)
+def trig_tables(m, theta0):
+    """``(6, m)`` table: cos, sin at nodes, at east faces and at west faces."""
+    dtheta = 2.0 * math.pi / m
+    t = np.empty((6, m))
+    for i in range(m):
+        th = theta0 + i * dtheta
+        t[0, i] = math.cos(th)
+        t[1, i] = math.sin(th)
+        t[2, i] = math.cos(th + 0.5 * dtheta)
+        t[3, i] = math.sin(th + 0.5 * dtheta)
+        t[4, i] = math.cos(th - 0.5 * dtheta)
+        t[5, i] = math.sin(th - 0.5 * dtheta)
+    return t
+
+
+@njit(cache=True)
+def film_thickness(geo, state, dh, trig):
+    """Film thickness at the nodes, shape (m, n) [m]."""
+    m, n = dh.shape
+    c, length = geo[0], geo[2]
+    x, y, tx, ty = state[0], state[1], state[2], state[3]
+    dz = length / (n - 1)
+    h = np.empty((m, n))
+    for i in range(m):
+        ct = trig[0, i]
+        st = trig[1, i]
+        for j in range(n):
+            z = -0.5 * length + j * dz
+            h[i, j] = c + dh[i, j] - (x + tx * z) * ct - (y + ty * z) * st
+    return h
+
+
+@njit(cache=True)
+def assemble(geo, state, dh, mu, trig, ge, gn, rhs):
+    """Fill face conductances and the right-hand side; return the minimum film thickness.
+
+    ``ge[i, j]`` couples node (i, j) with (i+1, j) (east face, periodic); ``gn[i, j]`` couples
+    (i, j) with (i, j+1) (north face, j < n-1). Both already divided by the squared spacing, so
+    the discrete equation at a free node is::
+
+        ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
+            = rhs
+    """
+    m, n = dh.shape
+    c, radius, length = geo[0], geo[1], geo[2]
+    x, y, tx, ty = state[0], state[1], state[2], state[3]
+    vx, vy, vtx, vty, omega = state[4], state[5], state[6], state[7], state[8]
+    dtheta = 2.0 * math.pi / m
+    dz = length / (n - 1)
+    inv_t2 = 1.0 / (radius * radius * dtheta * dtheta)
+    inv_z2 = 1.0 / (dz * dz)
+    half_omega_dt = 0.5 * omega / dtheta
+    hmin = 1e300
+    for i in range(m):
+        ip = i + 1 if i < m - 1 else 0
+        im = i - 1 if i > 0 else m - 1
+        ct, st = trig[0, i], trig[1, i]
+        cte, ste = trig[2, i], trig[3, i]
+        ctw, stw = trig[4, i], trig[5, i]
+        for j in range(n):
+            z = -0.5 * length + j * dz
+            xj = x + tx * z
+            yj = y + ty * z
+            h_node = c + dh[i, j] - xj * ct - yj * st
+            if h_node < hmin:
+                hmin = h_node
+            h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * cte - yj * ste
+            h_w = c + 0.5 * (dh[i, j] + dh[im, j]) - xj * ctw - yj * stw
+            mu_e = 0.5 * (mu[i, j] + mu[ip, j])
+            ge[i, j] = h_e * h_e * h_e / (12.0 * mu_e) * inv_t2
+            if j < n - 1:
+                zn = z + 0.5 * dz
+                h_n = (c + 0.5 * (dh[i, j] + dh[i, j + 1]) - (x + tx * zn) * ct
+                       - (y + ty * zn) * st)
+                mu_n = 0.5 * (mu[i, j] + mu[i, j + 1])
+                gn[i, j] = h_n * h_n * h_n / (12.0 * mu_n) * inv_z2
+            else:
+                gn[i, j] = 0.0
+            dhdt = -(vx + vtx * z) * ct - (vy + vty * z) * st
+            rhs[i, j] = half_omega_dt * (h_e - h_w) + dhdt
+    return hmin
+
+
+@njit(cache=True)
+def _coefficients(ge, gn, rhs, free, pfix, coef):
+    """Pre-divided stencil ``coef[0:4] = cE, cW, cN, cS``, ``coef[4] = b``, ``coef[5] = D``.
+
+    Non-free nodes get ``c* = 0`` and ``b = -pfix`` so the sweep leaves them at ``pfix``.
+    """
+    m, n = ge.shape
+    for i in range(m):
+        im = i - 1 if i > 0 else m - 1
+        for j in range(n):
+            if free[i, j] and 0 < j < n - 1:
+                ce = ge[i, j]
+                cw = ge[im, j]
+                cn = gn[i, j]
+                cs = gn[i, j - 1]
+                d = ce + cw + cn + cs
+                inv = 1.0 / d
+                coef[0, i, j] = ce * inv
+                coef[1, i, j] = cw * inv
+                coef[2, i, j] = cn * inv
+                coef[3, i, j] = cs * inv
+                coef[4, i, j] = rhs[i, j] * inv
+                coef[5, i, j] = d
+            else:
+                coef[0, i, j] = 0.0
+                coef[1, i, j] = 0.0
+                coef[2, i, j] = 0.0
+                coef[3, i, j] = 0.0
+                coef[4, i, j] = -pfix[i, j]
+                coef[5, i, j] = 0.0
+
+
+@njit(cache=True)
+def _fold_symmetric(coef):
+    """Turn the stencil into the half-length problem with a symmetry (Neumann) mid-plane.
+
+    The last swept row couples to its own mirror image: with ``n`` even the north neighbour of
+    ``j = n/2 - 1`` is its mirror (``p_N = p``), so ``cN`` moves to the diagonal; with ``n`` odd
+    the middle row's north neighbour mirrors its south one (``cS += cN``). Without this fold
+    the lagged mirror value under-relaxes the mid-plane row and doubles the sweep count.
+    """
+    m = coef.shape[1]
+    n = coef.shape[2]
+    for i in range(m):
+        if n % 2 == 0:
+            j = n // 2 - 1
+            if coef[5, i, j] != 0.0:
+                f = 1.0 / (1.0 - coef[2, i, j])
+                coef[0, i, j] *= f
+                coef[1, i, j] *= f
+                coef[3, i, j] *= f
+                coef[4, i, j] *= f
+                coef[2, i, j] = 0.0
+                coef[5, i, j] *= 1.0 / f
+        else:
+            j = (n - 1) // 2
+            if coef[5, i, j] != 0.0:
+                coef[3, i, j] += coef[2, i, j]
+                coef[2, i, j] = 0.0
+
+
+@njit(cache=True)
+def integrate_force(p, geo, trig):
+    """Film force and moment on the journal from a pressure field.
+
+    Returns ``(Fx, Fy, Mx, My)`` [N, N m]: ``F = -int p (cos, sin) R dtheta dz`` (trapezoidal
+    in z, periodic sum in theta) and ``M = int r x dF`` about the mid-plane bush centre.
+    """
+    m, n = p.shape
+    radius, length = geo[1], geo[2]
+    dtheta = 2.0 * math.pi / m
+    dz = length / (n - 1)
+    fx = 0.0
+    fy = 0.0
+    mx = 0.0
+    my = 0.0
+    for j in range(n):
+        w = 0.5 if (j == 0 or j == n - 1) else 1.0
+        z = -0.5 * length + j * dz
+        sx = 0.0
+        sy = 0.0
+        for i in range(m):
+            sx += p[i, j] * trig[0, i]
+            sy += p[i, j] * trig[1, i]
+        fx -= w * sx
+        fy -= w * sy
+        mx += w * z * sy
+        my -= w * z * sx
+    a = radius * dtheta * dz
+    return fx * a, fy * a, mx * a, my * a
+
+
+@njit(cache=True)
+def _force_xy(p, trig):
+    """Unscaled force sums (for the stopping rule only)."""
+    m, n = p.shape
+    sx = 0.0
+    sy = 0.0
+    for i in range(m):
+        ct = trig[0, i]
+        st = trig[1, i]
+        for j in range(1, n - 1):
+            sx += p[i, j] * ct
+            sy += p[i, j] * st
+    return sx, sy
+
+
+@njit(cache=True, fastmath=True)
+def _sweep(p, coef, project, p_cav, omega_sor, color, sym):
+    """One half sweep over nodes with ``(i + j) % 2 == color``.
+
+    With ``sym`` only the half ``j < n/2`` is swept and every update is mirrored to
+    ``n-1-j`` (mid-plane symmetry of an aligned journal: half the work, same fixed point).
+    Returns ``(max |update|, max |p|)`` over the swept nodes.
+    """
+    m, n = p.shape
+    j_end = (n + 1) // 2 if sym else n - 1
+    dmax = 0.0
+    pmax = 0.0
+    for i in range(m):
+        ip = i + 1 if i < m - 1 else 0
+        im = i - 1 if i > 0 else m - 1
+        j0 = 1 + (color + i + 1) % 2
+        for j in range(j0, j_end, 2):
+            pg = (coef[0, i, j] * p[ip, j] + coef[1, i, j] * p[im, j]
+                  + coef[2, i, j] * p[i, j + 1] + coef[3, i, j] * p[i, j - 1] - coef[4, i, j])
+            old = p[i, j]
+            new = old + omega_sor * (pg - old)
+            if project:
+                new = max(new, p_cav)
+            p[i, j] = new
+            if sym:
+                p[i, n - 1 - j] = new
+            dmax = max(dmax, abs(new - old))
+            pmax = max(pmax, abs(new))
+    return dmax, pmax
+
+
+@njit(cache=True)
+def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
+    """Red-black (projected) SOR on the pre-divided stencil; ``p`` is updated in place.
+
+    ``sym`` (0/1): sweep half the length and mirror (the caller guarantees that the problem is
+    symmetric about the mid-plane). Returns ``(iterations, status)``; status 0 if the stopping
+    rule was met (largest update ``<= tol * max|p|`` and force change ``<= tol * |F|``), 1 if
+    ``max_iter`` was reached.
+    """
+    fx_old = np.inf
+    fy_old = np.inf
+    it = 0
+    while it < max_iter:
+        it += 1
+        d1, p1 = _sweep(p, coef, project, p_cav, omega_sor, 0, sym)
+        d2, p2 = _sweep(p, coef, project, p_cav, omega_sor, 1, sym)
+        dmax = max(d1, d2)
+        pmax = max(p1, p2)
+        if dmax <= tol * pmax:
+            fx, fy = _force_xy(p, trig)
+            fmag = math.sqrt(fx * fx + fy * fy)
+            dfm = math.sqrt((fx - fx_old) ** 2 + (fy - fy_old) ** 2)
+            fx_old = fx
+            fy_old = fy
+            if dfm <= tol * fmag or pmax == 0.0:
+                return it, STATUS_CONVERGED
+    return it, STATUS_MAX_ITER
+
+
+@njit(cache=True)
+def residual_norm(p, coef, project, p_cav):
+    """Relative projected residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes.
+
+    ``P`` is the projection onto ``p >= p_cav`` (identity when ``project`` is 0). Returns 0
+    when the right-hand side vanishes and the field is already the solution.
+    """
+    m, n = p.shape
+    r2 = 0.0
+    f2 = 0.0
+    for i in range(m):
+        ip = i + 1 if i < m - 1 else 0
+        im = i - 1 if i > 0 else m - 1
+        for j in range(1, n - 1):
+            d = coef[5, i, j]
+            if d == 0.0:
+                continue
+            pg = (coef[0, i, j] * p[ip, j] + coef[1, i, j] * p[im, j]
+                  + coef[2, i, j] * p[i, j + 1] + coef[3, i, j] * p[i, j - 1] - coef[4, i, j])
+            if project and pg < p_cav:
+                pg = p_cav
+            r = d * (pg - p[i, j])
+            r2 += r * r
+            b = d * coef[4, i, j]
+            f2 += b * b
+    if f2 == 0.0:
+        return math.sqrt(r2)
+    return math.sqrt(r2 / f2)
+
+
+@njit(cache=True)
+def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode):
+    """Short-bearing pressure of the same film, scaled by ``1 / (1 + 2 (L/D)^2)``."""
+    m, n = p.shape
+    radius, length, p_cav = geo[1], geo[2], geo[4]
+    h = film_thickness(geo, state, dh, trig)
+    dz = length / (n - 1)
+    ld = length / (2.0 * radius)
+    scale = 1.0 / (1.0 + 2.0 * ld * ld)
+    for i in range(m):
+        for j in range(n):
+            if fixed[i, j]:
+                p[i, j] = pfix[i, j]
+            else:
+                z = -0.5 * length + j * dz
+                hh = h[i, j]
+                v = scale * 6.0 * mu[i, j] * rhs[i, j] * (z * z - 0.25 * length * length) / (
+                    hh * hh * hh)
+                if cav_mode == 1 and v < p_cav:
+                    v = p_cav
+                p[i, j] = v
+
+
+@njit(cache=True)
+def film_force(p, fixed, pfix, dh, mu, geo, state, opts, trig, work):
+    """Solve the Reynolds equation for one journal state and integrate the film force.
+
+    Parameters
+    ----------
+    p : (m, n) float64, pressure [Pa]; warm start in (ignored if ``opts[4]`` is 1), solution out.
+    fixed : (m, n) uint8, 1 at Dirichlet nodes (rows 0 and n-1 must be fixed).
+    pfix : (m, n) float64, Dirichlet pressures [Pa] (ambient at the ends, supply in grooves).
+    dh : (m, n) float64, additional film thickness [m] (profile, deformation); zeros if none.
+    mu : (m, n) float64, viscosity field [Pa s].
+    geo : float64[5], ``[clearance, radius, length, theta0, p_cav]`` [m, m, m, rad, Pa].
+    state : float64[9], ``[x, y, tilt_x, tilt_y, vx, vy, vtilt_x, vtilt_y, omega]``
+        [m, m, rad, rad, m/s, m/s, rad/s, rad/s, rad/s].
+    opts : float64[6], ``[cav_mode, omega_sor, tol, max_iter, cold_start, symmetric]``;
+        ``symmetric`` = 1 only if fixed, pfix, dh, mu and the state are symmetric in z.
+    trig : (6, m) float64 from :func:`trig_tables`.
+    work : (9, m, n) float64 scratch (conductances, rhs and stencil).
+
+    Returns
+    -------
+    (Fx, Fy, Mx, My, iterations, residual, status, h_min) : film force [N] and moment [N m] on
+    the journal, SOR sweeps, final relative residual, status (0 converged, 1 max_iter reached,
+    2 contact: the film thickness is <= 0 somewhere, forces NaN) and minimum film [m].
+    """
+    ge = work[0]
+    gn = work[1]
+    rhs = work[2]
+    coef = work[3:9]
+    hmin = assemble(geo, state, dh, mu, trig, ge, gn, rhs)
+    if not hmin > 0.0:
+        nan = np.nan
+        return nan, nan, nan, nan, 0, nan, STATUS_CONTACT, hmin
+    cav_mode = int(opts[0])
+    project = 1 if cav_mode == 1 else 0
+    free = np.empty(fixed.shape, dtype=np.uint8)
+    m, n = p.shape
+    for i in range(m):
+        for j in range(n):
+            free[i, j] = 0 if fixed[i, j] else 1
+    _coefficients(ge, gn, rhs, free, pfix, coef)
+    if opts[5] != 0.0:
+        _fold_symmetric(coef)
+    if opts[4] != 0.0:
+        _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode)
+    it, status = sor_solve(p, coef, project, geo[4], opts[1], opts[2], int(opts[3]), trig,
+                           int(opts[5]))
+    res = residual_norm(p, coef, project, geo[4])
+    fx, fy, mx, my = integrate_force(p, geo, trig)
+    return fx, fy, mx, my, it, res, status, hmin
+
+
+@njit(cache=True)
+def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp):
+    """Linearised Reynolds equation: pressure perturbations for the dynamic coefficients.
+
+    With the active (uncavitated) set of the converged field ``p`` frozen, solves
+    ``A dp_k = d(rhs)/dq_k - (dA/dq_k) p`` for the perturbation variables
+    ``q = [x, y, vx, vy, tilt_x, tilt_y, vtilt_x, vtilt_y][:n_pert]`` with ``dp = 0`` at fixed
+    and cavitated nodes. Under the Reynolds condition the free boundary carries p = dp/dn = 0,
+    so freezing it is exact to first order: the result is the derivative of the discrete solution.
+
+    Returns ``derivs`` (n_pert, 4): ``dF/dq_k = (dFx, dFy, dMx, dMy)``, and the per-solve
+    iterations, residuals and statuses (arrays of length n_pert). ``out_dp`` (n_pert, m, n)
+    receives the perturbation fields.
+    """
+    m, n = p.shape
+    c, radius, length, p_cav = geo[0], geo[1], geo[2], geo[4]
+    x, y, tx, ty = state[0], state[1], state[2], state[3]
+    omega = state[8]
+    cav_mode = int(opts[0])
+    dtheta = 2.0 * math.pi / m
+    dz = length / (n - 1)
+    inv_t2 = 1.0 / (radius * radius * dtheta * dtheta)
+    inv_z2 = 1.0 / (dz * dz)
+    ge = np.empty((m, n))
+    gn = np.zeros((m, n))
+    rhs0 = np.empty((m, n))
+    assemble(geo, state, dh, mu, trig, ge, gn, rhs0)
+    free = np.empty((m, n), dtype=np.uint8)
+    scale = 0.0
+    for i in range(m):
+        for j in range(n):
+            a = abs(p[i, j])
+            if a > scale:
+                scale = a
+    thresh = p_cav + 1e-12 * scale
+    for i in range(m):
+        for j in range(n):
+            active = (cav_mode != 1) or (p[i, j] > thresh)
+            free[i, j] = 1 if (not fixed[i, j] and active) else 0
+    zero = np.zeros((m, n))
+    derivs = np.zeros((n_pert, 4))
+    iters = np.zeros(n_pert, dtype=np.int64)
+    resid = np.zeros(n_pert)
+    status = np.zeros(n_pert, dtype=np.int64)
+    dge = np.empty((m, n))
+    dgn = np.zeros((m, n))
+    drhs = np.empty((m, n))
+    coef = np.empty((6, m, n))
+    for k in range(n_pert):
+        # k: 0 x, 1 y, 2 vx, 3 vy, 4 tilt_x, 5 tilt_y, 6 vtilt_x, 7 vtilt_y
+        for i in range(m):
+            ct, st = trig[0, i], trig[1, i]
+            cte, ste = trig[2, i], trig[3, i]
+            ctw, stw = trig[4, i], trig[5, i]
+            ip = i + 1 if i < m - 1 else 0
+            for j in range(n):
+                z = -0.5 * length + j * dz
+                zn = z + 0.5 * dz
+                if k == 0 or k == 4:
+                    zz = 1.0 if k == 0 else z
+                    zzn = 1.0 if k == 0 else zn
+                    dhe, dhw, dhn = -zz * cte, -zz * ctw, -zzn * ct
+                elif k == 1 or k == 5:
+                    zz = 1.0 if k == 1 else z
+                    zzn = 1.0 if k == 1 else zn
+                    dhe, dhw, dhn = -zz * ste, -zz * stw, -zzn * st
+                else:
+                    dhe, dhw, dhn = 0.0, 0.0, 0.0
+                xj = x + tx * z
+                yj = y + ty * z
+                h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * cte - yj * ste
+                mu_e = 0.5 * (mu[i, j] + mu[ip, j])
+                dge[i, j] = 3.0 * h_e * h_e * dhe / (12.0 * mu_e) * inv_t2
+                if j < n - 1:
+                    h_n = (c + 0.5 * (dh[i, j] + dh[i, j + 1]) - (x + tx * zn) * ct
+                           - (y + ty * zn) * st)
+                    mu_n = 0.5 * (mu[i, j] + mu[i, j + 1])
+                    dgn[i, j] = 3.0 * h_n * h_n * dhn / (12.0 * mu_n) * inv_z2
+                if k == 2:
+                    dsq = -ct
+                elif k == 3:
+                    dsq = -st
+                elif k == 6:
+                    dsq = -z * ct
+                elif k == 7:
+                    dsq = -z * st
+                else:
+                    dsq = 0.0
+                drhs[i, j] = 0.5 * omega * (dhe - dhw) / dtheta + dsq
+        # rhs_k = d(rhs)/dq - (dA/dq) p   on free nodes
+        for i in range(m):
+            ip = i + 1 if i < m - 1 else 0
+            im = i - 1 if i > 0 else m - 1
+            for j in range(n):
+                if not free[i, j]:
+                    continue
+                ap = dge[i, j] * (p[ip, j] - p[i, j]) - dge[im, j] * (p[i, j] - p[im, j])
+                if j < n - 1:
+                    ap += dgn[i, j] * (p[i, j + 1] - p[i, j])
+                if j > 0:
+                    ap -= dgn[i, j - 1] * (p[i, j] - p[i, j - 1])
+                drhs[i, j] = drhs[i, j] - ap
+        _coefficients(ge, gn, drhs, free, zero, coef)
+        sym = int(opts[5]) if k < 4 else 0  # tilt perturbations are antisymmetric
+        if sym:
+            _fold_symmetric(coef)
+        dp = out_dp[k]
+        for i in range(m):
+            for j in range(n):
+                dp[i, j] = 0.0
+        it, st_k = sor_solve(dp, coef, 0, 0.0, opts[1], opts[2], int(opts[3]), trig, sym)
+        iters[k] = it
+        status[k] = st_k
+        resid[k] = residual_norm(dp, coef, 0, 0.0)
+        fx, fy, mx, my = integrate_force(dp, geo, trig)
+        derivs[k, 0] = fx
+        derivs[k, 1] = fy
+        derivs[k, 2] = mx
+        derivs[k, 3] = my
+    return derivs, iters, resid, status

@@ -1,0 +1,585 @@
+"""The journal-bearing model: forces, equilibrium, coefficients and Lund stability.
+
+:class:`JournalBearing` puts a finite-length Reynolds solver (``model='finite'``) or the
+closed-form short-bearing theory (``model='short'``) behind one interface:
+
+- ``force(x, y, vx, vy, speed)``: nonlinear film force on the journal (warm-started SOR),
+- ``coefficients_at(x, y, speed)``: the 8 stiffness and damping coefficients at a position,
+- ``equilibrium(load, speed)``: static equilibrium, film outputs, coefficients and Lund's
+  stability criterion as an :class:`OperatingPoint`,
+- ``sweep(load, speeds)``: equilibrium over a speed range.
+
+Frames and signs: ``docs/design/frames.md``. Units: SI throughout (speed in rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
+from uqrotor.physics.bearing.coefficients import (
+    LundStability,
+    dimensionless_coefficients,
+    load_frame,
+    lund_stability,
+)
+from uqrotor.physics.bearing.geometry import BearingGeometry
+from uqrotor.physics.bearing.grid import Grid, default_grid, parse_grid
+from uqrotor.physics.bearing.reynolds import ReynoldsProblem, ReynoldsSolution
+from uqrotor.validation import check_choice, check_finite, check_positive
+
+__all__ = ["MODELS", "OperatingPoint", "JournalBearing", "sommerfeld_number",
+           "threshold_crossing"]
+
+MODELS = ("finite", "short")
+
+#: journal positions beyond this eccentricity ratio are not attempted by the equilibrium search
+MAX_EQUILIBRIUM_ECCENTRICITY = 0.995
+#: Sommerfeld-number range the equilibrium search is validated on (tests/validation)
+VALIDATED_SOMMERFELD = (0.01, 20.0)
+
+
+def sommerfeld_number(viscosity, speed, length, diameter, clearance, load) -> float:
+    """``S = mu N L D (R/c)^2 / W`` with ``N`` in rev/s (speed given in rad/s)."""
+    n_rev = speed / (2.0 * math.pi)
+    return viscosity * n_rev * length * diameter * (0.5 * diameter / clearance) ** 2 / load
+
+
+@dataclass
+class OperatingPoint:
+    """Static equilibrium of a journal bearing and its linearised dynamics.
+
+    Attributes
+    ----------
+    speed : float
+        Spin speed Omega [rad/s].
+    load : ndarray (2,)
+        Static load applied to the journal [N], global frame.
+    position : ndarray (2,)
+        Journal centre (x, y) relative to the bush centre [m].
+    eccentricity_ratio : float
+        ``|position| / c``.
+    attitude_angle : float
+        Angle from the load line to the line of centres, in the rotation sense [rad].
+    sommerfeld_number : float
+        ``mu N L D (R/c)^2 / W`` (N in rev/s).
+    min_film_thickness : float
+        [m].
+    max_pressure : float
+        [Pa] (gauge).
+    friction_power : float
+        Viscous power loss [W] (striated-film shear in the cavitated zone).
+    side_flow : float
+        Axial leakage through both bearing ends [m^3/s].
+    stiffness, damping : ndarray (2, 2)
+        ``K = -dF/dq`` [N/m] and ``C = -dF/dq'`` [N s/m], global frame.
+    dimensionless : dict
+        Lund's ``Kxx .. Byy`` in the load frame (``K c/W``, ``B c Omega/W``).
+    stability : LundStability
+        Whirl frequency ratio and threshold speed for a journal mass W/g.
+    converged : bool
+        Newton met its tolerance (and every Reynolds solve converged).
+    iterations : int
+        Newton iterations.
+    reynolds_iterations : int
+        SOR sweeps of the final Reynolds solve.
+    residual : float
+        Final force imbalance ``|F + W| / |W|``.
+    pressure : ndarray or None
+        Pressure field of the final solve [Pa] (finite model).
+    """
+
+    speed: float
+    load: np.ndarray
+    position: np.ndarray
+    eccentricity_ratio: float
+    attitude_angle: float
+    sommerfeld_number: float
+    min_film_thickness: float
+    max_pressure: float
+    friction_power: float
+    side_flow: float
+    stiffness: np.ndarray
+    damping: np.ndarray
+    dimensionless: dict
+    stability: LundStability
+    converged: bool
+    iterations: int
+    reynolds_iterations: int
+    residual: float
+    pressure: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def x(self) -> float:
+        """Journal centre x [m]."""
+        return float(self.position[0])
+
+    @property
+    def y(self) -> float:
+        """Journal centre y [m]."""
+        return float(self.position[1])
+
+    @property
+    def attitude_angle_deg(self) -> float:
+        """Attitude angle [deg]."""
+        return math.degrees(self.attitude_angle)
+
+    @property
+    def speed_rpm(self) -> float:
+        """Spin speed [rev/min]."""
+        return self.speed * 60.0 / (2.0 * math.pi)
+
+    @property
+    def whirl_frequency_ratio(self) -> float:
+        """Lund's gamma (NaN when stable at all speeds)."""
+        return self.stability.whirl_frequency_ratio
+
+    @property
+    def threshold_speed_rpm(self) -> float:
+        """Lund's threshold speed for a journal mass W/g [rev/min] (inf: always stable)."""
+        return self.stability.threshold_speed * 60.0 / (2.0 * math.pi)
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (SI units, names carry the unit)."""
+        def num(v):
+            v = float(v)
+            return v if math.isfinite(v) else None
+
+        return {
+            "speed_rpm": num(self.speed_rpm),
+            "load_N": [num(v) for v in self.load],
+            "position_m": [num(v) for v in self.position],
+            "eccentricity_ratio": num(self.eccentricity_ratio),
+            "attitude_angle_deg": num(self.attitude_angle_deg),
+            "sommerfeld_number": num(self.sommerfeld_number),
+            "min_film_thickness_m": num(self.min_film_thickness),
+            "max_pressure_Pa": num(self.max_pressure),
+            "friction_power_W": num(self.friction_power),
+            "side_flow_m3_s": num(self.side_flow),
+            "stiffness_N_per_m": [[num(v) for v in row] for row in self.stiffness],
+            "damping_N_s_per_m": [[num(v) for v in row] for row in self.damping],
+            "dimensionless": {k: num(v) for k, v in self.dimensionless.items()},
+            "whirl_frequency_ratio": num(self.whirl_frequency_ratio),
+            "threshold_speed_rpm": num(self.threshold_speed_rpm),
+            "stable_at_all_speeds": self.stability.stable_at_all_speeds,
+            "converged": bool(self.converged),
+            "iterations": int(self.iterations),
+            "reynolds_iterations": int(self.reynolds_iterations),
+            "residual": num(self.residual),
+        }
+
+
+class JournalBearing:
+    """A plain journal bearing with a finite-length or short-bearing film model.
+
+    Parameters
+    ----------
+    geometry : BearingGeometry
+        Dimensions, layout and boundary pressures.
+    viscosity : float or ndarray
+        Dynamic viscosity [Pa s] (constant, or a nodal field on the grid for ``finite``).
+    model : {'finite', 'short'}
+        ``finite``: Reynolds equation by projected SOR on ``grid``; ``short``: Ocvirk's
+        closed form (pi-film, squeeze terms), ignores grooves and holes.
+    grid : Grid or str, optional
+        Reynolds grid, e.g. ``'64x16'``; default :func:`default_grid` (layout-aware).
+    cavitation : {'reynolds', 'none'}
+        Swift-Stieber projection or full Sommerfeld (finite model).
+    tolerance : float
+        Relative tolerance of each Reynolds solve (default 1e-5); Newton stops at 10x this.
+    max_iterations : int
+        SOR sweep limit per solve.
+
+    Examples
+    --------
+    >>> from uqrotor import BearingGeometry, JournalBearing
+    >>> g = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6)
+    >>> b = JournalBearing(g, viscosity=0.02)
+    >>> op = b.equilibrium(1373.0, speed=314.16)
+    >>> round(op.eccentricity_ratio, 2)
+    0.43
+    """
+
+    def __init__(self, geometry: BearingGeometry, viscosity, *, model: str = "finite",
+                 grid: Grid | str | None = None, cavitation: str = "reynolds",
+                 tolerance: float = 1e-5, max_iterations: int = 20000):
+        if not isinstance(geometry, BearingGeometry):
+            raise InvalidInputError(
+                f"geometry must be a BearingGeometry, got {type(geometry).__name__}")
+        self.geometry = geometry
+        self.model = check_choice("model", model, MODELS)
+        if isinstance(grid, str):
+            grid = parse_grid(grid)
+        self.grid = grid if grid is not None else default_grid(geometry)
+        if not isinstance(self.grid, Grid):
+            raise InvalidInputError(f"grid must be a Grid or 'MxN' text, got {grid!r}")
+        # the finite problem is built for both models: the short model uses its grid and
+        # post-processing for friction power and side flow
+        self.problem = ReynoldsProblem(geometry, self.grid, viscosity, cavitation=cavitation,
+                                       tolerance=tolerance, max_iterations=max_iterations)
+        if self.model == "short" and np.ndim(viscosity) != 0:
+            raise InvalidInputError("viscosity must be a constant for model 'short', got a field")
+        self.tolerance = self.problem.tolerance
+
+    @classmethod
+    def from_dimensions(cls, *, diameter, length, radial_clearance, viscosity,
+                        layout="full", groove_width_deg=20.0, model="finite", grid=None,
+                        **kwargs) -> JournalBearing:
+        """Build from plain numbers (SI units; ``groove_width_deg`` in degrees)."""
+        geometry = BearingGeometry(diameter=diameter, length=length,
+                                   radial_clearance=radial_clearance, layout=layout,
+                                   groove_width_deg=groove_width_deg)
+        return cls(geometry, viscosity, model=model, grid=grid, **kwargs)
+
+    # -- basic properties ---------------------------------------------------------------
+    @property
+    def radial_clearance(self) -> float:
+        """Radial clearance c [m]."""
+        return self.geometry.radial_clearance
+
+    @property
+    def viscosity(self) -> float:
+        """Mean viscosity [Pa s]."""
+        return float(np.mean(self.problem.viscosity))
+
+    def __repr__(self) -> str:
+        g = self.geometry
+        return (f"JournalBearing(D={g.diameter:g} m, L={g.length:g} m, c={g.radial_clearance:g} "
+                f"m, layout={g.layout!r}, model={self.model!r}, grid={self.grid})")
+
+    # -- forces -------------------------------------------------------------------------
+    def _check_position(self, x, y):
+        c = self.geometry.radial_clearance
+        eps = math.hypot(x, y) / c
+        if not eps < 1.0:
+            raise ContactError(
+                f"eccentricity ratio must be < 1, got {eps:.6g} (journal at x = {x:g} m, "
+                f"y = {y:g} m, clearance {c:g} m)")
+        return eps
+
+    def solve(self, x, y, vx=0.0, vy=0.0, speed=0.0, **kwargs) -> ReynoldsSolution:
+        """Full Reynolds solution (pressure field, force, convergence) at one journal state.
+
+        Only for ``model='finite'``; keyword arguments go to :meth:`ReynoldsProblem.solve`.
+        """
+        if self.model != "finite":
+            raise InvalidInputError(f"solve needs model 'finite', this bearing is {self.model!r}")
+        return self.problem.solve(x, y, vx, vy, speed, **kwargs)
+
+    def force(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> tuple[float, float]:
+        """Film force on the journal (Fx, Fy) [N], global frame; the fast path.
+
+        Parameters
+        ----------
+        x, y : float
+            Journal centre relative to the bush centre [m].
+        vx, vy : float
+            Journal centre velocity [m/s].
+        speed : float
+            Spin speed [rad/s].
+
+        The finite model warm-starts from its last converged field. Raises
+        :class:`~uqrotor.errors.ContactError` when ``eps >= 1`` and
+        :class:`~uqrotor.errors.ConvergenceError` when the SOR fails.
+        """
+        vals = (x, y, vx, vy, speed)
+        if not all(math.isfinite(v) for v in vals):
+            names = ("x", "y", "vx", "vy", "speed")
+            bad = next(k for k, v in zip(names, vals) if not math.isfinite(v))
+            raise InvalidInputError(f"{bad} must be finite, got {vals[names.index(bad)]}")
+        self._check_position(x, y)
+        if self.model == "short":
+            g = self.geometry
+            mu = float(self.problem.viscosity.flat[0])
+            return short_bearing_force(x, y, vx, vy, speed, g.radius, g.length,
+                                       g.radial_clearance, mu)
+        prob = self.problem
+        cold = prob._warm is None
+        p = prob.initial_pressure() if cold else prob._warm
+        state = np.array([x, y, 0.0, 0.0, vx, vy, 0.0, 0.0, speed])
+        fx, fy, _, _, it, res, status, hmin = prob._kernel(p, state, cold)
+        if status != 0:
+            prob.reset_warm_start()
+            # the full (validated, error-raising) path reports what went wrong
+            sol = prob.solve(x, y, vx, vy, speed, warm_start=False)
+            return float(sol.force[0]), float(sol.force[1])
+        prob._warm = p
+        return fx, fy
+
+    def coefficients_at(self, x, y, speed, *, vx=0.0, vy=0.0):
+        """Stiffness ``K = -dF/dq`` [N/m] and damping ``C = -dF/dq'`` [N s/m] at a state.
+
+        ``finite``: exact derivatives of the discrete solution (linearised Reynolds on the
+        frozen active set); ``short``: central differences of the closed form (step 1e-6 c,
+        truncation error ~1e-12 relative).
+        """
+        self._check_position(x, y)
+        if self.model == "short":
+            return self._short_coefficients(x, y, vx, vy, speed)
+        sol = self.problem.solve(x, y, vx, vy, speed)
+        return self._finite_coefficients(sol, x, y, vx, vy, speed)
+
+    def _finite_coefficients(self, sol, x, y, vx, vy, speed):
+        derivs, _, _ = self.problem.perturbations(sol, x, y, vx, vy, speed, n_pert=4)
+        k = -np.array([[derivs[0, 0], derivs[1, 0]], [derivs[0, 1], derivs[1, 1]]])
+        c = -np.array([[derivs[2, 0], derivs[3, 0]], [derivs[2, 1], derivs[3, 1]]])
+        return k, c
+
+    def _short_coefficients(self, x, y, vx, vy, speed):
+        g = self.geometry
+        mu = float(self.problem.viscosity.flat[0])
+        h = 1e-6 * g.radial_clearance
+        args = (speed, g.radius, g.length, g.radial_clearance, mu)
+        hv = h * max(abs(speed), 1.0)
+
+        def f(q):
+            return np.array(short_bearing_force(q[0], q[1], q[2], q[3], *args))
+
+        q0 = np.array([x, y, vx, vy], dtype=float)
+        steps = (h, h, hv, hv)
+        cols = []
+        for j in range(4):
+            dq = np.zeros(4)
+            dq[j] = steps[j]
+            cols.append((f(q0 + dq) - f(q0 - dq)) / (2.0 * steps[j]))
+        d = np.array(cols).T  # d[i, j] = dF_i/dq_j
+        return -d[:, :2], -d[:, 2:]
+
+    # -- equilibrium --------------------------------------------------------------------
+    def _load_vector(self, load) -> np.ndarray:
+        if np.ndim(load) == 0:
+            w = check_positive("load", load, "N")
+            return np.array([0.0, -w])
+        vec = np.asarray(load, dtype=float)
+        if vec.shape != (2,) or not np.all(np.isfinite(vec)) or not np.hypot(*vec) > 0:
+            raise InvalidInputError(
+                f"load must be a positive magnitude [N] or a finite non-zero (Wx, Wy) vector, "
+                f"got {load!r}")
+        return vec
+
+    def _short_guess(self, w_vec, speed, viscosity_scale=1.0):
+        """Short-bearing equilibrium for the load direction (rotation invariant model)."""
+        g = self.geometry
+        mu = float(np.mean(self.problem.viscosity)) * viscosity_scale
+        wmag = float(np.hypot(*w_vec))
+        eps, att, xd, yd, _, _ = short_bearing_equilibrium(wmag, speed, g.radius, g.length,
+                                                           g.radial_clearance, mu)
+        # rotate the downward-load solution onto the actual load direction
+        u = w_vec / wmag
+        rot = np.array([[-u[1], -u[0]], [u[0], -u[1]]])  # maps (0,-1) to u
+        return rot @ np.array([xd, yd])
+
+    def equilibrium(self, load, speed, *, initial_position=None,
+                    max_iterations: int = 60) -> OperatingPoint:
+        """Static equilibrium under ``load`` at ``speed``, with coefficients and stability.
+
+        Parameters
+        ----------
+        load : float or (2,) array_like
+            Magnitude [N] of a downward (-y) load, or the load vector applied to the journal.
+        speed : float
+            Spin speed [rad/s], > 0.
+        initial_position : (2,) array_like, optional
+            Start of the Newton search [m]; default: short-bearing estimate.
+
+        Newton on ``F(q) + W = 0`` with the exact Jacobian ``dF/dq`` from the linearised
+        Reynolds equation, steps limited to stay inside ``eps < 0.995`` and backtracked
+        when the imbalance grows. Raises :class:`~uqrotor.errors.EquilibriumError` (naming
+        the Sommerfeld number and the validated range) when it does not converge.
+        """
+        w_vec = self._load_vector(load)
+        omega = check_positive("speed", speed, "rad/s")
+        wmag = float(np.hypot(*w_vec))
+        g = self.geometry
+        mu_mean = float(np.mean(self.problem.viscosity))
+        s_num = sommerfeld_number(mu_mean, omega, g.length, g.diameter, g.radial_clearance,
+                                  wmag)
+        if self.model == "short":
+            return self._short_equilibrium(w_vec, omega, s_num)
+        c = g.radial_clearance
+        if initial_position is None:
+            ld = g.length_to_diameter
+            q = self._short_guess(w_vec, omega, 1.0 / (1.0 + 2.0 * ld * ld))
+        else:
+            q = np.asarray(initial_position, dtype=float).copy()
+            if q.shape != (2,) or not np.all(np.isfinite(q)):
+                raise InvalidInputError(
+                    f"initial_position must be a finite (x, y) pair [m], got {initial_position!r}")
+        if np.hypot(*q) / c > 0.95:
+            q *= 0.95 * c / np.hypot(*q)
+        newton_tol = 10.0 * self.tolerance
+        prob = self.problem
+        prob.reset_warm_start()
+
+        def imbalance(qq):
+            sol = prob.solve(qq[0], qq[1], 0.0, 0.0, omega)
+            return sol, sol.force + w_vec
+
+        try:
+            sol, r = imbalance(q)
+            rnorm = float(np.hypot(*r)) / wmag
+            it = 0
+            while rnorm > newton_tol:
+                if it >= max_iterations:
+                    raise EquilibriumError(
+                        f"equilibrium not found in {max_iterations} Newton iterations (force "
+                        f"imbalance {rnorm:.3g} of the load, eps {np.hypot(*q) / c:.4f}) at "
+                        f"S = {s_num:.4g}; validated for S in {VALIDATED_SOMMERFELD}")
+                it += 1
+                kmat, _ = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
+                step = np.linalg.solve(kmat, r)  # J = dF/dq = -K, dq = -J^-1 r = K^-1 r
+                alpha = 1.0
+                for _ in range(30):
+                    trial = q + alpha * step
+                    if np.hypot(*trial) / c < MAX_EQUILIBRIUM_ECCENTRICITY:
+                        try:
+                            sol_t, r_t = imbalance(trial)
+                        except ContactError:
+                            alpha *= 0.5
+                            continue
+                        rn_t = float(np.hypot(*r_t)) / wmag
+                        if rn_t < rnorm or alpha < 1e-3:
+                            break
+                    alpha *= 0.5
+                else:
+                    raise EquilibriumError(
+                        f"equilibrium search stalled at eps {np.hypot(*q) / c:.4f} (force "
+                        f"imbalance {rnorm:.3g} of the load) at S = {s_num:.4g}; validated for "
+                        f"S in {VALIDATED_SOMMERFELD}")
+                q, sol, r, rnorm = trial, sol_t, r_t, rn_t
+        except ConvergenceError as exc:
+            raise EquilibriumError(
+                f"equilibrium at S = {s_num:.4g} failed: {exc}") from exc
+        kmat, cmat = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
+        post = film_outputs(prob, sol.pressure, q, omega)
+        return self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post, True, it,
+                                     sol.iterations, rnorm, sol.pressure, sol.max_pressure,
+                                     sol.min_film_thickness)
+
+    def _short_equilibrium(self, w_vec, omega, s_num) -> OperatingPoint:
+        q = self._short_guess(w_vec, omega)
+        x, y = float(q[0]), float(q[1])
+        kmat, cmat = self._short_coefficients(x, y, 0.0, 0.0, omega)
+        f = np.array(self.force(x, y, 0.0, 0.0, omega))
+        wmag = float(np.hypot(*w_vec))
+        rnorm = float(np.hypot(*(f + w_vec))) / wmag
+        p = short_pressure_field(self.problem, x, y, omega)
+        post = film_outputs(self.problem, p, q, omega)
+        h = self.problem.geometry.radial_clearance * (1.0 - np.hypot(x, y) /
+                                                       self.radial_clearance)
+        return self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post,
+                                     rnorm < 1e-8, 0, 0, rnorm, p, float(p.max()), h)
+
+    def _operating_point(self, w_vec, omega, s_num, q, kmat, cmat, post, converged, it,
+                         sweeps, rnorm, pressure, pmax, hmin) -> OperatingPoint:
+        c = self.geometry.radial_clearance
+        dim = dimensionless_coefficients(kmat, cmat, w_vec, omega, c)
+        stab = lund_stability(dim, c)
+        t = load_frame(w_vec)
+        ql = t @ q  # components along and across the load
+        attitude = math.atan2(ql[1], ql[0])
+        return OperatingPoint(
+            speed=omega, load=w_vec.copy(), position=np.asarray(q, dtype=float).copy(),
+            eccentricity_ratio=float(np.hypot(*q)) / c, attitude_angle=attitude,
+            sommerfeld_number=s_num, min_film_thickness=float(hmin), max_pressure=float(pmax),
+            friction_power=post["friction_power"], side_flow=post["side_flow"],
+            stiffness=kmat, damping=cmat, dimensionless=dim, stability=stab,
+            converged=bool(converged), iterations=int(it), reynolds_iterations=int(sweeps),
+            residual=float(rnorm), pressure=pressure)
+
+    def sweep(self, load, speeds, *, progress=None) -> list[OperatingPoint]:
+        """Equilibrium at each speed [rad/s] (continuation from the previous point)."""
+        speeds = [check_finite("speeds", s, "rad/s") for s in np.atleast_1d(speeds)]
+        out = []
+        guess = None
+        for s in speeds:
+            op = self.equilibrium(load, s, initial_position=guess)
+            out.append(op)
+            guess = op.position
+            if progress is not None:
+                progress(op)
+        return out
+
+
+def threshold_crossing(points: list[OperatingPoint]) -> float:
+    """Onset speed [rad/s] where the running speed first exceeds Lund's threshold speed.
+
+    Linear interpolation of ``speed - threshold_speed`` between sweep points; NaN if the
+    sweep never crosses (stable throughout, or unstable from the first point).
+    """
+    prev = None
+    for op in points:
+        d = op.speed - op.stability.threshold_speed
+        if prev is not None and prev[1] < 0.0 <= d and math.isfinite(d):
+            s0, d0 = prev
+            return s0 + (op.speed - s0) * (-d0) / (d - d0)
+        prev = (op.speed, d)
+    return math.nan
+
+
+# -- film post-processing (both models) ---------------------------------------------------
+def short_pressure_field(problem: ReynoldsProblem, x, y, speed) -> np.ndarray:
+    """Short-bearing (Ocvirk) pi-film pressure on the problem's grid [Pa]."""
+    g = problem.geometry
+    th = problem.theta[:, None]
+    z = problem.z[None, :]
+    mu = float(problem.viscosity.flat[0])
+    h = g.radial_clearance - x * np.cos(th) - y * np.sin(th)
+    dhdth = x * np.sin(th) - y * np.cos(th)
+    p = 6.0 * mu * (0.5 * speed * dhdth) * (z**2 - 0.25 * g.length**2) / h**3
+    return np.maximum(p, 0.0)
+
+
+def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
+                 cavitated_shear: str = "striated") -> dict[str, float]:
+    """Friction power [W] and side leakage [m^3/s] from a pressure field (aligned journal).
+
+    Shear on the journal ``tau = mu Omega R / h * fill + h / (2R) dp/dtheta``. With
+    ``cavitated_shear='striated'`` (default, physical) the film in the cavitated zone fills the
+    fraction ``h_r / h`` of the gap (Couette flow continuity from the rupture line); with
+    ``'full'`` the gap is taken as full everywhere, the assumption behind Raimondi & Boyd's
+    friction variable (their table is reproduced that way: tests/validation). Side flow:
+    Poiseuille flux through both end rows, ``sum (h^3 / 12 mu) dp/dz R dtheta``.
+    """
+    check_choice("cavitated_shear", cavitated_shear, ("striated", "full"))
+    g = problem.geometry
+    m, n = pressure.shape
+    r = g.radius
+    th = problem.theta[:, None]
+    dth = 2.0 * math.pi / m
+    dz = g.length / (n - 1)
+    h = g.radial_clearance - q[0] * np.cos(th) - q[1] * np.sin(th) + problem.extra_thickness
+    mu = problem.viscosity
+    p = pressure
+    cav = (p <= g.cavitation_pressure + 1e-12 * max(float(np.max(np.abs(p))), 1.0))
+    cav &= ~problem.boundary.fixed.astype(bool)
+    fill = np.ones_like(p)
+    if cavitated_shear == "striated" and problem.cavitation == "reynolds" and cav.any():
+        for j in range(n):
+            col = cav[:, j]
+            if not col.any() or col.all():
+                continue
+            # walk around the circumference in the rotation sense from a full-film node
+            start = int(np.argmin(col))
+            h_r = h[start, j]
+            for k in range(1, m + 1):
+                i = (start + k) % m
+                if col[i]:
+                    fill[i, j] = min(h_r / h[i, j], 1.0)
+                else:
+                    h_r = h[i, j]
+    dpdth = (np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)) / (2.0 * dth)
+    tau = mu * speed * r / h * fill + h / (2.0 * r) * dpdth
+    w = np.ones(n)
+    w[[0, -1]] = 0.5
+    torque = float(np.sum(tau * w[None, :]) * r * r * dth * dz)
+    h_face0 = h[:, 0]
+    h_face1 = h[:, -1]
+    q0 = np.sum(h_face0**3 / (12.0 * mu[:, 0]) * (p[:, 1] - p[:, 0]) / dz) * r * dth
+    q1 = np.sum(h_face1**3 / (12.0 * mu[:, -1]) * (p[:, -2] - p[:, -1]) / dz) * r * dth
+    return {"friction_power": torque * speed, "side_flow": float(q0 + q1),
+            "friction_torque": torque}

@@ -1,0 +1,306 @@
+"""Python layer of the finite-length Reynolds solver: validated calls of the numba kernels.
+
+:class:`ReynoldsProblem` holds everything that does not change between solves of one bearing
+(grid, Dirichlet mask, viscosity field, packed geometry) so a solve costs one kernel call.
+:func:`optimal_relaxation` computes the SOR factor from the grid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+from uqrotor.kernels import reynolds as kr
+from uqrotor.physics.bearing.geometry import BearingGeometry
+from uqrotor.physics.bearing.grid import BoundaryConditions, Grid, build_boundary
+from uqrotor.validation import check_choice, check_finite, check_positive
+
+__all__ = [
+    "CAVITATION_MODELS",
+    "ReynoldsSolution",
+    "ReynoldsProblem",
+    "optimal_relaxation",
+]
+
+#: cavitation models: 'reynolds' = Swift-Stieber by projection, 'none' = full Sommerfeld
+CAVITATION_MODELS = {"none": 0, "reynolds": 1}
+
+
+def optimal_relaxation(geometry: BearingGeometry, grid: Grid) -> float:
+    """SOR over-relaxation factor from the grid (Young's formula for the model problem).
+
+    The Jacobi spectral radius of the 5-point operator on a rectangle of ``N_theta x N_z``
+    intervals is ``rho = (a cos(pi/N_theta) + b cos(pi/N_z)) / (a + b)`` with
+    ``a = 1/(R dtheta)^2``, ``b = 1/dz^2``; the optimum is ``2 / (1 + sqrt(1 - rho^2))``.
+    The circumferential extent is the pressurised zone: one pad between grooves, or half the
+    circumference for a full bearing whose film ruptures (about 180 deg of positive pressure).
+    """
+    m, n = grid.shape
+    dtheta = 2.0 * math.pi / m
+    dz = geometry.length / (n - 1)
+    a = 1.0 / (geometry.radius * dtheta) ** 2
+    b = 1.0 / dz**2
+    if geometry.layout == "two-axial-groove":
+        n_grooves = len(geometry.groove_centres_rad)
+        extent = 2.0 * math.pi / n_grooves - geometry.groove_width_rad
+    else:
+        extent = math.pi
+    n_t = max(extent / dtheta, 2.0)
+    rho = (a * math.cos(math.pi / n_t) + b * math.cos(math.pi / (n - 1))) / (a + b)
+    return 2.0 / (1.0 + math.sqrt(max(1.0 - rho * rho, 0.0)))
+
+
+@dataclass
+class ReynoldsSolution:
+    """Result of one Reynolds solve.
+
+    Attributes
+    ----------
+    pressure : ndarray (n_theta, n_axial)
+        Gauge pressure [Pa].
+    force : ndarray (2,)
+        Film force on the journal (Fx, Fy) [N], global frame.
+    moment : ndarray (2,)
+        Film moment on the journal (Mx, My) about the mid-plane centre [N m].
+    iterations : int
+        SOR sweeps.
+    residual : float
+        Final relative (projected) residual.
+    converged : bool
+        True if the residual and the force change met the tolerance.
+    min_film_thickness : float
+        [m].
+    max_pressure : float
+        [Pa].
+    """
+
+    pressure: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    iterations: int
+    residual: float
+    converged: bool
+    min_film_thickness: float
+    max_pressure: float
+
+    @property
+    def status(self) -> str:
+        """'converged' or 'not converged'."""
+        return "converged" if self.converged else "not converged"
+
+
+class ReynoldsProblem:
+    """A bearing's Reynolds problem on a fixed grid, ready for repeated warm-started solves.
+
+    Parameters
+    ----------
+    geometry : BearingGeometry
+    grid : Grid
+    viscosity : float or ndarray (n_theta, n_axial)
+        Dynamic viscosity [Pa s], constant or a nodal field.
+    cavitation : {'reynolds', 'none'}
+    tolerance : float
+        Relative tolerance of the stopping rule: largest SOR update / largest pressure and
+        relative force change between sweeps (default 1e-5: solver error ~1e-5 of the force,
+        far below the discretisation error of any practical grid; see bearing_numerics.md).
+    max_iterations : int
+        Maximum SOR sweeps per solve (default 20000).
+    extra_thickness : ndarray (n_theta, n_axial), optional
+        Film thickness added to the rigid-journal film [m] (profile, deformation).
+    """
+
+    def __init__(self, geometry: BearingGeometry, grid: Grid, viscosity, *,
+                 cavitation: str = "reynolds", tolerance: float = 1e-5,
+                 max_iterations: int = 20000, extra_thickness=None):
+        self.geometry = geometry
+        self.grid = grid
+        self.cavitation = check_choice("cavitation", cavitation, tuple(CAVITATION_MODELS))
+        self.tolerance = check_positive("tolerance", tolerance)
+        if not self.tolerance < 1e-2:
+            raise InvalidInputError(f"tolerance must be < 0.01, got {tolerance}")
+        self.max_iterations = int(check_positive("max_iterations", max_iterations))
+        self.boundary: BoundaryConditions = build_boundary(geometry, grid)
+        shape = grid.shape
+        self.extra_thickness = np.zeros(shape)
+        self.set_viscosity(viscosity)
+        if extra_thickness is not None:
+            dh = np.ascontiguousarray(extra_thickness, dtype=float)
+            if dh.shape != shape or not np.all(np.isfinite(dh)):
+                raise InvalidInputError(
+                    f"extra_thickness must be a finite array of shape {shape}, got shape "
+                    f"{dh.shape}")
+            self.extra_thickness = dh
+        self.omega_sor = optimal_relaxation(geometry, grid)
+        self.geo = np.array([geometry.radial_clearance, geometry.radius, geometry.length,
+                             self.boundary.theta0, geometry.cavitation_pressure])
+        self._opts = np.array([float(CAVITATION_MODELS[self.cavitation]), self.omega_sor,
+                               self.tolerance, float(self.max_iterations), 0.0, 0.0])
+        self.trig = kr.trig_tables(grid.n_theta, self.boundary.theta0)
+        self._work = np.empty((9,) + shape)
+        self._warm = None
+        self._update_symmetry()
+
+    # -- set-up --------------------------------------------------------------------------
+    def set_viscosity(self, viscosity) -> None:
+        """Replace the viscosity (constant [Pa s] or nodal field) used by later solves."""
+        shape = self.grid.shape
+        if np.ndim(viscosity) == 0:
+            mu = check_positive("viscosity", viscosity, "Pa s")
+            self.viscosity = np.full(shape, mu)
+        else:
+            arr = np.ascontiguousarray(viscosity, dtype=float)
+            if arr.shape != shape or not np.all(np.isfinite(arr)) or not np.all(arr > 0):
+                raise InvalidInputError(
+                    f"viscosity field must be finite, > 0 Pa s and of shape {shape}, got shape "
+                    f"{arr.shape}, min {np.min(arr) if arr.size else 'n/a'}")
+            self.viscosity = arr
+        if hasattr(self, "boundary"):
+            self._update_symmetry()
+
+    def _update_symmetry(self) -> None:
+        """Is the problem symmetric about the mid-plane for an aligned journal?"""
+        b = self.boundary
+        self.fields_symmetric = bool(
+            np.array_equal(b.fixed, b.fixed[:, ::-1])
+            and np.array_equal(b.pressure, b.pressure[:, ::-1])
+            and np.array_equal(self.viscosity, self.viscosity[:, ::-1])
+            and np.array_equal(self.extra_thickness, self.extra_thickness[:, ::-1]))
+
+    def initial_pressure(self) -> np.ndarray:
+        """A cold-start field: Dirichlet values at fixed nodes, zero elsewhere [Pa]."""
+        return self.boundary.pressure.copy()
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Node angles [rad]."""
+        return self.boundary.theta
+
+    @property
+    def z(self) -> np.ndarray:
+        """Node axial positions from the mid-plane [m]."""
+        n = self.grid.n_axial
+        return -0.5 * self.geometry.length + np.arange(n) * (self.geometry.length / (n - 1))
+
+    def state_vector(self, x, y, vx=0.0, vy=0.0, speed=0.0, tilt=(0.0, 0.0),
+                     tilt_rate=(0.0, 0.0)) -> np.ndarray:
+        """Validated packed kernel state ``[x, y, tx, ty, vx, vy, vtx, vty, omega]``."""
+        vals = [check_finite("x", x, "m"), check_finite("y", y, "m"),
+                check_finite("tilt_x", tilt[0], "rad"), check_finite("tilt_y", tilt[1], "rad"),
+                check_finite("vx", vx, "m/s"), check_finite("vy", vy, "m/s"),
+                check_finite("tilt_rate_x", tilt_rate[0], "rad/s"),
+                check_finite("tilt_rate_y", tilt_rate[1], "rad/s"),
+                check_finite("speed", speed, "rad/s")]
+        c = self.geometry.radial_clearance
+        eps = math.hypot(vals[0], vals[1]) / c
+        if eps >= 1.0:
+            raise ContactError(
+                f"eccentricity ratio must be < 1, got {eps:.6g} (journal at x = {vals[0]:g} m, "
+                f"y = {vals[1]:g} m, clearance {c:g} m)")
+        return np.array(vals)
+
+    # -- solves --------------------------------------------------------------------------
+    def solve(self, x, y, vx=0.0, vy=0.0, speed=0.0, *, tilt=(0.0, 0.0),
+              tilt_rate=(0.0, 0.0), pressure=None, warm_start=True,
+              raise_on_failure=True) -> ReynoldsSolution:
+        """Solve for the pressure field at one journal state.
+
+        Parameters
+        ----------
+        x, y : float
+            Journal centre relative to the bush centre at the mid-plane [m].
+        vx, vy : float
+            Journal centre velocity [m/s] (squeeze terms).
+        speed : float
+            Journal spin speed [rad/s].
+        tilt, tilt_rate : (float, float)
+            Journal axis slopes dx/dz, dy/dz [rad] and their rates [rad/s].
+        pressure : ndarray, optional
+            Warm-start field [Pa]; default: the last solution of this problem.
+        warm_start : bool
+            If False and no ``pressure`` is given, start cold (Dirichlet values, zeros).
+        raise_on_failure : bool
+            Raise ConvergenceError if the SOR does not converge (else flag it).
+
+        Returns
+        -------
+        ReynoldsSolution
+        """
+        state = self.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        cold = False
+        if pressure is not None:
+            p = np.array(pressure, dtype=float, order="C")
+            if p.shape != self.grid.shape or not np.all(np.isfinite(p)):
+                raise InvalidInputError(
+                    f"pressure must be a finite array of shape {self.grid.shape}, got shape "
+                    f"{p.shape}")
+        elif warm_start and self._warm is not None:
+            p = self._warm.copy()
+        else:
+            p = self.initial_pressure()
+            cold = True
+        out = self._kernel(p, state, cold)
+        fx, fy, mx, my, it, res, status, hmin = out
+        if status == kr.STATUS_CONTACT:
+            raise ContactError(
+                f"film thickness <= 0 somewhere (minimum {hmin:.3g} m) for journal state "
+                f"x = {x:g} m, y = {y:g} m, tilt = {tuple(tilt)} rad: the journal touches the bush")
+        converged = status == kr.STATUS_CONVERGED
+        if not converged and raise_on_failure:
+            raise ConvergenceError(
+                f"Reynolds SOR did not converge in {it} sweeps (relative residual {res:.3g}, "
+                f"tolerance {self.tolerance:g}) at x = {x:g} m, y = {y:g} m, speed = {speed:g} "
+                "rad/s; refine the grid or raise max_iterations",
+                iterations=int(it), residual=float(res))
+        if converged:
+            self._warm = p
+        return ReynoldsSolution(
+            pressure=p, force=np.array([fx, fy]), moment=np.array([mx, my]),
+            iterations=int(it), residual=float(res), converged=converged,
+            min_film_thickness=float(hmin), max_pressure=float(p.max()))
+
+    def _kernel(self, p, state, cold):
+        """One kernel call (no validation): the fast path for time stepping."""
+        opts = self._opts
+        opts[4] = 1.0 if cold else 0.0
+        opts[5] = 1.0 if (self.fields_symmetric and state[2] == 0.0 and state[3] == 0.0
+                          and state[6] == 0.0 and state[7] == 0.0) else 0.0
+        b = self.boundary
+        return kr.film_force(p, b.fixed, b.pressure, self.extra_thickness, self.viscosity,
+                             self.geo, state, opts, self.trig, self._work)
+
+    def reset_warm_start(self) -> None:
+        """Forget the last solution: the next solve starts cold."""
+        self._warm = None
+
+    def perturbations(self, solution: ReynoldsSolution, x, y, vx=0.0, vy=0.0, speed=0.0, *,
+                      tilt=(0.0, 0.0), tilt_rate=(0.0, 0.0), n_pert: int = 4):
+        """Derivatives of force and moment from the linearised Reynolds equation.
+
+        Returns
+        -------
+        derivs : ndarray (n_pert, 4)
+            ``d(Fx, Fy, Mx, My)/dq_k`` for ``q = [x, y, vx, vy, tilt_x, tilt_y, vtilt_x,
+            vtilt_y][:n_pert]`` [N/m, N s/m, N/rad, ...].
+        iterations : ndarray of int, residuals : ndarray
+        """
+        state = self.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        m, n = self.grid.shape
+        n_pert = int(n_pert)
+        if n_pert not in (4, 8):
+            raise InvalidInputError(f"n_pert must be 4 or 8, got {n_pert}")
+        dp = np.zeros((n_pert, m, n))
+        opts = self._opts.copy()
+        opts[5] = 1.0 if (self.fields_symmetric and not np.any(state[[2, 3, 6, 7]])) else 0.0
+        derivs, its, res, status = kr.film_perturbations(
+            solution.pressure, self.boundary.fixed, self.extra_thickness, self.viscosity,
+            self.geo, state, opts, self.trig, n_pert, dp)
+        if np.any(status != kr.STATUS_CONVERGED):
+            k = int(np.argmax(status != kr.STATUS_CONVERGED))
+            raise ConvergenceError(
+                f"linearised Reynolds solve {k} did not converge in {its[k]} sweeps (relative "
+                f"residual {res[k]:.3g}, tolerance {self.tolerance:g})",
+                iterations=int(its[k]), residual=float(res[k]))
+        return derivs, its, res
