@@ -1,0 +1,268 @@
+"""Linear analyses at the kinetostatic equilibrium: modes, Campbell, stability, unbalance.
+
+At spin speed ``Omega`` the bearings are linearised at the equilibrium (``K_b``, ``C_b``,
+speed-dependent) and the first-order form of
+``M q'' + (C + C_b + Omega G) q' + (K + K_b) q = f`` is solved as the eigenproblem of ::
+
+    A = [[0, I], [-M^-1 (K + K_b), -M^-1 (C + C_b + Omega G)]].
+
+Underdamped eigenvalues ``lambda = -zeta w_n + i w_d`` (``Im > 0``) are the modes, sorted by
+``w_d``. Critical speeds are the speeds where a damped natural frequency equals the running
+speed (1X); the stability threshold is the lowest speed where the largest real part of all
+eigenvalues crosses zero (bracketed on the speed grid, refined by ``scipy.optimize.brentq``);
+its whirl frequency is the imaginary part of that eigenvalue.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from uqrotor.errors import ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.physics.system import RotorSystem
+from uqrotor.solvers.equilibrium import solve_equilibrium
+from uqrotor.solvers.results import (
+    CampbellResult,
+    EquilibriumResult,
+    ModalResult,
+    StabilityResult,
+    UnbalanceResult,
+)
+from uqrotor.validation import check_array_finite, check_finite, check_int
+
+__all__ = [
+    "linearized_matrices",
+    "modal_analysis",
+    "campbell_diagram",
+    "critical_speeds",
+    "stability_threshold",
+    "unbalance_response",
+]
+
+#: |Re| below this fraction of the largest |lambda| counts as zero (rigid-body, undamped)
+_REAL_TOL = 1e-9
+
+
+def _equilibrium(system: RotorSystem, speed: float, initial=None) -> EquilibriumResult | None:
+    if not system.bearings:
+        return None
+    return solve_equilibrium(system, speed, initial=initial)
+
+
+def linearized_matrices(system: RotorSystem, speed: float,
+                        equilibrium: EquilibriumResult | None = None
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(M, C_total, K_total)`` at ``speed`` (rad/s), bearings linearised.
+
+    ``C_total = C + C_b + speed G`` and ``K_total = K + K_b`` with the bearing coefficients at
+    ``equilibrium`` (solved here when not given).
+    """
+    m = system.mass_matrix()
+    c = system.damping_matrix() + speed * system.gyroscopic_matrix()
+    k = system.stiffness_matrix()
+    if system.bearings:
+        eq = equilibrium if equilibrium is not None else _equilibrium(system, speed)
+        c = c + system.scatter_bearing_matrices(list(eq.damping))
+        k = k + system.scatter_bearing_matrices(list(eq.stiffness))
+    return m, c, k
+
+
+def _whirl(vec: np.ndarray, n_nodes: int) -> str:
+    t = vec[: 4 * n_nodes].reshape(n_nodes, 4)
+    s = np.sum(np.imag(np.conj(t[:, 0]) * t[:, 1]))
+    # x = Re(X e^{iwt}), y = Re(Y e^{iwt}) turns from +x to +y when Im(conj(X) Y) < 0
+    return "forward" if s < 0 else "backward"
+
+
+def _eig(m, c, k):
+    n = m.shape[0]
+    minv_k = np.linalg.solve(m, k)
+    minv_c = np.linalg.solve(m, c)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+    lam, vec = scipy.linalg.eig(a)
+    return lam, vec[:n]
+
+
+def modal_analysis(system: RotorSystem, speed: float, n_modes: int = 6, *,
+                   equilibrium: EquilibriumResult | None = None) -> ModalResult:
+    """Damped modes at spin ``speed`` (rad/s) about the kinetostatic equilibrium.
+
+    Parameters
+    ----------
+    system : RotorSystem
+    speed : float
+        rad/s.
+    n_modes : int
+        Number of underdamped modes kept (lowest damped natural frequencies).
+    equilibrium : EquilibriumResult, optional
+        Reuse a solved equilibrium (else solved here when the system has bearings).
+
+    Returns
+    -------
+    ModalResult
+    """
+    speed = check_finite("speed", speed, "rad/s")
+    check_int("n_modes", n_modes, 1)
+    m, c, k = linearized_matrices(system, speed, equilibrium)
+    lam, vec = _eig(m, c, k)
+    scale = np.max(np.abs(lam))
+    max_re = float(np.max(lam.real)) if lam.size else float("nan")
+    if abs(max_re) < _REAL_TOL * scale:
+        max_re = 0.0
+    under = np.where(lam.imag > _REAL_TOL * scale)[0]
+    order = under[np.argsort(lam.imag[under])][:n_modes]
+    nn = system.rotor.n_nodes
+    shapes = vec[:, order].T.copy()
+    for i in range(shapes.shape[0]):
+        t = shapes[i, : 4 * nn].reshape(nn, 4)[:, :2].ravel()
+        j = int(np.argmax(np.abs(t)))
+        ref = t[j] if abs(t[j]) > 0 else shapes[i, np.argmax(np.abs(shapes[i]))]
+        shapes[i] /= ref
+    whirl = [_whirl(v, nn) for v in shapes]
+    return ModalResult(speed=speed, eigenvalues=lam[order], mode_shapes=shapes, whirl=whirl,
+                       max_real_part=max_re, n_nodes=nn)
+
+
+def _speeds(speeds) -> np.ndarray:
+    s = check_array_finite("speeds", speeds)
+    if s.ndim != 1 or s.size < 1 or np.any(np.diff(s) <= 0):
+        raise InvalidInputError(f"speeds must be a 1-D increasing array (rad/s), got {speeds!r}")
+    return s
+
+
+def campbell_diagram(system: RotorSystem, speeds, n_modes: int = 6, *,
+                     config_text: str = "") -> CampbellResult:
+    """Modes over ``speeds`` (rad/s, increasing), equilibria warm-started speed to speed.
+
+    A speed whose equilibrium fails gets NaN eigenvalues and sets ``status`` 1 with the
+    speed in ``message`` (the other speeds are kept).
+    """
+    s = _speeds(speeds)
+    lam = np.full((s.size, n_modes), np.nan + 1j * np.nan)
+    whirl = np.full((s.size, n_modes), "", dtype=object)
+    max_re = np.full(s.size, np.nan)
+    status, failed = 0, []
+    q0 = None
+    for i, w in enumerate(s):
+        try:
+            eq = _equilibrium(system, w, q0)
+        except EquilibriumError:
+            status = 1
+            failed.append(w)
+            q0 = None
+            continue
+        if eq is not None:
+            q0 = eq.displacement
+        res = modal_analysis(system, w, n_modes, equilibrium=eq)
+        nm = res.eigenvalues.size
+        lam[i, :nm] = res.eigenvalues
+        whirl[i, :nm] = res.whirl
+        max_re[i] = res.max_real_part
+    msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"
+    return CampbellResult(s, lam, whirl.astype(str), max_re, status, msg, config_text)
+
+
+def critical_speeds(campbell: CampbellResult) -> np.ndarray:
+    """Speeds (rad/s) where a damped natural frequency crosses the 1X line.
+
+    Linear interpolation of ``w_d(Omega) - Omega`` between grid speeds, per mode index.
+    """
+    s = campbell.speeds
+    out = []
+    for j in range(campbell.eigenvalues.shape[1]):
+        g = campbell.eigenvalues[:, j].imag - s
+        for i in range(s.size - 1):
+            a, b = g[i], g[i + 1]
+            if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
+                out.append(s[i] + (s[i + 1] - s[i]) * a / (a - b))
+    return np.array(sorted(out))
+
+
+def _max_real(system: RotorSystem, speed: float, q0=None) -> tuple[float, complex, np.ndarray]:
+    eq = _equilibrium(system, speed, q0)
+    m, c, k = linearized_matrices(system, speed, eq)
+    lam, _ = _eig(m, c, k)
+    i = int(np.argmax(lam.real))
+    re = lam.real[i]
+    if abs(re) < _REAL_TOL * np.max(np.abs(lam)):
+        re = 0.0
+    return float(re), complex(lam[i]), (eq.displacement if eq is not None else None)
+
+
+def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
+                        xtol: float = 1e-6, config_text: str = "") -> StabilityResult:
+    """Stability threshold speed, whirl frequency and critical speeds over ``speeds``.
+
+    Parameters
+    ----------
+    system : RotorSystem
+    speeds : array_like
+        Increasing speed grid, rad/s; the threshold is bracketed on it and refined by
+        ``brentq`` to a relative ``xtol``.
+    n_modes : int
+        Modes kept in the Campbell data.
+
+    Returns
+    -------
+    StabilityResult
+        ``threshold_speed`` NaN (message "stable over ...") when no eigenvalue crosses
+        into the right half plane on the grid; "unstable at the lowest speed" when the
+        first grid speed is already unstable (threshold then NaN, ``status`` 4).
+    """
+    camp = campbell_diagram(system, speeds, n_modes, config_text=config_text)
+    crit = critical_speeds(camp)
+    s = camp.speeds
+    mr = camp.max_real_part
+    idx = np.where(np.isfinite(mr) & (mr > 0))[0]
+    if idx.size == 0:
+        return StabilityResult(np.nan, np.nan, crit, camp, status=camp.status,
+                               message=f"stable over {s[0]:.6g}-{s[-1]:.6g} rad/s")
+    i = int(idx[0])
+    if i == 0 or not np.isfinite(mr[i - 1]):
+        return StabilityResult(np.nan, np.nan, crit, camp, status=4,
+                               message=f"unstable at the lowest speed {s[i]:.6g} rad/s")
+    try:
+        thr = brentq(lambda w: _max_real(system, w)[0], s[i - 1], s[i], xtol=xtol * s[i],
+                     rtol=xtol)
+    except (ValueError, EquilibriumError) as exc:  # pragma: no cover - defensive
+        raise ConvergenceError(f"threshold refinement failed: {exc}") from None
+    _, lam, _ = _max_real(system, thr)
+    # the mode that goes unstable: nearest eigenvalue among the Campbell modes at s[i]
+    row = camp.eigenvalues[i]
+    mode = int(np.nanargmin(np.abs(row.imag - abs(lam.imag)))) if np.any(np.isfinite(row)) \
+        else -1
+    return StabilityResult(thr, abs(lam.imag) / (2 * np.pi), crit, camp, mode,
+                           status=camp.status, message="threshold found")
+
+
+def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:
+    """Steady 1X response to the system's unbalances over ``speeds`` (rad/s).
+
+    Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0`` at each speed with ``f0`` from
+    :meth:`RotorSystem.unbalance_force_shape` and the bearings linearised at the
+    equilibrium of that speed.
+    """
+    s = _speeds(speeds)
+    f0 = system.unbalance_force_shape()
+    nn = system.rotor.n_nodes
+    resp = np.full((s.size, nn, 2), np.nan + 0j)
+    probes = np.full((s.size, len(system.probes)), np.nan + 0j)
+    pv = np.array([system.probe_vector(p) for p in system.probes]).reshape(-1, system.n_dof)
+    status, failed, q0 = 0, [], None
+    for i, w in enumerate(s):
+        try:
+            eq = _equilibrium(system, w, q0)
+        except EquilibriumError:
+            status = 1
+            failed.append(w)
+            continue
+        if eq is not None:
+            q0 = eq.displacement
+        m, c, k = linearized_matrices(system, w, eq)
+        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0)
+        resp[i] = q[: 4 * nn].reshape(nn, 4)[:, :2]
+        probes[i] = pv @ q
+    msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"
+    return UnbalanceResult(s, resp, probes, [p.name for p in system.probes], status, msg,
+                           config_text)
