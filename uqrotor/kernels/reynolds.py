@@ -52,6 +52,7 @@ __all__ = [
     "assemble",
     "sor_solve",
     "integrate_force",
+    "axial_weights",
     "residual_norm",
     "film_force",
     "film_perturbations",
@@ -216,22 +217,44 @@ def _fold_symmetric(coef):
 
 
 @njit(cache=True)
+def axial_weights(n, dz):
+    """Composite Simpson weights on ``n`` equally spaced axial nodes (3/8 rule on the last
+    three intervals when ``n - 1`` is odd): exact for the parabolic axial pressure profile,
+    so the force carries only the discretisation error of the pressure itself."""
+    w = np.zeros(n)
+    k = n - 1
+    if k % 2 == 1:
+        last = k - 3
+        for j in (0, 1, 2, 3):
+            w[last + j] += (3.0 / 8.0) * dz * (1.0 if j in (0, 3) else 3.0)
+    else:
+        last = k
+    for j in range(0, last, 2):
+        w[j] += dz / 3.0
+        w[j + 1] += 4.0 * dz / 3.0
+        w[j + 2] += dz / 3.0
+    return w
+
+
+@njit(cache=True)
 def integrate_force(p, geo, trig):
     """Film force and moment on the journal from a pressure field.
 
-    Returns ``(Fx, Fy, Mx, My)`` [N, N m]: ``F = -int p (cos, sin) R dtheta dz`` (trapezoidal
-    in z, periodic sum in theta) and ``M = int r x dF`` about the mid-plane bush centre.
+    Returns ``(Fx, Fy, Mx, My)`` [N, N m]: ``F = -int p (cos, sin) R dtheta dz`` (periodic
+    trapezoid in theta, spectrally accurate; composite Simpson in z) and ``M = int r x dF``
+    about the mid-plane bush centre.
     """
     m, n = p.shape
     radius, length = geo[1], geo[2]
     dtheta = 2.0 * math.pi / m
     dz = length / (n - 1)
+    wz = axial_weights(n, dz)
     fx = 0.0
     fy = 0.0
     mx = 0.0
     my = 0.0
     for j in range(n):
-        w = 0.5 if (j == 0 or j == n - 1) else 1.0
+        w = wz[j]
         z = -0.5 * length + j * dz
         sx = 0.0
         sy = 0.0
@@ -242,7 +265,7 @@ def integrate_force(p, geo, trig):
         fy -= w * sy
         mx += w * z * sy
         my -= w * z * sx
-    a = radius * dtheta * dz
+    a = radius * dtheta
     return fx * a, fy * a, mx * a, my * a
 
 

@@ -69,18 +69,20 @@ def parse_grid(text: str) -> Grid:
 def default_grid(geometry: BearingGeometry) -> Grid:
     """The default grid: meets the validation tolerances of tests/validation at low cost.
 
-    ``full``: 64 x 16. ``two-axial-groove``: the smallest even ``n_theta >= 64`` whose spacing
-    puts nodes on both groove edges (72 for the 20 deg groove), with 16 axial nodes; the
-    measured errors against Lund & Thomsen (1978) are in docs/design/bearing_numerics.md.
+    ``full``: 64 x 17. ``two-axial-groove``: the smallest even ``n_theta >= 64`` whose spacing
+    puts nodes on both groove edges (72 for the 20 deg groove), with 17 axial nodes. An odd
+    axial count puts a node on the mid-plane and makes the axial force quadrature pure
+    Simpson (symmetric); the measured errors against Lund & Thomsen (1978) are in
+    docs/design/bearing_numerics.md.
     """
     if geometry.layout == "two-axial-groove":
         w = geometry.groove_width_deg
         for n in range(64, 400, 2):
             d = 360.0 / n
             if _is_multiple(w, d) and _pads_aligned(geometry, d):
-                return Grid(n, 16)
-        return Grid(128, 16)
-    return Grid(64, 16)
+                return Grid(n, 17)
+        return Grid(128, 17)
+    return Grid(64, 17)
 
 
 def _is_multiple(a: float, d: float) -> bool:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.kernels.reynolds import axial_weights
 from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
 from uqrotor.physics.bearing.coefficients import (
     LundStability,
@@ -574,9 +575,8 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
                     h_r = h[i, j]
     dpdth = (np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)) / (2.0 * dth)
     tau = mu * speed * r / h * fill + h / (2.0 * r) * dpdth
-    w = np.ones(n)
-    w[[0, -1]] = 0.5
-    torque = float(np.sum(tau * w[None, :]) * r * r * dth * dz)
+    w = axial_weights(n, dz)
+    torque = float(np.sum(tau * w[None, :]) * r * r * dth)
     h_face0 = h[:, 0]
     h_face1 = h[:, -1]
     q0 = np.sum(h_face0**3 / (12.0 * mu[:, 0]) * (p[:, 1] - p[:, 0]) / dz) * r * dth
