@@ -1,0 +1,355 @@
+"""Run a model over the samples of a design: locally (joblib/loky) or on Dask, with checkpoints.
+
+The runner sees a model only through the :class:`Model` protocol::
+
+    model.evaluate(params: dict[str, float], rng: numpy.random.Generator)
+        -> dict[str, float | numpy.ndarray]
+
+``params`` holds every parameter by name (fixed ones included); ``rng`` is built from the
+sample's own ``SeedSequence(entropy, spawn_key=(i,))`` (docs/design/rng.md), so a sample's
+result does not depend on the number of workers or on the order samples finish. A model may
+also have an ``outputs`` attribute, ``{name: OutputSpec}``, giving units, long names and the
+extra dimensions of array QoIs (without it every QoI is a scalar of units ``"1"``).
+
+Failures are data, not crashes. The status of a sample (:data:`uqrotor.storage.schema.
+STATUS_CODES`) is taken from what the model raises:
+
+=========================================  =====  ==========================================
+raised by ``evaluate``                     code   meaning
+=========================================  =====  ==========================================
+nothing                                    0      ok (or the ``status`` key it returned)
+``ConvergenceError`` (``EquilibriumError``)  1    a solve did not converge
+``ContactError``                           2      journal contact
+``TimeoutError``                           3      the model's wall-clock budget ran out
+any other ``Exception``                    4      other error (type and text in ``message``)
+=========================================  =====  ==========================================
+
+A model that handles failures itself may return ``"status"`` (int) and ``"message"`` (str)
+entries. Failed samples keep NaN QoIs; the campaign goes on.
+
+Execution backends (:func:`run_samples`): ``workers=1`` runs in-process; ``workers>1`` uses
+joblib's loky process pool; ``scheduler=<address or distributed.Client>`` sends samples to a
+Dask cluster, unchanged code. Completed samples are written in chunks (:class:`uqrotor.storage.
+netcdf.ChunkStore`, atomic renames) as they finish; with ``resume=True`` only the chunks not on
+disk are computed, and the merged dataset equals an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+import traceback
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+import xarray as xr
+
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+from uqrotor.storage.netcdf import ChunkStore, merge_chunks
+from uqrotor.storage.schema import SCHEMA_CAMPAIGN, STATUS_CODES, variable_attrs
+from uqrotor.validation import check_int
+
+__all__ = ["Model", "OutputSpec", "SampleResult", "evaluate_sample", "sample_rng",
+           "run_samples", "status_from_exception", "inputs_table"]
+
+
+@runtime_checkable
+class Model(Protocol):
+    """Anything with ``evaluate(params, rng) -> {qoi name: float or array}``."""
+
+    def evaluate(self, params: dict[str, float],
+                 rng: np.random.Generator) -> Mapping[str, Any]:  # pragma: no cover
+        ...
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """Description of one quantity of interest of a model.
+
+    Attributes
+    ----------
+    units : str
+        CF units string (``"m"``, ``"rad/s"``, ``"1"``).
+    long_name : str
+        Human-readable name for plots and reports.
+    dims : tuple of str
+        Dimensions after ``sample`` (``()`` for a scalar QoI).
+    shape : tuple of int
+        Sizes of ``dims`` (used to fill failed samples with NaN).
+    """
+
+    units: str = "1"
+    long_name: str = ""
+    dims: tuple[str, ...] = ()
+    shape: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class SampleResult:
+    """Outcome of one sample: QoI values (empty on failure), status code, message, wall time (s)."""
+
+    index: int
+    outputs: dict[str, Any]
+    status: int
+    message: str
+    wall_time: float
+
+
+def sample_rng(entropy: int, index: int) -> np.random.Generator:
+    """Generator of sample ``index``: ``SeedSequence(entropy, spawn_key=(index,))``."""
+    return np.random.default_rng(np.random.SeedSequence(entropy, spawn_key=(int(index),)))
+
+
+def status_from_exception(exc: BaseException) -> int:
+    """Status code of a failed sample (see the module docstring)."""
+    if isinstance(exc, ConvergenceError):
+        return 1
+    if isinstance(exc, ContactError):
+        return 2
+    if isinstance(exc, TimeoutError):
+        return 3
+    return 4
+
+
+def evaluate_sample(model: Model, index: int, params: dict[str, float],
+                    entropy: int) -> SampleResult:
+    """Evaluate one sample, catching failures into a status (runs on the workers)."""
+    t0 = time.perf_counter()
+    try:
+        out = dict(model.evaluate(dict(params), sample_rng(entropy, index)))
+    except Exception as exc:  # noqa: BLE001 - every failure becomes a recorded status
+        last = traceback.extract_tb(exc.__traceback__)[-1:] or None
+        where = f" (at {last[0].filename}:{last[0].lineno})" if last else ""
+        return SampleResult(index, {}, status_from_exception(exc),
+                            f"{type(exc).__name__}: {exc}{where}", time.perf_counter() - t0)
+    status = int(out.pop("status", 0))
+    message = str(out.pop("message", STATUS_CODES.get(status, "")))
+    if status not in STATUS_CODES:
+        status, message = 4, f"model returned unknown status {status}: {message}"
+    return SampleResult(index, out, status, message, time.perf_counter() - t0)
+
+
+def _evaluate_batch(model: Model, items: list[tuple[int, dict[str, float]]],
+                    entropy: int) -> list[SampleResult]:
+    return [evaluate_sample(model, i, p, entropy) for i, p in items]
+
+
+def inputs_table(inputs: Mapping[str, Sequence[float]] | Sequence[Mapping[str, float]],
+                 ) -> list[dict[str, float]]:
+    """Normalise ``{name: (n,) values}`` or ``[{name: value}, ...]`` to a list of dicts."""
+    if isinstance(inputs, Mapping):
+        arrays = {k: np.asarray(v, dtype=float).reshape(-1) for k, v in inputs.items()}
+        sizes = {a.size for a in arrays.values()}
+        if len(sizes) != 1:
+            raise InvalidInputError(f"inputs must have the same length for every parameter, "
+                                    f"got lengths {sorted(sizes)}")
+        n = sizes.pop()
+        return [{k: float(a[i]) for k, a in arrays.items()} for i in range(n)]
+    return [{k: float(v) for k, v in row.items()} for row in inputs]
+
+
+# ---------------------------------------------------------------------------------------------
+# executors: each yields SampleResults in any order
+# ---------------------------------------------------------------------------------------------
+def _batches(items: list, size: int) -> list[list]:
+    return [items[k:k + size] for k in range(0, len(items), size)]
+
+
+def _run_serial(model, items, entropy) -> Iterator[SampleResult]:
+    for i, p in items:
+        yield evaluate_sample(model, i, p, entropy)
+
+
+def _run_joblib(model, items, entropy, workers, batch) -> Iterator[SampleResult]:
+    from joblib import Parallel, delayed
+
+    par = Parallel(n_jobs=workers, backend="loky", return_as="generator_unordered")
+    for results in par(delayed(_evaluate_batch)(model, b, entropy)
+                       for b in _batches(items, batch)):
+        yield from results
+
+
+def _run_dask(model, items, entropy, scheduler, batch) -> Iterator[SampleResult]:
+    from distributed import Client, as_completed
+
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    try:
+        model_future = client.scatter(model, broadcast=True)
+        futures = [client.submit(_evaluate_batch, model_future, b, entropy, pure=False)
+                   for b in _batches(items, batch)]
+        for fut in as_completed(futures):
+            yield from fut.result()
+    finally:
+        if own:
+            client.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# chunk datasets
+# ---------------------------------------------------------------------------------------------
+def _chunk_dataset(results: list[SampleResult], rows: list[dict[str, float]],
+                   specs: Mapping[str, OutputSpec], input_attrs: Mapping[str, Mapping[str, str]],
+                   fingerprint: str) -> xr.Dataset:
+    results = sorted(results, key=lambda r: r.index)
+    idx = np.array([r.index for r in results], dtype=np.int64)
+    data: dict[str, Any] = {}
+    for name in rows[0]:
+        attrs = {"units": "1", "long_name": f"input {name}"}
+        attrs.update(input_attrs.get(name, {}))
+        data[f"input_{name}"] = ("sample", np.array([rows[k][name] for k in range(len(rows))]),
+                                 attrs)
+    names = list(specs)
+    for r in results:
+        names += [n for n in r.outputs if n not in names]
+    for name in names:
+        spec = specs.get(name)
+        ok = [np.asarray(r.outputs[name], dtype=float) for r in results if name in r.outputs]
+        if spec is None:
+            shape = ok[0].shape if ok else ()
+            spec = OutputSpec(dims=tuple(f"{name}_dim{k}" for k in range(len(shape))),
+                              shape=shape)
+        vals = np.full((len(results), *spec.shape), np.nan)
+        for k, r in enumerate(results):
+            if name in r.outputs:
+                v = np.asarray(r.outputs[name], dtype=float)
+                if v.shape != tuple(spec.shape):
+                    raise InvalidInputError(f"model output {name!r} must have shape "
+                                            f"{tuple(spec.shape)}, got {v.shape} (sample "
+                                            f"{r.index})")
+                vals[k] = v
+        data[name] = (("sample", *spec.dims), vals,
+                      {"units": spec.units, "long_name": spec.long_name or name})
+    data["status"] = ("sample", np.array([r.status for r in results], dtype=np.int32),
+                      variable_attrs("campaign", "status"))
+    data["message"] = ("sample", np.array([r.message for r in results], dtype=object),
+                       variable_attrs("campaign", "message"))
+    return xr.Dataset(data, coords={"sample": ("sample", idx, {"units": "1",
+                                                               "long_name": "sample index"})},
+                      attrs={"uqrotor_schema": SCHEMA_CAMPAIGN, "run_fingerprint": fingerprint})
+
+
+def run_fingerprint(rows: list[dict[str, float]], entropy: int, extra: str = "") -> str:
+    """Hash of the inputs, seed and ``extra`` (model description): resume refuses a mismatch."""
+    h = hashlib.sha256()
+    h.update(str(int(entropy)).encode())
+    h.update(extra.encode())
+    for row in rows:
+        h.update(repr(sorted(row.items())).encode())
+    return h.hexdigest()[:16]
+
+
+def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
+                scheduler: Any = None, store: ChunkStore | None = None, chunk_size: int = 64,
+                resume: bool = False, progress: bool = True,
+                input_attrs: Mapping[str, Mapping[str, str]] | None = None,
+                model_description: str = "") -> xr.Dataset:
+    """Evaluate ``model`` on every sample and return the ``campaign/1`` dataset.
+
+    Parameters
+    ----------
+    model : Model
+        Picklable (cloudpickle) object with ``evaluate(params, rng)``.
+    inputs : mapping of str to array or sequence of mappings
+        The samples' parameter values (fixed parameters included), by name.
+    seed_entropy : int
+        Entropy of the campaign's root ``SeedSequence`` (>= 0).
+    workers : int
+        Local processes (1: in-process, no pool). Ignored when ``scheduler`` is given.
+    scheduler : str or distributed.Client, optional
+        Address of a Dask scheduler (``"tcp://host:8786"``) or a client; samples run there.
+    store : ChunkStore, optional
+        Checkpoint folder; without it chunks stay in memory.
+    chunk_size : int
+        Samples per checkpoint chunk.
+    resume : bool
+        Keep the chunks already in ``store`` (they must come from the same inputs and seed)
+        and compute only the others. Without ``resume`` a non-empty store is an error.
+    progress : bool
+        Show a tqdm progress bar with ETA (on stderr).
+    input_attrs : mapping, optional
+        ``{name: {"units": ..., "long_name": ...}}`` of the inputs.
+    model_description : str
+        Text identifying the model (part of the resume fingerprint).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``campaign/1`` over ``sample`` (no provenance attributes: the caller adds them).
+
+    Raises
+    ------
+    InvalidInputError
+        Bad arguments, a non-empty store without ``resume``, chunks of another run.
+    """
+    rows = inputs_table(inputs)
+    n = len(rows)
+    check_int("samples", n, minimum=1)
+    entropy = check_int("seed_entropy", seed_entropy, minimum=0)
+    workers = check_int("workers", workers, minimum=1)
+    chunk_size = check_int("chunk_size", chunk_size, minimum=1)
+    specs = dict(getattr(model, "outputs", None) or {})
+    input_attrs = dict(input_attrs or {})
+    fingerprint = run_fingerprint(rows, entropy, f"{model_description}|chunk={chunk_size}")
+    chunks: dict[int, xr.Dataset] = {}
+    done_chunks: set[int] = set()
+    if store is not None:
+        existing = store.completed_chunks()
+        if existing and not resume:
+            raise InvalidInputError(
+                f"checkpoint folder {str(store.directory)!r} must be empty unless resuming, "
+                f"got {len(existing)} chunk files (use resume, or delete the folder)")
+        if existing:
+            found = store.read_chunk(existing[0]).attrs.get("run_fingerprint")
+            if found != fingerprint:
+                raise InvalidInputError(
+                    f"checkpoint folder {str(store.directory)!r} must hold chunks of this "
+                    f"campaign (fingerprint {fingerprint}), got {found!r}: the config, seed or "
+                    "samples changed; delete the folder to start again")
+            done_chunks = {f // chunk_size for f in existing}
+    n_chunks = math.ceil(n / chunk_size)
+    todo = [k for k in range(n_chunks) if k not in done_chunks]
+    items = [(i, rows[i]) for k in todo for i in range(k * chunk_size,
+                                                       min(n, (k + 1) * chunk_size))]
+    n_workers = workers if scheduler is None else 8
+    batch = max(1, min(chunk_size, math.ceil(len(items) / (4 * n_workers)) if items else 1))
+    if scheduler is not None:
+        stream = _run_dask(model, items, entropy, scheduler, batch)
+    elif workers > 1 and len(items) > 1:
+        stream = _run_joblib(model, items, entropy, workers, batch)
+    else:
+        stream = _run_serial(model, items, entropy)
+    from tqdm.auto import tqdm
+
+    pending: dict[int, list[SampleResult]] = {k: [] for k in todo}
+    bar = tqdm(total=n, initial=n - len(items), unit="sample", desc="campaign",
+               disable=not progress, mininterval=0.5, smoothing=0.1)
+    n_failed = 0
+    try:
+        for res in stream:
+            k = res.index // chunk_size
+            pending[k].append(res)
+            n_failed += res.status != 0
+            bar.update(1)
+            if n_failed:
+                bar.set_postfix(failed=n_failed, refresh=False)
+            lo, hi = k * chunk_size, min(n, (k + 1) * chunk_size)
+            if len(pending[k]) == hi - lo:
+                ds = _chunk_dataset(pending.pop(k), rows[lo:hi], specs, input_attrs,
+                                    fingerprint)
+                if store is not None:
+                    store.write_chunk(ds)
+                else:
+                    chunks[k] = ds
+    finally:
+        bar.close()
+    if store is not None:
+        out = store.merged()
+    else:
+        out = merge_chunks(chunks[k] for k in sorted(chunks))
+    out.attrs["uqrotor_schema"] = SCHEMA_CAMPAIGN
+    out.attrs["run_fingerprint"] = fingerprint
+    return out
