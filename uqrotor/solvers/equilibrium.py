@@ -47,8 +47,12 @@ def _initial_guess(system: RotorSystem, k: np.ndarray, f: np.ndarray,
     r, _ = system.bearing_relative_state(q)
     for i, (b, jx, jy, _, _) in enumerate(system.bearing_attachments()):
         load = k0[i] @ r[i]  # force the rest of the system applies to the journal
-        eq = b.equilibrium(tuple(load), speed)
-        q[[jx, jy]] += np.array([eq.x, eq.y]) - r[i]
+        if np.hypot(*load) <= 1e-12 * scale:
+            pos = np.zeros(2)  # unloaded bearing (vertical rotor): centred journal
+        else:
+            eq = b.equilibrium(tuple(load), speed)
+            pos = np.array([eq.x, eq.y])
+        q[[jx, jy]] += pos - r[i]
     return q
 
 
@@ -64,8 +68,9 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
         Spin speed, rad/s (> 0 when the system has journal bearings: a film at rest carries
         no load).
     tol : float
-        Convergence when ``||R|| <= tol (||f_static|| + max|K| c_min)`` and the last Newton
-        step is below ``tol`` times the smallest clearance.
+        Convergence when ``||R|| <= tol_eff (||f_static|| + 1e-6 max|K| c_min)`` after at
+        least one Newton step; ``tol_eff = max(tol, 10 * bearing.tolerance)`` for bearings
+        that solve their film iteratively (attribute ``tolerance``, relative force accuracy).
     max_iterations : int
     initial : ndarray, optional
         Starting DOF vector (e.g. the equilibrium at a neighbouring speed).
@@ -100,6 +105,9 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
     c_min = min([b.bearing.radial_clearance for b in system.bearings], default=1e-3)
     fscale = np.linalg.norm(f) + np.max(np.abs(np.diag(k))) * c_min * 1e-6
 
+    tol_eff = max([tol] + [10.0 * float(getattr(b.bearing, "tolerance", 0.0))
+                           for b in system.bearings])
+
     def residual(qv):
         return k @ qv - f - system.bearing_force_vector(qv, None, speed)
 
@@ -109,9 +117,8 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
     res = residual(q)
     rnorm = np.linalg.norm(res) / fscale
     it = 0
-    step_norm = np.inf
     while it < max_iterations:
-        if rnorm <= tol and step_norm <= tol * c_min * 10:
+        if it > 0 and rnorm <= tol_eff:
             break
         kb, _ = system.bearing_matrices(q, speed)
         try:
@@ -125,21 +132,19 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
             if np.all(_eccentricities(system, qn) < _MAX_ECC):
                 rn = residual(qn)
                 rn_norm = np.linalg.norm(rn) / fscale
-                if np.isfinite(rn_norm) and (rn_norm < rnorm or rnorm <= tol
-                                             or rn_norm <= 10 * tol):
+                if np.isfinite(rn_norm) and (rn_norm < rnorm or rn_norm <= tol_eff):
                     break
             alpha *= 0.5
         else:
             raise EquilibriumError(
                 f"line search failed at Newton iteration {it} (residual {rnorm:.3g})",
                 iterations=it, residual=rnorm)
-        step_norm = alpha * np.max(np.abs(dq[: system.rotor.n_dof: 1])) if len(dq) else 0.0
         q, res, rnorm = qn, rn, rn_norm
         it += 1
     else:
         raise EquilibriumError(
             f"Newton did not converge in {max_iterations} iterations "
-            f"(residual {rnorm:.3g} > tol {tol:g})", iterations=it, residual=rnorm)
+            f"(residual {rnorm:.3g} > tol {tol_eff:g})", iterations=it, residual=rnorm)
     r, _ = system.bearing_relative_state(q)
     forces = system.bearing_forces(q, None, speed)
     ks, cs = system.bearing_coefficients(q, speed) if nb else ([], [])

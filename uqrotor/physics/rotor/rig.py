@@ -1,0 +1,400 @@
+"""Rig description files (TOML, SI units) -> :class:`~uqrotor.physics.system.RotorSystem`.
+
+The schema is documented in docs/design/rotor_model.md; every error names the file and the
+key (:class:`uqrotor.errors.ConfigError`). Entry points: :func:`load_rig` (path),
+:func:`parse_rig` (already parsed dict) and :func:`build_bearing` (one ``[[bearings]]``
+table -> a bearing object following the bearing protocol).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
+from uqrotor.physics.rotor.material import Material
+from uqrotor.physics.rotor.rotor import Rotor
+from uqrotor.physics.rotor.supports import (
+    BearingSupport,
+    Pedestal,
+    Probe,
+    SpringSupport,
+    StaticLoad,
+    Unbalance,
+)
+from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
+
+__all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS"]
+
+BEARING_MODELS = ("finite", "short")
+LAYOUTS = ("full", "two-axial-groove")
+ORIENTATIONS = ("horizontal", "vertical")
+
+_TOP_KEYS = {"rig", "material", "materials", "shaft", "damping", "disks", "point_masses",
+             "bearings", "supports", "pedestals", "unbalances", "static_loads", "probes",
+             "speed"}
+
+
+@dataclass
+class Rig:
+    """A parsed rig: the system plus metadata and the analysis speed settings.
+
+    Attributes
+    ----------
+    system : RotorSystem
+    name, source : str
+        Rig name and the publication it follows.
+    assumed : list of str
+        Values the source does not give (and what was assumed).
+    orientation : str
+        "horizontal" (gravity along -y) or "vertical" (no gravity in the lateral plane).
+    speed_range : (float, float)
+        Default analysis speed range, rad/s.
+    n_speeds : int
+        Default number of grid speeds.
+    operating_speed : float
+        Default single speed (static, modal), rad/s.
+    config_text : str
+        The file text (provenance).
+    file : str
+    """
+
+    system: RotorSystem
+    name: str
+    source: str
+    assumed: list[str]
+    orientation: str
+    speed_range: tuple[float, float]
+    n_speeds: int
+    operating_speed: float
+    config_text: str = ""
+    file: str = "<dict>"
+    bearing_sections: list[dict] = field(default_factory=list)
+
+
+class _Reader:
+    """Typed access to TOML tables that raises ConfigError(file, key)."""
+
+    def __init__(self, file: str):
+        self.file = file
+
+    def error(self, key: str, msg: str) -> ConfigError:
+        return ConfigError(msg, file=self.file, key=key)
+
+    def table(self, data: dict, key: str, path: str, required: bool = False) -> dict:
+        v = data.get(key)
+        if v is None:
+            if required:
+                raise self.error(f"{path}{key}", "table is missing")
+            return {}
+        if not isinstance(v, dict):
+            raise self.error(f"{path}{key}", f"must be a table, got {v!r}")
+        return v
+
+    def array_of_tables(self, data: dict, key: str) -> list[dict]:
+        v = data.get(key, [])
+        if not isinstance(v, list) or not all(isinstance(t, dict) for t in v):
+            raise self.error(key, f"must be an array of tables ([[{key}]]), got {v!r}")
+        return v
+
+    def number(self, t: dict, key: str, path: str, *, default: Any = None, positive=False,
+               nonnegative=False) -> float:
+        full = f"{path}.{key}" if path else key
+        if key not in t:
+            if default is None:
+                raise self.error(full, "is required (a number in SI units)")
+            return default
+        v = t[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise self.error(full, f"must be a finite number, got {v!r}")
+        if positive and not v > 0:
+            raise self.error(full, f"must be > 0, got {v!r}")
+        if nonnegative and v < 0:
+            raise self.error(full, f"must be >= 0, got {v!r}")
+        return float(v)
+
+    def numbers(self, t: dict, key: str, path: str, default: Any = None) -> Any:
+        """A number, a list of numbers or a nested 2x2 list."""
+        full = f"{path}.{key}"
+        if key not in t:
+            if default is None:
+                raise self.error(full, "is required")
+            return default
+        v = t[key]
+        try:
+            arr = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise self.error(full, f"must be a number or an array of numbers, got {v!r}") \
+                from None
+        if not np.all(np.isfinite(arr)):
+            raise self.error(full, f"must contain finite numbers, got {v!r}")
+        return arr.tolist() if arr.ndim else float(arr)
+
+    def string(self, t: dict, key: str, path: str, *, default: str | None = None,
+               choices: tuple[str, ...] | None = None) -> str:
+        full = f"{path}.{key}" if path else key
+        if key not in t:
+            if default is None:
+                raise self.error(full, "is required (a string)")
+            return default
+        v = t[key]
+        if not isinstance(v, str):
+            raise self.error(full, f"must be a string, got {v!r}")
+        if choices is not None and v not in choices:
+            allowed = ", ".join(repr(c) for c in choices)
+            raise self.error(full, f"must be one of {allowed}, got {v!r}")
+        return v
+
+    def boolean(self, t: dict, key: str, path: str, default: bool) -> bool:
+        v = t.get(key, default)
+        if not isinstance(v, bool):
+            raise self.error(f"{path}.{key}", f"must be true or false, got {v!r}")
+        return v
+
+
+def _material(rd: _Reader, t: dict, path: str) -> Material:
+    try:
+        return Material(
+            youngs_modulus=rd.number(t, "youngs_modulus", path, positive=True),
+            density=rd.number(t, "density", path, positive=True),
+            poisson_ratio=(rd.number(t, "poisson_ratio", path) if "poisson_ratio" in t
+                           else None),
+            shear_modulus=(rd.number(t, "shear_modulus", path, positive=True)
+                           if "shear_modulus" in t else None),
+            name=rd.string(t, "name", path, default="material"))
+    except InvalidInputError as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise rd.error(path, str(exc)) from None
+
+
+def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings"):
+    """Build a bearing (bearing protocol) from one rig ``[[bearings]]`` table.
+
+    Keys (SI): ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` (required);
+    ``layout`` ("full" | "two-axial-groove", default "full"), ``groove_width_deg``
+    (default 20), ``model`` ("finite" | "short", default "finite"), ``grid`` (e.g. "64x16",
+    finite model only). Returns :class:`uqrotor.physics.bearing.JournalBearing`.
+    """
+    from uqrotor.physics.bearing import JournalBearing
+
+    rd = _Reader(file)
+    d = rd.number(section, "diameter", key, positive=True)
+    ln = rd.number(section, "length", key, positive=True)
+    c = rd.number(section, "radial_clearance", key, positive=True)
+    mu = rd.number(section, "viscosity", key, positive=True)
+    layout = rd.string(section, "layout", key, default="full", choices=LAYOUTS)
+    groove = rd.number(section, "groove_width_deg", key, default=20.0, positive=True)
+    model = rd.string(section, "model", key, default="finite", choices=BEARING_MODELS)
+    grid = section.get("grid")
+    if grid is not None and not isinstance(grid, str):
+        raise rd.error(f"{key}.grid", f"must be a string like '64x16', got {grid!r}")
+    try:
+        return JournalBearing.from_dimensions(diameter=d, length=ln, radial_clearance=c,
+                                              viscosity=mu, layout=layout,
+                                              groove_width_deg=groove, model=model, grid=grid)
+    except InvalidInputError as exc:
+        raise rd.error(key, str(exc)) from None
+
+
+def _node(rd: _Reader, t: dict, path: str, rotor: Rotor) -> int:
+    if "node" in t and "position" in t:
+        raise rd.error(path, "give either node or position, not both")
+    if "node" in t:
+        v = t["node"]
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < rotor.n_nodes:
+            raise rd.error(f"{path}.node",
+                           f"must be an integer in [0, {rotor.n_nodes - 1}], got {v!r}")
+        return v
+    z = rd.number(t, "position", path)
+    try:
+        return rotor.node_at(z, tol=1e-6)
+    except InvalidInputError as exc:
+        raise rd.error(f"{path}.position", str(exc)) from None
+
+
+def _build(rd: _Reader, what: str, fn, *args, **kwargs):
+    try:
+        return fn(*args, **kwargs)
+    except ConfigError:
+        raise
+    except InvalidInputError as exc:
+        raise rd.error(what, str(exc)) from None
+
+
+def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig:
+    """Build a :class:`Rig` from a parsed TOML document (see docs/design/rotor_model.md)."""
+    rd = _Reader(file)
+    unknown = sorted(set(data) - _TOP_KEYS)
+    if unknown:
+        raise rd.error(unknown[0], f"is not a rig table (allowed: {sorted(_TOP_KEYS)})")
+    meta = rd.table(data, "rig", "")
+    orientation = rd.string(meta, "orientation", "rig", default="horizontal",
+                            choices=ORIENTATIONS)
+    g = rd.number(meta, "gravity", "rig", default=STANDARD_GRAVITY, nonnegative=True)
+    assumed = meta.get("assumed", [])
+    if not isinstance(assumed, list) or not all(isinstance(a, str) for a in assumed):
+        raise rd.error("rig.assumed", f"must be an array of strings, got {assumed!r}")
+
+    materials = {}
+    if "material" in data:
+        materials["default"] = _material(rd, rd.table(data, "material", ""), "material")
+    for i, t in enumerate(rd.array_of_tables(data, "materials")):
+        mname = rd.string(t, "name", f"materials[{i}]")
+        materials[mname] = _material(rd, t, f"materials[{i}]")
+    if not materials:
+        raise rd.error("material", "table is missing (youngs_modulus, density, poisson_ratio)")
+
+    shaft = rd.table(data, "shaft", "", required=True)
+    sections = shaft.get("sections")
+    if not isinstance(sections, list) or not sections:
+        raise rd.error("shaft.sections", "must be a non-empty array of tables "
+                       "([[shaft.sections]] with length, outer_diameter)")
+    shear = rd.boolean(shaft, "shear", "shaft", True)
+    rotary = rd.boolean(shaft, "rotary_inertia", "shaft", True)
+    gyro = rd.boolean(shaft, "gyroscopic", "shaft", True)
+    elements = []
+    for i, t in enumerate(sections):
+        path = f"shaft.sections[{i}]"
+        mname = rd.string(t, "material", path, default=next(iter(materials)))
+        if mname not in materials:
+            raise rd.error(f"{path}.material", f"must be one of {sorted(materials)}, "
+                           f"got {mname!r}")
+        n_el = t.get("n_elements", 1)
+        if isinstance(n_el, bool) or not isinstance(n_el, int) or n_el < 1:
+            raise rd.error(f"{path}.n_elements", f"must be an integer >= 1, got {n_el!r}")
+        length = rd.number(t, "length", path, positive=True)
+        el = _build(rd, path, ShaftElement, length / n_el,
+                    rd.number(t, "outer_diameter", path, positive=True), materials[mname],
+                    inner_diameter=rd.number(t, "inner_diameter", path, default=0.0,
+                                             nonnegative=True),
+                    shear=shear, rotary_inertia=rotary, gyroscopic=gyro)
+        elements.extend([el] * n_el)
+    bare = Rotor(elements)
+
+    disks = []
+    for i, t in enumerate(rd.array_of_tables(data, "disks")):
+        path = f"disks[{i}]"
+        node = _node(rd, t, path, bare)
+        name = rd.string(t, "name", path, default=f"disk{i}")
+        if "mass" in t:
+            disks.append(_build(rd, path, Disk, node, rd.number(t, "mass", path, positive=True),
+                                rd.number(t, "polar_inertia", path, default=0.0,
+                                          nonnegative=True),
+                                rd.number(t, "diametral_inertia", path, default=0.0,
+                                          nonnegative=True), name))
+        else:
+            mname = rd.string(t, "material", path, default=next(iter(materials)))
+            if mname not in materials:
+                raise rd.error(f"{path}.material", f"must be one of {sorted(materials)}, "
+                               f"got {mname!r}")
+            disks.append(_build(rd, path, Disk.from_geometry, node,
+                                rd.number(t, "diameter", path, positive=True),
+                                rd.number(t, "thickness", path, positive=True),
+                                materials[mname].density,
+                                bore=rd.number(t, "bore", path, default=0.0, nonnegative=True),
+                                name=name))
+    pms = [_build(rd, f"point_masses[{i}]", PointMass,
+                  _node(rd, t, f"point_masses[{i}]", bare),
+                  rd.number(t, "mass", f"point_masses[{i}]", positive=True),
+                  rd.string(t, "name", f"point_masses[{i}]", default=f"mass{i}"))
+           for i, t in enumerate(rd.array_of_tables(data, "point_masses"))]
+    damp = rd.table(data, "damping", "")
+    rotor = _build(rd, "damping", Rotor, elements, disks, pms,
+                   rd.number(damp, "rayleigh_alpha", "damping", default=0.0, nonnegative=True),
+                   rd.number(damp, "rayleigh_beta", "damping", default=0.0, nonnegative=True))
+
+    pedestals = []
+    for i, t in enumerate(rd.array_of_tables(data, "pedestals")):
+        path = f"pedestals[{i}]"
+        pedestals.append(_build(rd, path, Pedestal, rd.string(t, "name", path),
+                                rd.numbers(t, "mass", path), rd.numbers(t, "stiffness", path),
+                                rd.numbers(t, "damping", path, default=0.0)))
+    ped_names = [p.name for p in pedestals]
+
+    bearings, sections_out = [], []
+    for i, t in enumerate(rd.array_of_tables(data, "bearings")):
+        path = f"bearings[{i}]"
+        known = {"name", "node", "position", "diameter", "length", "radial_clearance",
+                 "viscosity", "layout", "groove_width_deg", "model", "grid", "pedestal",
+                 "offset"}
+        extra = sorted(set(t) - known)
+        if extra:
+            raise rd.error(f"{path}.{extra[0]}", f"is not a bearing key (allowed: "
+                           f"{sorted(known)})")
+        node = _node(rd, t, path, rotor)
+        ped = t.get("pedestal")
+        if ped is not None and ped not in ped_names:
+            raise rd.error(f"{path}.pedestal", f"must be one of {ped_names}, got {ped!r}")
+        brg = build_bearing(t, file=file, key=path)
+        bearings.append(_build(rd, path, BearingSupport,
+                               rd.string(t, "name", path, default=f"bearing{i}"), node, brg,
+                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0]))))
+        sections_out.append(dict(t))
+
+    supports = []
+    for i, t in enumerate(rd.array_of_tables(data, "supports")):
+        path = f"supports[{i}]"
+        rigid = rd.boolean(t, "rigid", path, False)
+        supports.append(_build(rd, path, SpringSupport,
+                               rd.string(t, "name", path, default=f"support{i}"),
+                               _node(rd, t, path, rotor),
+                               rd.numbers(t, "stiffness", path, default=0.0 if rigid else None),
+                               rd.numbers(t, "damping", path, default=0.0), rigid,
+                               tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0]))))
+    unbalances = [_build(rd, f"unbalances[{i}]", Unbalance,
+                         _node(rd, t, f"unbalances[{i}]", rotor),
+                         rd.number(t, "mass_radius", f"unbalances[{i}]", nonnegative=True),
+                         math.radians(rd.number(t, "phase_deg", f"unbalances[{i}]",
+                                                default=0.0)))
+                  for i, t in enumerate(rd.array_of_tables(data, "unbalances"))]
+    loads = [_build(rd, f"static_loads[{i}]", StaticLoad,
+                    _node(rd, t, f"static_loads[{i}]", rotor),
+                    tuple(rd.numbers(t, "force", f"static_loads[{i}]")))
+             for i, t in enumerate(rd.array_of_tables(data, "static_loads"))]
+    probes = [_build(rd, f"probes[{i}]", Probe, rd.string(t, "name", f"probes[{i}]"),
+                     _node(rd, t, f"probes[{i}]", rotor),
+                     math.radians(rd.number(t, "angle_deg", f"probes[{i}]")),
+                     rd.boolean(t, "relative_to_housing", f"probes[{i}]", True))
+              for i, t in enumerate(rd.array_of_tables(data, "probes"))]
+    if not bearings and not supports:
+        raise rd.error("bearings", "the rig needs at least one [[bearings]] or [[supports]]")
+
+    gravity = (0.0, -g) if orientation == "horizontal" else (0.0, 0.0)
+    system = _build(rd, "rig", RotorSystem, rotor, bearings, supports, pedestals, unbalances,
+                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"))
+    sp = rd.table(data, "speed", "")
+    rpm = 2 * math.pi / 60
+    rng = rd.numbers(sp, "range_rpm", "speed", default=[100.0, 10000.0])
+    if not (isinstance(rng, list) and len(rng) == 2 and 0 < rng[0] < rng[1]):
+        raise rd.error("speed.range_rpm", f"must be [low, high] with 0 < low < high, got {rng!r}")
+    n = sp.get("n_points", 40)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+        raise rd.error("speed.n_points", f"must be an integer >= 2, got {n!r}")
+    op = rd.number(sp, "operating_rpm", "speed", default=rng[1], positive=True)
+    return Rig(system=system, name=system.name, source=rd.string(meta, "source", "rig",
+                                                                  default=""),
+               assumed=list(assumed), orientation=orientation,
+               speed_range=(rng[0] * rpm, rng[1] * rpm), n_speeds=n,
+               operating_speed=op * rpm, config_text=config_text, file=file,
+               bearing_sections=sections_out)
+
+
+def load_rig(path: str | Path) -> Rig:
+    """Read a rig TOML file; errors are :class:`ConfigError` naming the file and the key."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read the rig file: {exc.strerror}", file=str(p)) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"is not valid TOML: {exc}", file=str(p)) from None
+    return parse_rig(data, file=str(p), config_text=text)
