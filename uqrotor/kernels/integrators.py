@@ -35,6 +35,7 @@ __all__ = [
     "RK4_C",
     "rk4_step",
     "speed_profile_at",
+    "speed_profile_branch",
     "rk4_short_bearing_run",
 ]
 
@@ -84,23 +85,35 @@ def speed_profile_at(t, profile):
     ``profile = [initial_speed, acceleration, ramp_end, initial_angle]``: linear ramp until
     ``ramp_end`` (s), then constant speed (see :class:`uqrotor.physics.loads.SpeedProfile`).
     """
+    return speed_profile_branch(t, t, profile)
+
+
+@njit(cache=True)
+def speed_profile_branch(t, t_branch, profile):
+    """As :func:`speed_profile_at`, with the ramp/hold branch chosen at ``t_branch``.
+
+    The integrators pass the step midpoint as ``t_branch``: all stages of a step then see the
+    same (smooth) piece of the profile, so a kink at a step boundary costs no accuracy
+    (evaluating the angular-acceleration jump at a stage on the boundary would make the
+    global error first order).
+    """
     w0 = profile[0]
     a = profile[1]
     te = profile[2]
     phi0 = profile[3]
-    if t < te:
+    if t_branch < te:
         return w0 + a * t, a, phi0 + w0 * t + 0.5 * a * t * t
     w1 = w0 + a * te
     return w1, 0.0, phi0 + w0 * te + 0.5 * a * te * te + w1 * (t - te)
 
 
 @njit(cache=True)
-def _acceleration(t, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
+def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
                   unb_dof, unb_moment, unb_phase,
                   rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
                   brg_dof, brg_param, brg_centre, profile):
     n = q.size
-    w, alpha, phi = speed_profile_at(t, profile)
+    w, alpha, phi = speed_profile_branch(t, t_branch, profile)
     f = f_static.copy()
     for i in range(n):
         s = 0.0
@@ -213,7 +226,7 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
     n_fac = rot_factor.shape[1]
 
     _set_factors(0, dt, rot_interval, n_fac, k_fac)
-    _acceleration(t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
+    _acceleration(t0, t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
                   unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
                   brg_dof, brg_param, brg_centre, profile)
     t_out[0] = t0
@@ -228,29 +241,29 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         t = t0 + step * dt
         _set_factors(step, dt, rot_interval, n_fac, k_fac)
         # stage 1 (a1 from the previous step's end state is not reused: k_fac may change)
-        _acceleration(t, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
-                      unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                      brg_dof, brg_param, brg_centre, profile)
+        _acceleration(t, t + 0.5 * dt, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
+                      unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                      rot_factor, brg_dof, brg_param, brg_centre, profile)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v[i]
             vs[i] = v[i] + 0.5 * dt * a1[i]
         v2 = vs.copy()
-        _acceleration(t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C, G, f_static,
-                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+        _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C, G,
+                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
                       rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v2[i]
             vs[i] = v[i] + 0.5 * dt * a2[i]
         v3 = vs.copy()
-        _acceleration(t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C, G, f_static,
-                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+        _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C, G,
+                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
                       rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
         for i in range(n):
             qs[i] = q[i] + dt * v3[i]
             vs[i] = v[i] + dt * a3[i]
         v4 = vs.copy()
-        _acceleration(t + dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G, f_static,
-                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+        _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
+                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
                       rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
         finite = True
         for i in range(n):
@@ -275,7 +288,7 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             event_time = t_new
         if step % save_every == 0 or contact or step == n_steps:
             _set_factors(step, dt, rot_interval, n_fac, k_fac)
-            _acceleration(t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
+            _acceleration(t_new, t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
                           unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
                           rot_factor, brg_dof, brg_param, brg_centre, profile)
             t_out[n_saved] = t_new

@@ -37,7 +37,11 @@ import numpy as np
 from scipy import optimize
 
 from uqrotor.errors import ConvergenceError, InvalidInputError
-from uqrotor.kernels.integrators import rk4_short_bearing_run, speed_profile_at
+from uqrotor.kernels.integrators import (
+    rk4_short_bearing_run,
+    speed_profile_at,
+    speed_profile_branch,
+)
 from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
 from uqrotor.physics.loads import (
     STANDARD_GRAVITY,
@@ -857,10 +861,12 @@ class _PythonRHS:
         self.n = model.n_dof
         self.k_fac = np.zeros(self.rot_mag.size, dtype=int)
         self.capture = False
+        self.t_branch = 0.0
         self.stage1_fb = np.zeros((len(model.bearings), 2))
 
     def set_step(self, step: int) -> None:
         n_fac = self.rot_factor.shape[1]
+        self.t_branch = (step + 0.5) * self.dt
         self.k_fac = np.minimum(np.floor(step * self.dt / self.rot_interval + 1e-9),
                                 n_fac - 1).astype(int)
 
@@ -871,7 +877,7 @@ class _PythonRHS:
         m = self.model
         n = self.n
         q, v = y[:n], y[n:]
-        w, alpha, phi = speed_profile_at(t, self.profile)
+        w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
         f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
         if self.unb_moment.size:
             psi = phi + self.unb_phase
@@ -939,5 +945,6 @@ def _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, 
     event_time = np.nan if status == 0 else float(stepper.event_time)
     y = np.array(states)
     nb = len(model.bearings)
-    return (np.array(times), y[:, :n], y[:, n:], np.array(forces).reshape(-1, nb, 2),
+    fb = np.array(forces).reshape(-1, nb, 2) if nb else np.zeros((len(times), 0, 2))
+    return (np.array(times), y[:, :n], y[:, n:], fb,
             np.array(factors).reshape(len(times), -1), status, stepper.n_steps, event_time)
