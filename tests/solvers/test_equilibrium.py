@@ -45,6 +45,8 @@ def test_symmetric_rotor_shares_weight_equally():
     ds = eq.to_dataset()
     assert ds["bearing_force"].attrs["units"] == "N"
     assert ds.attrs["uqrotor_schema"] == "static/1"
+    from uqrotor.storage.schema import validate_dataset
+    assert validate_dataset(ds) == "static"
 
 
 def test_pedestals_carry_the_weight_and_sag():

@@ -164,3 +164,17 @@ def test_stable_system_reports_no_threshold():
     res = stability_threshold(system, np.linspace(10.0, 400.0, 5), n_modes=2)
     assert math.isnan(res.threshold_speed)
     assert res.message.startswith("stable over")
+
+
+def test_datasets_follow_the_schema(tmp_path):
+    from uqrotor.storage.netcdf import write_dataset
+    from uqrotor.storage.schema import validate_dataset
+
+    system, _, _ = _jeffcott_on_rigid_supports(5.0)
+    speeds = np.linspace(10.0, 400.0, 5)
+    camp = stability_threshold(system, speeds, n_modes=2).to_dataset()
+    assert validate_dataset(camp) == "modal"
+    unb = unbalance_response(system, speeds).to_dataset()
+    assert validate_dataset(unb) == "unbalance"
+    write_dataset(unb, tmp_path / "u.nc")
+    write_dataset(camp, tmp_path / "c.nc")

@@ -8,12 +8,12 @@ every variable.
 
 from __future__ import annotations
 
-import datetime
-import platform
 from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
+
+from uqrotor.storage.provenance import provenance_attrs
 
 __all__ = [
     "EquilibriumResult",
@@ -21,31 +21,9 @@ __all__ = [
     "CampbellResult",
     "StabilityResult",
     "UnbalanceResult",
-    "provenance_attrs",
 ]
 
 RPM_PER_RAD_S = 60.0 / (2.0 * np.pi)
-
-
-def provenance_attrs(config_text: str = "") -> dict[str, str]:
-    """Provenance attributes of docs/design/schema.md (minimal local version)."""
-    import numba
-    import scipy
-
-    import uqrotor
-
-    return {
-        "uqrotor_version": uqrotor.__version__,
-        "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "python_version": platform.python_version(),
-        "numpy_version": np.__version__,
-        "scipy_version": scipy.__version__,
-        "numba_version": numba.__version__,
-        "xarray_version": xr.__version__,
-        "git_commit": "unknown",
-        "config_text": config_text,
-        "seed_entropy": "none",
-    }
 
 
 def _var(dims, data, units: str, long_name: str):
