@@ -1,0 +1,185 @@
+"""The numba Reynolds kernel against a readable NumPy/SciPy twin of the same discrete system.
+
+The twin assembles the finite-volume operator as a sparse matrix from the formulas in the
+kernel's docstring (written independently, vectorised) and solves it directly; with
+cavitation the kernel's field is checked against the complementarity conditions of the
+projected problem instead of against another iterative solver.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from uqrotor.errors import ContactError, ConvergenceError
+from uqrotor.kernels import reynolds as kr
+from uqrotor.physics.bearing import BearingGeometry, Grid, ReynoldsProblem
+
+C = 90e-6
+MU = 0.02
+OMEGA = 314.159
+
+
+def reference_system(problem: ReynoldsProblem, x, y, vx=0.0, vy=0.0, omega=OMEGA):
+    """Sparse operator A and right-hand side b with A p = b on free nodes (NumPy twin)."""
+    g = problem.geometry
+    m, n = problem.grid.shape
+    th = problem.theta
+    dth = 2 * math.pi / m
+    z = problem.z
+    dz = g.length / (n - 1)
+    mu = problem.viscosity
+
+    def h_at(theta, zz):
+        return g.radial_clearance - x * np.cos(theta) - y * np.sin(theta) + 0 * zz
+
+    th_e = th[:, None] + 0.5 * dth
+    th_w = th[:, None] - 0.5 * dth
+    zz = z[None, :]
+    h_e = h_at(th_e, zz)
+    h_w = h_at(th_w, zz)
+    h_n = h_at(th[:, None], zz + 0.5 * dz)
+    mu_e = 0.5 * (mu + np.roll(mu, -1, axis=0))
+    mu_n = 0.5 * (mu[:, :-1] + mu[:, 1:])
+    ge = h_e**3 / (12 * mu_e) / (g.radius * dth) ** 2
+    gn = h_n[:, :-1] ** 3 / (12 * mu_n) / dz**2
+    rhs = 0.5 * omega * (h_e - h_w) / dth - vx * np.cos(th)[:, None] - vy * np.sin(th)[:, None]
+    idx = np.arange(m * n).reshape(m, n)
+    rows, cols, vals = [], [], []
+    for i in range(m):
+        for j in range(1, n - 1):
+            k = idx[i, j]
+            nb = [(idx[(i + 1) % m, j], ge[i, j]), (idx[(i - 1) % m, j], ge[(i - 1) % m, j]),
+                  (idx[i, j + 1], gn[i, j]), (idx[i, j - 1], gn[i, j - 1])]
+            rows.append(k)
+            cols.append(k)
+            vals.append(-sum(v for _, v in nb))
+            for kk, v in nb:
+                rows.append(k)
+                cols.append(kk)
+                vals.append(v)
+    a = sp.csr_matrix((vals, (rows, cols)), shape=(m * n, m * n))
+    return a, rhs.ravel(), idx
+
+
+def full_problem(grid=None, cavitation="reynolds", tol=1e-10):
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=C)
+    return ReynoldsProblem(geom, grid or Grid(32, 9), MU, cavitation=cavitation, tolerance=tol,
+                           max_iterations=100000)
+
+
+def test_no_cavitation_matches_direct_sparse_solve():
+    prob = full_problem(cavitation="none")
+    x, y, vx, vy = 20e-6, -35e-6, 1e-3, -2e-3
+    sol = prob.solve(x, y, vx, vy, OMEGA, warm_start=False)
+    a, b, idx = reference_system(prob, x, y, vx, vy)
+    free = idx[:, 1:-1].ravel()
+    p_ref = np.zeros(a.shape[0])
+    p_ref[free] = spla.spsolve(a[free][:, free].tocsc(), b[free])
+    # the SOR stops at relative update 1e-10: the field agrees to ~1e-8 of its maximum
+    err = np.max(np.abs(sol.pressure.ravel() - p_ref)) / np.max(np.abs(p_ref))
+    assert err < 1e-7
+    assert sol.converged and sol.residual < 1e-7
+
+
+def test_cavitation_satisfies_complementarity():
+    """p >= 0; A p = b where p > 0; A p - b <= 0 where p = 0 (the LCP of Swift-Stieber)."""
+    prob = full_problem()
+    x, y = 10e-6, -60e-6
+    sol = prob.solve(x, y, 0.0, 0.0, OMEGA, warm_start=False)
+    a, b, idx = reference_system(prob, x, y)
+    p = sol.pressure.ravel()
+    free = idx[:, 1:-1].ravel()
+    r = (a @ p - b)[free]
+    scale = np.max(np.abs(b[free]))
+    pf = p[free]
+    assert pf.min() >= 0.0
+    active = pf > 1e-9 * pf.max()
+    assert np.max(np.abs(r[active])) < 1e-6 * scale
+    # at a cavitated node the unconstrained Gauss-Seidel value (A p - b) / D + p would be
+    # negative: with p = 0 there, A p - b <= 0, i.e. the constraint p >= 0 is binding
+    assert np.max(r[~active]) < 1e-6 * scale
+    assert (~active).sum() > 0.3 * active.size  # about half the film is ruptured
+
+
+def test_symmetric_half_sweep_equals_full_sweep():
+    prob = full_problem(Grid(48, 13), tol=1e-10)
+    state = prob.state_vector(15e-6, -50e-6, 0.0, 0.0, OMEGA)
+    out = []
+    for sym in (0.0, 1.0):
+        p = prob.initial_pressure()
+        opts = prob._opts.copy()
+        opts[4], opts[5] = 1.0, sym
+        res = kr.film_force(p, prob.boundary.fixed, prob.boundary.pressure,
+                            prob.extra_thickness, prob.viscosity, prob.geo, state, opts,
+                            prob.trig, np.empty((9, 48, 13)))
+        assert res[6] == kr.STATUS_CONVERGED
+        out.append((p, np.array(res[:2])))
+    assert np.max(np.abs(out[0][0] - out[1][0])) < 1e-7 * out[0][0].max()
+    np.testing.assert_allclose(out[0][1], out[1][1], rtol=1e-7)
+
+
+def test_warm_and_cold_starts_reach_the_same_force():
+    prob = full_problem(Grid(64, 17), tol=1e-8)
+    cold = prob.solve(5e-6, -40e-6, 0, 0, OMEGA, warm_start=False)
+    prob.solve(0.0, -30e-6, 0, 0, OMEGA, warm_start=False)
+    warm = prob.solve(5e-6, -40e-6, 0, 0, OMEGA)
+    np.testing.assert_allclose(warm.force, cold.force, rtol=1e-6)
+
+
+def test_contact_and_non_convergence_are_reported():
+    prob = full_problem()
+    with pytest.raises(ContactError, match="eccentricity ratio must be < 1, got 1.1"):
+        prob.solve(0.0, -1.1 * C, 0, 0, OMEGA)
+    strict = ReynoldsProblem(prob.geometry, prob.grid, MU, tolerance=1e-9, max_iterations=3)
+    with pytest.raises(ConvergenceError, match="did not converge in 3 sweeps") as info:
+        strict.solve(0.0, -0.5 * C, 0, 0, OMEGA)
+    assert info.value.iterations == 3
+    flagged = strict.solve(0.0, -0.5 * C, 0, 0, OMEGA, raise_on_failure=False)
+    assert not flagged.converged and flagged.status == "not converged"
+
+
+def test_axial_weights_integrate_a_parabola_exactly():
+    for n in (5, 6, 9, 16, 17):
+        length = 0.05
+        z = np.linspace(-length / 2, length / 2, n)
+        w = kr.axial_weights(n, length / (n - 1))
+        assert math.isclose(np.sum(w * (length**2 / 4 - z**2)), length**3 / 6, rel_tol=1e-12)
+        assert math.isclose(np.sum(w * z**3), 0.0, abs_tol=1e-15)
+
+
+@pytest.mark.parametrize("eps, cavitation", [(0.3, "reynolds"), (0.7, "reynolds"),
+                                             (0.5, "none")])
+def test_linearised_coefficients_match_finite_differences(eps, cavitation):
+    """Step-size study: central differences of the force converge to the linearised result.
+
+    Steps 1e-2 .. 1e-4 of c: the difference shrinks ~quadratically (truncation) until the SOR
+    tolerance (1e-11 here) sets a floor; at 1e-4 c it must agree within 1e-3 of |K|.
+    """
+    prob = full_problem(Grid(48, 13), cavitation=cavitation, tol=1e-11)
+    x, y = 0.3 * eps * C, -math.sqrt(1 - 0.09) * eps * C
+    sol = prob.solve(x, y, 0, 0, OMEGA, warm_start=False)
+    derivs, _, _ = prob.perturbations(sol, x, y, 0, 0, OMEGA)
+    jac = derivs[:4, :2].T  # jac[i, k] = dF_i/dq_k
+    scale = np.max(np.abs(jac[:, :2]))
+    errs = []
+    for rel in (1e-2, 1e-3, 1e-4):
+        h = rel * C
+        fd = np.empty((2, 2))
+        for k, (dx, dy) in enumerate(((h, 0.0), (0.0, h))):
+            fp = prob.solve(x + dx, y + dy, 0, 0, OMEGA, warm_start=False).force
+            fm = prob.solve(x - dx, y - dy, 0, 0, OMEGA, warm_start=False).force
+            fd[:, k] = (fp - fm) / (2 * h)
+        errs.append(np.max(np.abs(fd - jac[:, :2])) / scale)
+    assert errs[-1] < 1e-3
+    assert errs[1] < errs[0]
+    # squeeze (velocity) derivatives: the force is linear in (vx, vy) on a fixed active set
+    hv = 1e-4 * C * OMEGA
+    fvp = prob.solve(x, y, hv, 0, OMEGA, warm_start=False).force
+    fvm = prob.solve(x, y, -hv, 0, OMEGA, warm_start=False).force
+    np.testing.assert_allclose((fvp - fvm) / (2 * hv), jac[:, 2], rtol=2e-3,
+                               atol=2e-3 * np.max(np.abs(jac[:, 2:])))
