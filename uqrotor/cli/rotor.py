@@ -77,16 +77,11 @@ def _static(rig: Rig, args):
 def _modal(rig: Rig, args):
     speed = _single_speed(rig, args)
     res = modal_analysis(rig.system, speed, args.n_modes)
-    from uqrotor.solvers.results import CampbellResult
-
-    camp = CampbellResult(np.array([speed]), res.eigenvalues[None, :],
-                          np.array(res.whirl, dtype=str)[None, :],
-                          np.array([res.max_real_part]), config_text=rig.config_text)
     summary = {"speed_rpm": speed / _RPM,
                "natural_frequency_hz": res.natural_frequency.tolist(),
                "damping_ratio": res.damping_ratio.tolist(),
                "log_decrement": res.log_decrement.tolist(), "whirl": list(res.whirl)}
-    return summary, camp.to_dataset()
+    return summary, res.to_dataset(rig.system.rotor.node_positions, rig.config_text)
 
 
 def _stability(rig: Rig, args):

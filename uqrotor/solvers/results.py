@@ -160,6 +160,30 @@ class ModalResult:
         n = self.n_nodes
         return self.mode_shapes[:, : 4 * n].reshape(-1, n, 4)[:, :, :2]
 
+    def to_dataset(self, node_positions: np.ndarray | None = None,
+                   config_text: str = "") -> xr.Dataset:
+        """``modal/1`` dataset with one speed, plus complex mode shapes (real/imag parts)
+        over (speed, mode, node, direction); ``node_positions`` (m) adds coordinate ``z``."""
+        shapes = self.node_shapes()[None]
+        data = {**_modal_vars(self.eigenvalues[None, :], np.array(self.whirl)[None, :]),
+                "max_real_part": _var(("speed",), [self.max_real_part], "rad/s",
+                                      "largest eigenvalue real part (all modes)"),
+                "mode_shape_real": _var(("speed", "mode", "node", "direction"), shapes.real,
+                                        "1", "translational mode shape, real part"),
+                "mode_shape_imag": _var(("speed", "mode", "node", "direction"), shapes.imag,
+                                        "1", "translational mode shape, imaginary part")}
+        coords = {"speed": ("speed", [self.speed], {"units": "rad/s", "long_name": "speed"}),
+                  "speed_rpm": ("speed", [self.speed * RPM_PER_RAD_S],
+                                {"units": "rpm", "long_name": "speed"}),
+                  "mode": np.arange(self.eigenvalues.size), "node": np.arange(self.n_nodes),
+                  "direction": ["x", "y"]}
+        if node_positions is not None:
+            coords["z"] = ("node", np.asarray(node_positions),
+                           {"units": "m", "long_name": "axial node position"})
+        return xr.Dataset(data, coords=coords,
+                          attrs={**provenance_attrs(config_text), "uqrotor_schema": "modal/1",
+                                 "status": self.status, "message": self.message})
+
 
 def _modal_vars(eig: np.ndarray, whirl: np.ndarray) -> dict:
     lam = np.asarray(eig)
