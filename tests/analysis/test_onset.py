@@ -1,0 +1,155 @@
+"""Onset detection and whirl/whip classification: synthetic signals with known onset, and a
+simulated run-up through Lund's threshold."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from uqrotor.analysis.onset import classify_subsynchronous, detect_instability_onset
+from uqrotor.analysis.orbits import compute_orbit_size, track_orbit_size
+from uqrotor.errors import InvalidInputError
+
+FS = 2000.0           # Hz
+RATE = 10.0           # run-up rate, Hz/s
+WINDOW = 0.5          # s
+# the onset is located to one window: the window centred on the step sees half the new
+# component (Hann-weighted ~0.5-0.75 of it); tolerance = half a window plus one hop of speed
+TOL_HZ = RATE * (0.5 * WINDOW + 0.5 * WINDOW)
+
+
+def _run_up(f0=20.0, duration=9.0, seed=0):
+    t = np.arange(0.0, duration, 1.0 / FS)
+    f_run = f0 + RATE * t
+    angle = 2 * np.pi * np.cumsum(f_run) / FS
+    noise = 0.02 * np.random.default_rng(seed).standard_normal(t.size)
+    return t, f_run, angle, np.cos(angle) + noise
+
+
+def _sub_phase(freq):
+    return 2 * np.pi * np.cumsum(freq) / FS
+
+
+def test_whirl_onset_from_a_known_step():
+    t, f_run, angle, x = _run_up()
+    onset_hz = 60.0
+    on = f_run >= onset_hz
+    x = x + np.where(on, 1.2, 0.0) * np.cos(_sub_phase(0.47 * f_run))
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW)
+    assert r.detected and r.classification == "whirl"
+    assert r.onset_speed / (2 * np.pi) == pytest.approx(onset_hz, abs=TOL_HZ)
+    assert math.isnan(r.whip_onset_speed)
+    ok = r.unstable & (r.speed / (2 * np.pi) > onset_hz + TOL_HZ)
+    np.testing.assert_allclose(r.subsynchronous_ratio[ok], 0.47, atol=0.02)
+    assert r.onset_speed_rpm == pytest.approx(r.onset_speed * 30 / np.pi)
+
+
+def test_whirl_then_whip_locked_at_the_natural_frequency():
+    t, f_run, angle, x = _run_up()
+    fn = 30.0
+    # whirl at 0.47 x from 45 Hz, frequency locks at fn once 0.47 f_run reaches it (63.8 Hz)
+    f_sub = np.minimum(0.47 * f_run, fn)
+    x = x + np.where(f_run >= 45.0, 1.5, 0.0) * np.cos(_sub_phase(f_sub))
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                 natural_frequency=fn)
+    assert r.classification == "whirl"
+    assert r.whirl_onset_speed / (2 * np.pi) == pytest.approx(45.0, abs=TOL_HZ)
+    # locking at fn / 0.47 = 63.8 Hz is seen once the slope window (+-2 windows) has left
+    # the tracking part: within 3 hops of speed
+    assert r.whip_onset_speed / (2 * np.pi) == pytest.approx(fn / 0.47, abs=3 * RATE * 0.25
+                                                             + TOL_HZ)
+    late = r.speed / (2 * np.pi) > 75.0
+    assert np.all(r.label[late] == "whip")
+    np.testing.assert_allclose(r.subsynchronous_frequency[late], fn, atol=0.5)
+
+
+def test_pure_whip_is_classified_whip():
+    t, f_run, angle, x = _run_up()
+    fn = 28.0
+    x = x + np.where(f_run >= 70.0, 1.0, 0.0) * np.cos(_sub_phase(np.full(t.size, fn)))
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                 natural_frequency=fn)
+    assert r.classification == "whip"
+    assert r.onset_speed / (2 * np.pi) == pytest.approx(70.0, abs=TOL_HZ)
+    assert math.isnan(r.whirl_onset_speed)
+
+
+def test_no_instability_with_only_1x_and_noise_or_a_small_subharmonic():
+    t, f_run, angle, x = _run_up(seed=4)
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW)
+    assert not r.detected and r.classification == "none" and math.isnan(r.onset_speed)
+    assert np.all(r.label == "none")
+    # a 0.45x component at 0.2 of the 1X amplitude stays below relative_threshold = 0.5
+    x2 = x + 0.2 * np.cos(_sub_phase(0.45 * f_run))
+    assert not detect_instability_onset(t, x2, 2 * np.pi * f_run,
+                                        window_duration=WINDOW).detected
+    # ...and is found with a lower threshold
+    assert detect_instability_onset(t, x2, 2 * np.pi * f_run, window_duration=WINDOW,
+                                    relative_threshold=0.1).detected
+
+
+def test_short_bursts_are_not_sustained():
+    t, f_run, angle, x = _run_up()
+    burst = (t > 3.0) & (t < 3.6)  # ~2 windows only, sustain = 3 by default... and 4
+    x = x + np.where(burst, 1.5, 0.0) * np.cos(_sub_phase(0.47 * f_run))
+    assert not detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                        sustain=4).detected
+    assert detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                    sustain=1).detected
+
+
+def test_classify_at_constant_speed():
+    fr = np.full(5, 100.0)
+    labels = classify_subsynchronous(fr, [47.0, 47.0, np.nan, 30.0, 30.0],
+                                     natural_frequency=30.0)
+    assert list(labels) == ["whirl", "whirl", "none", "whip", "whip"]
+    with pytest.raises(InvalidInputError, match="whirl_band must be"):
+        classify_subsynchronous(fr, fr * 0.4, whirl_band=(0.6, 0.5))
+
+
+def test_orbit_size_of_circle_line_and_growth():
+    a = np.linspace(0.0, 2 * np.pi, 1000, endpoint=False)
+    assert compute_orbit_size(3 + 2 * np.cos(a), 1 + 2 * np.sin(a)) == pytest.approx(2.0)
+    assert compute_orbit_size(5 * np.cos(a), np.zeros(a.size)) == pytest.approx(5.0)
+    t = np.arange(0.0, 4.0, 1e-3)
+    r = 1e-6 * (1 + t)
+    track = track_orbit_size(t, r * np.cos(200 * t), r * np.sin(200 * t), np.full(t.size, 400.0),
+                             window_duration=0.5, overlap=0.0)
+    # over a 0.5 s window the growing radius's largest distance from the window mean lies
+    # between the radius at the window's start and end
+    assert np.all(np.diff(track.size) > 0)
+    r_end = 1e-6 * (1 + track.time + 0.25)
+    assert np.all(track.size <= r_end * 1.01) and np.all(track.size >= r_end * 0.8)
+    assert track.speed_rpm[0] == pytest.approx(400 * 30 / np.pi)
+
+
+def test_simulated_run_up_through_lunds_threshold_is_whirl_near_the_threshold():
+    """Rigid rotor on two short bearings, run-up 0.8 -> 1.3 x Lund's threshold in 2 s, with
+    a small k-1 randomised rotating force as broadband excitation (paper 004's load).
+    Lund's criterion for this rotor (tests/transient/test_integrator.py): 1126.9 rad/s at
+    eps = 0.40. In a run-up the whirl must first grow out of the noise, so the detected
+    onset lags the linear threshold: at 282 rad/s^2 the measured lag is ~6 %; accepted
+    [1.0, 1.12] x threshold (a window's speed spread is 1.2 %)."""
+    from uqrotor.physics.loads import K1RandomLoad, RotatingLoad, SpeedProfile
+    from uqrotor.solvers.transient import ShortBearing, rigid_rotor, simulate_transient
+
+    ws = 1126.9
+    loads = [K1RandomLoad(RotatingLoad(0, 1, 0.0, 1e-5)),
+             K1RandomLoad(RotatingLoad(2, 3, 0.0, 1e-5))]
+    model = rigid_rotor(171.66, ShortBearing(0.025, 0.02, 50e-6, 0.02)).with_loads(
+        rotating_loads=loads)
+    profile = SpeedProfile.from_duration(0.8 * ws, 1.3 * ws, 2.0)
+    res = simulate_transient(model, profile, 2.0, 2e-5, save_every=5,
+                             rng=np.random.default_rng(1))
+    assert res.success
+    r = detect_instability_onset(res.time, res.displacement[:, 0], res.speed,
+                                 res.displacement[:, 1], window_duration=0.1)
+    assert r.classification == "whirl" and math.isnan(r.whip_onset_speed)
+    assert 1.0 <= r.onset_speed / ws <= 1.12
+    # whirl ratio: ~0.5 near the onset (Lund's linear value here is 0.52), 0.48-0.5 on the
+    # grown limit cycle
+    grown = r.speed > r.onset_speed + 0.05 * ws
+    assert np.all((r.subsynchronous_ratio[grown] > 0.4) & (r.subsynchronous_ratio[grown] <= 0.5))
+    assert not np.any(r.unstable[r.speed < ws])
