@@ -114,3 +114,34 @@ def test_errors():
         solve_equilibrium(system, 0.0)
     with pytest.raises(EquilibriumError):
         solve_equilibrium(system, 2 * math.pi * 50, max_iterations=1, tol=1e-14)
+
+
+def test_three_bearing_rotor_force_balance_and_pedestal_shift():
+    # Paper 000 layout: rotor on two ball bearings (springs) and a journal bearing between
+    # them (statically indeterminate). Force and moment balance of the whole rotor hold to
+    # the Newton tolerance; raising the journal bearing's bush loads it more.
+    el = ShaftElement(0.2, 0.03, STEEL)
+    rotor = Rotor([el] * 10)
+    brg = ShortBearing(0.05, 0.04, 0.3e-3, 0.04)
+    speed = 2 * math.pi * 30
+
+    def system(a_y):
+        return RotorSystem(rotor, supports=[SpringSupport("ball_l", 0, 1e8),
+                                            SpringSupport("ball_r", 10, 1e8)],
+                           bearings=[BearingSupport("active", 3, brg, offset=(0.0, a_y))])
+
+    loads = []
+    for a_y in (0.0, 0.2e-3):
+        s = system(a_y)
+        eq = solve_equilibrium(s, speed)
+        q = eq.displacement
+        springs = [-1e8 * q[dof_index(n, "y")] for n in (0, 10)]
+        weight = rotor.total_mass * STANDARD_GRAVITY
+        assert sum(springs) + eq.bearing_force[0, 1] == pytest.approx(weight, rel=1e-8)
+        z = rotor.node_positions
+        moment = springs[1] * z[10] + eq.bearing_force[0, 1] * z[3]
+        assert moment == pytest.approx(weight * z[10] / 2, rel=1e-8)
+        assert abs(eq.bearing_force[0, 0] + sum(-1e8 * q[dof_index(n, "x")] for n in (0, 10))) \
+            < 1e-8 * weight
+        loads.append(eq.bearing_force[0, 1])
+    assert loads[1] > loads[0]

@@ -135,7 +135,6 @@ def _lund_threshold(load, radius, length, clearance, viscosity):
     return w, g(w)[1]
 
 
-@pytest.mark.slow
 def test_rigid_rotor_threshold_equals_lund_criterion():
     # Rigid symmetric rotor (shaft 1000x stiffer than steel) on two identical short bearings.
     # The cylindrical mode is the single-mass problem of Lund's criterion (m = W/g per
