@@ -1,0 +1,88 @@
+"""``uqrotor`` command line: one entry point, one subcommand per analysis.
+
+Exit status: 0 success; 2 bad options, bad input or a malformed config (a one-line message
+naming the option or key, the value and what is allowed); 1 a failure at run time (no
+equilibrium, no convergence, contact), reported in one line. Tracebacks only with
+``--debug``. Subcommands live in ``uqrotor/cli/<name>.py`` and expose ``register(subparsers)``;
+each parser sets ``func=run`` with ``run(args) -> int``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+
+from uqrotor import __version__
+from uqrotor.errors import InvalidInputError, UqrotorError
+
+__all__ = ["main", "build_parser", "OneLineParser"]
+
+#: subcommand modules, in the order ``--help`` lists them
+SUBCOMMANDS = ("bearing", "rotor", "campaign")
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line (``prog: error: message``), exit 2."""
+
+    def error(self, message):  # noqa: D102 - argparse API
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(
+        prog="uqrotor",
+        description="Rotor dynamics on hydrodynamic journal bearings under uncertainty. "
+                    "All inputs and outputs in SI units unless an option name says otherwise "
+                    "(e.g. --speed-rpm). Run 'uqrotor <command> --help' for each command.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"uqrotor {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the Python traceback of a failure (for bug reports)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    for name in SUBCOMMANDS:
+        module_name = f"uqrotor.cli.{name}"
+        if importlib.util.find_spec(module_name) is None:
+            continue
+        importlib.import_module(module_name).register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    prog = f"uqrotor {args.command}"
+    try:
+        return int(args.func(args) or 0)
+    except InvalidInputError as exc:
+        if args.debug:
+            raise
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except UqrotorError as exc:
+        if args.debug:
+            raise
+        print(f"{prog}: failed: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the promise is: no traceback without --debug
+        if args.debug:
+            raise
+        print(f"{prog}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(rerun with --debug for the traceback)", file=sys.stderr)
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
