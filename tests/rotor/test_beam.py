@@ -175,3 +175,52 @@ def test_rotor_properties_and_errors():
         ShaftElement(0.1, 0.02, STEEL, inner_diameter=0.03)
     g = rotor.gyroscopic_matrix()
     np.testing.assert_allclose(g, -g.T, atol=0)
+
+
+def _timoshenko_free_free_det(om, length, e_mod, i, rho, a, kga):
+    """Determinant of the exact free-free Timoshenko boundary problem at omega (rad/s).
+
+    Harmonic solutions w = cosh(az), sinh(az), cos(bz), sin(bz) with the section rotation
+    psi from kGA (w'' - psi') + rho A w^2 w = 0; a^2, -b^2 the roots of
+    E I kGA s^2 + w^2 (E I rho A + kGA rho I) s + rho A w^2 (rho I w^2 - kGA) = 0.
+    Free ends: bending moment E I psi' = 0 and shear kGA (w' - psi) = 0 at z = 0, L.
+    """
+    c2 = e_mod * i * kga
+    c1 = om**2 * (e_mod * i * rho * a + kga * rho * i)
+    c0 = rho * a * om**2 * (rho * i * om**2 - kga)
+    disc = math.sqrt(c1 * c1 - 4 * c2 * c0)
+    ka = math.sqrt((-c1 + disc) / (2 * c2))
+    kb = math.sqrt((c1 + disc) / (2 * c2))
+    aa = (kga * ka**2 + rho * a * om**2) / (kga * ka)
+    ab = (rho * a * om**2 - kga * kb**2) / (kga * kb)
+
+    def rows(z):
+        return [[aa * ka * math.cosh(ka * z), aa * ka * math.sinh(ka * z),
+                 ab * kb * math.cos(kb * z), ab * kb * math.sin(kb * z)],
+                [(ka - aa) * math.sinh(ka * z), (ka - aa) * math.cosh(ka * z),
+                 -(kb + ab) * math.sin(kb * z), (kb + ab) * math.cos(kb * z)]]
+
+    m = np.array(rows(0.0) + rows(length))
+    return np.linalg.det(m / np.abs(m).max(axis=0))
+
+
+def test_free_free_timoshenko_thick_shaft():
+    # Thick shaft L/D = 5 (shear + rotary inertia lower omega_1 by ~9 % vs Euler-Bernoulli).
+    # Reference: roots of the exact Timoshenko boundary determinant (bracketed on a fine grid,
+    # brentq). 20 elements agree to ~0.2 % for the first two flexible modes: 0.5 % tolerance.
+    from scipy.optimize import brentq
+
+    length, d = 0.5, 0.1
+    rotor = _uniform_rotor(length, d, 20)
+    w = _frequencies(rotor)
+    e = rotor.elements[0]
+    args = (length, STEEL.youngs_modulus, e.second_moment, STEEL.density, e.area,
+            shear_coefficient(STEEL.poisson_ratio) * STEEL.shear_modulus * e.area)
+    grid = np.linspace(100.0, 1.1 * w[6], 2000)
+    vals = [_timoshenko_free_free_det(o, *args) for o in grid]
+    roots = [brentq(_timoshenko_free_free_det, grid[j], grid[j + 1], args=args)
+             for j in range(grid.size - 1) if vals[j] * vals[j + 1] < 0]
+    eb = 4.7300408**2 / length**2 * math.sqrt(
+        STEEL.youngs_modulus * e.second_moment / (STEEL.density * e.area))
+    assert roots[0] < 0.93 * eb
+    np.testing.assert_allclose(w[[4, 6]], roots[:2], rtol=5e-3)
