@@ -52,7 +52,8 @@ def check_positive(name: str, value: Any, unit: str = "") -> float:
     except (TypeError, ValueError):
         v = float("nan")
     if not (math.isfinite(v) and v > 0.0):
-        raise InvalidInputError(f"{name} must be a finite number > 0{_unit(unit)}, got {_fmt(value)}")
+        raise InvalidInputError(
+            f"{name} must be a finite number > 0{_unit(unit)}, got {_fmt(value)}")
     return v
 
 

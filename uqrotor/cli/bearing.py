@@ -154,11 +154,10 @@ def run(args) -> int:
         raise InvalidInputError(f"{', '.join(missing)} required (or --config with a [bearing] "
                                 "table), got nothing")
     try:
-        bearing = bearing_from_config(table, file=file, **overrides)
-    except ConfigError as exc:
-        if file is None or all(v is None for v in overrides.values()):
-            raise
-        raise InvalidInputError(_cli_message(exc)) from None
+        bearing = bearing_from_config(table, file=file, wrap_errors=file is not None,
+                                      **overrides)
+    except ConfigError:
+        raise
     except InvalidInputError as exc:
         raise InvalidInputError(_cli_message(exc)) from None
     load, speeds_rpm = _operating(args, config, file)

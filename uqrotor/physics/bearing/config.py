@@ -67,8 +67,14 @@ def read_toml(path) -> dict[str, Any]:
 
 
 def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
-                        prefix: str = "bearing", **overrides) -> JournalBearing:
-    """Build a :class:`JournalBearing` from a ``[bearing]`` table (``overrides`` win)."""
+                        prefix: str = "bearing", wrap_errors: bool = True,
+                        **overrides) -> JournalBearing:
+    """Build a :class:`JournalBearing` from a ``[bearing]`` table (``overrides`` win).
+
+    Invalid values raise :class:`ConfigError` naming the file and key; with
+    ``wrap_errors=False`` the underlying :class:`InvalidInputError` propagates unchanged (for
+    callers that name their own options, like the CLI without a config file).
+    """
     if not isinstance(table, dict):
         raise ConfigError(f"must be a table, got {type(table).__name__}", file=file, key=prefix)
     data = dict(table)
@@ -102,4 +108,6 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
     except ConfigError:
         raise
     except (InvalidInputError, TypeError) as exc:
+        if not wrap_errors and isinstance(exc, InvalidInputError):
+            raise
         raise ConfigError(str(exc), file=file, key=key) from None

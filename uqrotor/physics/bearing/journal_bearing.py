@@ -452,6 +452,8 @@ class JournalBearing:
                         f"imbalance {rnorm:.3g} of the load) at S = {s_num:.4g}; validated for "
                         f"S in {VALIDATED_SOMMERFELD}")
                 q, sol, r, rnorm = trial, sol_t, r_t, rn_t
+        except EquilibriumError:
+            raise
         except ConvergenceError as exc:
             raise EquilibriumError(
                 f"equilibrium at S = {s_num:.4g} failed: {exc}") from exc

@@ -1,0 +1,125 @@
+"""``uqrotor bearing``: JSON contract, table, figure, and one-line errors with exit codes."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from uqrotor.cli.main import main
+from uqrotor.physics.bearing import BearingGeometry, JournalBearing
+
+BASE = ["bearing", "--diameter", "0.1", "--length", "0.05", "--clearance", "90e-6",
+        "--viscosity", "0.02", "--load", "1373"]
+EXAMPLE = Path(__file__).resolve().parents[2] / "data" / "bearings" / \
+    "pietkiewicz2017_two_groove.toml"
+REQUIRED = ("eccentricity_ratio", "attitude_angle_deg", "sommerfeld_number",
+            "min_film_thickness_m", "max_pressure_Pa", "stiffness_N_per_m",
+            "damping_N_s_per_m", "dimensionless", "whirl_frequency_ratio",
+            "threshold_speed_rpm", "converged", "iterations", "residual")
+
+
+def run_cli(capsys, args):
+    code = main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_one_object_per_speed_matches_the_api(capsys):
+    code, out, err = run_cli(capsys, BASE + ["--speed-rpm", "1000", "3000",
+                                             "--layout", "two-axial-groove", "--json"])
+    assert code == 0, err
+    rows = [json.loads(line) for line in out.strip().splitlines()]
+    assert len(rows) == 2
+    for row in rows:
+        for key in REQUIRED:
+            assert key in row
+        assert set(row["dimensionless"]) == {"Kxx", "Kxy", "Kyx", "Kyy", "Bxx", "Bxy", "Byx",
+                                             "Byy"}
+        assert len(row["stiffness_N_per_m"]) == 2 and len(row["damping_N_s_per_m"][0]) == 2
+        assert row["converged"] is True
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                           layout="two-axial-groove")
+    op = JournalBearing(geom, 0.02).equilibrium(1373.0, 3000 * 2 * math.pi / 60)
+    assert rows[1]["eccentricity_ratio"] == pytest.approx(op.eccentricity_ratio, rel=1e-4)
+    assert rows[1]["stiffness_N_per_m"][0][1] == pytest.approx(op.stiffness[0, 1], rel=1e-3)
+
+
+def test_config_table_and_figure(capsys, tmp_path):
+    fig = tmp_path / "b.png"
+    code, out, err = run_cli(capsys, ["bearing", "--config", str(EXAMPLE), "--speed-rpm",
+                                      "1000", "2000", "--figure", str(fig)])
+    assert code == 0, err
+    assert "two-axial-groove" in out and "1000" in out and "threshold" in out
+    assert fig.stat().st_size > 10_000
+
+
+def test_short_model_option(capsys):
+    code, out, _ = run_cli(capsys, BASE + ["--speed-rpm", "3000", "--model", "short",
+                                           "--json"])
+    assert code == 0
+    assert json.loads(out)["converged"] is True
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--speed-rpm", "3000", "--layout", "bogus"], ["--layout", "bogus", "full"]),
+    (["--speed-rpm", "3000", "--model", "long"], ["--model", "long", "short"]),
+    (["--speed-rpm", "-5"], ["--speed-rpm", "-5", "> 0"]),
+    (["--speed-rpm", "nan"], ["--speed-rpm", "nan", "finite"]),
+    (["--speed-rpm", "3000", "--grid", "64by16"], ["--grid", "64by16", "N_THETAxN_AXIAL"]),
+])
+def test_bad_options_exit_2_with_one_line(capsys, extra, words):
+    with pytest.raises(SystemExit) as info:
+        main(BASE + extra)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err
+
+
+@pytest.mark.parametrize("args, words", [
+    (["bearing", "--diameter", "0.1", "--length", "0.05", "--clearance", "0.01",
+      "--viscosity", "0.02", "--load", "100", "--speed-rpm", "1000"],
+     ["--clearance", "c/R <= 0.02", "0.01"]),
+    (BASE + ["--speed-rpm", "1000", "--layout", "two-axial-groove", "--grid", "16x8"],
+     ["grid", "16", "too coarse", "20 deg groove"]),
+    (["bearing", "--length", "0.05", "--load", "1", "--speed-rpm", "1"],
+     ["--diameter", "required"]),
+])
+def test_bad_values_exit_2_with_one_line(capsys, args, words):
+    code, _, err = run_cli(capsys, args)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err
+
+
+def test_malformed_config_names_file_and_key(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(EXAMPLE.read_text().replace("viscosity = 0.02", "viscosity = 0.02\ncolour = 1"))
+    code, _, err = run_cli(capsys, ["bearing", "--config", str(bad)])
+    assert code == 2
+    assert str(bad) in err and "bearing.colour" in err and "allowed" in err
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[bearing\n")
+    code, _, err = run_cli(capsys, ["bearing", "--config", str(broken)])
+    assert code == 2 and "malformed TOML" in err
+
+
+def test_runtime_failure_exit_1_without_traceback(capsys):
+    # S ~ 1e-7: a load no film of this bearing can carry (eps -> 1)
+    code, _, err = run_cli(capsys, BASE[:-1] + ["5e8", "--speed-rpm", "10"])
+    assert code == 1
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert "S = " in err
+
+
+def test_installed_entry_point_help():
+    res = subprocess.run([sys.executable, "-m", "uqrotor.cli.main", "bearing", "--help"],
+                         capture_output=True, text=True, check=True)
+    assert "eccentricity_ratio" in res.stdout and "SI units" in res.stdout
