@@ -223,8 +223,8 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         return StabilityResult(np.nan, np.nan, crit, camp, status=4,
                                message=f"unstable at the lowest speed {s[i]:.6g} rad/s")
     try:
-        thr = brentq(lambda w: _max_real(system, w)[0], s[i - 1], s[i], xtol=xtol * s[i],
-                     rtol=xtol)
+        thr, info = brentq(lambda w: _max_real(system, w)[0], s[i - 1], s[i],
+                           xtol=xtol * s[i], rtol=xtol, full_output=True)
     except (ValueError, EquilibriumError) as exc:  # pragma: no cover - defensive
         raise ConvergenceError(f"threshold refinement failed: {exc}") from None
     _, lam, _ = _max_real(system, thr)
@@ -232,8 +232,14 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
     row = camp.eigenvalues[i]
     mode = int(np.nanargmin(np.abs(row.imag - abs(lam.imag)))) if np.any(np.isfinite(row)) \
         else -1
+    if not info.converged:  # pragma: no cover - brentq raises before this by default
+        raise ConvergenceError(f"threshold refinement did not converge: {info.flag}",
+                               iterations=info.iterations)
     return StabilityResult(thr, abs(lam.imag) / (2 * np.pi), crit, camp, mode,
-                           status=camp.status, message="threshold found")
+                           status=camp.status,
+                           message=f"threshold found (brentq, {info.iterations} iterations, "
+                                   f"bracket {s[i - 1]:.6g}-{s[i]:.6g} rad/s)",
+                           iterations=info.iterations)
 
 
 def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:

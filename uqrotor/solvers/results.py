@@ -260,6 +260,7 @@ class StabilityResult:
     unstable_mode: int = -1
     status: int = 0
     message: str = "ok"
+    iterations: int = 0
 
     @property
     def success(self) -> bool:
@@ -291,6 +292,7 @@ class StabilityResult:
             "critical_speeds_rpm": [float(v) for v in self.critical_speeds_rpm],
             "status": self.status,
             "message": self.message,
+            "iterations": self.iterations,
         }
 
     def to_dataset(self) -> xr.Dataset:
