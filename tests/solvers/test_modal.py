@@ -177,3 +177,45 @@ def test_datasets_follow_the_schema(tmp_path):
     assert validate_dataset(unb) == "unbalance"
     write_dataset(unb, tmp_path / "u.nc")
     write_dataset(camp, tmp_path / "c.nc")
+
+
+class _LinearBearing:
+    """Isotropic linear spring-damper following the bearing protocol (test double)."""
+
+    radial_clearance = 1e-3
+
+    def __init__(self, k, c=0.0):
+        self.k, self.c = k, c
+
+    def force(self, x, y, vx, vy, speed):
+        return -self.k * x - self.c * vx, -self.k * y - self.c * vy
+
+    def coefficients_at(self, x, y, speed):
+        return self.k * np.eye(2), self.c * np.eye(2)
+
+    def equilibrium(self, load, speed):
+        from types import SimpleNamespace
+
+        return SimpleNamespace(x=load[0] / self.k, y=load[1] / self.k)
+
+
+def test_pedestal_modes_two_mass_chain():
+    # Rigid rotor (mass M) on two identical linear bearings kb to pedestals (m_p, k_p each):
+    # translational modes are those of the chain M -- 2 kb -- 2 m_p -- 2 k_p -- ground,
+    # det([[2kb - M w^2, -2kb], [-2kb, 2kb + 2kp - 2 m_p w^2]]) = 0. Tolerance 1e-5 (shaft
+    # compliance ~1e-7 of kb, conical modes excluded by comparing to the x-plane pair).
+    from uqrotor.physics.rotor.supports import Pedestal
+
+    stiff = Material(youngs_modulus=2.1e16, density=7850.0, poisson_ratio=0.3)
+    rotor = Rotor([ShaftElement(0.1, 0.05, stiff)] * 4)
+    kb, kp, mp = 2e6, 5e6, 3.0
+    system = RotorSystem(rotor, bearings=[BearingSupport("a", 0, _LinearBearing(kb), "pa"),
+                                          BearingSupport("b", 4, _LinearBearing(kb), "pb")],
+                         pedestals=[Pedestal("pa", mp, kp), Pedestal("pb", mp, kp)])
+    big_m = rotor.total_mass
+    kmat = np.array([[2 * kb, -2 * kb], [-2 * kb, 2 * kb + 2 * kp]])
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(np.diag([big_m, 2 * mp]), kmat)).real)
+    res = modal_analysis(system, 100.0, n_modes=12)
+    got = res.eigenvalues.imag
+    for w in np.sqrt(w2):
+        assert np.min(np.abs(got - w)) < 1e-5 * w
