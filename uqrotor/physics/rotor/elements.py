@@ -149,7 +149,7 @@ class Disk:
     --------
     >>> d = Disk.from_geometry(2, diameter=0.095, thickness=0.043, density=7800.0)
     >>> round(d.mass, 3)
-    2.378
+    2.377
     """
 
     node: int
