@@ -183,3 +183,16 @@ def test_linearised_coefficients_match_finite_differences(eps, cavitation):
     fvm = prob.solve(x, y, -hv, 0, OMEGA, warm_start=False).force
     np.testing.assert_allclose((fvp - fvm) / (2 * hv), jac[:, 2], rtol=2e-3,
                                atol=2e-3 * np.max(np.abs(jac[:, 2:])))
+
+
+def test_odd_circumferential_count_converges_to_the_same_field():
+    """An odd n_theta breaks the red-black colouring at the seam only: still a convergent SOR
+    ordering, same discrete solution as the direct solve."""
+    prob = full_problem(Grid(33, 9), cavitation="none")
+    x, y = 10e-6, -45e-6
+    sol = prob.solve(x, y, 0.0, 0.0, OMEGA, warm_start=False)
+    a, b, idx = reference_system(prob, x, y)
+    free = idx[:, 1:-1].ravel()
+    p_ref = np.zeros(a.shape[0])
+    p_ref[free] = spla.spsolve(a[free][:, free].tocsc(), b[free])
+    assert np.max(np.abs(sol.pressure.ravel() - p_ref)) < 1e-7 * np.max(np.abs(p_ref))

@@ -82,8 +82,8 @@ def test_grid_text(text):
 
 
 def test_grid_counts():
-    with pytest.raises(InvalidInputError, match=r"grid n_theta must be even"):
-        Grid(65, 17)
+    with pytest.raises(InvalidInputError, match=r"grid n_theta must be .*>= 16"):
+        Grid(8, 17)
     with pytest.raises(InvalidInputError, match=r"grid n_axial must be .*>= 5"):
         Grid(64, 3)
 

@@ -1,10 +1,11 @@
 """The bearing's (angle x axial) finite-difference grid and its Dirichlet mask.
 
-Nodes: ``theta_i = theta0 + i * 2 pi / n_theta`` (periodic, ``n_theta`` even for the red-black
-ordering) and ``z_j = -L/2 + j L / (n_axial - 1)`` with rows ``j = 0`` and ``n_axial - 1`` on the
-bearing ends (ambient pressure). ``theta0`` is chosen so that grid lines fall on the groove
-edges whenever the groove width and pad length are whole multiples of the spacing: then the
-pads are represented exactly (see docs/design/bearing_numerics.md for the measured effect).
+Nodes: ``theta_i = theta0 + i * 2 pi / n_theta`` (periodic; with an odd ``n_theta`` the
+red-black colouring meets itself at the seam, which only makes the sweep there sequential) and
+``z_j = -L/2 + j L / (n_axial - 1)`` with rows ``j = 0`` and ``n_axial - 1`` on the bearing
+ends (ambient pressure). ``theta0`` is chosen so that grid lines fall on the groove edges
+whenever the groove width and pad length are whole multiples of the spacing: then the pads are
+represented exactly (see docs/design/bearing_numerics.md for the measured effect).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ class Grid:
     Parameters
     ----------
     n_theta : int
-        Nodes around the circumference (even, >= 16).
+        Nodes around the circumference (>= 16). Even counts give a clean red-black
+        colouring; odd counts are allowed (the sweep stays a convergent SOR ordering).
     n_axial : int
         Nodes along the length including both ends (>= 5).
     """
@@ -42,9 +44,6 @@ class Grid:
     def __post_init__(self):
         n_theta = check_int("grid n_theta", self.n_theta, minimum=16)
         n_axial = check_int("grid n_axial", self.n_axial, minimum=5)
-        if n_theta % 2:
-            raise InvalidInputError(
-                f"grid n_theta must be even (red-black SOR ordering), got {n_theta}")
         object.__setattr__(self, "n_theta", n_theta)
         object.__setattr__(self, "n_axial", n_axial)
 
