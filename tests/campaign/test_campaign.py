@@ -1,0 +1,250 @@
+"""Campaigns end to end: closed forms through the real runner, resume, config errors."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uqrotor.campaign import (
+    MODELS,
+    apply_overrides,
+    get_path,
+    load_campaign,
+    register_model,
+    run_campaign,
+)
+from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.storage.netcdf import ChunkStore, open_results
+from uqrotor.storage.schema import validate_dataset
+from uqrotor.uq.benchmark_functions import ishigami_indices, sobol_g_indices
+
+PI = math.pi
+
+
+def _write(tmp_path: Path, text: str, name: str = "c.toml") -> Path:
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+ISHIGAMI = f"""
+[campaign]
+seed = 11
+output = "ish.nc"
+[model]
+name = "ishigami"
+[parameters.x1]
+distribution = "uniform"
+low = {-PI}
+high = {PI}
+[parameters.x2]
+distribution = "uniform"
+low = {-PI}
+high = {PI}
+[parameters.x3]
+distribution = "uniform"
+low = {-PI}
+high = {PI}
+[design]
+method = "lhs"
+samples = 100
+[pce]
+method = "lars"
+max_order = 14
+"""
+
+
+def test_ishigami_campaign_sparse_pce_within_001_with_100_runs(tmp_path):
+    ds = run_campaign(_write(tmp_path, ISHIGAMI), progress=False)
+    exact = ishigami_indices()
+    # issue 5 target: max |error| <= 0.01 on all indices with <= 100 runs
+    assert ds.sizes["sample"] == 100
+    assert np.abs(ds["sensitivity_first"].sel(qoi="y").values - exact["first"]).max() <= 0.01
+    assert np.abs(ds["sensitivity_total"].sel(qoi="y").values - exact["total"]).max() <= 0.01
+    back = open_results(tmp_path / "ish.nc")
+    assert validate_dataset(back, "campaign") == "campaign"
+    assert back.attrs["seed_entropy"] == "11" and "ishigami" in back.attrs["config_text"]
+    assert not (tmp_path / "ish.nc.chunks").exists()  # checkpoint removed after success
+    # convergence against N is stored, ending at the full-sample mean
+    assert back["convergence_mean"].sel(qoi="y").values[-1] == pytest.approx(
+        float(back["mean"].sel(qoi="y")), rel=1e-12)
+
+
+SHORT = """
+[campaign]
+seed = 3
+output = "sb.nc"
+chunk_size = 16
+[model]
+name = "short_bearing"
+[model.config]
+speed = 314.159
+[parameters.viscosity]
+path = "viscosity"
+distribution = "uniform"
+low = 0.02
+high = 0.04
+units = "Pa s"
+[parameters.load]
+path = "load"
+distribution = "uniform"
+low = 1500.0
+high = 2500.0
+units = "N"
+[design]
+method = "sobol"
+samples = 64
+[pce]
+method = "lars"
+max_order = 8
+qois = ["sommerfeld_number", "eccentricity_ratio"]
+"""
+
+
+def test_short_bearing_closed_forms_through_the_runner(tmp_path):
+    ds = run_campaign(_write(tmp_path, SHORT), progress=False, keep_chunks=True)
+    cfg = MODELS["short_bearing"].defaults
+    r, l, c = cfg["radius"], cfg["length"], cfg["clearance"]
+    mu, w = ds["input_viscosity"].values, ds["input_load"].values
+    eps = ds["eccentricity_ratio"].values
+    omega = 314.159
+    # per sample: the Ocvirk load equation W(eps) (closed_forms.md) holds (bisection to 1e-15)
+    load = (mu * omega * r * l**3 * eps / (4 * c**2 * (1 - eps**2) ** 2)
+            * np.sqrt(PI**2 * (1 - eps**2) + 16 * eps**2))
+    np.testing.assert_allclose(load, w, rtol=1e-9)
+    np.testing.assert_allclose(ds["min_film_thickness"].values, c * (1 - eps), rtol=1e-12)
+    assert np.all(ds["status"].values == 0)
+    # Sommerfeld number S = k mu / W with mu ~ U(a, b), W ~ U(p, q) independent: exact
+    # moments and Sobol indices; a degree <= 8 PCE of mu/W is accurate to ~1e-6.
+    k = omega / (2 * PI) * l * 2 * r * (r / c) ** 2
+    a, b, p, q = 0.02, 0.04, 1500.0, 2500.0
+    e_mu, e_mu2 = (a + b) / 2, (a * a + a * b + b * b) / 3
+    e_iw, e_iw2 = math.log(q / p) / (q - p), 1 / (p * q)
+    var = e_mu2 * e_iw2 - e_mu**2 * e_iw**2
+    s_mu = (e_mu2 - e_mu**2) * e_iw**2 / var
+    s_w = e_mu**2 * (e_iw2 - e_iw**2) / var
+    sel = {"qoi": "sommerfeld_number"}
+    assert float(ds["pce_mean"].sel(sel)) == pytest.approx(k * e_mu * e_iw, rel=1e-6)
+    assert float(ds["pce_std"].sel(sel)) == pytest.approx(k * math.sqrt(var), rel=1e-4)
+    np.testing.assert_allclose(ds["sensitivity_first"].sel(sel).values, [s_mu, s_w], atol=1e-4)
+    np.testing.assert_allclose(ds["sensitivity_total"].sel(sel).values, [1 - s_w, 1 - s_mu],
+                               atol=1e-4)
+    # the sample mean of 64 scrambled-Sobol points is within 1 % of the exact mean
+    assert float(ds["mean"].sel(sel)) == pytest.approx(k * e_mu * e_iw, rel=0.01)
+    # onset speed: the running speed meets Lund's threshold there
+    assert np.all(ds["stability_margin"].values > 1)
+    assert ChunkStore(tmp_path / "sb.nc.chunks").completed_chunks() == [0, 16, 32, 48]
+
+
+def test_resume_computes_only_missing_chunks_and_matches(tmp_path):
+    path = _write(tmp_path, SHORT)
+    full = run_campaign(path, progress=False, keep_chunks=True)
+    chunks = tmp_path / "sb.nc.chunks"
+    (chunks / "chunk_00000016.nc").unlink()
+    (chunks / "chunk_00000048.nc").unlink()
+    (tmp_path / "sb.nc").unlink()
+    with pytest.raises(ConfigError, match="resume it"):
+        run_campaign(path, progress=False)
+    calls = []
+    inner = MODELS["short_bearing"]
+
+    def counting(config):
+        model = inner.factory(config)
+        orig = model.evaluate
+
+        def evaluate(overrides, rng):
+            calls.append(1)
+            return orig(overrides, rng)
+
+        model.evaluate = evaluate
+        return model
+
+    register_model("short_bearing", counting, defaults=inner.defaults,
+                   positive=inner.positive, replace=True)
+    try:
+        resumed = run_campaign(path, progress=False, resume=True)
+    finally:
+        MODELS["short_bearing"] = inner
+    assert len(calls) == 32 + 1  # two chunks of 16, plus the nominal run
+    for name in full.data_vars:
+        np.testing.assert_array_equal(resumed[name].values, full[name].values, err_msg=name)
+
+
+@pytest.mark.slow
+def test_sobol_g_saltelli_within_bootstrap_tolerance(tmp_path):
+    params = "\n".join(f"[parameters.x{i}]\ndistribution = \"uniform\"\nlow = 0.0\nhigh = 1.0"
+                       for i in range(1, 7))
+    text = f"""
+[campaign]
+seed = 2
+output = "g.nc"
+chunk_size = 4096
+[model]
+name = "sobol_g"
+{params}
+[design]
+method = "saltelli"
+samples = 2048
+[sensitivity]
+n_bootstrap = 100
+"""
+    ds = run_campaign(_write(tmp_path, text), progress=False)
+    exact = sobol_g_indices()
+    s1 = ds["sensitivity_first"].sel(qoi="y").values
+    st = ds["sensitivity_total"].sel(qoi="y").values
+    # N = 2048 base samples (16,384 runs): standard errors ~0.01-0.02; 0.05 is > 2.5 sigma
+    assert np.abs(s1 - exact["first"]).max() < 0.05
+    assert np.abs(st - exact["total"]).max() < 0.05
+    lo = ds["sensitivity_total_ci_low"].sel(qoi="y").values
+    hi = ds["sensitivity_total_ci_high"].sel(qoi="y").values
+    assert np.all(lo <= st) and np.all(st <= hi) and ds.attrs["sensitivity_method"] == (
+        "saltelli-jansen")
+
+
+@pytest.mark.parametrize("edit, key, match", [
+    (("[design]", "[dezign]"), "dezign", "unknown section"),
+    (('name = "ishigami"', 'name = "rotor"'), "model.name", "name must be one of 'ishigami'"),
+    (('[parameters.x1]', '[parameters.x1]\npath = "x9"'), "parameters.x1.path",
+     "path must reach numbers of the 'ishigami' model config, got 'x9'; allowed: a, b, x1"),
+    (('samples = 100', 'samples = 6'), "design.samples",
+     r"samples must be >= 8 \(2 \(d \+ 1\) for a sparse lars PCE in 3 parameters\), got 6"),
+    (('method = "lars"', 'method = "least_squares"\norder = 10'), "design.samples",
+     r"samples must be >= 286 \(the basis size of a degree-10 PCE"),
+    (('output = "ish.nc"', 'output = "c.toml/ish.nc"'), "campaign.output",
+     "output must be a path in a writable folder"),
+    (('seed = 11', 'seed = -1'), "campaign.seed", "seed must be an integer >= 0, got -1"),
+    (('method = "lhs"', 'method = "grid"'), "design.method", "method must be one of 'mc'"),
+])
+def test_config_errors_name_the_key_before_any_sample(tmp_path, edit, key, match):
+    text = ISHIGAMI.replace(*edit)
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError, match=match) as info:
+        load_campaign(path)
+    assert info.value.key == key and info.value.file == str(path)
+
+
+def test_physical_parameter_support_must_stay_positive(tmp_path):
+    text = SHORT.replace('distribution = "uniform"\nlow = 0.02\nhigh = 0.04',
+                         'distribution = "normal"\nmean = 0.03\nsd = 0.003')
+    with pytest.raises(ConfigError, match=r"\[parameters.viscosity\] normal distribution must "
+                                          r"keep 'viscosity' > 0"):
+        load_campaign(_write(tmp_path, text))
+    bad = SHORT.replace("low = 1500.0\nhigh = 2500.0", "low = 2500.0\nhigh = 1500.0")
+    with pytest.raises(ConfigError, match=r"\[parameters.load\] low must be < high"):
+        load_campaign(_write(tmp_path, bad))
+    with pytest.raises(ConfigError, match=r"\[model.config.sped\] unknown key"):
+        load_campaign(_write(tmp_path, SHORT.replace("speed = 314.159", "sped = 1.0")))
+
+
+def test_paths_with_wildcards_and_indices():
+    cfg = {"bearings": [{"c": 1.0}, {"c": 2.0}], "rotor": {"disks": [{"m": 3.0}]}}
+    assert get_path(cfg, "bearings.*.c") == [1.0, 2.0]
+    out = apply_overrides(cfg, {"bearings.*.c": 5.0, "rotor.disks.0.m": 4.0})
+    assert out["bearings"][1]["c"] == 5.0 and out["rotor"]["disks"][0]["m"] == 4.0
+    assert cfg["bearings"][0]["c"] == 1.0  # the input is not modified
+    with pytest.raises(InvalidInputError, match="got 'rotor.mass'"):
+        apply_overrides(cfg, {"rotor.mass": 1.0})
