@@ -79,6 +79,19 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
     -------
     EquilibriumResult
 
+    Examples
+    --------
+    >>> from uqrotor.physics.rotor import (BearingSupport, Material, Rotor, ShaftElement,
+    ...                                    ShortBearing)
+    >>> from uqrotor.physics.system import RotorSystem
+    >>> steel = Material(2.1e11, 7850.0, poisson_ratio=0.3)
+    >>> brg = ShortBearing(0.05, 0.02, 50e-6, 0.02)
+    >>> s = RotorSystem(Rotor([ShaftElement(0.1, 0.05, steel)] * 4),
+    ...                 bearings=[BearingSupport("a", 0, brg), BearingSupport("b", 4, brg)])
+    >>> eq = solve_equilibrium(s, 300.0)
+    >>> eq.success, round(float(eq.bearing_force[0, 1]), 2)
+    (True, 30.23)
+
     Raises
     ------
     EquilibriumError

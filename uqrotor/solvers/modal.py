@@ -101,6 +101,17 @@ def modal_analysis(system: RotorSystem, speed: float, n_modes: int = 6, *,
     Returns
     -------
     ModalResult
+
+    Examples
+    --------
+    >>> from uqrotor.physics.rotor import Material, Rotor, ShaftElement, SpringSupport
+    >>> from uqrotor.physics.system import RotorSystem
+    >>> steel = Material(2.1e11, 7850.0, poisson_ratio=0.3)
+    >>> s = RotorSystem(Rotor([ShaftElement(0.25, 0.05, steel)] * 4),
+    ...                 supports=[SpringSupport("a", 0, 1e7), SpringSupport("b", 4, 1e7)])
+    >>> res = modal_analysis(s, speed=0.0, n_modes=2)
+    >>> [round(float(f), 1) for f in res.natural_frequency]
+    [90.1, 90.1]
     """
     speed = check_finite("speed", speed, "rad/s")
     check_int("n_modes", n_modes, 1)
