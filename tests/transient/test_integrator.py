@@ -320,6 +320,7 @@ def test_bad_input_messages():
         TransientModel.from_matrices(np.zeros((2, 2)), np.eye(2))
     with pytest.raises(InvalidInputError, match=r"K must be an array of shape \(2, 2\)"):
         TransientModel.from_matrices(np.eye(2), np.eye(3))
-    with pytest.raises(ConvergenceError):
-        TransientModel.from_matrices(np.eye(2), np.zeros((2, 2)), static_force=[0.0, -1e9],
-                                     bearings=[(BEARING, 0, 1)]).static_equilibrium(1.0)
+    # a free mass under a static force has no equilibrium
+    with pytest.raises(ConvergenceError, match="static equilibrium did not converge"):
+        TransientModel.from_matrices(np.eye(2), np.zeros((2, 2)),
+                                     static_force=[0.0, -1.0]).static_equilibrium(1.0)

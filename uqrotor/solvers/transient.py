@@ -36,7 +36,7 @@ from importlib import metadata
 import numpy as np
 from scipy import optimize
 
-from uqrotor.errors import ConvergenceError, InvalidInputError
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.kernels.integrators import (
     rk4_short_bearing_run,
     speed_profile_at,
@@ -77,6 +77,7 @@ METHODS = ("auto", "numba", "python")
 #: Status codes (docs/design/schema.md campaign convention) and their meaning.
 STATUS_MESSAGES = {
     0: "The end of the integration interval was reached.",
+    1: "A bearing force solve did not converge.",
     2: "Journal contact: eccentricity ratio reached the contact limit.",
     4: "Non-finite state: reduce the time step (or the journal left the clearance).",
 }
@@ -210,7 +211,8 @@ class StaticState:
     iterations : int
         Residual evaluations.
     residual : float
-        Max |force residual| / max(|static force|, 1 N).
+        Max |force residual| / max(|static force|, 1 N); accepted below 1e-8, or 10 x the
+        bearings' own relative ``tolerance`` (iterative Reynolds solvers).
     message : str
     """
 
@@ -374,13 +376,45 @@ class TransientModel:
                                      v[a.dof_x], v[a.dof_y], speed)
         return out
 
+    def _equilibrium_guess(self, omega: float) -> np.ndarray:
+        """Journals at their own equilibrium under an equal share of the total static load
+        (summed over the node DOF pairs), other nodes at the mean journal position; journals
+        at 0.5 c below the bush centre if a bearing has no ``equilibrium``."""
+        n = self.n_dof
+        q0 = np.zeros(n)
+        if not self.bearings:
+            return q0
+        pairs = {(dx, dy) for _, dx, dy in self.nodes} | {
+            (a.dof_x, a.dof_y) for a in self.bearings}
+        total = np.array([sum(self.static_force[dx] for dx, _ in pairs),
+                          sum(self.static_force[dy] for _, dy in pairs)])
+        share = total / len(self.bearings)
+        mean = np.zeros(2)
+        for a in self.bearings:
+            pos = np.array([0.0, -0.5 * a.bearing.radial_clearance])
+            if np.hypot(*share) > 0.0 and callable(getattr(a.bearing, "equilibrium", None)):
+                try:
+                    eq = a.bearing.equilibrium(tuple(share), omega)
+                    pos = np.array([eq.x, eq.y])
+                except (ConvergenceError, ContactError, InvalidInputError):
+                    pass
+            q0[a.dof_x] = a.centre[0] + pos[0]
+            q0[a.dof_y] = a.centre[1] + pos[1]
+            mean += q0[[a.dof_x, a.dof_y]] / len(self.bearings)
+        journal = {a.dof_x for a in self.bearings} | {a.dof_y for a in self.bearings}
+        for _, dx, dy in self.nodes:
+            if dx not in journal and dy not in journal:
+                q0[dx], q0[dy] = mean
+        return q0
+
     def static_equilibrium(self, speed: float, q_guess=None, *, tol: float = 1e-10,
                            raise_on_failure: bool = True) -> StaticState:
         """Static equilibrium ``K q = f_static + f_bearing(q, 0, speed)`` (loads other than
         the static force excluded).
 
         The unknowns are scaled by the bearing clearance; the default guess puts every
-        journal at 0.5 c below its bush centre and the other DOFs at 0. Raises
+        journal at its bearing's equilibrium under an equal share of the static load (see
+        ``_equilibrium_guess``). Raises
         :class:`uqrotor.errors.ConvergenceError` on failure unless ``raise_on_failure`` is
         False.
         """
@@ -388,10 +422,7 @@ class TransientModel:
         n = self.n_dof
         scale = min((a.bearing.radial_clearance for a in self.bearings), default=1e-4)
         if q_guess is None:
-            q0 = np.zeros(n)
-            for a in self.bearings:
-                q0[a.dof_x] = a.centre[0]
-                q0[a.dof_y] = a.centre[1] - 0.5 * a.bearing.radial_clearance
+            q0 = self._equilibrium_guess(omega)
         else:
             q0 = check_array_finite("q_guess", q_guess, shape=(n,))
         fref = max(float(np.max(np.abs(self.static_force))), 1.0)
@@ -400,7 +431,10 @@ class TransientModel:
         def residual(z):
             q = z * scale
             r = self.static_force - self.stiffness @ q
-            fb = self.bearing_forces(q, zero, omega)
+            try:
+                fb = self.bearing_forces(q, zero, omega)
+            except ContactError:
+                return np.full(n, 1e3)
             if not np.all(np.isfinite(fb)):
                 return np.full(n, 1e3)
             for b, a in enumerate(self.bearings):
@@ -408,15 +442,56 @@ class TransientModel:
                 r[a.dof_y] += fb[b, 1]
             return r / fref
 
-        sol = optimize.root(residual, q0 / scale, method="hybr", tol=tol)
-        res = float(np.max(np.abs(residual(sol.x))))
-        ok = bool(sol.success and res < 1e-8)
-        state = StaticState(sol.x * scale, ok, int(sol.nfev), res, str(sol.message))
+        # iterative bearings (SOR to a relative tolerance) limit the attainable residual
+        floor = max([1e-8] + [10.0 * float(getattr(a.bearing, "tolerance", 0.0))
+                              for a in self.bearings])
+        if all(callable(getattr(a.bearing, "coefficients_at", None)) for a in self.bearings):
+            z, res, it, message = self._newton(residual, q0 / scale, scale, fref, omega, floor)
+        else:
+            z, res, it, message = q0 / scale, float(np.max(np.abs(residual(q0 / scale)))), 1, ""
+        if not res < floor:
+            sol = optimize.root(residual, z, method="hybr", tol=tol)
+            res_h = float(np.max(np.abs(residual(sol.x))))
+            if res_h < res:
+                z, res, message = sol.x, res_h, str(sol.message)
+            it += int(sol.nfev)
+        ok = bool(res < floor)
+        state = StaticState(z * scale, ok, it, res, message or "converged")
         if not ok and raise_on_failure:
-            raise ConvergenceError(f"static equilibrium did not converge: {sol.message} "
-                                   f"(residual {res:.3g})", iterations=int(sol.nfev),
-                                   residual=res)
+            raise ConvergenceError(f"static equilibrium did not converge: {message} "
+                                   f"(residual {res:.3g})", iterations=it, residual=res)
         return state
+
+    def _newton(self, residual, z, scale, fref, omega, floor, max_iterations=50):
+        """Damped Newton with the bearings' stiffness (``K + K_b``), in units of ``scale``."""
+        r = residual(z)
+        res = float(np.max(np.abs(r)))
+        for it in range(1, max_iterations + 1):
+            if res < floor:
+                return z, res, it, "Newton converged"
+            J = self.stiffness.copy()
+            q = z * scale
+            try:
+                for a in self.bearings:
+                    kb, _ = a.bearing.coefficients_at(q[a.dof_x] - a.centre[0],
+                                                      q[a.dof_y] - a.centre[1], omega)
+                    idx = [a.dof_x, a.dof_y]
+                    J[np.ix_(idx, idx)] += kb
+                dz = np.linalg.solve(J * scale / fref, r)
+            except (np.linalg.LinAlgError, ContactError, ConvergenceError):
+                return z, res, it, "Newton failed: singular or invalid Jacobian"
+            step = 1.0
+            while step > 1e-4:
+                trial = z + step * dz
+                r_trial = residual(trial)
+                res_trial = float(np.max(np.abs(r_trial)))
+                if res_trial < res:
+                    break
+                step *= 0.5
+            else:
+                return z, res, it, "Newton stalled"
+            z, r, res = trial, r_trial, res_trial
+        return z, res, max_iterations, "Newton reached the iteration limit"
 
 
 def rigid_rotor(mass: float, bearings, *, span: float = 1.0,
@@ -792,8 +867,7 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                                     f"{initial_state!r}") from None
         q0 = check_array_finite("initial_state q0", q0, shape=(n,))
         v0 = check_array_finite("initial_state v0", v0, shape=(n,))
-    short = all(callable(getattr(a.bearing, "short_bearing_parameters", None))
-                for a in model.bearings)
+    short = all(_short_parameters(a.bearing) is not None for a in model.bearings)
     if method == "numba" and not short:
         raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
                                 "short_bearing_parameters(), got 'numba'")
@@ -832,12 +906,28 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         seed_entropy="none" if seed_entropy is None else str(seed_entropy))
 
 
+def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
+    """``(radius, length, clearance, viscosity)`` if the bearing is a closed-form short one.
+
+    :class:`ShortBearing` (``short_bearing_parameters()``) or a
+    ``uqrotor.physics.bearing.JournalBearing`` with ``model='short'``.
+    """
+    method = getattr(bearing, "short_bearing_parameters", None)
+    if callable(method):
+        return tuple(float(v) for v in method())
+    geometry = getattr(bearing, "geometry", None)
+    if getattr(bearing, "model", None) == "short" and geometry is not None:
+        return (float(geometry.radius), float(geometry.length),
+                float(geometry.radial_clearance), float(bearing.viscosity))
+    return None
+
+
 def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
     brg_dof = np.array([[a.dof_x, a.dof_y] for a in model.bearings], dtype=np.int64
                        ).reshape(-1, 2)
-    brg_param = np.array([a.bearing.short_bearing_parameters() for a in model.bearings],
+    brg_param = np.array([_short_parameters(a.bearing) for a in model.bearings],
                          dtype=float).reshape(-1, 4)
     brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
@@ -924,7 +1014,28 @@ def _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, 
     while stepper.status == "running":
         rhs.set_step(stepper.n_steps)
         rhs.capture = pending is not None
-        stepper.step()
+        raised = None
+        try:
+            stepper.step()
+        except ContactError as exc:  # a stage left the clearance (finite-length bearings)
+            raised = (2, exc)
+        except ConvergenceError as exc:  # a Reynolds solve failed: status 1, not a crash
+            raised = (1, exc)
+        if raised is not None:
+            # the step was not taken: the last stored state stands, the event is in the step
+            stepper.status, stepper.event_code = "failed", raised[0]
+            stepper.event_time = stepper.t + stepper.dt
+            stepper.message = str(raised[1])
+            if pending is not None and not rhs.capture:
+                forces[pending] = rhs.stage1_fb
+                pending = None
+            if times[-1] != stepper.t:
+                times.append(stepper.t)
+                states.append(stepper.y.copy())
+                forces.append(None)
+                factors.append(rhs.factors())
+                pending = len(forces) - 1
+            break
         if pending is not None:
             forces[pending] = rhs.stage1_fb
             pending = None
@@ -938,9 +1049,12 @@ def _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, 
             pending = len(forces) - 1
     if pending is not None:
         y = states[pending]
-        with np.errstate(all="ignore"):
-            forces[pending] = model.bearing_forces(y[:n], y[n:], float(
-                speed_profile_at(times[pending], rhs.profile)[0]))
+        try:
+            with np.errstate(all="ignore"):
+                forces[pending] = model.bearing_forces(y[:n], y[n:], float(
+                    speed_profile_at(times[pending], rhs.profile)[0]))
+        except (ContactError, ConvergenceError):
+            forces[pending] = np.full((len(model.bearings), 2), np.nan)
     status = 0 if stepper.status == "finished" else int(stepper.event_code)
     event_time = np.nan if status == 0 else float(stepper.event_time)
     y = np.array(states)
