@@ -153,3 +153,39 @@ def test_simulated_run_up_through_lunds_threshold_is_whirl_near_the_threshold():
     grown = r.speed > r.onset_speed + 0.05 * ws
     assert np.all((r.subsynchronous_ratio[grown] > 0.4) & (r.subsynchronous_ratio[grown] <= 0.5))
     assert not np.any(r.unstable[r.speed < ws])
+
+
+def test_simulated_jeffcott_run_up_shows_whirl_then_whip_locked_at_the_natural_frequency():
+    """Paper 004's Jeffcott rotor, simplified: 185 kg disk on a shaft of 1.8e7 N/m (48 E I /
+    l^3 of the 1.4 m x 0.1 m steel shaft, f_n = 49.6 Hz on rigid supports), two journals of
+    47.5 kg (the rest of the 280 kg), short bearings D 0.1 m, L 0.05 m, c 90 um, 0.02 Pa s;
+    k-1 randomised rotating force of 0.0257 kg at 0.18 m; run-up 3000 -> 7500 rpm in 6 s.
+    The paper reports whirl build-up near 4775 rpm and whip above 6000 rpm (MESWIR,
+    finite-length bearings with two inlets); here whirl starts above 5000 rpm and locks
+    near f_n above 6000 rpm. Whirl must come first, whip must lock just below f_n."""
+    from uqrotor.physics.loads import K1RandomLoad, RotatingLoad, SpeedProfile
+    from uqrotor.solvers.transient import ShortBearing, jeffcott_rotor, simulate_transient
+
+    k, md = 1.8e7, 185.0
+    fn = math.sqrt(k / md) / (2 * math.pi)
+    model = jeffcott_rotor(md, k, ShortBearing(0.05, 0.05, 90e-6, 0.02), journal_mass=47.5)
+    model = model.with_loads(rotating_loads=[K1RandomLoad(RotatingLoad.pietkiewicz2017(0, 1))])
+    rpm = math.pi / 30
+    profile = SpeedProfile.from_duration(3000 * rpm, 7500 * rpm, 6.0)
+    res = simulate_transient(model, profile, 6.0, 5e-5, save_every=10,
+                             rng=np.random.default_rng(2))
+    assert res.success
+    r = detect_instability_onset(res.time, res.displacement[:, 2], res.speed,
+                                 res.displacement[:, 3], window_duration=0.2,
+                                 natural_frequency=fn)
+    assert r.classification == "whirl"
+    assert 4500 < r.whirl_onset_speed_rpm < r.whip_onset_speed_rpm < 7000
+    whirl = r.label == "whirl"
+    assert np.all((r.subsynchronous_ratio[whirl] > 0.4) & (r.subsynchronous_ratio[whirl] < 0.55))
+    whip = r.speed / rpm > r.whip_onset_speed_rpm
+    assert np.all(r.label[whip] == "whip")
+    # locked: below f_n (the film adds flexibility in series with the shaft, so the system
+    # frequency sits a few percent under the rigid-support sqrt(k/m)) and nearly constant
+    f_whip = r.subsynchronous_frequency[whip]
+    assert np.all((f_whip > 0.95 * fn) & (f_whip < fn))
+    assert np.ptp(f_whip) < 0.1 * np.ptp(r.speed[whip]) / (2 * math.pi)
