@@ -21,6 +21,7 @@ from uqrotor.solvers.transient import (
     rigid_rotor,
     simulate_transient,
 )
+from uqrotor.storage.schema import validate_dataset
 
 G0 = 9.80665
 BEARING = ShortBearing(0.025, 0.02, 50e-6, 0.02)   # R, L, c (m), mu (Pa s)
@@ -295,6 +296,7 @@ def test_k1_load_applied_and_saved_in_the_dataset(tmp_path):
     assert seq.factor.size == 1001  # one draw per step (update_interval None)
     np.testing.assert_array_equal(r_k1.random_load_factor[:, 0], seq.factor[:r_k1.time.size])
     path = tmp_path / "k1.nc"
+    assert validate_dataset(r_k1.to_dataset()) == "transient"
     r_k1.to_netcdf(path)
     with xr.open_dataset(path) as ds:
         assert ds.attrs["uqrotor_schema"] == "transient/1" and ds.attrs["status"] == 0

@@ -18,11 +18,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from uqrotor.errors import InvalidInputError
-from uqrotor.kernels.integrators import rk4_step
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+from uqrotor.kernels.integrators import rk4_step, speed_profile_at, speed_profile_branch
 from uqrotor.validation import check_finite, check_positive
 
-__all__ = ["TimeStepper", "RK4Stepper", "STEPPERS"]
+__all__ = ["TimeStepper", "RK4Stepper", "STEPPERS", "run_rotor_rk4"]
+
+_CONTACT_MESSAGE = "Journal contact: eccentricity ratio reached the contact limit."
 
 EventFunction = Callable[[float, np.ndarray], "tuple[int, str] | None"]
 
@@ -124,3 +126,140 @@ class RK4Stepper(TimeStepper):
 
 #: Stepper classes by method name.
 STEPPERS = {"RK4": RK4Stepper}
+
+
+# ------------------------------------------------------------------------------------------
+# Python-loop path of the rotor transient (any bearing object)
+# ------------------------------------------------------------------------------------------
+class _PythonRHS:
+    """Right-hand side for the Python path; remembers the bearing forces of stage 1."""
+
+    def __init__(self, model, profile, packed, dt):
+        self.model = model
+        self.profile = profile.as_array()
+        (self.unb_dof, self.unb_moment, self.unb_phase, self.rot_dof, self.rot_mag,
+         self.rot_moment, self.rot_phase, self.rot_factor, self.rot_interval) = packed
+        self.dt = dt
+        self.n = model.n_dof
+        self.k_fac = np.zeros(self.rot_mag.size, dtype=int)
+        self.capture = False
+        self.t_branch = 0.0
+        self.stage1_fb = np.zeros((len(model.bearings), 2))
+
+    def set_step(self, step: int) -> None:
+        n_fac = self.rot_factor.shape[1]
+        self.t_branch = (step + 0.5) * self.dt
+        self.k_fac = np.minimum(np.floor(step * self.dt / self.rot_interval + 1e-9),
+                                n_fac - 1).astype(int)
+
+    def factors(self) -> np.ndarray:
+        return self.rot_factor[np.arange(self.rot_mag.size), self.k_fac]
+
+    def __call__(self, t, y):
+        m = self.model
+        n = self.n
+        q, v = y[:n], y[n:]
+        w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
+        f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
+        if self.unb_moment.size:
+            psi = phi + self.unb_phase
+            c, s = np.cos(psi), np.sin(psi)
+            np.add.at(f, self.unb_dof[:, 0], self.unb_moment * (w * w * c + alpha * s))
+            np.add.at(f, self.unb_dof[:, 1], self.unb_moment * (w * w * s - alpha * c))
+        if self.rot_mag.size:
+            p = (self.rot_mag + self.rot_moment * w * w) * self.factors()
+            psi = phi + self.rot_phase
+            np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
+            np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))
+        fb = m.bearing_forces(q, v, w)
+        if self.capture:
+            self.stage1_fb = fb
+            self.capture = False
+        for b, a in enumerate(m.bearings):
+            f[a.dof_x] += fb[b, 0]
+            f[a.dof_y] += fb[b, 1]
+        return np.concatenate([v, m.mass_inverse @ f])
+
+
+def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
+    """Python-loop RK4 of a :class:`uqrotor.solvers.transient.TransientModel` (any bearing).
+
+    Internal engine of ``simulate_transient(method="python")``: ``profile`` is a
+    ``SpeedProfile``, ``packed`` the load arrays of ``transient._pack_loads``. Returns
+    ``(t, q, v, bearing_force, factors, status, n_steps, event_time)`` like the numba loop.
+    The bearing forces of a stored state are those of the next step's first stage (no extra
+    bearing solve); ``ContactError`` / ``ConvergenceError`` of a bearing end the run with
+    status 2 / 1.
+    """
+    n = model.n_dof
+    rhs = _PythonRHS(model, profile, packed, dt)
+    clear = np.array([a.bearing.radial_clearance for a in model.bearings])
+    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
+    bx = [a.dof_x for a in model.bearings]
+    by = [a.dof_y for a in model.bearings]
+
+    def contact(t, y):
+        if not bx:
+            return None
+        e = np.hypot(y[bx] - centre[:, 0], y[by] - centre[:, 1]) / clear
+        if np.max(e) >= contact_ratio:
+            return 2, _CONTACT_MESSAGE
+        return None
+
+    stepper = RK4Stepper(rhs, 0.0, np.concatenate([q0, v0]), n_steps * dt, dt,
+                         events=(contact,))
+    times, states, forces, factors = [0.0], [stepper.y.copy()], [None], []
+    rhs.set_step(0)
+    factors.append(rhs.factors())
+    pending = 0  # stored row whose bearing forces are those of the next step's stage 1
+    while stepper.status == "running":
+        rhs.set_step(stepper.n_steps)
+        rhs.capture = pending is not None
+        raised = None
+        try:
+            stepper.step()
+        except ContactError as exc:  # a stage left the clearance (finite-length bearings)
+            raised = (2, exc)
+        except ConvergenceError as exc:  # a Reynolds solve failed: status 1, not a crash
+            raised = (1, exc)
+        if raised is not None:
+            # the step was not taken: the last stored state stands, the event is in the step
+            stepper.status, stepper.event_code = "failed", raised[0]
+            stepper.event_time = stepper.t + stepper.dt
+            stepper.message = str(raised[1])
+            if pending is not None and not rhs.capture:
+                forces[pending] = rhs.stage1_fb
+                pending = None
+            if times[-1] != stepper.t:
+                times.append(stepper.t)
+                states.append(stepper.y.copy())
+                forces.append(None)
+                factors.append(rhs.factors())
+                pending = len(forces) - 1
+            break
+        if pending is not None:
+            forces[pending] = rhs.stage1_fb
+            pending = None
+        k = stepper.n_steps
+        if k % save_every == 0 or stepper.status != "running":
+            times.append(stepper.t)
+            states.append(stepper.y.copy())
+            forces.append(None)
+            rhs.set_step(k)
+            factors.append(rhs.factors())
+            pending = len(forces) - 1
+    if pending is not None:
+        y = states[pending]
+        try:
+            with np.errstate(all="ignore"):
+                forces[pending] = model.bearing_forces(y[:n], y[n:], float(
+                    speed_profile_at(times[pending], rhs.profile)[0]))
+        except (ContactError, ConvergenceError):
+            forces[pending] = np.full((len(model.bearings), 2), np.nan)
+    status = 0 if stepper.status == "finished" else int(stepper.event_code)
+    event_time = np.nan if status == 0 else float(stepper.event_time)
+    y = np.array(states)
+    nb = len(model.bearings)
+    fb = np.array(forces).reshape(-1, nb, 2) if nb else np.zeros((len(times), 0, 2))
+    return (np.array(times), y[:, :n], y[:, n:], fb,
+            np.array(factors).reshape(len(times), -1), status, stepper.n_steps, event_time)

@@ -29,9 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import platform
 from dataclasses import dataclass, field
-from importlib import metadata
 
 import numpy as np
 from scipy import optimize
@@ -40,7 +38,6 @@ from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.kernels.integrators import (
     rk4_short_bearing_run,
     speed_profile_at,
-    speed_profile_branch,
 )
 from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
 from uqrotor.physics.loads import (
@@ -50,7 +47,9 @@ from uqrotor.physics.loads import (
     SpeedProfile,
     Unbalance,
 )
-from uqrotor.solvers.stepper import RK4Stepper
+from uqrotor.solvers.stepper import run_rotor_rk4
+from uqrotor.storage.provenance import provenance_attrs
+from uqrotor.storage.schema import VARIABLES, variable_attrs
 from uqrotor.validation import (
     check_array_finite,
     check_choice,
@@ -651,7 +650,7 @@ class TransientResult:
     dof_names: tuple = ()
     nodes: tuple = ()
     bearing_names: tuple = ()
-    seed_entropy: str = "none"
+    seed_entropy: int | None = None
 
     @property
     def success(self) -> bool:
@@ -724,7 +723,10 @@ class TransientResult:
                         coords={k: xr.Variable(*v) for k, v in coords.items()})
         ds["speed_rpm"] = ("time", self.speed * 30.0 / math.pi,
                            {"units": "rpm", "long_name": "rotor speed"})
-        ds.attrs.update(_provenance(config_text, self.seed_entropy))
+        for name in ds.variables:
+            if name in VARIABLES["transient"]:
+                ds[name].attrs.update(variable_attrs("transient", str(name)))
+        ds.attrs.update(provenance_attrs(config_text, self.seed_entropy))
         ds.attrs.update({"uqrotor_schema": "transient/1", "status": int(self.status),
                          "message": self.message, "success": int(self.success),
                          "n_steps": int(self.n_steps), "time_step": float(self.dt),
@@ -736,26 +738,6 @@ class TransientResult:
     def to_netcdf(self, path, config_text: str = "") -> None:
         """Write :meth:`to_dataset` to a netCDF file."""
         self.to_dataset(config_text).to_netcdf(path)
-
-
-def _provenance(config_text: str, seed_entropy: str) -> dict:
-    # TODO(lead): replace with uqrotor.storage.provenance once it exists
-    def version(pkg):
-        try:
-            return metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            return "unknown"
-
-    import datetime
-
-    return {"uqrotor_version": version("uqrotor"),
-            "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "python_version": platform.python_version(),
-            "numpy_version": np.__version__, "scipy_version": version("scipy"),
-            "numba_version": version("numba"), "xarray_version": version("xarray"),
-            "chaospy_version": version("chaospy"), "salib_version": version("SALib"),
-            "git_commit": "unknown", "config_text": config_text,
-            "seed_entropy": seed_entropy}
 
 
 # --------------------------------------------------------------------------------------------
@@ -801,7 +783,7 @@ def _pack_loads(model: TransientModel, sequences):
 def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                        initial_state="equilibrium", rng: np.random.Generator | None = None,
                        save_every: int = 1, method: str = "auto", contact_ratio: float = 0.98,
-                       seed_entropy: int | str | None = None) -> TransientResult:
+                       seed_entropy: int | None = None) -> TransientResult:
     """Integrate the nonlinear rotor-bearing equations with fixed-step RK4.
 
     Bearing forces are recomputed at every RK stage. The run stops with status 2 when any
@@ -829,8 +811,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         ``"auto"``: numba when every bearing has ``short_bearing_parameters()``.
     contact_ratio : float, optional
         Eccentricity ratio that counts as contact, (0, 1]. Default 0.98.
-    seed_entropy : int or str, optional
-        Stored in the dataset attributes (docs/design/rng.md).
+    seed_entropy : int, optional
+        Entropy of the root ``SeedSequence`` the ``rng`` came from, stored in the dataset
+        attributes (docs/design/rng.md).
 
     Returns
     -------
@@ -877,8 +860,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     if use_numba:
         out = _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed)
     else:
-        out = _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio,
-                          packed)
+        out = run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio,
+                            packed)
     t, q, v, fb, fac, status, steps, event_time = out
     prof = profile.as_array()
     w = np.array([speed_profile_at(ti, prof)[0] for ti in t])
@@ -903,7 +886,7 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         n_steps=int(steps), events=events, dt=dt, method="numba" if use_numba else "python",
         dof_names=model.dof_names, nodes=model.nodes,
         bearing_names=tuple(a.name for a in model.bearings),
-        seed_entropy="none" if seed_entropy is None else str(seed_entropy))
+        seed_entropy=None if seed_entropy is None else check_int("seed_entropy", seed_entropy))
 
 
 def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
@@ -937,128 +920,3 @@ def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, p
         rot_phase, rot_factor, rot_interval, brg_dof, brg_param, brg_centre,
         profile.as_array())
     return t, q, v, fb, fac, status, steps, event_time
-
-
-class _PythonRHS:
-    """Right-hand side for the Python path; remembers the bearing forces of stage 1."""
-
-    def __init__(self, model, profile, packed, dt):
-        self.model = model
-        self.profile = profile.as_array()
-        (self.unb_dof, self.unb_moment, self.unb_phase, self.rot_dof, self.rot_mag,
-         self.rot_moment, self.rot_phase, self.rot_factor, self.rot_interval) = packed
-        self.dt = dt
-        self.n = model.n_dof
-        self.k_fac = np.zeros(self.rot_mag.size, dtype=int)
-        self.capture = False
-        self.t_branch = 0.0
-        self.stage1_fb = np.zeros((len(model.bearings), 2))
-
-    def set_step(self, step: int) -> None:
-        n_fac = self.rot_factor.shape[1]
-        self.t_branch = (step + 0.5) * self.dt
-        self.k_fac = np.minimum(np.floor(step * self.dt / self.rot_interval + 1e-9),
-                                n_fac - 1).astype(int)
-
-    def factors(self) -> np.ndarray:
-        return self.rot_factor[np.arange(self.rot_mag.size), self.k_fac]
-
-    def __call__(self, t, y):
-        m = self.model
-        n = self.n
-        q, v = y[:n], y[n:]
-        w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
-        f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
-        if self.unb_moment.size:
-            psi = phi + self.unb_phase
-            c, s = np.cos(psi), np.sin(psi)
-            np.add.at(f, self.unb_dof[:, 0], self.unb_moment * (w * w * c + alpha * s))
-            np.add.at(f, self.unb_dof[:, 1], self.unb_moment * (w * w * s - alpha * c))
-        if self.rot_mag.size:
-            p = (self.rot_mag + self.rot_moment * w * w) * self.factors()
-            psi = phi + self.rot_phase
-            np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
-            np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))
-        fb = m.bearing_forces(q, v, w)
-        if self.capture:
-            self.stage1_fb = fb
-            self.capture = False
-        for b, a in enumerate(m.bearings):
-            f[a.dof_x] += fb[b, 0]
-            f[a.dof_y] += fb[b, 1]
-        return np.concatenate([v, m.mass_inverse @ f])
-
-
-def _run_python(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
-    n = model.n_dof
-    rhs = _PythonRHS(model, profile, packed, dt)
-    clear = np.array([a.bearing.radial_clearance for a in model.bearings])
-    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
-    bx = [a.dof_x for a in model.bearings]
-    by = [a.dof_y for a in model.bearings]
-
-    def contact(t, y):
-        if not bx:
-            return None
-        e = np.hypot(y[bx] - centre[:, 0], y[by] - centre[:, 1]) / clear
-        if np.max(e) >= contact_ratio:
-            return 2, STATUS_MESSAGES[2]
-        return None
-
-    stepper = RK4Stepper(rhs, 0.0, np.concatenate([q0, v0]), n_steps * dt, dt,
-                         events=(contact,))
-    times, states, forces, factors = [0.0], [stepper.y.copy()], [None], []
-    rhs.set_step(0)
-    factors.append(rhs.factors())
-    pending = 0  # stored row whose bearing forces are those of the next step's stage 1
-    while stepper.status == "running":
-        rhs.set_step(stepper.n_steps)
-        rhs.capture = pending is not None
-        raised = None
-        try:
-            stepper.step()
-        except ContactError as exc:  # a stage left the clearance (finite-length bearings)
-            raised = (2, exc)
-        except ConvergenceError as exc:  # a Reynolds solve failed: status 1, not a crash
-            raised = (1, exc)
-        if raised is not None:
-            # the step was not taken: the last stored state stands, the event is in the step
-            stepper.status, stepper.event_code = "failed", raised[0]
-            stepper.event_time = stepper.t + stepper.dt
-            stepper.message = str(raised[1])
-            if pending is not None and not rhs.capture:
-                forces[pending] = rhs.stage1_fb
-                pending = None
-            if times[-1] != stepper.t:
-                times.append(stepper.t)
-                states.append(stepper.y.copy())
-                forces.append(None)
-                factors.append(rhs.factors())
-                pending = len(forces) - 1
-            break
-        if pending is not None:
-            forces[pending] = rhs.stage1_fb
-            pending = None
-        k = stepper.n_steps
-        if k % save_every == 0 or stepper.status != "running":
-            times.append(stepper.t)
-            states.append(stepper.y.copy())
-            forces.append(None)
-            rhs.set_step(k)
-            factors.append(rhs.factors())
-            pending = len(forces) - 1
-    if pending is not None:
-        y = states[pending]
-        try:
-            with np.errstate(all="ignore"):
-                forces[pending] = model.bearing_forces(y[:n], y[n:], float(
-                    speed_profile_at(times[pending], rhs.profile)[0]))
-        except (ContactError, ConvergenceError):
-            forces[pending] = np.full((len(model.bearings), 2), np.nan)
-    status = 0 if stepper.status == "finished" else int(stepper.event_code)
-    event_time = np.nan if status == 0 else float(stepper.event_time)
-    y = np.array(states)
-    nb = len(model.bearings)
-    fb = np.array(forces).reshape(-1, nb, 2) if nb else np.zeros((len(times), 0, 2))
-    return (np.array(times), y[:, :n], y[:, n:], fb,
-            np.array(factors).reshape(len(times), -1), status, stepper.n_steps, event_time)
