@@ -72,17 +72,29 @@ def _marginals(germ: chaospy.Distribution) -> list[chaospy.Distribution]:
 
 def _univariate_values(germ: chaospy.Distribution, z: np.ndarray, max_degree: int,
                        cache: dict | None = None) -> list[np.ndarray]:
+    """Values ``(max_degree + 1, n)`` of each marginal's orthonormal polynomials at ``z[i]``.
+
+    The expansions are cached per marginal at the highest degree asked so far (chaospy's
+    discretised Stieltjes procedure costs ~0.1 s per non-classical marginal).
+    """
     vals = []
     for i, marginal in enumerate(_marginals(germ)):
-        key = (i, max_degree)
-        if cache is not None and key in cache:
-            poly = cache[key]
-        else:
-            poly = chaospy.generate_expansion(max_degree, marginal, normed=True)
+        entry = cache.get(("poly", i)) if cache is not None else None
+        if entry is None or entry[0] < max_degree:
+            entry = (max_degree, chaospy.generate_expansion(max_degree, marginal, normed=True))
             if cache is not None:
-                cache[key] = poly
+                cache[("poly", i)] = entry
+        poly = entry[1][:max_degree + 1]
         vals.append(np.asarray(poly(z[i]), dtype=float).reshape(max_degree + 1, -1))
     return vals
+
+
+def _basis_from_values(vals: list[np.ndarray], multi_indices: np.ndarray) -> np.ndarray:
+    mi = np.asarray(multi_indices, dtype=np.int64)
+    out = np.ones((vals[0].shape[1], mi.shape[0]))
+    for i in range(mi.shape[1]):
+        out *= vals[i][mi[:, i]].T
+    return out
 
 
 def evaluate_basis(germ: chaospy.Distribution, multi_indices: np.ndarray, germ_samples: np.ndarray,
@@ -101,11 +113,7 @@ def evaluate_basis(germ: chaospy.Distribution, multi_indices: np.ndarray, germ_s
     d = len(germ)
     z = np.asarray(germ_samples, dtype=float).reshape(d, -1)
     mi = np.asarray(multi_indices, dtype=np.int64)
-    vals = _univariate_values(germ, z, int(mi.max(initial=0)), cache)
-    out = np.ones((z.shape[1], mi.shape[0]))
-    for i in range(d):
-        out *= vals[i][mi[:, i]].T
-    return out
+    return _basis_from_values(_univariate_values(germ, z, int(mi.max(initial=0)), cache), mi)
 
 
 def _ols(a: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float, float]:
@@ -381,9 +389,10 @@ def fit_pce(germ_samples: np.ndarray, values: np.ndarray, germ: chaospy.Distribu
     orders = [order] if order is not None else list(range(1, max_order + 1))
     best = None
     worse = 0
+    vals = _univariate_values(germ, z, max(orders), cache)
     for o in orders:
         mi = create_multi_indices(d, o, q_norm)
-        a = evaluate_basis(germ, mi, z, cache)
+        a = _basis_from_values(vals, mi)
         cols, loo, cloo, coef = _select_path(a, y, method, selection)
         if best is None or cloo < best[3]:
             best = (o, mi[cols], coef, cloo, loo)

@@ -1,0 +1,46 @@
+"""``uqrotor campaign run/report`` through the real command line, and the report's content."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from uqrotor.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "data" / "campaigns" / "short_bearing_mc.toml"
+
+
+def test_run_and_report_the_shipped_example(tmp_path, capsys):
+    out = tmp_path / "sb.nc"
+    rc = main(["campaign", "run", str(EXAMPLE), "--out", str(out), "--no-progress",
+               "--report", str(tmp_path / "sb.md")])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    assert re.search(r"\d+ samples, \d+ ok", text) and out.exists()
+    assert main(["campaign", "report", str(out), "--out", str(tmp_path / "r.html")]) == 0
+    md = (tmp_path / "sb.md").read_text()
+    for needle in ("## Uncertain inputs", "## Run status", "## Quantities of interest",
+                   "eccentricity_ratio", "first S_i", "```toml"):
+        assert needle in md, needle
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(images) >= 6 and all((tmp_path / p).stat().st_size > 5000 for p in images)
+    assert "<table>" in (tmp_path / "r.html").read_text()
+
+
+@pytest.mark.parametrize("args, code, message", [
+    (["campaign", "run", "missing.toml"], 2, "config file could not be read"),
+    (["campaign", "run", str(EXAMPLE), "--workers", "0"], 2, "must be an integer >= 1"),
+    (["campaign", "report", "missing.nc"], 2, "must be an existing .nc file"),
+])
+def test_errors_exit_2_with_one_line(args, code, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        rc = main(args)
+    except SystemExit as exc:  # argparse rejects bad option values itself
+        rc = exc.code
+    assert rc == code
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1

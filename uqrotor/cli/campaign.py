@@ -1,0 +1,122 @@
+"""``uqrotor campaign``: run an uncertainty campaign from a TOML config, and report on it."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+HELP = """\
+Uncertainty campaigns: sample the uncertain inputs of a model (Monte Carlo, Latin hypercube,
+Sobol/Halton quasi-MC, Saltelli, Morris, quadrature), run it on every sample (in parallel
+locally or on a Dask cluster), checkpoint completed samples, and compute statistics,
+convergence against the number of runs, a polynomial chaos surrogate and Sobol indices.
+
+The config is TOML with [campaign], [model], [parameters.<name>], [design] and optional
+[correlation], [statistics], [pce], [sensitivity] tables (see uqrotor.campaign and the
+example data/campaigns/short_bearing_mc.toml). Every config error is reported, naming the
+key, before any sample runs. A sample that fails (no convergence, contact, timeout) is
+recorded with its status and message; the campaign goes on.
+
+examples:
+  uqrotor campaign run data/campaigns/short_bearing_mc.toml --workers 2 --out sb.nc
+  uqrotor campaign run big.toml --scheduler tcp://10.0.0.5:8786 --resume
+  uqrotor campaign report sb.nc --out sb_report.md
+"""
+
+RUN_HELP = """\
+Run a campaign. Results go to --out (default: [campaign] output, relative to the config);
+completed chunks are checkpointed in <out>.chunks/ while it runs. After a crash or kill,
+the same command with --resume computes only the missing samples; the final dataset equals
+an uninterrupted run. Exit status 2 for a bad config, 1 for a run-time failure.
+"""
+
+REPORT_HELP = """\
+Write a markdown (.md) or HTML (.html) report of a campaign file: inputs, run status,
+QoI statistics with the deterministic value, histograms, convergence against N and Sobol
+bar charts (figures as PNG in <report>_figures/).
+"""
+
+
+def register(subparsers) -> None:
+    """Add ``campaign run`` and ``campaign report`` to the ``uqrotor`` command line."""
+    p = subparsers.add_parser("campaign", help="uncertainty campaigns (run, report)",
+                              description=HELP,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="campaign_command", metavar="ACTION",
+                           parser_class=type(p))
+    p.set_defaults(func=_missing_action, _parser=p)
+    r = sub.add_parser("run", help="run a campaign config", description=RUN_HELP,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    r.add_argument("config", metavar="CONFIG.toml", help="campaign config (TOML)")
+    r.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                   help="local worker processes (default: [campaign] workers, else 1)")
+    r.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask scheduler address, e.g. tcp://host:8786 (overrides --workers)")
+    r.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run from its checkpoint chunks")
+    r.add_argument("--out", default=None, metavar="F.nc",
+                   help="output netCDF file (default: [campaign] output)")
+    r.add_argument("--report", default=None, metavar="R.md",
+                   help="also write a report (.md or .html)")
+    r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    r.set_defaults(func=run)
+    rep = sub.add_parser("report", help="report on a campaign file", description=REPORT_HELP,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    rep.add_argument("results", metavar="F.nc", help="campaign results file or chunk folder")
+    rep.add_argument("--out", default=None, metavar="report.md|.html",
+                     help="report file (default: <F>_report.md next to F.nc)")
+    rep.set_defaults(func=report)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return v
+
+
+def _missing_action(args) -> int:
+    args._parser.print_help()
+    return 2
+
+
+def run(args) -> int:
+    """``campaign run``: validate the config, run, write the dataset (and report)."""
+    from uqrotor.campaign import load_campaign, run_campaign
+
+    camp = load_campaign(args.config, output=args.out, workers=args.workers,
+                         scheduler=args.scheduler)
+    if args.report is not None and Path(args.report).suffix not in (".md", ".html"):
+        from uqrotor.errors import InvalidInputError
+
+        raise InvalidInputError(f"--report must end in .md or .html, got {args.report!r}")
+    ds = run_campaign(camp, resume=args.resume, progress=not args.no_progress)
+    status = ds["status"].values
+    n, failed = status.size, int((status != 0).sum())
+    print(f"{camp.name}: {n} samples, {n - failed} ok, {failed} failed -> {camp.output}")
+    for q in [str(q) for q in ds["qoi"].values] if "qoi" in ds.coords else []:
+        m, s = float(ds["mean"].sel(qoi=q)), float(ds["std"].sel(qoi=q))
+        print(f"  {q:28s} mean {m:.5g}  std {s:.3g} {ds[q].attrs.get('units', '')}")
+    if args.report is not None:
+        from uqrotor.plotting.uq import write_campaign_report
+
+        print(f"report: {write_campaign_report(ds, args.report)}")
+    return 0
+
+
+def report(args) -> int:
+    """``campaign report``: write the markdown/HTML report of a results file."""
+    from uqrotor.plotting.uq import write_campaign_report
+    from uqrotor.storage.netcdf import open_results
+    from uqrotor.storage.schema import validate_dataset
+
+    ds = open_results(args.results)
+    validate_dataset(ds, "campaign")
+    out = args.out or str(Path(args.results).with_suffix("")) + "_report.md"
+    path = write_campaign_report(ds, out)
+    print(f"report: {path}", file=sys.stdout)
+    return 0
