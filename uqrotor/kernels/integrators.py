@@ -13,7 +13,7 @@ the angular-acceleration term); rotating forces have magnitude ``(P0 + me omega^
 where ``factor`` is a piecewise-constant k-1 sequence (one entry per update interval, measured
 from the start of the simulation, held constant within an integrator step). Bearing forces are
 the closed-form short-bearing forces of :mod:`uqrotor.kernels.short_bearing`, evaluated at
-every RK stage with the journal position relative to the bearing centre.
+every RK stage with the journal state relative to the bush (ground or a pedestal's DOFs).
 
 Status codes returned by the loops (the campaign convention of docs/design/schema.md):
 ``0`` finished, ``2`` contact (eccentricity ratio >= ``contact_ratio`` in some bearing),
@@ -138,13 +138,26 @@ def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_stat
     for b in range(brg_dof.shape[0]):
         ix = brg_dof[b, 0]
         iy = brg_dof[b, 1]
-        fx, fy = short_bearing_force(q[ix] - brg_centre[b, 0], q[iy] - brg_centre[b, 1],
-                                     v[ix], v[iy], w, brg_param[b, 0], brg_param[b, 1],
+        hx = brg_dof[b, 2]
+        hy = brg_dof[b, 3]
+        rx = q[ix] - brg_centre[b, 0]
+        ry = q[iy] - brg_centre[b, 1]
+        vx = v[ix]
+        vy = v[iy]
+        if hx >= 0:
+            rx -= q[hx]
+            ry -= q[hy]
+            vx -= v[hx]
+            vy -= v[hy]
+        fx, fy = short_bearing_force(rx, ry, vx, vy, w, brg_param[b, 0], brg_param[b, 1],
                                      brg_param[b, 2], brg_param[b, 3])
         out_fb[b, 0] = fx
         out_fb[b, 1] = fy
         f[ix] += fx
         f[iy] += fy
+        if hx >= 0:
+            f[hx] -= fx
+            f[hy] -= fy
     for i in range(n):
         s = 0.0
         for j in range(n):
@@ -188,9 +201,11 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         Rotating loads: constant part (N), coefficient of omega^2 (kg m), phase (rad).
     rot_factor : (n_r, n_fac); rot_interval : (n_r,)
         k-1 factors per update interval (s); the last factor is held beyond the sequence.
-    brg_dof : int64 (n_b, 2); brg_param : (n_b, 4); brg_centre : (n_b, 2)
-        Bearing DOF pairs; ``[radius, length, clearance, viscosity]`` (m, m, m, Pa s); bush
-        centre positions (m).
+    brg_dof : int64 (n_b, 4); brg_param : (n_b, 4); brg_centre : (n_b, 2)
+        Bearing ``[journal x, journal y, housing x, housing y]`` DOFs (housing -1: bush fixed
+        to ground; the film force acts + on the journal, - on the housing, at the relative
+        state ``q_j - q_h - centre``); ``[radius, length, clearance, viscosity]`` (m, m, m,
+        Pa s); bush centre offsets (m).
     profile : ndarray (4,)
         Speed profile, see :func:`speed_profile_at`.
 
@@ -279,8 +294,13 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             break
         contact = False
         for b in range(n_b):
-            ex = (q[brg_dof[b, 0]] - brg_centre[b, 0]) / brg_param[b, 2]
-            ey = (q[brg_dof[b, 1]] - brg_centre[b, 1]) / brg_param[b, 2]
+            ex = q[brg_dof[b, 0]] - brg_centre[b, 0]
+            ey = q[brg_dof[b, 1]] - brg_centre[b, 1]
+            if brg_dof[b, 2] >= 0:
+                ex -= q[brg_dof[b, 2]]
+                ey -= q[brg_dof[b, 3]]
+            ex /= brg_param[b, 2]
+            ey /= brg_param[b, 2]
             if ex * ex + ey * ey >= contact_ratio * contact_ratio:
                 contact = True
         if contact:

@@ -176,8 +176,7 @@ class _PythonRHS:
             self.stage1_fb = fb
             self.capture = False
         for b, a in enumerate(m.bearings):
-            f[a.dof_x] += fb[b, 0]
-            f[a.dof_y] += fb[b, 1]
+            a.scatter(f, fb[b, 0], fb[b, 1])
         return np.concatenate([v, m.mass_inverse @ f])
 
 
@@ -194,14 +193,12 @@ def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio
     n = model.n_dof
     rhs = _PythonRHS(model, profile, packed, dt)
     clear = np.array([a.bearing.radial_clearance for a in model.bearings])
-    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
-    bx = [a.dof_x for a in model.bearings]
-    by = [a.dof_y for a in model.bearings]
 
     def contact(t, y):
-        if not bx:
+        if not model.bearings:
             return None
-        e = np.hypot(y[bx] - centre[:, 0], y[by] - centre[:, 1]) / clear
+        r = np.array([a.relative_state(y[:n], y[:n])[:2] for a in model.bearings])
+        e = np.hypot(r[:, 0], r[:, 1]) / clear
         if np.max(e) >= contact_ratio:
             return 2, _CONTACT_MESSAGE
         return None

@@ -189,13 +189,41 @@ class ShortBearing:
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class BearingAttachment:
-    """A bearing acting on the DOF pair ``(dof_x, dof_y)``; bush centre at ``centre`` (m)."""
+    """A bearing between journal DOFs ``(dof_x, dof_y)`` and ground or a housing.
+
+    The film force acts ``+`` on the journal DOFs and ``-`` on the housing DOFs
+    ``(housing_dof_x, housing_dof_y)`` (``-1``: bush fixed to ground), evaluated at the
+    relative state ``r = q_journal - q_housing - centre`` (``centre``: bush-centre offset,
+    m, e.g. a pedestal misalignment).
+    """
 
     bearing: object
     dof_x: int
     dof_y: int
     name: str
     centre: tuple[float, float] = (0.0, 0.0)
+    housing_dof_x: int = -1
+    housing_dof_y: int = -1
+
+    def relative_state(self, q, v) -> tuple[float, float, float, float]:
+        """``(x, y, vx, vy)`` of the journal relative to the bush (m, m/s)."""
+        x = q[self.dof_x] - self.centre[0]
+        y = q[self.dof_y] - self.centre[1]
+        vx, vy = v[self.dof_x], v[self.dof_y]
+        if self.housing_dof_x >= 0:
+            x -= q[self.housing_dof_x]
+            y -= q[self.housing_dof_y]
+            vx -= v[self.housing_dof_x]
+            vy -= v[self.housing_dof_y]
+        return x, y, vx, vy
+
+    def scatter(self, f: np.ndarray, fx: float, fy: float) -> None:
+        """Add the film force ``(fx, fy)`` (N) to the force vector ``f`` in place."""
+        f[self.dof_x] += fx
+        f[self.dof_y] += fy
+        if self.housing_dof_x >= 0:
+            f[self.housing_dof_x] -= fx
+            f[self.housing_dof_y] -= fy
 
 
 @dataclass(frozen=True)
@@ -314,17 +342,27 @@ class TransientModel:
                 item = b
             else:
                 b = tuple(b)
-                if len(b) not in (3, 4):
-                    raise InvalidInputError(f"bearings[{i}] must be (bearing, dof_x, dof_y[, name])"
-                                            f", got {b!r}")
-                name = b[3] if len(b) == 4 else f"bearing_{i + 1}"
-                item = BearingAttachment(b[0], b[1], b[2], str(name))
+                if len(b) not in (3, 4, 5, 6):
+                    raise InvalidInputError(
+                        f"bearings[{i}] must be (bearing, dof_x, dof_y[, name]) or (bearing, "
+                        f"dof_x, dof_y, housing_dof_x, housing_dof_y[, name]), got {b!r}")
+                name = b[-1] if len(b) in (4, 6) else f"bearing_{i + 1}"
+                housing = (b[3], b[4]) if len(b) >= 5 else (-1, -1)
+                item = BearingAttachment(b[0], b[1], b[2], str(name), (0.0, 0.0), *housing)
             if not callable(getattr(item.bearing, "force", None)) or not hasattr(
                     item.bearing, "radial_clearance"):
                 raise InvalidInputError(f"bearings[{i}] must have force(x, y, vx, vy, speed) and "
                                         f"radial_clearance, got {item.bearing!r}")
+            hx, hy = int(item.housing_dof_x), int(item.housing_dof_y)
+            if (hx < 0) != (hy < 0):
+                raise InvalidInputError(f"bearings[{i}] housing DOFs must both be >= 0 or both "
+                                        f"-1, got ({hx}, {hy})")
+            if hx >= 0:
+                hx, hy = dof(f"bearings[{i}] housing_dof_x", hx), dof(
+                    f"bearings[{i}] housing_dof_y", hy)
             item = dataclasses.replace(item, dof_x=dof(f"bearings[{i}] dof_x", item.dof_x),
                                        dof_y=dof(f"bearings[{i}] dof_y", item.dof_y),
+                                       housing_dof_x=hx, housing_dof_y=hy,
                                        centre=tuple(check_array_finite(
                                            f"bearings[{i}] centre", item.centre, shape=(2,))))
             attached.append(item)
@@ -347,10 +385,38 @@ class TransientModel:
         if nodes is None:
             node_list = tuple((a.name, a.dof_x, a.dof_y) for a in attached)
         else:
-            node_list = tuple((str(nm), dof("node dof_x", dx), dof("node dof_y", dy))
+            node_list = tuple((int(nm) if isinstance(nm, int | np.integer) else str(nm),
+                               dof("node dof_x", dx), dof("node dof_y", dy))
                               for nm, dx, dy in nodes)
         return cls(M, K, C, G, tuple(attached), f, tuple(unbalances), tuple(rotating_loads),
                    names, node_list, minv)
+
+    @classmethod
+    def from_system(cls, system, *, rotating_loads=(), extra_unbalances=()) -> TransientModel:
+        """Model of a :class:`uqrotor.physics.system.RotorSystem` (or any object with its
+        matrix methods).
+
+        Uses ``mass_matrix()``, ``stiffness_matrix()``, ``damping_matrix()``,
+        ``gyroscopic_matrix()``, ``static_force()`` (gravity + static loads),
+        ``bearing_attachments()`` (journal and housing DOFs), ``bearing_offsets()``,
+        ``bearing_names()`` and ``unbalances`` (node, ``mass_radius``, phase). Nodes are the
+        rotor nodes, named by their integer index; DOF ``4 node + (0, 1)`` are x, y.
+
+        Note: the FE model's highest natural frequencies bound the explicit RK4 step
+        (``omega_max dt < 2.8``); a fine mesh may need a small step.
+        """
+        n_nodes = int(system.rotor.n_nodes)
+        offsets = np.asarray(system.bearing_offsets(), dtype=float).reshape(-1, 2)
+        names = list(system.bearing_names())
+        attached = [BearingAttachment(b, jx, jy, str(names[i]), tuple(offsets[i]), hx, hy)
+                    for i, (b, jx, jy, hx, hy) in enumerate(system.bearing_attachments())]
+        unbalances = [Unbalance(u.mass_radius, 1.0, u.phase, 4 * u.node, 4 * u.node + 1)
+                      for u in system.unbalances] + list(extra_unbalances)
+        return cls.from_matrices(
+            system.mass_matrix(), system.stiffness_matrix(), system.damping_matrix(),
+            system.gyroscopic_matrix(), bearings=attached, static_force=system.static_force(),
+            unbalances=unbalances, rotating_loads=rotating_loads,
+            nodes=[(i, 4 * i, 4 * i + 1) for i in range(n_nodes)])
 
     @property
     def n_dof(self) -> int:
@@ -371,8 +437,7 @@ class TransientModel:
         """Bearing film forces ``(n_bearings, 2)`` (N) at state ``(q, v)`` and speed (rad/s)."""
         out = np.empty((len(self.bearings), 2))
         for b, a in enumerate(self.bearings):
-            out[b] = a.bearing.force(q[a.dof_x] - a.centre[0], q[a.dof_y] - a.centre[1],
-                                     v[a.dof_x], v[a.dof_y], speed)
+            out[b] = a.bearing.force(*a.relative_state(q, v), speed)
         return out
 
     def _equilibrium_guess(self, omega: float) -> np.ndarray:
@@ -437,8 +502,7 @@ class TransientModel:
             if not np.all(np.isfinite(fb)):
                 return np.full(n, 1e3)
             for b, a in enumerate(self.bearings):
-                r[a.dof_x] += fb[b, 0]
-                r[a.dof_y] += fb[b, 1]
+                a.scatter(r, fb[b, 0], fb[b, 1])
             return r / fref
 
         # iterative bearings (SOR to a relative tolerance) limit the attainable residual
@@ -472,10 +536,15 @@ class TransientModel:
             q = z * scale
             try:
                 for a in self.bearings:
-                    kb, _ = a.bearing.coefficients_at(q[a.dof_x] - a.centre[0],
-                                                      q[a.dof_y] - a.centre[1], omega)
+                    x, y, _, _ = a.relative_state(q, np.zeros_like(q))
+                    kb, _ = a.bearing.coefficients_at(x, y, omega)
                     idx = [a.dof_x, a.dof_y]
                     J[np.ix_(idx, idx)] += kb
+                    if a.housing_dof_x >= 0:
+                        hdx = [a.housing_dof_x, a.housing_dof_y]
+                        J[np.ix_(hdx, hdx)] += kb
+                        J[np.ix_(idx, hdx)] -= kb
+                        J[np.ix_(hdx, idx)] -= kb
                 dz = np.linalg.solve(J * scale / fref, r)
             except (np.linalg.LinAlgError, ContactError, ConvergenceError):
                 return z, res, it, "Newton failed: singular or invalid Jacobian"
@@ -866,9 +935,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     prof = profile.as_array()
     w = np.array([speed_profile_at(ti, prof)[0] for ti in t])
     ang = np.array([speed_profile_at(ti, prof)[2] for ti in t])
-    centre = np.array([a.centre for a in model.bearings]).reshape(-1, 2)
-    jp = np.stack([q[:, [a.dof_x, a.dof_y]] for a in model.bearings], axis=1) - centre \
-        if model.bearings else np.zeros((t.size, 0, 2))
+    jp = np.array([[a.relative_state(qi, qi)[:2] for a in model.bearings] for qi in q]
+                  ).reshape(t.size, len(model.bearings), 2)
     clear = np.array([a.bearing.radial_clearance for a in model.bearings])
     ecc = np.hypot(jp[..., 0], jp[..., 1]) / clear if model.bearings else np.zeros((t.size, 0))
     events = {}
@@ -908,8 +976,8 @@ def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
 def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
-    brg_dof = np.array([[a.dof_x, a.dof_y] for a in model.bearings], dtype=np.int64
-                       ).reshape(-1, 2)
+    brg_dof = np.array([[a.dof_x, a.dof_y, a.housing_dof_x, a.housing_dof_y]
+                        for a in model.bearings], dtype=np.int64).reshape(-1, 4)
     brg_param = np.array([_short_parameters(a.bearing) for a in model.bearings],
                          dtype=float).reshape(-1, 4)
     brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
