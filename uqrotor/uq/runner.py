@@ -178,7 +178,7 @@ def _run_dask(model, items, entropy, scheduler, batch) -> Iterator[SampleResult]
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
     try:
-        model_future = client.scatter(model, broadcast=True)
+        model_future = client.scatter(model, broadcast=True, hash=False)
         futures = [client.submit(_evaluate_batch, model_future, b, entropy, pure=False)
                    for b in _batches(items, batch)]
         for fut in as_completed(futures):
