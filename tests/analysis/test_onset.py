@@ -8,7 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from uqrotor.analysis.onset import classify_subsynchronous, detect_instability_onset
+from uqrotor.analysis.onset import (
+    classify_subsynchronous,
+    detect_instability_onset,
+    detect_onset_in_dataset,
+)
 from uqrotor.analysis.orbits import compute_orbit_size, track_orbit_size
 from uqrotor.errors import InvalidInputError
 
@@ -153,6 +157,11 @@ def test_simulated_run_up_through_lunds_threshold_is_whirl_near_the_threshold():
     grown = r.speed > r.onset_speed + 0.05 * ws
     assert np.all((r.subsynchronous_ratio[grown] > 0.4) & (r.subsynchronous_ratio[grown] <= 0.5))
     assert not np.any(r.unstable[r.speed < ws])
+    # the dataset route (CLI glue) with its default window gives the same answer
+    r2 = detect_onset_in_dataset(res.to_dataset(), "bearing_1")
+    assert r2.classification == "whirl"
+    # default window 16 / (94 Hz) = 0.17 s vs 0.1 s: onset within one window of speed (3 %)
+    assert r2.onset_speed == pytest.approx(r.onset_speed, rel=0.03)
 
 
 def test_simulated_jeffcott_run_up_shows_whirl_then_whip_locked_at_the_natural_frequency():

@@ -43,7 +43,7 @@ from uqrotor.errors import InvalidInputError
 from uqrotor.validation import check_int, check_nonnegative, check_positive, check_range
 
 __all__ = ["CLASSIFICATIONS", "InstabilityOnset", "detect_instability_onset",
-           "classify_subsynchronous"]
+           "detect_onset_in_dataset", "classify_subsynchronous"]
 
 #: Labels used for windows and for the overall classification.
 CLASSIFICATIONS = ("none", "whirl", "whip")
@@ -312,3 +312,49 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
         subsynchronous_frequency=f_sub, subsynchronous_ratio=ratio,
         subsynchronous_amplitude=a_sub, synchronous_amplitude=a_1x, noise_floor=noise,
         threshold=threshold, unstable=unstable, label=labels)
+
+
+def detect_onset_in_dataset(ds, location=None, *, window_duration: float | None = None,
+                            natural_frequency: float | None = None,
+                            **options) -> InstabilityOnset:
+    """:func:`detect_instability_onset` on a ``transient/1`` dataset (e.g. a run-up).
+
+    Parameters
+    ----------
+    ds : xr.Dataset
+        ``transient/1`` dataset (``speed``, and ``journal_position`` or ``displacement``).
+    location : str or int, optional
+        Bearing name (journal orbit relative to the bush; default: the first bearing) or node.
+    window_duration : float, optional
+        Window length, s. Default: 16 periods of half the mean running frequency (enough
+        bins to separate 0.5X from 1X and 0.4X), capped at a quarter of the record.
+    natural_frequency : float, optional
+        First natural frequency, Hz, for whip detection.
+    **options
+        Further keyword arguments of :func:`detect_instability_onset`.
+    """
+    if "speed" not in ds or "time" not in ds.dims:
+        raise InvalidInputError("ds must be a transient/1 dataset with time and speed, got "
+                                f"variables {list(ds.data_vars)}")
+    bearings = list(ds["bearing"].values) if "bearing" in ds.coords else []
+    nodes = list(ds["node"].values) if "node" in ds.coords else []
+    if location is None:
+        location = bearings[0] if bearings else (nodes[0] if nodes else None)
+    if location in bearings:
+        da = ds["journal_position"].sel(bearing=location)
+    elif location in nodes:
+        da = ds["displacement"].sel(node=location)
+    else:
+        raise InvalidInputError(f"location must be one of {bearings + nodes}, got {location!r}")
+    t = ds["time"].values
+    speed = ds["speed"].values
+    if window_duration is None:
+        f_half = 0.5 * float(np.mean(np.abs(speed))) / _TWO_PI
+        if not f_half > 0.0:
+            raise InvalidInputError("speed must be non-zero on average to choose a window, "
+                                    "got a record at rest; give window_duration")
+        window_duration = min(16.0 / f_half, 0.25 * (t[-1] - t[0]))
+    return detect_instability_onset(t, da.sel(direction="x").values, speed,
+                                    da.sel(direction="y").values,
+                                    window_duration=window_duration,
+                                    natural_frequency=natural_frequency, **options)

@@ -291,6 +291,10 @@ class TransientModel:
     nodes: tuple[tuple[str, int, int], ...] = ()
     mass_inverse: np.ndarray = field(default=None, repr=False)
 
+    def __post_init__(self) -> None:
+        if self.mass_inverse is None:  # constructed directly rather than by from_matrices
+            object.__setattr__(self, "mass_inverse", np.linalg.inv(self.mass))
+
     @classmethod
     def from_matrices(cls, M, K, C=None, G=None, *, bearings=(), static_force=None,
                       unbalances=(), rotating_loads=(), dof_names=None,
@@ -909,6 +913,10 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     if isinstance(initial_state, str):
         check_choice("initial_state", initial_state, ("equilibrium",))
         w0 = float(profile.speed(0.0))
+        if w0 <= 0.0 and model.bearings:
+            raise InvalidInputError(
+                "initial_state must be (q0, v0) when the initial speed is 0 (a film carries "
+                "no static load at rest), got 'equilibrium'")
         q0 = model.static_equilibrium(w0).displacement
         v0 = np.zeros(n)
     else:
