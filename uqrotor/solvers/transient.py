@@ -583,7 +583,8 @@ def rigid_rotor(mass: float, bearings, *, span: float = 1.0,
     mass : float
         Rotor mass, kg.
     bearings : bearing or (bearing, bearing)
-        Bearing objects at the two ends.
+        Bearing objects at the two ends (one object is used at both ends; give two
+        finite-length bearings so that each keeps its own SOR warm start).
     span : float, optional
         Bearing span, m. Default 1.
     transverse_inertia, polar_inertia : float, optional
