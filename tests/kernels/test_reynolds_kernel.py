@@ -115,8 +115,8 @@ def test_symmetric_half_sweep_equals_full_sweep():
         opts = prob._opts.copy()
         opts[4], opts[5] = 1.0, sym
         res = kr.film_force(p, prob.boundary.fixed, prob.boundary.pressure,
-                            prob.extra_thickness, prob.viscosity, prob.geo, state, opts,
-                            prob.trig, np.empty((9, 48, 13)))
+                            prob.extra_thickness, prob.viscosity, prob._mfac, prob.geo, state,
+                            opts, prob.trig, np.empty((9, 48, 13)))
         assert res[6] == kr.STATUS_CONVERGED
         out.append((p, np.array(res[:2])))
     assert np.max(np.abs(out[0][0] - out[1][0])) < 1e-7 * out[0][0].max()

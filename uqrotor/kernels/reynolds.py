@@ -48,6 +48,7 @@ __all__ = [
     "STATUS_MAX_ITER",
     "STATUS_CONTACT",
     "trig_tables",
+    "viscosity_factors",
     "film_thickness",
     "assemble",
     "sor_solve",
@@ -105,24 +106,47 @@ def film_thickness(geo, state, dh, trig):
 
 
 @njit(cache=True)
-def assemble(geo, state, dh, mu, trig, ge, gn, rhs):
-    """Fill face conductances and the right-hand side; return the minimum film thickness.
+def viscosity_factors(mu, geo):
+    """Face factors ``(2, m, n)``: ``1 / (12 mu_face)`` over the squared spacing (east, north).
 
-    ``ge[i, j]`` couples node (i, j) with (i+1, j) (east face, periodic); ``gn[i, j]`` couples
-    (i, j) with (i, j+1) (north face, j < n-1). Both already divided by the squared spacing, so
-    the discrete equation at a free node is::
-
-        ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
-            = rhs
+    Computed once per viscosity field, so assembly has no divisions.
     """
-    m, n = dh.shape
-    c, radius, length = geo[0], geo[1], geo[2]
-    x, y, tx, ty = state[0], state[1], state[2], state[3]
-    vx, vy, vtx, vty, omega = state[4], state[5], state[6], state[7], state[8]
+    m, n = mu.shape
+    radius, length = geo[1], geo[2]
     dtheta = 2.0 * math.pi / m
     dz = length / (n - 1)
     inv_t2 = 1.0 / (radius * radius * dtheta * dtheta)
     inv_z2 = 1.0 / (dz * dz)
+    f = np.zeros((2, m, n))
+    for i in range(m):
+        ip = i + 1 if i < m - 1 else 0
+        for j in range(n):
+            f[0, i, j] = inv_t2 / (6.0 * (mu[i, j] + mu[ip, j]))
+            if j < n - 1:
+                f[1, i, j] = inv_z2 / (6.0 * (mu[i, j] + mu[i, j + 1]))
+    return f
+
+
+@njit(cache=True)
+def assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh):
+    """Fill face conductances and the right-hand side of rows ``j < jh``; return min film.
+
+    ``ge[i, j]`` couples node (i, j) with (i+1, j) (east face, periodic); ``gn[i, j]`` couples
+    (i, j) with (i, j+1) (north face, j < n-1). Both already divided by the squared spacing
+    (``mfac`` from :func:`viscosity_factors`), so the discrete equation at a free node is::
+
+        ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
+            = rhs
+
+    ``jh < n`` assembles only the half of a mid-plane-symmetric problem (the minimum film of
+    the other half is the same).
+    """
+    m, n = dh.shape
+    c, length = geo[0], geo[2]
+    x, y, tx, ty = state[0], state[1], state[2], state[3]
+    vx, vy, vtx, vty, omega = state[4], state[5], state[6], state[7], state[8]
+    dtheta = 2.0 * math.pi / m
+    dz = length / (n - 1)
     half_omega_dt = 0.5 * omega / dtheta
     hmin = 1e300
     for i in range(m):
@@ -131,23 +155,20 @@ def assemble(geo, state, dh, mu, trig, ge, gn, rhs):
         ct, st = trig[0, i], trig[1, i]
         cte, ste = trig[2, i], trig[3, i]
         ctw, stw = trig[4, i], trig[5, i]
-        for j in range(n):
+        for j in range(jh):
             z = -0.5 * length + j * dz
             xj = x + tx * z
             yj = y + ty * z
             h_node = c + dh[i, j] - xj * ct - yj * st
-            if h_node < hmin:
-                hmin = h_node
+            hmin = min(hmin, h_node)
             h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * cte - yj * ste
             h_w = c + 0.5 * (dh[i, j] + dh[im, j]) - xj * ctw - yj * stw
-            mu_e = 0.5 * (mu[i, j] + mu[ip, j])
-            ge[i, j] = h_e * h_e * h_e / (12.0 * mu_e) * inv_t2
+            ge[i, j] = h_e * h_e * h_e * mfac[0, i, j]
             if j < n - 1:
                 zn = z + 0.5 * dz
                 h_n = (c + 0.5 * (dh[i, j] + dh[i, j + 1]) - (x + tx * zn) * ct
                        - (y + ty * zn) * st)
-                mu_n = 0.5 * (mu[i, j] + mu[i, j + 1])
-                gn[i, j] = h_n * h_n * h_n / (12.0 * mu_n) * inv_z2
+                gn[i, j] = h_n * h_n * h_n * mfac[1, i, j]
             else:
                 gn[i, j] = 0.0
             dhdt = -(vx + vtx * z) * ct - (vy + vty * z) * st
@@ -156,16 +177,17 @@ def assemble(geo, state, dh, mu, trig, ge, gn, rhs):
 
 
 @njit(cache=True)
-def _coefficients(ge, gn, rhs, free, pfix, coef):
-    """Pre-divided stencil ``coef[0:4] = cE, cW, cN, cS``, ``coef[4] = b``, ``coef[5] = D``.
+def _coefficients(ge, gn, rhs, fixed, pfix, coef, jh):
+    """Pre-divided stencil ``coef[0:4] = cE, cW, cN, cS``, ``coef[4] = b``, ``coef[5] = D``
+    on rows ``j < jh``.
 
-    Non-free nodes get ``c* = 0`` and ``b = -pfix`` so the sweep leaves them at ``pfix``.
+    Fixed nodes get ``c* = 0`` and ``b = -pfix`` so the sweep leaves them at ``pfix``.
     """
     m, n = ge.shape
     for i in range(m):
         im = i - 1 if i > 0 else m - 1
-        for j in range(n):
-            if free[i, j] and 0 < j < n - 1:
+        for j in range(jh):
+            if not fixed[i, j] and 0 < j < n - 1:
                 ce = ge[i, j]
                 cw = ge[im, j]
                 cn = gn[i, j]
@@ -270,83 +292,145 @@ def integrate_force(p, geo, trig):
 
 
 @njit(cache=True)
-def _force_xy(p, trig):
-    """Unscaled force sums (for the stopping rule only)."""
+def _half_height(n, sym):
+    """Rows swept: all ``n``, or the half ``j < jh`` of a mid-plane-symmetric problem."""
+    if not sym:
+        return n
+    return n // 2 if n % 2 == 0 else (n + 1) // 2
+
+
+@njit(cache=True)
+def _split(p, coef, pc, cc, jh):
+    """Checkerboard split: node (i, j) of colour ``(i + j) % 2`` goes to ``[colour, i, j//2 + 1]``.
+
+    Index 0 and the last index are ghosts (pressure 0, never swept); with odd ``n`` the rows of
+    one parity have one real entry fewer and a further ghost. Coefficients are copied for the
+    swept rows ``j < jh`` only.
+    """
     m, n = p.shape
-    sx = 0.0
-    sy = 0.0
+    nk2 = pc.shape[2]
     for i in range(m):
-        ct = trig[0, i]
-        st = trig[1, i]
-        for j in range(1, n - 1):
-            sx += p[i, j] * ct
-            sy += p[i, j] * st
-    return sx, sy
+        for c in range(2):
+            pc[c, i, 0] = 0.0
+            pc[c, i, nk2 - 2] = 0.0
+            pc[c, i, nk2 - 1] = 0.0
+        for j in range(n):
+            c = (i + j) % 2
+            kk = j // 2 + 1
+            pc[c, i, kk] = p[i, j]
+            if j < jh:
+                for q in range(5):
+                    cc[c, q, i, kk] = coef[q, i, j]
+
+
+@njit(cache=True)
+def _unsplit(pc, p, jh):
+    m, n = p.shape
+    for i in range(m):
+        for j in range(jh):
+            p[i, j] = pc[(i + j) % 2, i, j // 2 + 1]
+        for j in range(jh, n):  # mirror image (only when jh < n, i.e. symmetric)
+            jm = n - 1 - j
+            p[i, j] = pc[(i + jm) % 2, i, jm // 2 + 1]
 
 
 @njit(cache=True, fastmath=True)
-def _sweep(p, coef, project, p_cav, omega_sor, color, sym):
-    """One half sweep over nodes with ``(i + j) % 2 == color``.
+def _sweep(pc, cc, c, project, p_cav, omega_sor, jh):
+    """Update every node of colour ``c`` with ``j < jh``; contiguous inner loops.
 
-    With ``sym`` only the half ``j < n/2`` is swept and every update is mirrored to
-    ``n-1-j`` (mid-plane symmetry of an aligned journal: half the work, same fixed point).
-    Returns ``(max |update|, max |p|)`` over the swept nodes.
+    Node (i, j = 2k + off), ``off = (c + i) % 2``: east/west neighbours are (i+-1, j), stored at
+    the same k in the colour of their row; north/south are (i, j+-1) in the other colour of the
+    same row at k + off and k - 1 + off. Returns ``(max |update|, max |p|)``.
     """
-    m, n = p.shape
-    j_end = (n + 1) // 2 if sym else n - 1
+    m = pc.shape[1]
     dmax = 0.0
     pmax = 0.0
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
         im = i - 1 if i > 0 else m - 1
-        j0 = 1 + (color + i + 1) % 2
-        for j in range(j0, j_end, 2):
-            pg = (coef[0, i, j] * p[ip, j] + coef[1, i, j] * p[im, j]
-                  + coef[2, i, j] * p[i, j + 1] + coef[3, i, j] * p[i, j - 1] - coef[4, i, j])
-            old = p[i, j]
+        off = (c + i) % 2
+        ke = (jh - off + 1) // 2
+        x = pc[c, i]
+        e = pc[(ip + off) % 2, ip]
+        w = pc[(im + off) % 2, im]
+        y = pc[1 - c, i]
+        ce = cc[c, 0, i]
+        cw = cc[c, 1, i]
+        cn = cc[c, 2, i]
+        cs = cc[c, 3, i]
+        b = cc[c, 4, i]
+        for kk in range(1, ke + 1):
+            pg = (ce[kk] * e[kk] + cw[kk] * w[kk] + cn[kk] * y[kk + off]
+                  + cs[kk] * y[kk - 1 + off] - b[kk])
+            old = x[kk]
             new = old + omega_sor * (pg - old)
             if project:
                 new = max(new, p_cav)
-            p[i, j] = new
-            if sym:
-                p[i, n - 1 - j] = new
+            x[kk] = new
             dmax = max(dmax, abs(new - old))
             pmax = max(pmax, abs(new))
     return dmax, pmax
 
 
 @njit(cache=True)
+def _force_sums(pc, trig):
+    """Unscaled force sums of the split field (for the stopping rule only)."""
+    m = pc.shape[1]
+    sx = 0.0
+    sy = 0.0
+    for i in range(m):
+        r = 0.0
+        for c in range(2):
+            for kk in range(pc.shape[2]):
+                r += pc[c, i, kk]
+        sx += r * trig[0, i]
+        sy += r * trig[1, i]
+    return sx, sy
+
+
+@njit(cache=True)
 def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     """Red-black (projected) SOR on the pre-divided stencil; ``p`` is updated in place.
 
-    ``sym`` (0/1): sweep half the length and mirror (the caller guarantees that the problem is
-    symmetric about the mid-plane). Returns ``(iterations, status)``; status 0 if the stopping
-    rule was met (largest update ``<= tol * max|p|`` and force change ``<= tol * |F|``), 1 if
-    ``max_iter`` was reached.
+    The field and stencil are split by colour (checkerboard) so each half sweep runs over
+    contiguous memory. ``sym`` (0/1): sweep half the length (coefficients already folded by
+    :func:`_fold_symmetric`) and mirror at the end. Returns ``(iterations, status)``; status 0
+    if the stopping rule was met (largest update ``<= tol * max|p|`` and force change
+    ``<= tol * |F|``), 1 if ``max_iter`` was reached.
     """
+    m, n = p.shape
+    nk2 = (n + 1) // 2 + 2
+    pc = np.empty((2, m, nk2))
+    cc = np.empty((2, 5, m, nk2))
+    jh = _half_height(n, sym)
+    _split(p, coef, pc, cc, jh)
     fx_old = np.inf
     fy_old = np.inf
     it = 0
+    status = STATUS_MAX_ITER
     while it < max_iter:
         it += 1
-        d1, p1 = _sweep(p, coef, project, p_cav, omega_sor, 0, sym)
-        d2, p2 = _sweep(p, coef, project, p_cav, omega_sor, 1, sym)
+        d1, p1 = _sweep(pc, cc, 0, project, p_cav, omega_sor, jh)
+        d2, p2 = _sweep(pc, cc, 1, project, p_cav, omega_sor, jh)
         dmax = max(d1, d2)
         pmax = max(p1, p2)
         if dmax <= tol * pmax:
-            fx, fy = _force_xy(p, trig)
+            fx, fy = _force_sums(pc, trig)
             fmag = math.sqrt(fx * fx + fy * fy)
             dfm = math.sqrt((fx - fx_old) ** 2 + (fy - fy_old) ** 2)
             fx_old = fx
             fy_old = fy
             if dfm <= tol * fmag or pmax == 0.0:
-                return it, STATUS_CONVERGED
-    return it, STATUS_MAX_ITER
+                status = STATUS_CONVERGED
+                break
+    _unsplit(pc, p, jh)
+    return it, status
 
 
 @njit(cache=True)
-def residual_norm(p, coef, project, p_cav):
-    """Relative projected residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes.
+def residual_norm(p, coef, project, p_cav, jh):
+    """Relative projected residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes, rows
+    ``j < jh`` (all rows, or the swept half of a symmetric problem).
 
     ``P`` is the projection onto ``p >= p_cav`` (identity when ``project`` is 0). Returns 0
     when the right-hand side vanishes and the field is already the solution.
@@ -357,7 +441,7 @@ def residual_norm(p, coef, project, p_cav):
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
         im = i - 1 if i > 0 else m - 1
-        for j in range(1, n - 1):
+        for j in range(1, min(jh, n - 1)):
             d = coef[5, i, j]
             if d == 0.0:
                 continue
@@ -375,21 +459,22 @@ def residual_norm(p, coef, project, p_cav):
 
 
 @njit(cache=True)
-def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode):
+def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh):
     """Short-bearing pressure of the same film, scaled by ``1 / (1 + 2 (L/D)^2)``."""
     m, n = p.shape
-    radius, length, p_cav = geo[1], geo[2], geo[4]
-    h = film_thickness(geo, state, dh, trig)
+    c, radius, length, p_cav = geo[0], geo[1], geo[2], geo[4]
+    x, y, tx, ty = state[0], state[1], state[2], state[3]
     dz = length / (n - 1)
     ld = length / (2.0 * radius)
     scale = 1.0 / (1.0 + 2.0 * ld * ld)
     for i in range(m):
+        ct, st = trig[0, i], trig[1, i]
         for j in range(n):
-            if fixed[i, j]:
+            if fixed[i, j] or j >= jh:  # rows >= jh: mirror half, set at the end of the solve
                 p[i, j] = pfix[i, j]
             else:
                 z = -0.5 * length + j * dz
-                hh = h[i, j]
+                hh = c + dh[i, j] - (x + tx * z) * ct - (y + ty * z) * st
                 v = scale * 6.0 * mu[i, j] * rhs[i, j] * (z * z - 0.25 * length * length) / (
                     hh * hh * hh)
                 if cav_mode == 1 and v < p_cav:
@@ -398,7 +483,7 @@ def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode):
 
 
 @njit(cache=True)
-def film_force(p, fixed, pfix, dh, mu, geo, state, opts, trig, work):
+def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
     """Solve the Reynolds equation for one journal state and integrate the film force.
 
     Parameters
@@ -408,6 +493,7 @@ def film_force(p, fixed, pfix, dh, mu, geo, state, opts, trig, work):
     pfix : (m, n) float64, Dirichlet pressures [Pa] (ambient at the ends, supply in grooves).
     dh : (m, n) float64, additional film thickness [m] (profile, deformation); zeros if none.
     mu : (m, n) float64, viscosity field [Pa s].
+    mfac : (2, m, n) float64, :func:`viscosity_factors` of ``mu``.
     geo : float64[5], ``[clearance, radius, length, theta0, p_cav]`` [m, m, m, rad, Pa].
     state : float64[9], ``[x, y, tilt_x, tilt_y, vx, vy, vtilt_x, vtilt_y, omega]``
         [m, m, rad, rad, m/s, m/s, rad/s, rad/s, rad/s].
@@ -426,31 +512,29 @@ def film_force(p, fixed, pfix, dh, mu, geo, state, opts, trig, work):
     gn = work[1]
     rhs = work[2]
     coef = work[3:9]
-    hmin = assemble(geo, state, dh, mu, trig, ge, gn, rhs)
+    m, n = p.shape
+    sym = int(opts[5])
+    jh = _half_height(n, sym)
+    hmin = assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh)
     if not hmin > 0.0:
         nan = np.nan
         return nan, nan, nan, nan, 0, nan, STATUS_CONTACT, hmin
     cav_mode = int(opts[0])
     project = 1 if cav_mode == 1 else 0
-    free = np.empty(fixed.shape, dtype=np.uint8)
-    m, n = p.shape
-    for i in range(m):
-        for j in range(n):
-            free[i, j] = 0 if fixed[i, j] else 1
-    _coefficients(ge, gn, rhs, free, pfix, coef)
-    if opts[5] != 0.0:
+    _coefficients(ge, gn, rhs, fixed, pfix, coef, jh)
+    if sym:
         _fold_symmetric(coef)
     if opts[4] != 0.0:
-        _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode)
+        _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh)
     it, status = sor_solve(p, coef, project, geo[4], opts[1], opts[2], int(opts[3]), trig,
-                           int(opts[5]))
-    res = residual_norm(p, coef, project, geo[4])
+                           sym)
+    res = residual_norm(p, coef, project, geo[4], jh)
     fx, fy, mx, my = integrate_force(p, geo, trig)
     return fx, fy, mx, my, it, res, status, hmin
 
 
 @njit(cache=True)
-def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp):
+def film_perturbations(p, fixed, dh, mfac, geo, state, opts, trig, n_pert, out_dp):
     """Linearised Reynolds equation: pressure perturbations for the dynamic coefficients.
 
     With the active (uncavitated) set of the converged field ``p`` frozen, solves
@@ -464,19 +548,17 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
     receives the perturbation fields.
     """
     m, n = p.shape
-    c, radius, length, p_cav = geo[0], geo[1], geo[2], geo[4]
+    c, length, p_cav = geo[0], geo[2], geo[4]
     x, y, tx, ty = state[0], state[1], state[2], state[3]
     omega = state[8]
     cav_mode = int(opts[0])
     dtheta = 2.0 * math.pi / m
     dz = length / (n - 1)
-    inv_t2 = 1.0 / (radius * radius * dtheta * dtheta)
-    inv_z2 = 1.0 / (dz * dz)
     ge = np.empty((m, n))
     gn = np.zeros((m, n))
     rhs0 = np.empty((m, n))
-    assemble(geo, state, dh, mu, trig, ge, gn, rhs0)
-    free = np.empty((m, n), dtype=np.uint8)
+    assemble(geo, state, dh, mfac, trig, ge, gn, rhs0, n)
+    frozen = np.empty((m, n), dtype=np.uint8)
     scale = 0.0
     for i in range(m):
         for j in range(n):
@@ -487,7 +569,7 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
     for i in range(m):
         for j in range(n):
             active = (cav_mode != 1) or (p[i, j] > thresh)
-            free[i, j] = 1 if (not fixed[i, j] and active) else 0
+            frozen[i, j] = 0 if (not fixed[i, j] and active) else 1
     zero = np.zeros((m, n))
     derivs = np.zeros((n_pert, 4))
     iters = np.zeros(n_pert, dtype=np.int64)
@@ -520,13 +602,11 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
                 xj = x + tx * z
                 yj = y + ty * z
                 h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * cte - yj * ste
-                mu_e = 0.5 * (mu[i, j] + mu[ip, j])
-                dge[i, j] = 3.0 * h_e * h_e * dhe / (12.0 * mu_e) * inv_t2
+                dge[i, j] = 3.0 * h_e * h_e * dhe * mfac[0, i, j]
                 if j < n - 1:
                     h_n = (c + 0.5 * (dh[i, j] + dh[i, j + 1]) - (x + tx * zn) * ct
                            - (y + ty * zn) * st)
-                    mu_n = 0.5 * (mu[i, j] + mu[i, j + 1])
-                    dgn[i, j] = 3.0 * h_n * h_n * dhn / (12.0 * mu_n) * inv_z2
+                    dgn[i, j] = 3.0 * h_n * h_n * dhn * mfac[1, i, j]
                 if k == 2:
                     dsq = -ct
                 elif k == 3:
@@ -543,7 +623,7 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
             ip = i + 1 if i < m - 1 else 0
             im = i - 1 if i > 0 else m - 1
             for j in range(n):
-                if not free[i, j]:
+                if frozen[i, j]:
                     continue
                 ap = dge[i, j] * (p[ip, j] - p[i, j]) - dge[im, j] * (p[i, j] - p[im, j])
                 if j < n - 1:
@@ -551,7 +631,7 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
                 if j > 0:
                     ap -= dgn[i, j - 1] * (p[i, j] - p[i, j - 1])
                 drhs[i, j] = drhs[i, j] - ap
-        _coefficients(ge, gn, drhs, free, zero, coef)
+        _coefficients(ge, gn, drhs, frozen, zero, coef, n)
         sym = int(opts[5]) if k < 4 else 0  # tilt perturbations are antisymmetric
         if sym:
             _fold_symmetric(coef)
@@ -562,7 +642,7 @@ def film_perturbations(p, fixed, dh, mu, geo, state, opts, trig, n_pert, out_dp)
         it, st_k = sor_solve(dp, coef, 0, 0.0, opts[1], opts[2], int(opts[3]), trig, sym)
         iters[k] = it
         status[k] = st_k
-        resid[k] = residual_norm(dp, coef, 0, 0.0)
+        resid[k] = residual_norm(dp, coef, 0, 0.0, n)
         fx, fy, mx, my = integrate_force(dp, geo, trig)
         derivs[k, 0] = fx
         derivs[k, 1] = fy

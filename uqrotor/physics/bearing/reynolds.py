@@ -139,6 +139,7 @@ class ReynoldsProblem:
         self._opts = np.array([float(CAVITATION_MODELS[self.cavitation]), self.omega_sor,
                                self.tolerance, float(self.max_iterations), 0.0, 0.0])
         self.trig = kr.trig_tables(grid.n_theta, self.boundary.theta0)
+        self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
         self._work = np.empty((9,) + shape)
         self._warm = None
         self._update_symmetry()
@@ -157,6 +158,8 @@ class ReynoldsProblem:
                     f"viscosity field must be finite, > 0 Pa s and of shape {shape}, got shape "
                     f"{arr.shape}, min {np.min(arr) if arr.size else 'n/a'}")
             self.viscosity = arr
+        if hasattr(self, "geo"):
+            self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
         if hasattr(self, "boundary"):
             self._update_symmetry()
 
@@ -269,7 +272,7 @@ class ReynoldsProblem:
                           and state[6] == 0.0 and state[7] == 0.0) else 0.0
         b = self.boundary
         return kr.film_force(p, b.fixed, b.pressure, self.extra_thickness, self.viscosity,
-                             self.geo, state, opts, self.trig, self._work)
+                             self._mfac, self.geo, state, opts, self.trig, self._work)
 
     def reset_warm_start(self) -> None:
         """Forget the last solution: the next solve starts cold."""
@@ -295,7 +298,7 @@ class ReynoldsProblem:
         opts = self._opts.copy()
         opts[5] = 1.0 if (self.fields_symmetric and not np.any(state[[2, 3, 6, 7]])) else 0.0
         derivs, its, res, status = kr.film_perturbations(
-            solution.pressure, self.boundary.fixed, self.extra_thickness, self.viscosity,
+            solution.pressure, self.boundary.fixed, self.extra_thickness, self._mfac,
             self.geo, state, opts, self.trig, n_pert, dp)
         if np.any(status != kr.STATUS_CONVERGED):
             k = int(np.argmax(status != kr.STATUS_CONVERGED))
