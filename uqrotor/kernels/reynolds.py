@@ -27,8 +27,10 @@ coefficients pre-divided by the diagonal; Dirichlet nodes carry ``c* = 0, b = -p
 sweep has no branch on the mask. A cold start begins from the short-bearing (Ocvirk) pressure
 profile of the same film, scaled for the finite length, which halves the sweep count.
 
-Stopping rule (``tol``): the largest SOR update relative to the largest pressure, AND the change
-of the film force between successive sweeps relative to its magnitude, both below ``tol``. The
+Stopping rule (``tol``): the estimated error of the field, largest SOR update / (1 - rho) with
+rho the contraction measured from successive updates, relative to the largest pressure, AND the
+force change between sweeps / (1 - rho) relative to the force, both below ``tol``; the error
+estimate keeps fine grids (rho near 1) from stopping early. The
 relative residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes is computed once at the end
 and returned with the sweep count, so a caller can judge (and tests check) what it got.
 """
@@ -395,8 +397,9 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     The field and stencil are split by colour (checkerboard) so each half sweep runs over
     contiguous memory. ``sym`` (0/1): sweep half the length (coefficients already folded by
     :func:`_fold_symmetric`) and mirror at the end. Returns ``(iterations, status)``; status 0
-    if the stopping rule was met (largest update ``<= tol * max|p|`` and force change
-    ``<= tol * |F|``), 1 if ``max_iter`` was reached.
+    if the stopping rule was met (estimated error ``update / (1 - rho) <= tol * max|p|`` and
+    force change ``/ (1 - rho) <= tol * |F|``, rho the measured contraction per sweep), 1 if
+    ``max_iter`` was reached.
     """
     m, n = p.shape
     nk2 = (n + 1) // 2 + 2
@@ -406,6 +409,7 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     _split(p, coef, pc, cc, jh)
     fx_old = np.inf
     fy_old = np.inf
+    d_old = np.inf
     it = 0
     status = STATUS_MAX_ITER
     while it < max_iter:
@@ -414,13 +418,20 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
         d2, p2 = _sweep(pc, cc, 1, project, p_cav, omega_sor, jh)
         dmax = max(d1, d2)
         pmax = max(p1, p2)
-        if dmax <= tol * pmax:
+        # error estimate of a linearly converging iteration: |e| <= |update| / (1 - rho), with
+        # the contraction rho measured from successive updates (clamped: early sweeps and
+        # changes of the cavitated set make it noisy)
+        rho = dmax / d_old if d_old > 0.0 else 0.0
+        rho = min(max(rho, 0.0), 0.99)
+        d_old = dmax
+        amplify = 1.0 / (1.0 - rho)
+        if dmax * amplify <= tol * pmax:
             fx, fy = _force_sums(pc, trig)
             fmag = math.sqrt(fx * fx + fy * fy)
             dfm = math.sqrt((fx - fx_old) ** 2 + (fy - fy_old) ** 2)
             fx_old = fx
             fy_old = fy
-            if dfm <= tol * fmag or pmax == 0.0:
+            if dfm * amplify <= tol * fmag or pmax == 0.0:
                 status = STATUS_CONVERGED
                 break
     _unsplit(pc, p, jh)
