@@ -12,7 +12,8 @@ Campaign datasets (``campaign/1``) hold, over ``sample``: ``input_<name>`` per p
 one variable per quantity of interest (its own units; extra dimensions allowed), ``status``
 (:data:`STATUS_CODES`) and ``message``; optionally ``sensitivity_first``/``sensitivity_total``
 over ``(qoi, parameter)`` with ``_ci_low``/``_ci_high`` twins, and ``convergence_<stat>`` over
-``(qoi, n_runs)``.
+``(qoi, n_runs)``; the statistics of :func:`uqrotor.campaign.campaign_statistics` (``mean``,
+``std``, ``quantile_value`` over ``(qoi, quantile)``, ``deterministic``, ``pce_*``).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "frequency": ("spectrum frequency", "Hz"),
     "qoi": ("name of a scalar quantity of interest", "-"),
     "n_runs": ("number of model runs used by a convergence estimate", "1"),
+    "quantile": ("probability level of a quantile (campaign statistics)", "1"),
     "theta": ("bearing angle", "rad"),
     "axial": ("bearing axial position", "m"),
 }

@@ -1,7 +1,7 @@
 """Uncertain input parameters of a campaign and their joint distribution.
 
 A :class:`ParameterSpace` is built from the ``[parameters.<name>]`` tables of a campaign
-config (see ``docs/design/campaign_config.md``). Each :class:`Parameter` carries a ``path``,
+config (see :mod:`uqrotor.campaign`). Each :class:`Parameter` carries a ``path``,
 a dotted string into the *model* config (e.g. ``"bearings.*.radial_clearance"``); this module
 stores the path but never interprets it: the model glue does.
 
