@@ -248,3 +248,56 @@ def test_paths_with_wildcards_and_indices():
     assert cfg["bearings"][0]["c"] == 1.0  # the input is not modified
     with pytest.raises(InvalidInputError, match="got 'rotor.mass'"):
         apply_overrides(cfg, {"rotor.mass": 1.0})
+
+
+class _Linear:
+    """y = x1 + 2 x2 (registered through the public hook)."""
+
+    outputs = None
+
+    def __init__(self, config):
+        self.config = config
+
+    def evaluate(self, overrides, rng):
+        c = apply_overrides(self.config, overrides)
+        return {"y": c["inputs"]["x1"] + 2 * c["inputs"]["x2"]}
+
+
+def test_register_model_hook_and_gaussian_copula_end_to_end(tmp_path):
+    register_model("linear_test", _Linear, defaults={"inputs": {"x1": 0.0, "x2": 0.0}},
+                   replace=True)
+    try:
+        text = """
+        [campaign]
+        output = "lin.nc"
+        [model]
+        name = "linear_test"
+        [parameters.a]
+        path = "inputs.x1"
+        distribution = "normal"
+        mean = 0.0
+        sd = 1.0
+        [parameters.b]
+        path = "inputs.x2"
+        distribution = "normal"
+        mean = 1.0
+        sd = 1.0
+        [correlation]
+        parameters = ["a", "b"]
+        matrix = [[1.0, 0.5], [0.5, 1.0]]
+        [design]
+        method = "lhs"
+        samples = 20
+        [pce]
+        method = "least_squares"
+        order = 1
+        """
+        ds = run_campaign(_write(tmp_path, text), progress=False)
+    finally:
+        MODELS.pop("linear_test")
+    # Var(x1 + 2 x2) = 1 + 4 + 2 * 2 * 0.5 = 7, mean 2: the degree-1 PCE on the decorrelated
+    # germ (Rosenblatt of the copula) is exact, so only round-off remains.
+    assert float(ds["pce_mean"].sel(qoi="y")) == pytest.approx(2.0, abs=1e-9)
+    assert float(ds["pce_std"].sel(qoi="y")) == pytest.approx(math.sqrt(7.0), rel=1e-9)
+    x = np.stack([ds["input_a"].values, ds["input_b"].values])
+    assert np.corrcoef(x)[0, 1] > 0.2  # the samples are correlated (r = 0.5, n = 20)
