@@ -58,3 +58,28 @@ def test_from_system_transient_runs_both_paths(system):
     ds = a.to_dataset()
     assert list(ds["node"].values) == [0, 1, 2, 3, 4]
     assert list(ds["bearing"].values) == ["de", "nde"]
+
+
+def test_from_system_hht_takes_large_steps():
+    """A 16-element mesh's highest mode limits RK4 to w_max dt < 2.8; HHT (alpha = -0.05)
+    at dt = 4e-5 s (w_max dt = 12, but >= 20 steps per period of the film and first
+    bending modes) follows the fine RK4 journal response within 2 % of its motion."""
+    steel = material.Material(2.1e11, 7850.0, poisson_ratio=0.3)
+    rotor = rotor_mod.Rotor([elements.ShaftElement(1.0 / 16, 0.05, steel)] * 16)
+    brg = ShortBearing(0.025, 0.02, 50e-6, 0.02)
+    fine_system = system_mod.RotorSystem(
+        rotor, bearings=[supports.BearingSupport("de", 0, brg),
+                         supports.BearingSupport("nde", 16, brg)],
+        unbalances=[supports.Unbalance(8, 1e-4, 0.5)])
+    model = TransientModel.from_system(fine_system)
+    lam = np.sqrt(np.max(np.abs(np.linalg.eigvals(model.mass_inverse @ model.stiffness))))
+    t_end = 5e-3
+    fine = simulate_transient(model, 600.0, t_end, 1.0 / lam, save_every=10 ** 6)
+    big = simulate_transient(model, 600.0, t_end, 4e-5, save_every=10 ** 6,
+                             integrator="hht", hht_alpha=-0.05)
+    assert lam * 4e-5 > 10.0  # RK4 (stable for w dt < 2.8) would blow up at this step
+    assert big.success and big.n_steps * 10 < fine.n_steps
+    jx = [0, 1, 64, 65]  # journal DOFs of nodes 0 and 16
+    scale = np.max(np.abs(fine.displacement[-1, jx] - fine.displacement[0, jx]))
+    np.testing.assert_allclose(big.displacement[-1, jx], fine.displacement[-1, jx],
+                               atol=0.02 * scale)

@@ -16,8 +16,9 @@ the closed-form short-bearing forces of :mod:`uqrotor.kernels.short_bearing`, ev
 every RK stage with the journal state relative to the bush (ground or a pedestal's DOFs).
 
 Status codes returned by the loops (the campaign convention of docs/design/schema.md):
-``0`` finished, ``2`` contact (eccentricity ratio >= ``contact_ratio`` in some bearing),
-``4`` non-finite state (step too large, or the journal left the clearance within a step).
+``0`` finished, ``1`` Newton not converged (implicit HHT only), ``2`` contact (eccentricity
+ratio >= ``contact_ratio`` in some bearing), ``4`` non-finite state (step too large, or the
+journal left the clearance within a step).
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ __all__ = [
     "speed_profile_at",
     "speed_profile_branch",
     "rk4_short_bearing_run",
+    "hht_short_bearing_run",
 ]
 
 #: Butcher table of the classical 4th-order Runge-Kutta method.
@@ -108,13 +110,15 @@ def speed_profile_branch(t, t_branch, profile):
 
 
 @njit(cache=True)
-def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
-                  unb_dof, unb_moment, unb_phase,
-                  rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                  brg_dof, brg_param, brg_centre, profile):
+def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
+               unb_dof, unb_moment, unb_phase,
+               rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+               brg_dof, brg_param, brg_centre, profile):
+    """``f = f_static + f_unbalance + f_rotating + f_bearing - K q - (C + omega G) v``."""
     n = q.size
     w, alpha, phi = speed_profile_branch(t, t_branch, profile)
-    f = f_static.copy()
+    for i in range(n):
+        f[i] = f_static[i]
     for i in range(n):
         s = 0.0
         for j in range(n):
@@ -158,6 +162,18 @@ def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_stat
         if hx >= 0:
             f[hx] -= fx
             f[hy] -= fy
+
+
+@njit(cache=True)
+def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
+                  unb_dof, unb_moment, unb_phase,
+                  rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                  brg_dof, brg_param, brg_centre, profile):
+    n = q.size
+    f = np.empty(n)
+    _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static, unb_dof, unb_moment,
+               unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+               brg_dof, brg_param, brg_centre, profile)
     for i in range(n):
         s = 0.0
         for j in range(n):
@@ -322,3 +338,222 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             break
     return (t_out[:n_saved], q_out[:n_saved], v_out[:n_saved], fb_out[:n_saved],
             fac_out[:n_saved], n_saved, status, step, event_time)
+
+
+@njit(cache=True)
+def _bearing_jacobian(q, v, w, brg_dof, brg_param, brg_centre, Kb_out, Cb_out):
+    """Short-bearing ``K_b = -dF/dr``, ``C_b = -dF/dr'`` per bearing by central differences
+    (steps 1e-7 c and 1e-7 c max(|omega|, 1); truncation ~1e-14 relative)."""
+    for b in range(brg_dof.shape[0]):
+        ix = brg_dof[b, 0]
+        iy = brg_dof[b, 1]
+        hx = brg_dof[b, 2]
+        hy = brg_dof[b, 3]
+        rx = q[ix] - brg_centre[b, 0]
+        ry = q[iy] - brg_centre[b, 1]
+        vx = v[ix]
+        vy = v[iy]
+        if hx >= 0:
+            rx -= q[hx]
+            ry -= q[hy]
+            vx -= v[hx]
+            vy -= v[hy]
+        R = brg_param[b, 0]
+        L = brg_param[b, 1]
+        c = brg_param[b, 2]
+        mu = brg_param[b, 3]
+        hq = 1e-7 * c
+        hv = hq * max(abs(w), 1.0)
+        for j in range(2):
+            dx = hq if j == 0 else 0.0
+            dy = hq if j == 1 else 0.0
+            fpx, fpy = short_bearing_force(rx + dx, ry + dy, vx, vy, w, R, L, c, mu)
+            fmx, fmy = short_bearing_force(rx - dx, ry - dy, vx, vy, w, R, L, c, mu)
+            Kb_out[b, 0, j] = -(fpx - fmx) / (2.0 * hq)
+            Kb_out[b, 1, j] = -(fpy - fmy) / (2.0 * hq)
+            ex = hv if j == 0 else 0.0
+            ey = hv if j == 1 else 0.0
+            fpx, fpy = short_bearing_force(rx, ry, vx + ex, vy + ey, w, R, L, c, mu)
+            fmx, fmy = short_bearing_force(rx, ry, vx - ex, vy - ey, w, R, L, c, mu)
+            Cb_out[b, 0, j] = -(fpx - fmx) / (2.0 * hv)
+            Cb_out[b, 1, j] = -(fpy - fmy) / (2.0 * hv)
+
+
+@njit(cache=True)
+def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, alpha,
+                          newton_tolerance, max_newton, M, K, C, G, f_static,
+                          unb_dof, unb_moment, unb_phase,
+                          rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                          rot_interval, brg_dof, brg_param, brg_centre, profile):
+    """Implicit HHT-alpha (Newmark for ``alpha = 0``) with short-bearing forces, Newton.
+
+    ``beta = (1 - alpha)^2 / 4``, ``gamma = (1 - 2 alpha) / 2``, ``alpha`` in [-1/3, 0]
+    (0: average acceleration, second order, no numerical damping; < 0 damps the highest
+    frequencies, e.g. of a fine FE mesh). Per step, Newton on ``q_{n+1}`` for ::
+
+        M a_{n+1} - (1 + alpha) f(t_{n+1}, q_{n+1}, v_{n+1}) + alpha f(t_n, q_n, v_n) = 0,
+
+    ``f`` the net force of the module docstring, with the exact structural Jacobian and the
+    bearings' ``K_b``, ``C_b`` (central differences) at every iteration; converged when
+    ``max |dq| <= newton_tolerance`` (m). Arguments as :func:`rk4_short_bearing_run`, with
+    the mass matrix ``M`` instead of its inverse.
+
+    Returns
+    -------
+    (t, q, v, fb, factor, n_saved, status, steps_done, event_time, newton_max, newton_total)
+        As :func:`rk4_short_bearing_run`; status ``1`` when Newton did not converge in
+        ``max_newton`` iterations; the largest and total Newton iteration counts.
+    """
+    n = q0.size
+    n_b = brg_dof.shape[0]
+    n_r = rot_magnitude.size
+    beta = 0.25 * (1.0 - alpha) ** 2
+    gamma = 0.5 - alpha
+    n_save = n_steps // save_every + 2
+    t_out = np.empty(n_save)
+    q_out = np.empty((n_save, n))
+    v_out = np.empty((n_save, n))
+    fb_out = np.zeros((n_save, n_b, 2))
+    fac_out = np.ones((n_save, n_r))
+    k_fac = np.zeros(n_r, dtype=np.int64)
+    n_fac = rot_factor.shape[1]
+    q = q0.copy()
+    v = v0.copy()
+    f0 = np.empty(n)
+    f1 = np.empty(n)
+    fb = np.zeros((n_b, 2))
+    Kb = np.zeros((n_b, 2, 2))
+    Cb = np.zeros((n_b, 2, 2))
+    J = np.empty((n, n))
+    R = np.empty(n)
+    a1 = np.empty(n)
+    v1 = np.empty(n)
+    status = STATUS_FINISHED
+    event_time = math.nan
+    newton_max = 0
+    newton_total = 0
+    _set_factors(0, dt, rot_interval, n_fac, k_fac)
+    _net_force(t0, t0, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment, unb_phase,
+               rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof, brg_param,
+               brg_centre, profile)
+    a = np.linalg.solve(M, f0)
+    t_out[0] = t0
+    q_out[0] = q
+    v_out[0] = v
+    fb_out[0] = fb
+    for r in range(n_r):
+        fac_out[0, r] = rot_factor[r, k_fac[r]]
+    n_saved = 1
+    step = 0
+    c_q = 1.0 / (beta * dt * dt)
+    c_v = gamma / (beta * dt)
+    while step < n_steps:
+        t = t0 + step * dt
+        t1 = t + dt
+        tb = t + 0.5 * dt
+        # f at the step start with this step's k-1 factor and profile piece
+        _set_factors(step, dt, rot_interval, n_fac, k_fac)
+        _net_force(t, tb, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment,
+                   unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                   brg_dof, brg_param, brg_centre, profile)
+        w1 = speed_profile_branch(t1, tb, profile)[0]
+        q1 = q + dt * v + 0.5 * dt * dt * a  # constant-acceleration predictor
+        converged = False
+        it = 0
+        finite = True
+        while it < max_newton:
+            it += 1
+            for i in range(n):
+                a1[i] = c_q * (q1[i] - q[i] - dt * v[i]) - (0.5 - beta) / beta * a[i]
+                v1[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a1[i])
+            _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static, unb_dof, unb_moment,
+                       unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                       brg_dof, brg_param, brg_centre, profile)
+            for i in range(n):
+                s = 0.0
+                for j in range(n):
+                    s += M[i, j] * a1[j]
+                R[i] = s - (1.0 + alpha) * f1[i] + alpha * f0[i]
+                if not math.isfinite(R[i]):
+                    finite = False
+            if not finite:
+                break
+            for i in range(n):
+                for j in range(n):
+                    J[i, j] = c_q * M[i, j] + (1.0 + alpha) * (
+                        K[i, j] + c_v * (C[i, j] + w1 * G[i, j]))
+            _bearing_jacobian(q1, v1, w1, brg_dof, brg_param, brg_centre, Kb, Cb)
+            for b in range(n_b):
+                for ii in range(2):
+                    for jj in range(2):
+                        val = (1.0 + alpha) * (Kb[b, ii, jj] + c_v * Cb[b, ii, jj])
+                        ji = brg_dof[b, ii]
+                        jj_ = brg_dof[b, jj]
+                        J[ji, jj_] += val
+                        if brg_dof[b, 2] >= 0:
+                            hi = brg_dof[b, 2 + ii]
+                            hj = brg_dof[b, 2 + jj]
+                            J[hi, hj] += val
+                            J[ji, hj] -= val
+                            J[hi, jj_] -= val
+            dq = np.linalg.solve(J, -R)
+            big = 0.0
+            for i in range(n):
+                q1[i] += dq[i]
+                if abs(dq[i]) > big:
+                    big = abs(dq[i])
+            if not math.isfinite(big):
+                finite = False
+                break
+            if big <= newton_tolerance:
+                converged = True
+                break
+        newton_total += it
+        if it > newton_max:
+            newton_max = it
+        step += 1
+        t_new = t0 + step * dt
+        if not finite:
+            status = STATUS_NONFINITE
+            event_time = t_new
+            break
+        if not converged:
+            status = 1
+            event_time = t_new
+            break
+        for i in range(n):
+            a1[i] = c_q * (q1[i] - q[i] - dt * v[i]) - (0.5 - beta) / beta * a[i]
+            v1[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a1[i])
+            q[i] = q1[i]
+            v[i] = v1[i]
+            a[i] = a1[i]
+        contact = False
+        for b in range(n_b):
+            ex = q[brg_dof[b, 0]] - brg_centre[b, 0]
+            ey = q[brg_dof[b, 1]] - brg_centre[b, 1]
+            if brg_dof[b, 2] >= 0:
+                ex -= q[brg_dof[b, 2]]
+                ey -= q[brg_dof[b, 3]]
+            ex /= brg_param[b, 2]
+            ey /= brg_param[b, 2]
+            if ex * ex + ey * ey >= contact_ratio * contact_ratio:
+                contact = True
+        if contact:
+            status = STATUS_CONTACT
+            event_time = t_new
+        if step % save_every == 0 or contact or step == n_steps:
+            _set_factors(step, dt, rot_interval, n_fac, k_fac)
+            _net_force(t_new, t_new, q, v, k_fac, f1, fb, K, C, G, f_static, unb_dof,
+                       unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                       rot_factor, brg_dof, brg_param, brg_centre, profile)
+            t_out[n_saved] = t_new
+            q_out[n_saved] = q
+            v_out[n_saved] = v
+            fb_out[n_saved] = fb
+            for r in range(n_r):
+                fac_out[n_saved, r] = rot_factor[r, k_fac[r]]
+            n_saved += 1
+        if contact:
+            break
+    return (t_out[:n_saved], q_out[:n_saved], v_out[:n_saved], fb_out[:n_saved],
+            fac_out[:n_saved], n_saved, status, step, event_time, newton_max, newton_total)

@@ -36,6 +36,7 @@ from scipy import optimize
 
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.kernels.integrators import (
+    hht_short_bearing_run,
     rk4_short_bearing_run,
     speed_profile_at,
 )
@@ -68,11 +69,14 @@ __all__ = [
     "jeffcott_rotor",
     "simulate_transient",
     "METHODS",
+    "INTEGRATORS",
     "STATUS_MESSAGES",
 ]
 
 #: Integration paths accepted by :func:`simulate_transient`.
 METHODS = ("auto", "numba", "python")
+#: Time integrators accepted by :func:`simulate_transient`.
+INTEGRATORS = ("rk4", "hht")
 #: Status codes (docs/design/schema.md campaign convention) and their meaning.
 STATUS_MESSAGES = {
     0: "The end of the integration interval was reached.",
@@ -703,6 +707,10 @@ class TransientResult:
         Step, s.
     method : str
         ``"numba"`` or ``"python"``.
+    integrator : str
+        ``"rk4"`` or ``"hht(alpha=...)"``.
+    newton_iterations : dict
+        HHT only: ``{"max": per-step maximum, "total": all steps}``.
     """
 
     time: np.ndarray
@@ -721,6 +729,8 @@ class TransientResult:
     events: dict
     dt: float
     method: str
+    integrator: str = "rk4"
+    newton_iterations: dict = field(default_factory=dict)
     dof_names: tuple = ()
     nodes: tuple = ()
     bearing_names: tuple = ()
@@ -804,7 +814,10 @@ class TransientResult:
         ds.attrs.update({"uqrotor_schema": "transient/1", "status": int(self.status),
                          "message": self.message, "success": int(self.success),
                          "n_steps": int(self.n_steps), "time_step": float(self.dt),
-                         "method": self.method,
+                         "method": self.method, "integrator": self.integrator,
+                         "newton_iterations_max": int(self.newton_iterations.get("max", 0)),
+                         "newton_iterations_total": int(self.newton_iterations.get(
+                             "total", 0)),
                          "event_contact_time": float(self.events.get("contact", np.nan)),
                          "event_nonfinite_time": float(self.events.get("nonfinite", np.nan))})
         return ds
@@ -857,10 +870,16 @@ def _pack_loads(model: TransientModel, sequences):
 def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                        initial_state="equilibrium", rng: np.random.Generator | None = None,
                        save_every: int = 1, method: str = "auto", contact_ratio: float = 0.98,
-                       seed_entropy: int | None = None) -> TransientResult:
-    """Integrate the nonlinear rotor-bearing equations with fixed-step RK4.
+                       seed_entropy: int | None = None, integrator: str = "rk4",
+                       hht_alpha: float = 0.0, newton_tolerance: float | None = None,
+                       max_newton: int = 20) -> TransientResult:
+    """Integrate the nonlinear rotor-bearing equations with a fixed step.
 
-    Bearing forces are recomputed at every RK stage. The run stops with status 2 when any
+    ``integrator="rk4"`` (default): explicit classical RK4, bearing forces at every stage.
+    ``integrator="hht"``: implicit HHT-alpha (Newmark average acceleration for
+    ``hht_alpha = 0``) with Newton iterations on the bearing forces at every step, for stiff
+    models (fine FE meshes) whose highest modes would force a tiny explicit step; numba path
+    only (short bearings). The run stops with status 2 when any
     bearing reaches ``contact_ratio`` (reported in ``events["contact"]``), status 4 on a
     non-finite state. Step size: resolve the fastest relevant period (bearing-film modes,
     the running speed) with >= ~50 steps; see docs/design/transient.md.
@@ -888,6 +907,14 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     seed_entropy : int, optional
         Entropy of the root ``SeedSequence`` the ``rng`` came from, stored in the dataset
         attributes (docs/design/rng.md).
+    integrator : {"rk4", "hht"}, optional
+        Time integrator, see above. Default ``"rk4"``.
+    hht_alpha : float, optional
+        HHT parameter in [-1/3, 0]; negative values damp the highest frequencies. Default 0.
+    newton_tolerance : float, optional
+        HHT Newton convergence on ``max |dq|``, m. Default 1e-9 x the smallest clearance.
+    max_newton : int, optional
+        HHT Newton iteration limit per step; exceeding it ends the run with status 1.
 
     Returns
     -------
@@ -909,6 +936,13 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     n_steps = int(math.ceil(t_end / dt - 1e-9))
     save_every = check_int("save_every", save_every, minimum=1)
     check_choice("method", method, METHODS)
+    check_choice("integrator", integrator, INTEGRATORS)
+    alpha = check_range("hht_alpha", hht_alpha, -1.0 / 3.0, 0.0)
+    max_newton = check_int("max_newton", max_newton, minimum=1)
+    if newton_tolerance is None:
+        newton_tolerance = 1e-9 * min((a.bearing.radial_clearance for a in model.bearings),
+                                      default=1e-3)
+    newton_tolerance = check_positive("newton_tolerance", newton_tolerance, "m")
     contact_ratio = check_range("contact_ratio", contact_ratio, 0.0, 1.0, low_inclusive=False)
     n = model.n_dof
     if isinstance(initial_state, str):
@@ -933,9 +967,17 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
                                 "short_bearing_parameters(), got 'numba'")
     use_numba = method == "numba" or (method == "auto" and short)
+    if integrator == "hht" and not use_numba:
+        raise InvalidInputError("integrator must be 'rk4' on the Python path (bearings "
+                                "without short_bearing_parameters()), got 'hht'")
     sequences = _draw_sequences(model, rng, n_steps * dt, dt)
     packed = _pack_loads(model, sequences)
-    if use_numba:
+    newton = {}
+    if use_numba and integrator == "hht":
+        out, newton = _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every,
+                                     contact_ratio, packed, alpha, newton_tolerance,
+                                     max_newton)
+    elif use_numba:
         out = _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed)
     else:
         out = run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio,
@@ -949,7 +991,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     clear = np.array([a.bearing.radial_clearance for a in model.bearings])
     ecc = np.hypot(jp[..., 0], jp[..., 1]) / clear if model.bearings else np.zeros((t.size, 0))
     events = {}
-    if status == 2:
+    if status == 1:
+        events["newton_failure"] = float(event_time)
+    elif status == 2:
         events["contact"] = float(event_time)
     elif status == 4:
         events["nonfinite"] = float(event_time)
@@ -961,6 +1005,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         journal_position=jp, eccentricity_ratio=ecc, random_load_factor=fac,
         random_load_sequences=sequences, status=int(status), message=message,
         n_steps=int(steps), events=events, dt=dt, method="numba" if use_numba else "python",
+        integrator=integrator if integrator == "rk4" else f"hht(alpha={alpha:g})",
+        newton_iterations=newton,
         dof_names=model.dof_names, nodes=model.nodes,
         bearing_names=tuple(a.name for a in model.bearings),
         seed_entropy=None if seed_entropy is None else check_int("seed_entropy", seed_entropy))
@@ -982,14 +1028,35 @@ def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
     return None
 
 
-def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
-    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
-     rot_interval) = packed
+def _bearing_arrays(model):
     brg_dof = np.array([[a.dof_x, a.dof_y, a.housing_dof_x, a.housing_dof_y]
                         for a in model.bearings], dtype=np.int64).reshape(-1, 4)
     brg_param = np.array([_short_parameters(a.bearing) for a in model.bearings],
                          dtype=float).reshape(-1, 4)
     brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
+    return brg_dof, brg_param, brg_centre
+
+
+def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed,
+                   alpha, newton_tolerance, max_newton):
+    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
+     rot_interval) = packed
+    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
+    (t, q, v, fb, fac, _, status, steps, event_time, newton_max,
+     newton_total) = hht_short_bearing_run(
+        q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio, alpha,
+        newton_tolerance, max_newton, model.mass, model.stiffness, model.damping,
+        model.gyroscopic, model.static_force, unb_dof, unb_moment, unb_phase, rot_dof,
+        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, brg_dof, brg_param,
+        brg_centre, profile.as_array())
+    return ((t, q, v, fb, fac, status, steps, event_time),
+            {"max": int(newton_max), "total": int(newton_total)})
+
+
+def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
+    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
+     rot_interval) = packed
+    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
         model.mass_inverse, model.stiffness, model.damping, model.gyroscopic,
