@@ -8,6 +8,7 @@ only through ``evaluate(params, rng)``) and the physics. A campaign config looks
     seed = 20261215                 # entropy of the root SeedSequence
     output = "short_bearing_mc.nc"  # relative to the config file
     chunk_size = 64                 # samples per checkpoint file
+    sample_timeout = 600.0          # s per sample, overrun = status 3 (optional)
     workers = 1                     # local processes (CLI --workers overrides)
     scheduler = ""                  # Dask scheduler address (CLI --scheduler overrides)
 
@@ -382,7 +383,7 @@ register_model("short_bearing", ShortBearingModel,
 # ---------------------------------------------------------------------------------------------
 _SECTIONS = {
     "campaign": {"name", "seed", "output", "chunk_size", "workers", "scheduler",
-                 "description"},
+                 "description", "sample_timeout"},
     "model": {"name", "config"},
     "parameters": None,
     "correlation": {"parameters", "matrix"},
@@ -444,6 +445,7 @@ class Campaign:
     model_config: dict
     output: Path
     chunk_size: int = 64
+    sample_timeout: float | None = None
     workers: int = 1
     scheduler: str | None = None
     quantiles: tuple[float, ...] = (0.05, 0.5, 0.95)
@@ -580,6 +582,10 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     name = str(camp.get("name", Path(file).stem if file else "campaign"))
     seed = _get_int(camp, "seed", 0, 0, file, "campaign")
     chunk_size = _get_int(camp, "chunk_size", 64, 1, file, "campaign")
+    timeout = camp.get("sample_timeout")
+    if timeout is not None and not (_is_number(timeout) and timeout > 0):
+        raise _err(f"sample_timeout must be a number > 0 s, got {timeout!r}", file,
+                   "campaign.sample_timeout")
     n_workers = workers if workers is not None else camp.get("workers", 1)
     if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
         raise _err(f"workers must be an integer >= 1, got {n_workers!r}", file,
@@ -709,7 +715,8 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         sens = {"n_bootstrap": nb, "confidence": float(cl)}
     return Campaign(name=name, config_text=text, file=file, seed=seed, space=space,
                     design=design, model_name=model_name, model_config=model_config,
-                    output=out, chunk_size=chunk_size, workers=n_workers, scheduler=sched,
+                    output=out, chunk_size=chunk_size, sample_timeout=timeout,
+                    workers=n_workers, scheduler=sched,
                     quantiles=tuple(float(q) for q in qs), convergence_points=conv, pce=pce,
                     sensitivity=sens)
 
@@ -912,6 +919,7 @@ def run_campaign(campaign: Campaign | str | os.PathLike, *, resume: bool = False
     ds = run_samples(model, campaign.inputs(), seed_entropy=campaign.seed, workers=n_workers,
                      scheduler=sched, store=store, chunk_size=campaign.chunk_size,
                      resume=resume, progress=progress, input_attrs=attrs,
+                     sample_timeout=campaign.sample_timeout,
                      model_description=f"{campaign.model_name}:{sorted(campaign.model_config.items())}")
     ds = campaign_statistics(ds, campaign)
     ds.attrs.update(provenance_attrs(campaign.config_text, campaign.seed))

@@ -119,3 +119,17 @@ def test_resume_after_sigkill_equals_an_uninterrupted_run(tmp_path):
     assert len(calls) == 40 - 5 * len(done)  # only the missing chunks were computed
     fresh = run_samples(NoisyLinear(), inputs, seed_entropy=3, chunk_size=5, progress=False)
     _assert_same(resumed, fresh)
+
+
+class _Sleeper:
+    def evaluate(self, params, rng):
+        time.sleep(params["t"])
+        return {"y": params["t"]}
+
+
+def test_sample_timeout_is_status_3_and_the_next_sample_runs():
+    ds = run_samples(_Sleeper(), {"t": [5.0, 0.0]}, seed_entropy=0, sample_timeout=0.2,
+                     progress=False)
+    assert ds["status"].values.tolist() == [3, 0]
+    assert "wall-clock budget of 0.2 s" in ds["message"].values[0]
+    assert np.isnan(ds["y"].values[0]) and ds["y"].values[1] == 0.0

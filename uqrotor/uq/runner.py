@@ -20,7 +20,7 @@ raised by ``evaluate``                     code   meaning
 nothing                                    0      ok (or the ``status`` key it returned)
 ``ConvergenceError`` (``EquilibriumError``)  1    a solve did not converge
 ``ContactError``                           2      journal contact
-``TimeoutError``                           3      the model's wall-clock budget ran out
+``TimeoutError``                           3      the sample's wall-clock budget ran out
 any other ``Exception``                    4      other error (type and text in ``message``)
 =========================================  =====  ==========================================
 
@@ -50,7 +50,7 @@ import xarray as xr
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.storage.netcdf import ChunkStore, merge_chunks
 from uqrotor.storage.schema import SCHEMA_CAMPAIGN, STATUS_CODES, variable_attrs
-from uqrotor.validation import check_int
+from uqrotor.validation import check_int, check_positive
 
 __all__ = ["Model", "OutputSpec", "SampleResult", "evaluate_sample", "sample_rng",
            "run_samples", "status_from_exception", "inputs_table"]
@@ -114,12 +114,51 @@ def status_from_exception(exc: BaseException) -> int:
     return 4
 
 
+class _Alarm:
+    """Raise ``TimeoutError`` in the main thread after ``seconds`` (Unix ``SIGALRM``).
+
+    Elsewhere (a Dask worker thread, Windows) it does nothing: the model must then enforce
+    its own budget. Compiled (numba) code is interrupted only when it returns to Python.
+    """
+
+    def __init__(self, seconds: float | None):
+        self.seconds = seconds
+        self.active = False
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if (self.seconds and hasattr(signal, "setitimer")
+                and threading.current_thread() is threading.main_thread()):
+            def _raise(signum, frame):
+                raise TimeoutError(f"sample exceeded its wall-clock budget of "
+                                   f"{self.seconds:g} s")
+
+            self.previous = signal.signal(signal.SIGALRM, _raise)
+            signal.setitimer(signal.ITIMER_REAL, self.seconds)
+            self.active = True
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            import signal
+
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, self.previous)
+        return False
+
+
 def evaluate_sample(model: Model, index: int, params: dict[str, float],
-                    entropy: int) -> SampleResult:
-    """Evaluate one sample, catching failures into a status (runs on the workers)."""
+                    entropy: int, timeout: float | None = None) -> SampleResult:
+    """Evaluate one sample, catching failures into a status (runs on the workers).
+
+    ``timeout`` (s) is enforced with ``SIGALRM`` where possible (see :class:`_Alarm`).
+    """
     t0 = time.perf_counter()
     try:
-        out = dict(model.evaluate(dict(params), sample_rng(entropy, index)))
+        with _Alarm(timeout):
+            out = dict(model.evaluate(dict(params), sample_rng(entropy, index)))
     except Exception as exc:  # noqa: BLE001 - every failure becomes a recorded status
         last = traceback.extract_tb(exc.__traceback__)[-1:] or None
         where = f" (at {last[0].filename}:{last[0].lineno})" if last else ""
@@ -133,8 +172,8 @@ def evaluate_sample(model: Model, index: int, params: dict[str, float],
 
 
 def _evaluate_batch(model: Model, items: list[tuple[int, dict[str, float]]],
-                    entropy: int) -> list[SampleResult]:
-    return [evaluate_sample(model, i, p, entropy) for i, p in items]
+                    entropy: int, timeout: float | None = None) -> list[SampleResult]:
+    return [evaluate_sample(model, i, p, entropy, timeout) for i, p in items]
 
 
 def inputs_table(inputs: Mapping[str, Sequence[float]] | Sequence[Mapping[str, float]],
@@ -158,28 +197,29 @@ def _batches(items: list, size: int) -> list[list]:
     return [items[k:k + size] for k in range(0, len(items), size)]
 
 
-def _run_serial(model, items, entropy) -> Iterator[SampleResult]:
+def _run_serial(model, items, entropy, timeout) -> Iterator[SampleResult]:
     for i, p in items:
-        yield evaluate_sample(model, i, p, entropy)
+        yield evaluate_sample(model, i, p, entropy, timeout)
 
 
-def _run_joblib(model, items, entropy, workers, batch) -> Iterator[SampleResult]:
+def _run_joblib(model, items, entropy, workers, batch, timeout) -> Iterator[SampleResult]:
     from joblib import Parallel, delayed
 
     par = Parallel(n_jobs=workers, backend="loky", return_as="generator_unordered")
-    for results in par(delayed(_evaluate_batch)(model, b, entropy)
+    for results in par(delayed(_evaluate_batch)(model, b, entropy, timeout)
                        for b in _batches(items, batch)):
         yield from results
 
 
-def _run_dask(model, items, entropy, scheduler, batch) -> Iterator[SampleResult]:
+def _run_dask(model, items, entropy, scheduler, batch, timeout) -> Iterator[SampleResult]:
     from distributed import Client, as_completed
 
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
     try:
         model_future = client.scatter(model, broadcast=True, hash=False)
-        futures = [client.submit(_evaluate_batch, model_future, b, entropy, pure=False)
+        futures = [client.submit(_evaluate_batch, model_future, b, entropy, timeout,
+                                 pure=False)
                    for b in _batches(items, batch)]
         for fut in as_completed(futures):
             yield from fut.result()
@@ -246,7 +286,8 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
                 scheduler: Any = None, store: ChunkStore | None = None, chunk_size: int = 64,
                 resume: bool = False, progress: bool = True,
                 input_attrs: Mapping[str, Mapping[str, str]] | None = None,
-                model_description: str = "") -> xr.Dataset:
+                model_description: str = "",
+                sample_timeout: float | None = None) -> xr.Dataset:
     """Evaluate ``model`` on every sample and return the ``campaign/1`` dataset.
 
     Parameters
@@ -274,6 +315,9 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
         ``{name: {"units": ..., "long_name": ...}}`` of the inputs.
     model_description : str
         Text identifying the model (part of the resume fingerprint).
+    sample_timeout : float, optional
+        Wall-clock budget per sample (s); an overrun is status 3. Enforced with ``SIGALRM``
+        in the serial and loky backends (Unix), not in Dask worker threads.
 
     Returns
     -------
@@ -291,6 +335,8 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
     entropy = check_int("seed_entropy", seed_entropy, minimum=0)
     workers = check_int("workers", workers, minimum=1)
     chunk_size = check_int("chunk_size", chunk_size, minimum=1)
+    if sample_timeout is not None:
+        sample_timeout = check_positive("sample_timeout", sample_timeout, "s")
     specs = dict(getattr(model, "outputs", None) or {})
     input_attrs = dict(input_attrs or {})
     fingerprint = run_fingerprint(rows, entropy, f"{model_description}|chunk={chunk_size}")
@@ -317,11 +363,11 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
     n_workers = workers if scheduler is None else 8
     batch = max(1, min(chunk_size, math.ceil(len(items) / (4 * n_workers)) if items else 1))
     if scheduler is not None:
-        stream = _run_dask(model, items, entropy, scheduler, batch)
+        stream = _run_dask(model, items, entropy, scheduler, batch, sample_timeout)
     elif workers > 1 and len(items) > 1:
-        stream = _run_joblib(model, items, entropy, workers, batch)
+        stream = _run_joblib(model, items, entropy, workers, batch, sample_timeout)
     else:
-        stream = _run_serial(model, items, entropy)
+        stream = _run_serial(model, items, entropy, sample_timeout)
     from tqdm.auto import tqdm
 
     pending: dict[int, list[SampleResult]] = {k: [] for k in todo}
