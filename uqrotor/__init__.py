@@ -1,32 +1,87 @@
 """uqrotor: rotor dynamics on hydrodynamic journal bearings under uncertainty.
 
-The public API is collected here; each name is imported from its home module. Units are SI
-throughout (speeds in rad/s unless a name says ``_rpm``); frames in ``docs/design/frames.md``.
+The public API is collected here; each name lives in its home module and is imported on
+first use (PEP 562), so ``import uqrotor`` stays fast and does not pull in xarray, chaospy
+or matplotlib until they are needed. Units are SI throughout (speeds in rad/s unless a name
+says ``_rpm``); frames and signs in ``docs/design/frames.md``.
+
+============================  ==========================================================
+name                          home module
+============================  ==========================================================
+BearingGeometry, SupplyHole   uqrotor.physics.bearing.geometry
+Grid                          uqrotor.physics.bearing.grid
+JournalBearing, OperatingPoint, sommerfeld_number, threshold_crossing
+                              uqrotor.physics.bearing.journal_bearing
+ReynoldsProblem               uqrotor.physics.bearing.reynolds
+lund_stability                uqrotor.physics.bearing.coefficients
+Material, ShaftElement, Disk, PointMass, Rotor, BearingSupport, SpringSupport, Pedestal,
+Unbalance, StaticLoad, Probe  uqrotor.physics.rotor
+RotorSystem                   uqrotor.physics.system
+load_rig                      uqrotor.physics.rotor.rig
+solve_equilibrium             uqrotor.solvers.equilibrium
+modal_analysis, campbell_diagram, critical_speeds, stability_threshold, unbalance_response
+                              uqrotor.solvers.modal
+TransientModel, simulate_transient
+                              uqrotor.solvers.transient
+run_campaign                  uqrotor.campaign
+open_results                  uqrotor.storage.netcdf
+============================  ==========================================================
 """
 
+from __future__ import annotations
+
+import importlib
+
 from uqrotor import errors
-from uqrotor.physics.bearing import (
-    BearingGeometry,
-    Grid,
-    JournalBearing,
-    OperatingPoint,
-    ReynoldsProblem,
-    SupplyHole,
-    lund_stability,
-    sommerfeld_number,
-)
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "BearingGeometry",
-    "Grid",
-    "JournalBearing",
-    "OperatingPoint",
-    "ReynoldsProblem",
-    "SupplyHole",
-    "errors",
-    "lund_stability",
-    "sommerfeld_number",
-    "__version__",
-]
+_LAZY = {
+    "BearingGeometry": "uqrotor.physics.bearing.geometry",
+    "SupplyHole": "uqrotor.physics.bearing.geometry",
+    "Grid": "uqrotor.physics.bearing.grid",
+    "JournalBearing": "uqrotor.physics.bearing.journal_bearing",
+    "OperatingPoint": "uqrotor.physics.bearing.journal_bearing",
+    "sommerfeld_number": "uqrotor.physics.bearing.journal_bearing",
+    "threshold_crossing": "uqrotor.physics.bearing.journal_bearing",
+    "ReynoldsProblem": "uqrotor.physics.bearing.reynolds",
+    "lund_stability": "uqrotor.physics.bearing.coefficients",
+    "Material": "uqrotor.physics.rotor",
+    "ShaftElement": "uqrotor.physics.rotor",
+    "Disk": "uqrotor.physics.rotor",
+    "PointMass": "uqrotor.physics.rotor",
+    "Rotor": "uqrotor.physics.rotor",
+    "BearingSupport": "uqrotor.physics.rotor",
+    "SpringSupport": "uqrotor.physics.rotor",
+    "Pedestal": "uqrotor.physics.rotor",
+    "Unbalance": "uqrotor.physics.rotor",
+    "StaticLoad": "uqrotor.physics.rotor",
+    "Probe": "uqrotor.physics.rotor",
+    "RotorSystem": "uqrotor.physics.system",
+    "load_rig": "uqrotor.physics.rotor.rig",
+    "solve_equilibrium": "uqrotor.solvers.equilibrium",
+    "modal_analysis": "uqrotor.solvers.modal",
+    "campbell_diagram": "uqrotor.solvers.modal",
+    "critical_speeds": "uqrotor.solvers.modal",
+    "stability_threshold": "uqrotor.solvers.modal",
+    "unbalance_response": "uqrotor.solvers.modal",
+    "TransientModel": "uqrotor.solvers.transient",
+    "simulate_transient": "uqrotor.solvers.transient",
+    "run_campaign": "uqrotor.campaign",
+    "open_results": "uqrotor.storage.netcdf",
+}
+
+__all__ = sorted(_LAZY) + ["errors", "__version__"]
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'uqrotor' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return __all__
