@@ -46,3 +46,15 @@ def test_finite_length_bearings_on_the_python_path():
     assert res.bearing_force[0, :, 1].sum() == pytest.approx(w, rel=1e-4)
     # the orbit moves: unbalance response of a few micrometres
     assert np.ptp(res.journal_position[:, 0, 0]) > 1e-7
+
+
+def test_finite_length_bearings_with_hht():
+    """HHT on the Python path uses the finite bearing's exact linearisation for Newton;
+    at dt = 1e-4 s it follows RK4 to O(dt^2): < 1 % of the unbalance orbit."""
+    fin = tuple(JournalBearing.from_dimensions(grid="64x16", **DIMS) for _ in range(2))
+    model = _unbalanced(fin)
+    rk4 = simulate_transient(model, SPEED, 0.02, 1e-4)
+    hht = simulate_transient(model, SPEED, 0.02, 1e-4, integrator="hht")
+    assert hht.success and hht.method == "python" and hht.newton_iterations["max"] <= 6
+    orbit = np.ptp(rk4.displacement[:, 0])
+    assert np.max(np.abs(hht.displacement - rk4.displacement)) < 0.01 * orbit

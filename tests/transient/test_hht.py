@@ -105,3 +105,20 @@ def test_newton_failure_is_a_status_not_a_crash():
     assert "did not converge" in res.message
     with pytest.raises(InvalidInputError, match=r"hht_alpha must lie in \[-0.333333, 0\]"):
         simulate_transient(model, 900.0, 0.01, 1e-4, integrator="hht", hht_alpha=0.5)
+
+
+def test_python_hht_matches_numba_hht():
+    """Python path (modified Newton, Jacobian from coefficients_at) vs numba (full Newton):
+    both converge to max |dq| <= 1e-9 c per step, so states agree far below that."""
+    model = rigid_rotor(171.66, BEARING, polar_inertia=0.3).with_loads(
+        unbalances=[Unbalance(1e-3, 0.02, 0.3, 0, 1)])
+    eq = model.static_equilibrium(1000.0).displacement
+    state = (eq + np.array([2e-6, -1e-6, 1e-6, 2e-6]), np.zeros(4))
+    a = simulate_transient(model, 1000.0, 0.02, 2e-5, initial_state=state, integrator="hht",
+                           hht_alpha=-0.05)
+    b = simulate_transient(model, 1000.0, 0.02, 2e-5, initial_state=state, integrator="hht",
+                           hht_alpha=-0.05, method="python")
+    assert a.method == "numba" and b.method == "python" and b.success
+    assert np.max(np.abs(a.displacement - b.displacement)) < 5e-14  # = 1e-9 c, in m
+    # stored film forces: python keeps the last Newton evaluation (state within 5e-14 m)
+    np.testing.assert_allclose(a.bearing_force, b.bearing_force, rtol=1e-6)

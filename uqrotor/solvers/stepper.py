@@ -22,7 +22,7 @@ from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.kernels.integrators import rk4_step, speed_profile_at, speed_profile_branch
 from uqrotor.validation import check_finite, check_positive
 
-__all__ = ["TimeStepper", "RK4Stepper", "STEPPERS", "run_rotor_rk4"]
+__all__ = ["TimeStepper", "RK4Stepper", "STEPPERS", "run_rotor_rk4", "run_rotor_hht"]
 
 _CONTACT_MESSAGE = "Journal contact: eccentricity ratio reached the contact limit."
 
@@ -156,9 +156,16 @@ class _PythonRHS:
         return self.rot_factor[np.arange(self.rot_mag.size), self.k_fac]
 
     def __call__(self, t, y):
-        m = self.model
         n = self.n
-        q, v = y[:n], y[n:]
+        f, fb = self.net_force(t, y[:n], y[n:])
+        if self.capture:
+            self.stage1_fb = fb
+            self.capture = False
+        return np.concatenate([y[n:], self.model.mass_inverse @ f])
+
+    def net_force(self, t, q, v):
+        """Net force ``f`` (N) of the equation of motion and the bearing forces ``fb``."""
+        m = self.model
         w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
         f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
         if self.unb_moment.size:
@@ -172,12 +179,30 @@ class _PythonRHS:
             np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
             np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))
         fb = m.bearing_forces(q, v, w)
-        if self.capture:
-            self.stage1_fb = fb
-            self.capture = False
         for b, a in enumerate(m.bearings):
             a.scatter(f, fb[b, 0], fb[b, 1])
-        return np.concatenate([v, m.mass_inverse @ f])
+        return f, fb
+
+    def jacobian(self, t, q, v, c_q, c_v, alpha):
+        """HHT Newton matrix ``c_q M + (1 + alpha)(K + K_b + c_v (C + w G + C_b))``."""
+        m = self.model
+        w = speed_profile_branch(t, self.t_branch, self.profile)[0]
+        J = c_q * m.mass + (1.0 + alpha) * (m.stiffness + c_v * (m.damping + w * m.gyroscopic))
+        for a in m.bearings:
+            x, y, vx, vy = a.relative_state(q, v)
+            try:
+                kb, cb = a.bearing.coefficients_at(x, y, w, vx=vx, vy=vy)
+            except TypeError:  # coefficients_at(x, y, speed) without velocities
+                kb, cb = a.bearing.coefficients_at(x, y, w)
+            block = (1.0 + alpha) * (np.asarray(kb) + c_v * np.asarray(cb))
+            jd = [a.dof_x, a.dof_y]
+            J[np.ix_(jd, jd)] += block
+            if a.housing_dof_x >= 0:
+                hd = [a.housing_dof_x, a.housing_dof_y]
+                J[np.ix_(hd, hd)] += block
+                J[np.ix_(jd, hd)] -= block
+                J[np.ix_(hd, jd)] -= block
+        return J
 
 
 def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
@@ -260,3 +285,89 @@ def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio
     fb = np.array(forces).reshape(-1, nb, 2) if nb else np.zeros((len(times), 0, 2))
     return (np.array(times), y[:, :n], y[:, n:], fb,
             np.array(factors).reshape(len(times), -1), status, stepper.n_steps, event_time)
+
+
+def run_rotor_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed,
+                  alpha, newton_tolerance, max_newton):
+    """Python-loop HHT-alpha of a ``TransientModel`` with any bearing object.
+
+    Same scheme as :func:`uqrotor.kernels.integrators.hht_short_bearing_run`, with a
+    *modified* Newton iteration: the Newton matrix (bearings' ``coefficients_at``, e.g. the
+    exact linearisation of the finite-length ``JournalBearing``) is built once per step at
+    the predictor and reused by the iterations. Stored bearing forces are those of the last
+    Newton evaluation (within ``newton_tolerance`` of the stored state). Returns the tuple of
+    :func:`run_rotor_rk4` and ``{"max", "total"}`` Newton counts; status 1 when Newton (or a
+    bearing solve) does not converge, 2 on contact.
+    """
+    rhs = _PythonRHS(model, profile, packed, dt)
+    clear = np.array([a.bearing.radial_clearance for a in model.bearings])
+    beta = 0.25 * (1.0 - alpha) ** 2
+    gamma = 0.5 - alpha
+    c_q = 1.0 / (beta * dt * dt)
+    c_v = gamma / (beta * dt)
+    M = model.mass
+    q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
+    rhs.set_step(0)
+    f0, fb = rhs.net_force(0.0, q, v)
+    a = np.linalg.solve(M, f0)
+    times, qs, vs, forces, factors = [0.0], [q.copy()], [v.copy()], [fb], [rhs.factors()]
+    status, event_time, steps = 0, np.nan, 0
+    newton_max = newton_total = 0
+    for step in range(n_steps):
+        t, t1 = step * dt, (step + 1) * dt
+        rhs.set_step(step)
+        q1 = q + dt * v + 0.5 * dt * dt * a
+        converged = False
+        J = None
+        it = 0
+        try:
+            f0, _ = rhs.net_force(t, q, v)
+            while it < max_newton:
+                it += 1
+                a1 = c_q * (q1 - q - dt * v) - (0.5 - beta) / beta * a
+                v1 = v + dt * ((1.0 - gamma) * a + gamma * a1)
+                f1, fb = rhs.net_force(t1, q1, v1)
+                R = M @ a1 - (1.0 + alpha) * f1 + alpha * f0
+                if J is None:
+                    J = rhs.jacobian(t1, q1, v1, c_q, c_v, alpha)
+                dq = np.linalg.solve(J, -R)
+                q1 = q1 + dq
+                if not np.all(np.isfinite(q1)):
+                    break
+                if np.max(np.abs(dq)) <= newton_tolerance:
+                    converged = True
+                    break
+        except ContactError:
+            status, event_time = 2, t1
+        except ConvergenceError:
+            status, event_time = 1, t1
+        newton_total += it
+        newton_max = max(newton_max, it)
+        steps = step + 1
+        if status:
+            break
+        if not converged:
+            status, event_time = (4 if not np.all(np.isfinite(q1)) else 1), t1
+            break
+        a1 = c_q * (q1 - q - dt * v) - (0.5 - beta) / beta * a
+        v = v + dt * ((1.0 - gamma) * a + gamma * a1)
+        q, a = q1, a1
+        r = np.array([x.relative_state(q, q)[:2] for x in model.bearings]).reshape(-1, 2)
+        hit = bool(model.bearings) and np.max(np.hypot(r[:, 0], r[:, 1]) / clear) >= \
+            contact_ratio
+        if hit:
+            status, event_time = 2, t1
+        if steps % save_every == 0 or hit or steps == n_steps:
+            rhs.set_step(steps)
+            times.append(t1)
+            qs.append(q.copy())
+            vs.append(v.copy())
+            forces.append(fb)
+            factors.append(rhs.factors())
+        if hit:
+            break
+    nb = len(model.bearings)
+    fb_arr = np.array(forces).reshape(-1, nb, 2) if nb else np.zeros((len(times), 0, 2))
+    out = (np.array(times), np.array(qs), np.array(vs), fb_arr,
+           np.array(factors).reshape(len(times), -1), status, steps, event_time)
+    return out, {"max": int(newton_max), "total": int(newton_total)}

@@ -48,7 +48,7 @@ from uqrotor.physics.loads import (
     SpeedProfile,
     Unbalance,
 )
-from uqrotor.solvers.stepper import run_rotor_rk4
+from uqrotor.solvers.stepper import run_rotor_hht, run_rotor_rk4
 from uqrotor.storage.provenance import provenance_attrs
 from uqrotor.storage.schema import VARIABLES, variable_attrs
 from uqrotor.validation import (
@@ -80,7 +80,7 @@ INTEGRATORS = ("rk4", "hht")
 #: Status codes (docs/design/schema.md campaign convention) and their meaning.
 STATUS_MESSAGES = {
     0: "The end of the integration interval was reached.",
-    1: "A bearing force solve did not converge.",
+    1: "A bearing force solve or the implicit (HHT) Newton iteration did not converge.",
     2: "Journal contact: eccentricity ratio reached the contact limit.",
     4: "Non-finite state: reduce the time step (or the journal left the clearance).",
 }
@@ -148,8 +148,9 @@ class ShortBearing:
                                    self.radius, self.length, self.radial_clearance,
                                    self.viscosity)
 
-    def coefficients_at(self, x, y, speed) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness (N/m) and damping (N s/m), ``K = -dF/dq``, ``C = -dF/dq'``.
+    def coefficients_at(self, x, y, speed, *, vx=0.0, vy=0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness (N/m) and damping (N s/m), ``K = -dF/dq``, ``C = -dF/dq'``, at the
+        journal state ``(x, y, vx, vy)`` (m, m/s).
 
         Central differences of the closed-form force with steps of 1e-6 c and
         1e-6 c omega (relative truncation error ~1e-12).
@@ -162,13 +163,13 @@ class ShortBearing:
         for j in range(2):
             dq = np.zeros(2)
             dq[j] = hq
-            fp = np.array(self.force(x + dq[0], y + dq[1], 0.0, 0.0, speed))
-            fm = np.array(self.force(x - dq[0], y - dq[1], 0.0, 0.0, speed))
+            fp = np.array(self.force(x + dq[0], y + dq[1], vx, vy, speed))
+            fm = np.array(self.force(x - dq[0], y - dq[1], vx, vy, speed))
             K[:, j] = -(fp - fm) / (2 * hq)
             dv = np.zeros(2)
             dv[j] = hv
-            fp = np.array(self.force(x, y, dv[0], dv[1], speed))
-            fm = np.array(self.force(x, y, -dv[0], -dv[1], speed))
+            fp = np.array(self.force(x, y, vx + dv[0], vy + dv[1], speed))
+            fm = np.array(self.force(x, y, vx - dv[0], vy - dv[1], speed))
             C[:, j] = -(fp - fm) / (2 * hv)
         return K, C
 
@@ -878,8 +879,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     ``integrator="rk4"`` (default): explicit classical RK4, bearing forces at every stage.
     ``integrator="hht"``: implicit HHT-alpha (Newmark average acceleration for
     ``hht_alpha = 0``) with Newton iterations on the bearing forces at every step, for stiff
-    models (fine FE meshes) whose highest modes would force a tiny explicit step; numba path
-    only (short bearings). The run stops with status 2 when any
+    models (fine FE meshes) whose highest modes would force a tiny explicit step (numba path
+    for short bearings; Python path with modified Newton for bearings with
+    ``coefficients_at``). The run stops with status 2 when any
     bearing reaches ``contact_ratio`` (reported in ``events["contact"]``), status 4 on a
     non-finite state. Step size: resolve the fastest relevant period (bearing-film modes,
     the running speed) with >= ~50 steps; see docs/design/transient.md.
@@ -967,9 +969,10 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
                                 "short_bearing_parameters(), got 'numba'")
     use_numba = method == "numba" or (method == "auto" and short)
-    if integrator == "hht" and not use_numba:
-        raise InvalidInputError("integrator must be 'rk4' on the Python path (bearings "
-                                "without short_bearing_parameters()), got 'hht'")
+    if integrator == "hht" and not use_numba and not all(
+            callable(getattr(a.bearing, "coefficients_at", None)) for a in model.bearings):
+        raise InvalidInputError("integrator must be 'rk4' when a bearing has no "
+                                "coefficients_at(x, y, speed), got 'hht'")
     sequences = _draw_sequences(model, rng, n_steps * dt, dt)
     packed = _pack_loads(model, sequences)
     newton = {}
@@ -979,6 +982,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                                      max_newton)
     elif use_numba:
         out = _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed)
+    elif integrator == "hht":
+        out, newton = run_rotor_hht(model, profile, q0, v0, dt, n_steps, save_every,
+                                    contact_ratio, packed, alpha, newton_tolerance, max_newton)
     else:
         out = run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio,
                             packed)
