@@ -1,14 +1,16 @@
-"""Nonlinear transient of a rotor on fluid-film bearings, bearing forces at every RK stage.
+"""Nonlinear transient of a rotor on fluid-film bearings, bearing forces at every step/stage.
 
 =============================  ===============================================================
 name                           job
 =============================  ===============================================================
-``TransientModel``             matrices ``M, K, C, G`` + bearings at DOF pairs + loads
+``TransientModel``             matrices ``M, K, C, G`` + bearings (journal and housing DOFs)
+                               + loads; ``from_matrices``, ``from_system`` (RotorSystem)
 ``ShortBearing``               closed-form short (Ocvirk) bearing with the bearing protocol;
                                selects the numba path
 ``rigid_rotor``                4-DOF rigid rotor on two bearings (tests, Lund's criterion)
 ``jeffcott_rotor``             6-DOF Jeffcott rotor: disk on a massless shaft, two journals
-``simulate_transient``         fixed-step RK4 from an equilibrium or a given state
+``simulate_transient``         fixed-step RK4 (default) or implicit HHT-alpha, from an
+                               equilibrium or a given state
 ``TransientResult``            histories, status/message/success, events -> ``xr.Dataset``
 =============================  ===============================================================
 
@@ -16,13 +18,14 @@ Equation of motion (``n`` DOFs, SI units)::
 
     M q'' + (C + omega(t) G) q' + K q = f_static + f_unbalance + f_rotating + sum f_bearing
 
-Two paths compute the same thing: a numba loop
-(:func:`uqrotor.kernels.integrators.rk4_short_bearing_run`) when every bearing offers
-``short_bearing_parameters()`` (as :class:`ShortBearing` does), and a Python loop over
-:class:`uqrotor.solvers.stepper.RK4Stepper` for any object with
+Two paths compute the same thing: numba loops
+(:mod:`uqrotor.kernels.integrators`) when every bearing is closed-form short
+(``short_bearing_parameters()`` as :class:`ShortBearing`, or ``JournalBearing(model='short')``),
+and Python loops (:mod:`uqrotor.solvers.stepper`) for any object with
 ``force(x, y, vx, vy, speed) -> (Fx, Fy)`` and ``radial_clearance`` (the finite-length
-``JournalBearing``). Status codes: 0 finished, 2 contact (eccentricity ratio >=
-``contact_ratio``, default 0.98), 4 non-finite state. See docs/design/transient.md.
+``JournalBearing``; HHT also needs ``coefficients_at``). Status codes: 0 finished, 1 not
+converged (bearing solve or HHT Newton), 2 contact (eccentricity ratio >= ``contact_ratio``,
+default 0.98), 4 non-finite state. See docs/design/transient.md.
 """
 
 from __future__ import annotations
