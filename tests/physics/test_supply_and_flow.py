@@ -85,4 +85,4 @@ def test_supply_hole_of_paper_001():
     assert np.allclose(op.pressure[supply], 1e5)
     assert op.eccentricity_ratio == pytest.approx(op0.eccentricity_ratio, abs=0.05)
     with pytest.raises(InvalidInputError, match="too coarse to resolve the 5 mm supply hole"):
-        JournalBearing(fed, MU, grid=Grid(16, 5))
+        JournalBearing(fed, MU, grid=Grid(16, 6))  # nearest node 5 mm off the hole centre
