@@ -12,6 +12,7 @@ from uqrotor.errors import InvalidInputError
 from uqrotor.physics.loads import SpeedProfile, Unbalance
 from uqrotor.plotting.response import (
     plot_orbit,
+    plot_orbit_size,
     plot_order_track,
     plot_spectrum,
     plot_time_history,
@@ -59,6 +60,20 @@ def test_spectrum_waterfall_and_order_track(dataset):
     assert rpm.min() > 400 * 30 / math.pi and rpm.max() < 800 * 30 / math.pi
     assert np.all(a_amp.lines[0].get_ydata() > 0.0)
     assert np.all((a_ph.lines[0].get_ydata() >= 0.0) & (a_ph.lines[0].get_ydata() < 360.0))
+    plt.close("all")
+
+
+def test_orbit_size_plot(dataset):
+    import matplotlib.pyplot as plt
+
+    from uqrotor.analysis.orbits import track_orbit_size
+
+    ax = plot_orbit_size(dataset, "bearing_1", window_duration=0.1)
+    jp = dataset["journal_position"].sel(bearing="bearing_1")
+    tr = track_orbit_size(dataset["time"].values, jp.sel(direction="x").values,
+                          jp.sel(direction="y").values, dataset["speed"].values,
+                          window_duration=0.1)
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), tr.size * 1e6)
     plt.close("all")
 
 

@@ -14,6 +14,7 @@ function                    draws
 ``plot_spectrum``           forward/backward full spectrum (or one direction)
 ``plot_waterfall``          cascade of spectra over speed, with 1X and 0.5X lines
 ``plot_order_track``        1X (or any order) amplitude and phase lag vs speed
+``plot_orbit_size``         orbit size (largest distance from the mean) vs speed
 ==========================  ====================================================
 """
 
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from uqrotor.analysis.orbits import track_orbit_size
 from uqrotor.analysis.spectra import (
     compute_amplitude_spectrum,
     compute_full_spectrum,
@@ -32,7 +34,7 @@ from uqrotor.errors import InvalidInputError
 from uqrotor.validation import check_choice
 
 __all__ = ["plot_orbit", "plot_time_history", "plot_spectrum", "plot_waterfall",
-           "plot_order_track"]
+           "plot_order_track", "plot_orbit_size"]
 
 _UM = 1e6
 _RPM = 30.0 / np.pi
@@ -212,3 +214,22 @@ def plot_order_track(ds, location: str | None = None, *, direction: str = "x",
     a_ph.set_ylabel("phase lag (deg)")
     a_ph.set_xlabel("speed (rpm)")
     return a_amp, a_ph
+
+
+def plot_orbit_size(ds, location: str | None = None, *, window_duration: float,
+                    overlap: float = 0.5, ax=None, onset=None, **line_kw):
+    """Orbit size (micrometres) against speed (rpm) of a run-up: the "amplitude vs speed"
+    curve of paper 004 (Fig. 9). ``onset`` marks a detected instability onset."""
+    t, x, y, label = _signals(ds, location)
+    track = track_orbit_size(t, x, y, ds["speed"].values, window_duration=window_duration,
+                             overlap=overlap)
+    ax = _axes(ax)
+    ax.plot(track.speed_rpm, track.size * _UM, **line_kw)
+    if onset is not None and onset.detected:
+        ax.axvline(onset.onset_speed * _RPM, color="r", ls="--", lw=0.8,
+                   label=f"onset ({onset.classification})")
+        ax.legend()
+    ax.set_xlabel("speed (rpm)")
+    ax.set_ylabel("orbit size (um)")
+    ax.set_title(f"orbit size, {label}")
+    return ax
