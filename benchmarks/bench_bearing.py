@@ -21,11 +21,11 @@ import statistics
 import time
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from uqrotor.kernels.short_bearing import short_bearing_force
 from uqrotor.physics.bearing import BearingGeometry, Grid, JournalBearing
+from uqrotor.physics.bearing.reynolds import sparse_operator
 
 D, L, C, MU, W = 0.1, 0.05, 90e-6, 0.02, 1373.0
 OMEGA = 3000 * 2 * math.pi / 60
@@ -92,25 +92,8 @@ def direct_reference(b, x, y):
     kr.assemble(prob.geo, state, prob.extra_thickness, prob._mfac, prob.trig, work[0],
                 work[1], work[2], n)
     ge, gn, rhs = work[0], work[1], work[2]
-    idx = np.arange(m * n).reshape(m, n)
-    rows, cols, vals = [], [], []
     free = ~prob.boundary.fixed.astype(bool)
-    for i in range(m):
-        for j in range(1, n - 1):
-            if not free[i, j]:
-                continue
-            k = idx[i, j]
-            nb = [(idx[(i + 1) % m, j], ge[i, j]), (idx[(i - 1) % m, j], ge[(i - 1) % m, j]),
-                  (idx[i, j + 1], gn[i, j]), (idx[i, j - 1], gn[i, j - 1])]
-            rows.append(k)
-            cols.append(k)
-            vals.append(-sum(v for _, v in nb))
-            for kk, v in nb:
-                if free.ravel()[kk]:
-                    rows.append(k)
-                    cols.append(kk)
-                    vals.append(v)
-    a = sp.csc_matrix((vals, (rows, cols)), shape=(m * n, m * n))
+    a = sparse_operator(ge, gn, free)
     f = free.ravel()
     a = a[f][:, f].tocsc()
     b_vec = rhs.ravel()[f]

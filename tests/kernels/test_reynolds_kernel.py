@@ -12,12 +12,12 @@ import math
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from uqrotor.errors import ContactError, ConvergenceError
 from uqrotor.kernels import reynolds as kr
 from uqrotor.physics.bearing import BearingGeometry, Grid, ReynoldsProblem
+from uqrotor.physics.bearing.reynolds import sparse_operator
 
 C = 90e-6
 MU = 0.02
@@ -49,21 +49,7 @@ def reference_system(problem: ReynoldsProblem, x, y, vx=0.0, vy=0.0, omega=OMEGA
     gn = h_n[:, :-1] ** 3 / (12 * mu_n) / dz**2
     rhs = 0.5 * omega * (h_e - h_w) / dth - vx * np.cos(th)[:, None] - vy * np.sin(th)[:, None]
     idx = np.arange(m * n).reshape(m, n)
-    rows, cols, vals = [], [], []
-    for i in range(m):
-        for j in range(1, n - 1):
-            k = idx[i, j]
-            nb = [(idx[(i + 1) % m, j], ge[i, j]), (idx[(i - 1) % m, j], ge[(i - 1) % m, j]),
-                  (idx[i, j + 1], gn[i, j]), (idx[i, j - 1], gn[i, j - 1])]
-            rows.append(k)
-            cols.append(k)
-            vals.append(-sum(v for _, v in nb))
-            for kk, v in nb:
-                rows.append(k)
-                cols.append(kk)
-                vals.append(v)
-    a = sp.csr_matrix((vals, (rows, cols)), shape=(m * n, m * n))
-    return a, rhs.ravel(), idx
+    return sparse_operator(ge, gn), rhs.ravel(), idx
 
 
 def full_problem(grid=None, cavitation="reynolds", tol=1e-10):

@@ -20,6 +20,7 @@ from uqrotor.validation import check_choice, check_finite, check_positive
 
 __all__ = [
     "CAVITATION_MODELS",
+    "sparse_operator",
     "ReynoldsSolution",
     "ReynoldsProblem",
     "optimal_relaxation",
@@ -27,6 +28,38 @@ __all__ = [
 
 #: cavitation models: 'reynolds' = Swift-Stieber by projection, 'none' = full Sommerfeld
 CAVITATION_MODELS = {"none": 0, "reynolds": 1}
+
+
+def sparse_operator(ge, gn, free=None):
+    """The discrete Reynolds operator as a SciPy CSR matrix (a readable reference).
+
+    ``ge`` (m, n) and ``gn`` (m, n-1 or n) are the east/north face conductances divided by the
+    squared spacing, as in :func:`uqrotor.kernels.reynolds.assemble`. Row ``k = i n + j`` of an
+    interior node reads ``sum_nb g (p_nb - p_k)``; rows of the end rows ``j = 0, n-1`` and of
+    nodes with ``free == False`` are left empty (Dirichlet). Used by the tests (against an
+    independent NumPy assembly) and by ``benchmarks/`` (SciPy's sparse LU as a reference).
+    """
+    import scipy.sparse as sp
+
+    m, n = ge.shape
+    free = np.ones((m, n), dtype=bool) if free is None else np.asarray(free, dtype=bool)
+    idx = np.arange(m * n).reshape(m, n)
+    rows, cols, vals = [], [], []
+    for i in range(m):
+        for j in range(1, n - 1):
+            if not free[i, j]:
+                continue
+            k = idx[i, j]
+            nb = [(idx[(i + 1) % m, j], ge[i, j]), (idx[(i - 1) % m, j], ge[(i - 1) % m, j]),
+                  (idx[i, j + 1], gn[i, j]), (idx[i, j - 1], gn[i, j - 1])]
+            rows.append(k)
+            cols.append(k)
+            vals.append(-sum(v for _, v in nb))
+            for kk, v in nb:
+                rows.append(k)
+                cols.append(kk)
+                vals.append(v)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(m * n, m * n))
 
 
 def optimal_relaxation(geometry: BearingGeometry, grid: Grid) -> float:
