@@ -259,6 +259,23 @@ def _path_supports(cand: np.ndarray, yc: np.ndarray, method: str,
     return [[]] + [[int(i) for i in np.flatnonzero(path[:, k])] for k in range(path.shape[1])]
 
 
+def _thinned(length: int, dense: int = 30, growth: float = 1.1) -> list[int]:
+    """Path positions where the LOO error is evaluated: every one up to ``dense`` terms, then
+    sizes growing by ``growth`` (an OLS refit per step costs O(n P^2); a full path of 800
+    steps would take minutes).
+    """
+    idx = list(range(min(length, dense + 1)))
+    k = float(dense)
+    while True:
+        k = max(k * growth, k + 1)
+        if int(k) >= length:
+            break
+        idx.append(int(k))
+    if length - 1 not in idx:
+        idx.append(length - 1)
+    return idx
+
+
 def _select_path(a: np.ndarray, y: np.ndarray, method: str, selection: str = "loo",
                  folds: int = 5) -> tuple[list[int], float, float, np.ndarray]:
     """Best active set along a LARS/OMP path; columns 1.. are candidates, 0 the constant.
@@ -296,8 +313,8 @@ def _select_path(a: np.ndarray, y: np.ndarray, method: str, selection: str = "lo
         coef, loo, _ = _ols(a[:, cols], y)
         return cols, loo, float(scores[j]), coef
     best = (None, np.inf, np.inf, None)
-    for sup in supports:
-        cols = [0] + [s + 1 for s in sup]
+    for j in _thinned(len(supports)):
+        cols = [0] + [s + 1 for s in supports[j]]
         coef, loo, cloo = _ols(a[:, cols], y)
         if cloo < best[2]:
             best = (cols, loo, cloo, coef)
