@@ -43,7 +43,6 @@ from uqrotor.kernels.integrators import (
     rk4_short_bearing_run,
     speed_profile_at,
 )
-from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
 from uqrotor.physics.loads import (
     STANDARD_GRAVITY,
     K1RandomLoad,
@@ -51,6 +50,7 @@ from uqrotor.physics.loads import (
     SpeedProfile,
     Unbalance,
 )
+from uqrotor.physics.rotor.short_bearing import ShortBearing as _DiameterShortBearing
 from uqrotor.solvers.stepper import run_rotor_hht, run_rotor_rk4
 from uqrotor.storage.provenance import provenance_attrs
 from uqrotor.storage.schema import VARIABLES, variable_attrs
@@ -92,28 +92,13 @@ STATUS_MESSAGES = {
 # --------------------------------------------------------------------------------------------
 # short bearing with the bearing protocol
 # --------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ShortBearingEquilibrium:
-    """Static equilibrium of a :class:`ShortBearing` (global frame, SI)."""
+class ShortBearing(_DiameterShortBearing):
+    """Short (Ocvirk, pi-film) journal bearing with squeeze terms, built from the *radius*.
 
-    x: float
-    y: float
-    eccentricity_ratio: float
-    attitude_angle: float
-    stiffness: np.ndarray
-    damping: np.ndarray
-    iterations: int
-    residual: float
-
-
-@dataclass(frozen=True)
-class ShortBearing:
-    """Short (Ocvirk, pi-film) journal bearing with squeeze terms, in closed form.
-
-    Implements the bearing protocol (``force``, ``coefficients_at``, ``equilibrium``,
-    ``radial_clearance``) with :func:`uqrotor.kernels.short_bearing.short_bearing_force`,
-    and ``short_bearing_parameters()``, which lets :func:`simulate_transient` use the numba
-    path.
+    The bearing protocol (``force``, ``coefficients_at``, ``equilibrium``,
+    ``radial_clearance``, ``short_bearing_parameters()`` for the numba path) is
+    :class:`uqrotor.physics.rotor.short_bearing.ShortBearing`; this subclass only keeps the
+    transient tests' radius-first constructor. New code: ``JournalBearing(model='short')``.
 
     Parameters
     ----------
@@ -131,65 +116,9 @@ class ShortBearing:
     (0.0, 1000.0)
     """
 
-    radius: float
-    length: float
-    radial_clearance: float
-    viscosity: float
-
-    def __post_init__(self) -> None:
-        for name, unit in (("radius", "m"), ("length", "m"), ("radial_clearance", "m"),
-                           ("viscosity", "Pa s")):
-            object.__setattr__(self, name, check_positive(name, getattr(self, name), unit))
-
-    def short_bearing_parameters(self) -> tuple[float, float, float, float]:
-        """``(radius, length, radial_clearance, viscosity)`` for the numba kernels."""
-        return self.radius, self.length, self.radial_clearance, self.viscosity
-
-    def force(self, x, y, vx, vy, speed) -> tuple[float, float]:
-        """Film force on the journal, N (global frame); NaN at or beyond the clearance."""
-        return short_bearing_force(float(x), float(y), float(vx), float(vy), float(speed),
-                                   self.radius, self.length, self.radial_clearance,
-                                   self.viscosity)
-
-    def coefficients_at(self, x, y, speed, *, vx=0.0, vy=0.0) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness (N/m) and damping (N s/m), ``K = -dF/dq``, ``C = -dF/dq'``, at the
-        journal state ``(x, y, vx, vy)`` (m, m/s).
-
-        Central differences of the closed-form force with steps of 1e-6 c and
-        1e-6 c omega (relative truncation error ~1e-12).
-        """
-        c = self.radial_clearance
-        hq = 1e-6 * c
-        hv = 1e-6 * c * max(abs(float(speed)), 1.0)
-        K = np.empty((2, 2))
-        C = np.empty((2, 2))
-        for j in range(2):
-            dq = np.zeros(2)
-            dq[j] = hq
-            fp = np.array(self.force(x + dq[0], y + dq[1], vx, vy, speed))
-            fm = np.array(self.force(x - dq[0], y - dq[1], vx, vy, speed))
-            K[:, j] = -(fp - fm) / (2 * hq)
-            dv = np.zeros(2)
-            dv[j] = hv
-            fp = np.array(self.force(x, y, vx + dv[0], vy + dv[1], speed))
-            fm = np.array(self.force(x, y, vx - dv[0], vy - dv[1], speed))
-            C[:, j] = -(fp - fm) / (2 * hv)
-        return K, C
-
-    def equilibrium(self, load, speed) -> ShortBearingEquilibrium:
-        """Journal position under ``load = (Wx, Wy)`` (N, applied to the journal), rad/s."""
-        w = check_array_finite("load", load, shape=(2,))
-        magnitude = float(np.hypot(w[0], w[1]))
-        check_positive("load magnitude", magnitude, "N")
-        omega = check_positive("speed", speed, "rad/s")
-        eps, att, x, y, it, res = short_bearing_equilibrium(
-            magnitude, omega, self.radius, self.length, self.radial_clearance, self.viscosity)
-        # kernel solves for a downward load; rotate (0, -1) onto the load direction
-        rot = math.atan2(w[1], w[0]) + 0.5 * math.pi
-        cr, sr = math.cos(rot), math.sin(rot)
-        xg, yg = cr * x - sr * y, sr * x + cr * y
-        K, C = self.coefficients_at(xg, yg, omega)
-        return ShortBearingEquilibrium(xg, yg, eps, att, K, C, int(it), float(res))
+    def __init__(self, radius, length, radial_clearance, viscosity):
+        super().__init__(2.0 * check_positive("radius", radius, "m"), length, radial_clearance,
+                         viscosity)
 
 
 # --------------------------------------------------------------------------------------------

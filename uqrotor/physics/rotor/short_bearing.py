@@ -84,9 +84,14 @@ class ShortBearing:
                                    self.radius, self.length, self.radial_clearance,
                                    self.viscosity)
 
-    def coefficients_at(self, x: float, y: float,
-                        speed: float) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness K = -dF/dq (N/m) and damping C = -dF/dq' (N s/m) at (x, y), at rest.
+    def short_bearing_parameters(self) -> tuple[float, float, float, float]:
+        """``(radius, length, radial_clearance, viscosity)`` for the numba transient kernels."""
+        return self.radius, self.length, self.radial_clearance, self.viscosity
+
+    def coefficients_at(self, x: float, y: float, speed: float, *, vx: float = 0.0,
+                        vy: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness K = -dF/dq (N/m) and damping C = -dF/dq' (N s/m) at the journal state
+        (x, y, vx, vy) (m, m/s).
 
         Central differences with steps 1e-6 c and 1e-6 c max(|speed|, 1 rad/s).
         """
@@ -97,13 +102,13 @@ class ShortBearing:
         for j in range(2):
             dq = np.zeros(2)
             dq[j] = h
-            fp = self.force(x + dq[0], y + dq[1], 0.0, 0.0, speed)
-            fm = self.force(x - dq[0], y - dq[1], 0.0, 0.0, speed)
+            fp = self.force(x + dq[0], y + dq[1], vx, vy, speed)
+            fm = self.force(x - dq[0], y - dq[1], vx, vy, speed)
             k[:, j] = -(np.array(fp) - np.array(fm)) / (2 * h)
             dv = np.zeros(2)
             dv[j] = hv
-            fp = self.force(x, y, dv[0], dv[1], speed)
-            fm = self.force(x, y, -dv[0], -dv[1], speed)
+            fp = self.force(x, y, vx + dv[0], vy + dv[1], speed)
+            fm = self.force(x, y, vx - dv[0], vy - dv[1], speed)
             c[:, j] = -(np.array(fp) - np.array(fm)) / (2 * hv)
         return k, c
 
