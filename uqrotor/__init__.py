@@ -15,14 +15,19 @@ JournalBearing, OperatingPoint, sommerfeld_number, threshold_crossing
 ReynoldsProblem               uqrotor.physics.bearing.reynolds
 lund_stability                uqrotor.physics.bearing.coefficients
 Material, ShaftElement, Disk, PointMass, Rotor, BearingSupport, SpringSupport, Pedestal,
-Unbalance, StaticLoad, Probe  uqrotor.physics.rotor
+Unbalance, StaticLoad, Probe  uqrotor.physics.rotor (rig-level unbalance at a node; the
+                              DOF-level one of the transient is uqrotor.physics.loads.Unbalance)
 RotorSystem                   uqrotor.physics.system
 load_rig                      uqrotor.physics.rotor.rig
 solve_equilibrium             uqrotor.solvers.equilibrium
 modal_analysis, campbell_diagram, critical_speeds, stability_threshold, unbalance_response
                               uqrotor.solvers.modal
-TransientModel, simulate_transient
+TransientModel, TransientResult, simulate_transient
                               uqrotor.solvers.transient
+SpeedProfile, RotatingLoad, K1RandomLoad (paper 004's k-1 random load)
+                              uqrotor.physics.loads
+detect_instability_onset, detect_onset_in_dataset
+                              uqrotor.analysis.onset
 run_campaign                  uqrotor.campaign
 open_results                  uqrotor.storage.netcdf
 ============================  ==========================================================
@@ -66,7 +71,13 @@ _LAZY = {
     "stability_threshold": "uqrotor.solvers.modal",
     "unbalance_response": "uqrotor.solvers.modal",
     "TransientModel": "uqrotor.solvers.transient",
+    "TransientResult": "uqrotor.solvers.transient",
     "simulate_transient": "uqrotor.solvers.transient",
+    "SpeedProfile": "uqrotor.physics.loads",
+    "RotatingLoad": "uqrotor.physics.loads",
+    "K1RandomLoad": "uqrotor.physics.loads",
+    "detect_instability_onset": "uqrotor.analysis.onset",
+    "detect_onset_in_dataset": "uqrotor.analysis.onset",
     "run_campaign": "uqrotor.campaign",
     "open_results": "uqrotor.storage.netcdf",
 }
