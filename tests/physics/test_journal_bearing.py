@@ -96,6 +96,13 @@ def test_grid_convergence():
     assert err[0, 0] < 1e-3
     assert np.all(err[0, 1:] < 0.04), err[0]
     assert np.all(err[2] < 0.006), err[2]
+    # Richardson on the load (smooth convergence): the observed order from 64/128/256 and the
+    # extrapolated value from 128/256 predict the 512x129 load better than 256x65 itself
+    load = v[:, 0]
+    order = math.log2(abs(load[1] - load[0]) / abs(load[2] - load[1]))
+    assert order > 1.5
+    extrapolated = load[2] + (load[2] - load[1]) / (2**order - 1)
+    assert abs(extrapolated - load[3]) < abs(load[2] - load[3])
 
 
 def test_equilibrium_balances_the_load_and_is_rotation_invariant():
