@@ -7,9 +7,18 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
 - ``modal``: damped modes at ``--speed-rpm``;
 - ``stability``: Campbell data over the rig's speed range (or ``--speed-rpm LOW HIGH``),
   prints ``threshold_speed_rpm``, ``whirl_frequency_hz``, ``critical_speeds_rpm``;
-- ``unbalance``: 1X response over the speed range, prints the peak amplitude per probe.
+- ``unbalance``: 1X response over the speed range, prints the peak amplitude per probe;
+- ``transient``: nonlinear time history at constant ``--speed-rpm`` for ``--duration`` s
+  (bearing forces at every step), optionally with the k-1 random load (``--k1``, paper 004
+  sec. 4: the rig's unbalances become randomised rotating forces), ``--seed``;
+- ``runup``: run-up or run-down from ``--speed-start-rpm`` to ``--speed-stop-rpm`` at
+  ``--acceleration`` rad/s^2 or over ``--duration`` s; prints the detected
+  ``onset_speed_rpm`` and ``classification`` (whirl / whip / none) with the linear threshold.
 
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
+``--bearing-model short`` replaces every bearing's film model by the closed-form short
+bearing (numba path: seconds per simulated second instead of minutes). Long transient runs
+are integrated in segments behind a progress bar (stderr; ``--no-progress`` hides it).
 """
 
 from __future__ import annotations
@@ -17,10 +26,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from collections.abc import Callable
 
 import numpy as np
 
+from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
 from uqrotor.physics.rotor.rig import Rig, load_rig
 from uqrotor.solvers.equilibrium import solve_equilibrium
@@ -101,12 +112,156 @@ def _unbalance(rig: Rig, args):
     return {"probes": probes, "status": res.status, "message": res.message}, res.to_dataset()
 
 
+# --------------------------------------------------------------------------------------------
+# nonlinear transient and run-up (uqrotor.rotor_model does the work)
+# --------------------------------------------------------------------------------------------
+def _transient_rig(rig: Rig, args) -> Rig:
+    from uqrotor.rotor_model import with_bearing_model
+
+    return with_bearing_model(rig, args.bearing_model)
+
+
+def _progress(args, label: str):
+    """A tqdm bar on stderr (None with --no-progress or --json); returns (callback, close)."""
+    if args.no_progress or args.json:
+        return None, lambda: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=100, desc=label, unit="%", file=sys.stderr, disable=None,
+               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f}% [{elapsed}<{remaining}]")
+
+    def update(fraction: float) -> None:
+        bar.update(100.0 * fraction - bar.n)
+
+    return update, bar.close
+
+
+def _simulate(rig: Rig, args, w0: float, w1: float, duration: float, label: str):
+    from uqrotor.rotor_model import simulate_rig
+
+    update, close = _progress(args, label)
+    try:
+        out = simulate_rig(rig, speed_start=w0, speed_stop=w1, duration=duration,
+                           time_step=args.time_step, k1=args.k1, k1_percent=args.k1_percent,
+                           k1_interval=args.k1_interval, seed=args.seed,
+                           integrator=args.integrator, output_step=args.output_step,
+                           progress=update)
+    finally:
+        close()
+    return out
+
+
+def _run_summary(rig: Rig, out, args) -> dict:
+    ds = out.dataset
+    ecc = ds["eccentricity_ratio"]
+    return {
+        "status": out.status, "message": out.message, "n_steps": out.n_steps,
+        "time_step_s": out.time_step, "integrator": out.integrator, "method": out.method,
+        "bearing_models": sorted({str(getattr(b.bearing, "model", "?"))
+                                  for b in rig.system.bearings}),
+        "k1_random_load": bool(args.k1), "seed": args.seed,
+        "max_eccentricity_ratio": {str(b): float(ecc.sel(bearing=b).max())
+                                   for b in ds["bearing"].values},
+    }
+
+
+def _whip_frequency(rig: Rig, args, lo: float, hi: float):
+    """(frequency whip locks near, Hz; linear StabilityResult over the run or None)."""
+    from uqrotor.rotor_model import linear_threshold, rigid_support_frequency
+
+    f_n = (args.natural_frequency_hz if args.natural_frequency_hz is not None
+           else rigid_support_frequency(rig))
+    if lo == hi:
+        return f_n, None
+    return f_n, linear_threshold(rig, np.linspace(min(lo, hi), max(lo, hi), 24))
+
+
+def _onset(ds, args, f_n: float) -> dict:
+    from uqrotor.rotor_model import onset_summary
+
+    try:
+        summary, _ = onset_summary(ds, args.location, natural_frequency=f_n,
+                                   window_duration=args.window)
+    except InvalidInputError as exc:
+        if args.location is not None and "location" in str(exc):
+            raise
+        return {"onset_speed_rpm": float("nan"), "classification": "none",
+                "onset_message": f"record too short for onset detection: {exc}"}
+    return summary
+
+
+def _transient(rig: Rig, args):
+    rig = _transient_rig(rig, args)
+    w = _single_speed(rig, args)
+    duration = 1.0 if args.duration is None else args.duration
+    out = _simulate(rig, args, w, w, duration, "transient")
+    summary = {"speed_rpm": w / _RPM, "duration_s": duration, **_run_summary(rig, out, args)}
+    if out.status == 0:
+        f_n, _ = _whip_frequency(rig, args, w, w)
+        summary.update(_onset(out.dataset, args, f_n))
+        summary["natural_frequency_hz"] = f_n
+    return _json_ready(summary), out.dataset
+
+
+def _runup(rig: Rig, args):
+    rig = _transient_rig(rig, args)
+    if args.speed_rpm:
+        raise InvalidInputError(f"--speed-rpm must not be given for --analysis runup (use "
+                                f"--speed-start-rpm/--speed-stop-rpm), got {args.speed_rpm}")
+    lo, hi = rig.speed_range
+    start = args.speed_start_rpm * _RPM if args.speed_start_rpm is not None else lo
+    stop = args.speed_stop_rpm * _RPM if args.speed_stop_rpm is not None else hi
+    for name, v in (("--speed-start-rpm", start), ("--speed-stop-rpm", stop)):
+        if not v > 0:
+            raise InvalidInputError(f"{name} must be > 0 (the run starts from the static "
+                                    f"equilibrium, which needs a turning journal), got 0")
+    if start == stop:
+        raise InvalidInputError(f"--speed-stop-rpm must differ from --speed-start-rpm "
+                                f"({start / _RPM:g}), got {stop / _RPM:g}")
+    if args.acceleration is not None and args.duration is not None:
+        raise InvalidInputError(f"--acceleration and --duration must not both be given, got "
+                                f"{args.acceleration} rad/s^2 and {args.duration} s")
+    if args.acceleration is not None:
+        duration = abs(stop - start) / args.acceleration
+    else:
+        duration = 5.0 if args.duration is None else args.duration
+    out = _simulate(rig, args, start, stop, duration, "run-up" if stop > start else "run-down")
+    f_n, st = _whip_frequency(rig, args, start, stop)
+    summary = {"speed_start_rpm": start / _RPM, "speed_stop_rpm": stop / _RPM,
+               "duration_s": duration, "acceleration_rad_s2": (stop - start) / duration,
+               **_run_summary(rig, out, args)}
+    summary.update(_onset(out.dataset, args, f_n))
+    summary["natural_frequency_hz"] = f_n
+    if st is not None:
+        summary["linear_threshold_speed_rpm"] = float(st.threshold_speed_rpm)
+        summary["linear_whirl_frequency_hz"] = float(st.whirl_frequency)
+    ds = out.dataset
+    for k in ("onset_speed_rpm", "classification", "natural_frequency_hz"):
+        ds.attrs[k] = summary[k]
+    return _json_ready(summary), ds
+
+
+def _json_ready(summary: dict) -> dict:
+    """NaN -> None (valid JSON, as the stability summary does)."""
+    out = {}
+    for k, v in summary.items():
+        if isinstance(v, dict):
+            out[k] = _json_ready(v)
+        elif isinstance(v, float) and not math.isfinite(v):
+            out[k] = None
+        else:
+            out[k] = v
+    return out
+
+
 #: analysis name -> runner(rig, args) -> (summary dict, xr.Dataset or None)
 ANALYSES: dict[str, Callable] = {
     "static": _static,
     "modal": _modal,
     "stability": _stability,
     "unbalance": _unbalance,
+    "transient": _transient,
+    "runup": _runup,
 }
 
 
@@ -119,9 +274,44 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
     p.add_argument("--speed-rpm", type=float, nargs="+", default=None,
-                   help="one speed (static, modal) or LOW HIGH (stability, unbalance), rpm")
+                   help="one speed (static, modal, transient) or LOW HIGH (stability, "
+                        "unbalance), rpm")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
+    g = p.add_argument_group("transient and runup")
+    g.add_argument("--duration", type=positive_float, default=None, metavar="S",
+                   help="simulated time, s (transient default 1, runup default 5 unless "
+                        "--acceleration)")
+    g.add_argument("--time-step", type=positive_float, default=None, metavar="S",
+                   help="fixed step, s (default: min(T_rev/100, 1.5/omega_max) for rk4)")
+    g.add_argument("--output-step", type=positive_float, default=1e-4, metavar="S",
+                   help="stored sample interval, s (default 1e-4)")
+    g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
+                   help="rk4 (default) or implicit hht (short bearings only)")
+    g.add_argument("--bearing-model", choices=("finite", "short"), default=None,
+                   help="override every bearing's film model (short: numba path, fast)")
+    g.add_argument("--k1", action="store_true",
+                   help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
+    g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
+                   help="k-1 range: dP1 ~ U[0, P] percent (default 20)")
+    g.add_argument("--k1-interval", type=positive_float, default=None, metavar="S",
+                   help="k-1 update interval, s (default every time step)")
+    g.add_argument("--seed", type=int, default=0, help="root SeedSequence entropy (default 0)")
+    g.add_argument("--speed-start-rpm", type=nonnegative_float, default=None,
+                   help="runup start speed, rpm (default: the rig's speed range low end)")
+    g.add_argument("--speed-stop-rpm", type=nonnegative_float, default=None,
+                   help="runup stop speed, rpm (default: the high end; below the start for "
+                        "a run-down)")
+    g.add_argument("--acceleration", type=positive_float, default=None, metavar="RAD_S2",
+                   help="runup |angular acceleration|, rad/s^2 (instead of --duration)")
+    g.add_argument("--natural-frequency-hz", type=positive_float, default=None,
+                   help="frequency whip locks near (default: first natural frequency with "
+                        "the journals pinned)")
+    g.add_argument("--location", default=None,
+                   help="bearing name (journal orbit) for the onset detection (default: first)")
+    g.add_argument("--window", type=positive_float, default=None, metavar="S",
+                   help="onset detection window, s (default 16 periods of half the speed)")
+    g.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument("--out", default=None, metavar="F.nc", help="write the dataset (netCDF)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)

@@ -1,0 +1,142 @@
+"""``uqrotor rotor --analysis transient|runup`` on the shipped Jeffcott rig (paper 004),
+short-bearing model (``--bearing-model short``: numba path), short runs."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from uqrotor.cli.main import main
+from uqrotor.physics.rotor.rig import load_rig
+from uqrotor.rotor_model import rigid_support_frequency, simulate_rig, with_bearing_model
+
+ROOT = Path(__file__).resolve().parents[2]
+JEFFCOTT = ROOT / "data" / "rigs" / "pietkiewicz2017_jeffcott.toml"
+SHORT = ["--bearing-model", "short", "--no-progress"]
+RPM = math.pi / 30
+
+
+def _json(capsys, argv):
+    rc = main(["rotor", str(JEFFCOTT), *argv, "--json"])
+    out = capsys.readouterr().out
+    return rc, json.loads(out)
+
+
+def test_transient_writes_the_dataset_and_the_k1_draws_are_seeded(capsys, tmp_path):
+    a, b, c = (tmp_path / f"{n}.nc" for n in "abc")
+    common = ["--analysis", "transient", "--speed-rpm", "3000", "--duration", "0.2", "--k1",
+              *SHORT]
+    rc, data = _json(capsys, [*common, "--seed", "7", "--out", str(a)])
+    assert rc == 0 and data["status"] == 0
+    assert data["bearing_models"] == ["short"] and data["method"] == "numba"
+    # 3000 rpm is below the linear threshold (~4490 rpm): no sustained sub-synchronous motion
+    assert data["classification"] == "none"
+    assert 0.0 < data["max_eccentricity_ratio"]["bearing1"] < 0.5
+    _json(capsys, [*common, "--seed", "7", "--out", str(b)])
+    _json(capsys, [*common, "--seed", "8", "--out", str(c)])
+    with xr.open_dataset(a) as da, xr.open_dataset(b) as db, xr.open_dataset(c) as dc:
+        assert da.attrs["uqrotor_schema"] == "transient/1"
+        assert float(da["time"][-1]) == pytest.approx(0.2, abs=2e-4)
+        np.testing.assert_allclose(da["speed_rpm"], 3000.0)
+        # the k-1 draws: signs +-1, dP1 in [0, 20] %, same seed -> same sequence
+        sign = da["k1_sign"].values
+        assert set(np.unique(sign)) == {-1, 1}
+        assert 0.0 <= float(da["k1_delta_percent"].min()) <= float(
+            da["k1_delta_percent"].max()) <= 20.0
+        np.testing.assert_array_equal(sign, db["k1_sign"].values)
+        np.testing.assert_array_equal(da["displacement"].values, db["displacement"].values)
+        assert not np.array_equal(sign, dc["k1_sign"].values)
+
+
+def test_runup_through_the_threshold_detects_whirl_above_the_linear_threshold(capsys,
+                                                                             tmp_path):
+    out = tmp_path / "runup.nc"
+    rc, data = _json(capsys, ["--analysis", "runup", "--speed-start-rpm", "4000",
+                              "--speed-stop-rpm", "6000", "--duration", "2", "--k1",
+                              *SHORT, "--out", str(out)])
+    assert rc == 0 and data["status"] == 0
+    thr = data["linear_threshold_speed_rpm"]
+    assert 4000 < thr < 5000  # the short-bearing FE rig: ~4490 rpm (modal tests pin it)
+    # a run-up onset lags the linear threshold (the whirl grows out of the k-1 noise;
+    # docs/design/transient.md: +6 % at a similar ramp) and must come before the end
+    assert data["classification"] == "whirl"
+    assert 0.98 * thr < data["onset_speed_rpm"] < 6000
+    # whirl: sub-synchronous at 0.40-0.5 x the running speed (paper 004, Muszynska)
+    assert 0.4 < data["subsynchronous_ratio_at_onset"] < 0.55
+    assert data["natural_frequency_hz"] == pytest.approx(44.6, rel=0.02)
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["classification"] == "whirl"
+        assert float(ds["speed_rpm"][0]) == pytest.approx(4000.0)
+        assert float(ds["speed_rpm"][-1]) == pytest.approx(6000.0, rel=1e-3)
+
+
+def test_rundown_with_acceleration_sets_the_duration(capsys):
+    rc, data = _json(capsys, ["--analysis", "runup", "--speed-start-rpm", "3000",
+                              "--speed-stop-rpm", "2500", "--acceleration", "200", *SHORT])
+    assert rc == 0
+    # 500 rpm = 52.36 rad/s at 200 rad/s^2
+    assert data["duration_s"] == pytest.approx(500 * RPM / 200, rel=1e-12)
+    assert data["acceleration_rad_s2"] == pytest.approx(-200.0, rel=1e-12)
+    assert data["classification"] == "none"
+
+
+def test_segmented_run_equals_one_run():
+    """Segments continue from the exact state, speed and shaft angle: same arithmetic up to
+    rounding of the restarted speed profile (1e-9 of the motion)."""
+    rig = with_bearing_model(load_rig(JEFFCOTT), "short")
+    kw = {"speed_start": 3000 * RPM, "speed_stop": 3600 * RPM, "duration": 0.06}
+    one = simulate_rig(rig, segments=1, **kw).dataset
+    three = simulate_rig(rig, segments=3, **kw).dataset
+    assert three.attrs["segments"] == 3
+    np.testing.assert_allclose(three["time"], one["time"], rtol=0, atol=1e-12)
+    q1, q3 = one["displacement"].values, three["displacement"].values
+    scale = np.max(np.abs(q1 - q1[0]))
+    np.testing.assert_allclose(q3, q1, rtol=0, atol=1e-9 * np.max(np.abs(q1)) + 1e-6 * scale)
+
+
+def test_rigid_support_frequency_of_the_laval_rig_is_its_first_critical():
+    # paper 002: first critical near 22 Hz (their Fig. 8); the rig's shaft with pinned
+    # journals gives 22.3 Hz, within 3 %
+    rig = load_rig(ROOT / "data" / "rigs" / "decastro2008_laval.toml")
+    assert rigid_support_frequency(rig) == pytest.approx(22.0, rel=0.03)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--analysis", "runup", "--speed-start-rpm", "0"], "--speed-start-rpm must be > 0"),
+    (["--analysis", "runup", "--acceleration", "10", "--duration", "1"],
+     "--acceleration and --duration must not both be given"),
+    (["--analysis", "runup", "--speed-rpm", "3000"], "--speed-rpm must not be given"),
+    (["--analysis", "transient", "--speed-rpm", "3000", "4000"], "--speed-rpm must be one"),
+    (["--analysis", "runup", "--speed-start-rpm", "3000", "--speed-stop-rpm", "3000"],
+     "--speed-stop-rpm must differ"),
+])
+def test_bad_options_are_one_line_errors(argv, message, capsys):
+    rc = main(["rotor", str(JEFFCOTT), *argv, *SHORT])
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_bad_config_names_file_and_key(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(JEFFCOTT.read_text().replace("viscosity = 0.02", "viscosity = -0.02", 1))
+    rc = main(["rotor", str(bad), "--analysis", "transient", "--duration", "0.01", *SHORT])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert str(bad) in err and "[bearings[0].viscosity]" in err and "must be > 0" in err
+
+
+def test_k1_without_unbalance_names_the_missing_key(tmp_path, capsys):
+    text = JEFFCOTT.read_text()
+    start = text.index("[[unbalances]]")
+    end = text.index("[[probes]]")
+    rig = tmp_path / "no_unbalance.toml"
+    rig.write_text(text[:start] + text[end:])
+    rc = main(["rotor", str(rig), "--analysis", "transient", "--duration", "0.01", "--k1",
+               *SHORT])
+    err = capsys.readouterr().err
+    assert rc == 2 and "[unbalances]" in err and "k-1" in err

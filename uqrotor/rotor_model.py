@@ -1,0 +1,498 @@
+"""Rig glue: rig file -> transient runs and named rotor QoIs (CLI, studies, UQ campaigns).
+
+=============================  ===============================================================
+name                           job
+=============================  ===============================================================
+``with_bearing_model``         the same rig with every bearing's film model replaced
+``rig_transient_model``        :class:`~uqrotor.solvers.transient.TransientModel` of a rig,
+                               unbalances optionally turned into k-1 random loads
+``default_time_step``          a stable fixed step for RK4 / HHT on the rig's FE model
+``simulate_rig``               constant speed or run-up/run-down in segments (progress
+                               callback), one ``transient/1`` dataset
+``onset_summary``              onset speed / classification of a run-up dataset
+``RotorModel``                 UQ campaign model ``"rotor"``: parameters by path into the rig
+                               config -> threshold, whirl frequency, critical speeds,
+                               eccentricity, optional run-up onset
+=============================  ===============================================================
+
+Speeds are rad/s inside; names ending in ``_rpm`` are rpm. See docs/design/transient.md for
+the integrator and docs/design/rotor_model.md for the rig schema.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from uqrotor.errors import ConfigError, ContactError, ConvergenceError, InvalidInputError
+from uqrotor.physics.loads import K1RandomLoad, RotatingLoad, SpeedProfile
+from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, parse_rig
+from uqrotor.validation import check_choice, check_int, check_positive
+
+__all__ = ["with_bearing_model", "rig_transient_model", "default_time_step", "simulate_rig",
+           "onset_summary", "linear_threshold", "rigid_support_frequency", "RotorModel",
+           "ROTOR_DEFAULTS", "RIG_TABLES", "SimulationOutcome"]
+
+_RPM = 2.0 * math.pi / 60.0
+_REPO = Path(__file__).resolve().parents[1]
+_DEFAULT_RIG = "data/rigs/pietkiewicz2017_jeffcott.toml"
+
+
+# --------------------------------------------------------------------------------------------
+# rig helpers
+# --------------------------------------------------------------------------------------------
+def with_bearing_model(rig: Rig, model: str | None) -> Rig:
+    """The rig re-parsed with ``model`` (``"short"`` | ``"finite"``) for every bearing.
+
+    ``None`` returns ``rig`` unchanged. Needs the rig's ``config_text`` (a rig from
+    :func:`~uqrotor.physics.rotor.rig.load_rig` has it).
+    """
+    if model is None:
+        return rig
+    check_choice("bearing model", model, BEARING_MODELS)
+    if not rig.config_text:
+        raise InvalidInputError("rig must carry its config_text to change the bearing model, "
+                                "got an empty one")
+    data = tomllib.loads(rig.config_text)
+    for b in data.get("bearings", []):
+        b["model"] = model
+        if model == "short":
+            b.pop("grid", None)
+    return parse_rig(data, file=rig.file, config_text=rig.config_text)
+
+
+def rig_transient_model(rig: Rig, *, k1: bool = False, k1_percent: float = 20.0,
+                        k1_interval: float | None = None):
+    """Transient model of a rig; with ``k1`` its unbalances become k-1 random loads.
+
+    The k-1 load (paper 004 sec. 4) randomises the magnitude of each unbalance force
+    ``m e omega^2`` by ``+-U[0, k1_percent] %`` per update (``k1_interval`` s, default every
+    step); the deterministic unbalances are then removed so the force is not counted twice.
+
+    Raises
+    ------
+    InvalidInputError
+        ``k1`` with a rig that has no ``[[unbalances]]``.
+    """
+    from uqrotor.solvers.transient import TransientModel
+
+    model = TransientModel.from_system(rig.system)
+    if not k1:
+        return model
+    if not model.unbalances:
+        raise ConfigError("must define at least one unbalance for the k-1 random load (the "
+                          "randomised transverse force is the unbalance force), got none",
+                          file=rig.file, key="unbalances")
+    loads = [K1RandomLoad(RotatingLoad(u.dof_x, u.dof_y, 0.0, u.moment, u.phase),
+                          max_percent=k1_percent, update_interval=k1_interval)
+             for u in model.unbalances]
+    return model.with_loads(unbalances=[], rotating_loads=loads)
+
+
+def default_time_step(model, max_speed: float, integrator: str = "rk4") -> float:
+    """Fixed step, s: ``min(T_rev / 100, 1.5 / omega_max)`` for RK4 (explicit stability on
+    the stiffest structural mode, ``omega_max dt < 2.8`` with margin for the film modes);
+    ``T_rev / 100`` capped at 1e-4 s for HHT (implicit, accuracy-limited)."""
+    w = max(float(max_speed), 1.0)
+    dt = min(2.0 * math.pi / w / 100.0, 1e-4)
+    if integrator == "rk4":
+        lam = np.linalg.eigvals(model.mass_inverse @ model.stiffness)
+        wmax = float(np.sqrt(np.max(np.abs(lam))))
+        if wmax > 0.0:
+            dt = min(dt, 1.5 / wmax)
+    return dt
+
+
+@dataclass
+class SimulationOutcome:
+    """A rig run: the dataset, status, and the bookkeeping a summary needs."""
+
+    dataset: xr.Dataset
+    status: int
+    message: str
+    n_steps: int
+    time_step: float
+    integrator: str
+    method: str
+
+
+def _concat(parts: list[xr.Dataset]) -> xr.Dataset:
+    """Join segment datasets along time (dropping the repeated first row of each later
+    segment) and the k-1 draws along ``k1_update``."""
+    if len(parts) == 1:
+        return parts[0]
+    k1_vars = [v for v in parts[0].data_vars if "k1_update" in parts[0][v].dims]
+    timed = []
+    for i, p in enumerate(parts):
+        q = p.drop_vars(k1_vars + (["k1_update"] if "k1_update" in p.coords else []))
+        timed.append(q if i == 0 else q.isel(time=slice(1, None)))
+    static = [v for v in timed[0].data_vars if "time" not in timed[0][v].dims]
+    out = xr.concat(timed, dim="time", data_vars="minimal", coords="minimal",
+                    compat="override", join="exact")
+    for v in static:
+        out[v] = timed[0][v]
+    if k1_vars:
+        k1 = xr.concat([p[k1_vars] for p in parts], dim="k1_update", data_vars="minimal",
+                       coords="minimal", compat="override")
+        k1 = k1.assign_coords(k1_update=np.arange(k1.sizes["k1_update"]))
+        for v in k1_vars:
+            out[v] = k1[v]
+    out.attrs = dict(parts[0].attrs)
+    return out
+
+
+def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = None,
+                 duration: float, time_step: float | None = None, k1: bool = False,
+                 k1_percent: float = 20.0, k1_interval: float | None = None,
+                 seed: int | None = None, integrator: str = "rk4", hht_alpha: float = -0.05,
+                 output_step: float = 1e-4, segments: int | None = None,
+                 progress: Callable[[float], None] | None = None,
+                 rng: np.random.Generator | None = None) -> SimulationOutcome:
+    """Nonlinear transient of a rig: constant speed or a linear ramp, from equilibrium.
+
+    Parameters
+    ----------
+    rig : Rig
+    speed_start : float
+        Speed at t = 0, rad/s (> 0: the start is the static equilibrium at this speed).
+    speed_stop : float, optional
+        Speed at ``duration``, rad/s (default ``speed_start``: constant speed). Lower than
+        ``speed_start`` for a run-down.
+    duration : float
+        Simulated time, s.
+    time_step : float, optional
+        Fixed step, s (default :func:`default_time_step`).
+    k1, k1_percent, k1_interval
+        k-1 random load (see :func:`rig_transient_model`).
+    seed : int, optional
+        Entropy of the root ``SeedSequence`` of the k-1 draws (default 0).
+    integrator : {"rk4", "hht"}
+        ``"hht"`` needs short bearings (numba path).
+    hht_alpha : float
+        HHT parameter in [-1/3, 0].
+    output_step : float
+        Approximate stored sample interval, s (rounded to a whole number of steps).
+    segments : int, optional
+        Number of integration segments (default: ~1 per 50 000 steps, at most 50); each
+        continues from the last state, speed and shaft angle of the previous one, the k-1
+        draws come from one generator in order.
+    progress : callable, optional
+        Called with the fraction done after every segment.
+    rng : numpy.random.Generator, optional
+        Generator of the k-1 draws (a campaign's per-sample generator); default
+        ``default_rng(SeedSequence(seed))``.
+
+    Returns
+    -------
+    SimulationOutcome
+        Status 0 finished, 1/2/4 as in :func:`~uqrotor.solvers.transient.simulate_transient`
+        (the run stops at the first failing segment; the dataset holds what was computed).
+    """
+    from uqrotor.solvers.transient import simulate_transient
+
+    w0 = check_positive("speed_start", speed_start, "rad/s")
+    w1 = w0 if speed_stop is None else check_positive("speed_stop", speed_stop, "rad/s")
+    duration = check_positive("duration", duration, "s")
+    model = rig_transient_model(rig, k1=k1, k1_percent=k1_percent, k1_interval=k1_interval)
+    dt = (default_time_step(model, max(w0, w1), integrator) if time_step is None
+          else check_positive("time_step", time_step, "s"))
+    save_every = max(1, int(round(check_positive("output_step", output_step, "s") / dt)))
+    n_total = int(math.ceil(duration / dt - 1e-9))
+    if segments is None:
+        segments = int(min(50, max(1, round(n_total / 50_000))))
+    segments = check_int("segments", segments, minimum=1)
+    n_total = int(math.ceil(n_total / save_every)) * save_every  # uniform output grid
+    per = int(math.ceil(n_total / segments / save_every)) * save_every
+    bounds = list(range(0, n_total, per)) + [n_total]
+    accel = (w1 - w0) / duration
+    entropy = 0 if seed is None else check_int("seed", seed, minimum=0)
+    if rng is None:
+        rng = np.random.default_rng(np.random.SeedSequence(entropy))
+    parts, status, message, steps = [], 0, "", 0
+    t0, state, angle = 0.0, "equilibrium", 0.0
+    for k in range(len(bounds) - 1):
+        n_k = bounds[k + 1] - bounds[k]
+        ws = float(np.clip(w0 + accel * t0, min(w0, w1), max(w0, w1)))
+        profile = (SpeedProfile.constant(ws, angle) if accel == 0.0 or ws == w1 else
+                   SpeedProfile(ws, accel, w1, angle))
+        res = simulate_transient(model, profile, n_k * dt, dt, initial_state=state, rng=rng,
+                                 save_every=save_every, integrator=integrator,
+                                 hht_alpha=hht_alpha if integrator == "hht" else 0.0,
+                                 seed_entropy=entropy if k1 else None)
+        ds = res.to_dataset(rig.config_text)
+        ds = ds.assign_coords(time=ds["time"].values + t0)
+        parts.append(ds)
+        steps += res.n_steps
+        status, message = res.status, res.message
+        if progress is not None:
+            progress(bounds[k + 1] / n_total)
+        if status != 0:
+            break
+        t0 = bounds[k + 1] * dt
+        state = (res.displacement[-1].copy(), res.velocity[-1].copy())
+        angle = float(res.angle[-1])
+    out = _concat(parts)
+    out.attrs.update({"status": int(status), "message": message, "n_steps": int(steps),
+                      "success": int(status == 0), "segments": len(parts)})
+    return SimulationOutcome(out, int(status), message, int(steps), dt, res.integrator,
+                             res.method)
+
+
+def linear_threshold(rig: Rig, speeds, n_modes: int = 4):
+    """:func:`~uqrotor.solvers.modal.stability_threshold` over ``speeds`` (rad/s), or None
+    when an equilibrium or the refinement fails (the failure is not hidden: the caller
+    reports the missing threshold)."""
+    from uqrotor.solvers.modal import stability_threshold
+
+    try:
+        return stability_threshold(rig.system, np.asarray(speeds, dtype=float), n_modes,
+                                   config_text=rig.config_text)
+    except (ConvergenceError, ContactError):
+        return None
+
+
+def onset_summary(ds: xr.Dataset, location=None, natural_frequency: float | None = None,
+                  window_duration: float | None = None) -> tuple[dict, Any]:
+    """``onset_speed_rpm``, ``classification`` (whirl / whip / none), whirl and whip onsets
+    and the sub-synchronous frequency ratio at the onset, from a ``transient/1`` run; and
+    the :class:`~uqrotor.analysis.onset.InstabilityOnset` itself."""
+    from uqrotor.analysis.onset import detect_onset_in_dataset
+
+    o = detect_onset_in_dataset(ds, location, natural_frequency=natural_frequency,
+                                window_duration=window_duration)
+    ratio = float("nan")
+    if o.detected:
+        i = int(np.argmin(np.abs(o.speed - o.onset_speed)))
+        ratio = float(o.subsynchronous_ratio[i])
+    return {"onset_speed_rpm": float(o.onset_speed_rpm) if o.detected else float("nan"),
+            "classification": o.classification if o.detected else "none",
+            "whirl_onset_speed_rpm": float(o.whirl_onset_speed_rpm),
+            "whip_onset_speed_rpm": float(o.whip_onset_speed_rpm),
+            "subsynchronous_ratio_at_onset": ratio}, o
+
+
+def rigid_support_frequency(rig: Rig) -> float:
+    """First natural frequency, Hz, of the rotor at rest with its journals pinned (bearing
+    translations grounded by a penalty, pedestals ignored): the frequency oil whip locks near
+    on a flexible rotor (Muszynska; paper 004 sec. 5)."""
+    from scipy.linalg import eigh
+
+    system = rig.system
+    m = system.mass_matrix()
+    k = system.stiffness_matrix().copy()
+    penalty = system.rigid_support_stiffness()
+    for _, jx, jy, _, _ in system.bearing_attachments():
+        k[jx, jx] += penalty
+        k[jy, jy] += penalty
+    lam = eigh(k, m, eigvals_only=True, subset_by_index=[0, 0])
+    return float(np.sqrt(max(lam[0], 0.0)) / (2.0 * math.pi))
+
+
+# --------------------------------------------------------------------------------------------
+# UQ campaign model
+# --------------------------------------------------------------------------------------------
+#: rig tables a RotorModel config carries (parameter paths reach into them)
+RIG_TABLES = ("material", "materials", "shaft", "damping", "disks", "point_masses", "bearings",
+              "supports", "pedestals", "unbalances", "static_loads", "probes", "speed")
+
+
+def _rig_path(path: str) -> Path:
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    return _REPO / p
+
+
+def _rig_document(path: str) -> tuple[dict, str]:
+    p = _rig_path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read the rig file: {exc.strerror}", file=str(p),
+                          key="model.config.rig") from None
+    try:
+        return tomllib.loads(text), text
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"is not valid TOML: {exc}", file=str(p)) from None
+
+
+def _model_tables(doc: dict) -> dict:
+    """Rig tables of a rig document, each bearing with ``offset_x``/``offset_y`` (m) keys
+    (the misalignment ``offset = [a_x, a_y]`` split so a parameter can reach one of them)."""
+    out = {k: copy.deepcopy(doc[k]) for k in RIG_TABLES if k in doc}
+    for b in out.get("bearings", []):
+        ax, ay = b.pop("offset", [0.0, 0.0])
+        b["offset_x"], b["offset_y"] = float(ax), float(ay)
+    return out
+
+
+def _defaults() -> dict:
+    base = {"rig": _DEFAULT_RIG, "bearing_model": "short", "eccentricity_speed_rpm": 3000.0,
+            "n_modes": 4,
+            "runup": {"enabled": False, "speed_start_rpm": 3000.0, "speed_stop_rpm": 7000.0,
+                      "duration": 3.0, "time_step": 0.0, "k1": True, "k1_percent": 20.0}}
+    try:
+        doc, _ = _rig_document(_DEFAULT_RIG)
+    except ConfigError:  # pragma: no cover - package installed without its data folder
+        return base
+    return {**base, **_model_tables(doc)}
+
+
+#: default ``[model.config]`` of the ``"rotor"`` campaign model
+ROTOR_DEFAULTS = _defaults()
+
+_QOI_SPECS = {
+    "threshold_speed": ("rad/s", "linear stability threshold speed"),
+    "threshold_speed_rpm": ("rpm", "linear stability threshold speed"),
+    "whirl_frequency": ("Hz", "whirl frequency at the threshold"),
+    "whirl_frequency_ratio": ("1", "whirl frequency / running frequency at the threshold"),
+    "critical_speed_1": ("rad/s", "first critical speed (damped natural frequency = 1X)"),
+    "critical_speed_2": ("rad/s", "second critical speed"),
+    "eccentricity_ratio": ("1", "eccentricity ratio of the first bearing"),
+    "max_eccentricity_ratio": ("1", "largest eccentricity ratio over the bearings"),
+    "min_film_thickness": ("m", "smallest minimum film thickness over the bearings"),
+}
+_RUNUP_SPECS = {
+    "onset_speed": ("rad/s", "run-up onset speed of the sub-synchronous instability"),
+    "onset_class": ("1", "classification at the onset: 0 none, 1 whirl, 2 whip"),
+    "max_runup_eccentricity_ratio": ("1", "largest eccentricity ratio during the run-up"),
+}
+_CLASSES = {"none": 0.0, "whirl": 1.0, "whip": 2.0}
+
+
+class RotorModel:
+    """Campaign model ``"rotor"``: one parameter sample -> rig -> linear analyses (+ run-up).
+
+    The config (``[model.config]``, defaults :data:`ROTOR_DEFAULTS`) holds ``rig`` (rig file,
+    relative to the working directory or the repository), ``bearing_model`` (``"short"``
+    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``eccentricity_speed_rpm``,
+    ``n_modes``, a ``runup`` table (``enabled``, ``speed_start_rpm``, ``speed_stop_rpm``,
+    ``duration`` s, ``time_step`` s (0: automatic), ``k1``, ``k1_percent``) and the rig tables
+    of the default rig (``bearings``, ``disks``, ``unbalances``, ``speed``, ...). Parameter
+    paths reach into those tables, e.g. ``"bearings.*.radial_clearance"``,
+    ``"bearings.*.viscosity"``, ``"unbalances.0.mass_radius"`` (kg m),
+    ``"bearings.0.offset_y"`` (misalignment a_y of the first bush, m), ``"disks.0.mass"``.
+    With another ``rig`` file, the tables come from that file (table edits in the config
+    apply to the default rig only) and a path it lacks fails the sample with a message naming
+    the path.
+
+    QoIs: ``threshold_speed`` (rad/s) and ``threshold_speed_rpm``, ``whirl_frequency`` (Hz),
+    ``whirl_frequency_ratio``, ``critical_speed_1``/``_2`` (rad/s), ``eccentricity_ratio``
+    (first bearing), ``max_eccentricity_ratio`` and ``min_film_thickness`` (m) at
+    ``eccentricity_speed_rpm``; NaN where absent (stable over the ``speed.range_rpm`` grid, one
+    critical speed only). With ``runup.enabled``: ``onset_speed`` (rad/s), ``onset_class``
+    (0 none, 1 whirl, 2 whip) and ``max_runup_eccentricity_ratio`` from a run-up with the k-1
+    load drawn from the sample's generator. A failed equilibrium raises ConvergenceError (the
+    campaign records status 1); contact or a failed run-up returns its status.
+    """
+
+    def __init__(self, config: dict):
+        cfg = copy.deepcopy(dict(config))
+        merged = copy.deepcopy(ROTOR_DEFAULTS)
+        merged.update(cfg)
+        self.config = merged
+        self.rig_file = str(merged["rig"])
+        self._doc, self._text = _rig_document(self.rig_file)
+        if self.rig_file != _DEFAULT_RIG:
+            for k in RIG_TABLES:
+                merged.pop(k, None)
+            merged.update(_model_tables(self._doc))
+        bm = merged.get("bearing_model") or None
+        if bm is not None:
+            check_choice("bearing_model", bm, BEARING_MODELS)
+        self.bearing_model = bm
+        self.runup = bool(merged.get("runup", {}).get("enabled", False))
+        specs = dict(_QOI_SPECS, **(_RUNUP_SPECS if self.runup else {}))
+        from uqrotor.uq.runner import OutputSpec
+
+        self.outputs = {k: OutputSpec(u, n) for k, (u, n) in specs.items()}
+        self.build({})  # fail now (ConfigError naming file and key) rather than per sample
+
+    def build(self, overrides: Mapping[str, float]) -> tuple[Rig, dict]:
+        """The rig of one sample (``overrides``: ``{path: value}``) and the merged config."""
+        from uqrotor.campaign import apply_overrides
+
+        c = apply_overrides(self.config, overrides)
+        doc = {"rig": copy.deepcopy(self._doc.get("rig", {}))}
+        for k in RIG_TABLES:
+            if k in c:
+                doc[k] = copy.deepcopy(c[k])
+        for b in doc.get("bearings", []):
+            b["offset"] = [b.pop("offset_x", 0.0), b.pop("offset_y", 0.0)]
+            if self.bearing_model is not None:
+                b["model"] = self.bearing_model
+                if self.bearing_model == "short":
+                    b.pop("grid", None)
+        rig = parse_rig(doc, file=str(_rig_path(self.rig_file)), config_text=self._text)
+        return rig, c
+
+    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
+        """QoIs of one sample (see the class docstring)."""
+        from uqrotor.solvers.equilibrium import solve_equilibrium
+
+        rig, c = self.build(overrides)
+        lo, hi = rig.speed_range
+        st = linear_threshold(rig, np.linspace(lo, hi, rig.n_speeds), int(c["n_modes"]))
+        if st is None:
+            raise ConvergenceError("linear stability analysis failed (no equilibrium or no "
+                                   f"threshold refinement over {lo:.4g}-{hi:.4g} rad/s)")
+        crit = np.asarray(st.critical_speeds, dtype=float)
+        w_e = check_positive("eccentricity_speed_rpm", c["eccentricity_speed_rpm"], "rpm") * _RPM
+        eq = solve_equilibrium(rig.system, w_e)
+        ecc = np.asarray(eq.eccentricity_ratio, dtype=float)
+        clear = np.array([b.bearing.radial_clearance for b in rig.system.bearings])
+        out = {
+            "threshold_speed": float(st.threshold_speed),
+            "threshold_speed_rpm": float(st.threshold_speed_rpm),
+            "whirl_frequency": float(st.whirl_frequency),
+            "whirl_frequency_ratio": float(st.whirl_frequency_ratio)
+            if np.isfinite(st.threshold_speed) else float("nan"),
+            "critical_speed_1": float(crit[0]) if crit.size > 0 else float("nan"),
+            "critical_speed_2": float(crit[1]) if crit.size > 1 else float("nan"),
+            "eccentricity_ratio": float(ecc[0]),
+            "max_eccentricity_ratio": float(np.max(ecc)),
+            "min_film_thickness": float(np.min(clear * (1.0 - ecc))),
+            "status": int(st.status), "message": st.message,
+        }
+        if self.runup:
+            out.update(self._runup(rig, c["runup"], rng))
+        return out
+
+    def _runup(self, rig: Rig, r: Mapping[str, Any], rng: np.random.Generator) -> dict:
+        w0 = check_positive("runup.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM
+        w1 = check_positive("runup.speed_stop_rpm", r["speed_stop_rpm"], "rpm") * _RPM
+        dt = float(r.get("time_step", 0.0)) or None
+        sim = simulate_rig(rig, speed_start=w0, speed_stop=w1,
+                           duration=float(r["duration"]), time_step=dt,
+                           k1=bool(r.get("k1", True)), k1_percent=float(r.get("k1_percent", 20)),
+                           rng=rng, segments=1)
+        res = {"max_runup_eccentricity_ratio":
+               float(sim.dataset["eccentricity_ratio"].max())}
+        if sim.status != 0:
+            return {**res, "onset_speed": float("nan"), "onset_class": float("nan"),
+                    "status": sim.status, "message": sim.message}
+        summary, o = onset_summary(sim.dataset, natural_frequency=rigid_support_frequency(rig))
+        return {**res, "onset_speed": float(o.onset_speed) if o.detected else float("nan"),
+                "onset_class": _CLASSES[summary["classification"]]}
+
+
+def _register() -> None:
+    from uqrotor.campaign import register_model
+
+    register_model("rotor", RotorModel, defaults=ROTOR_DEFAULTS, replace=True,
+                   positive={"radial_clearance", "viscosity", "diameter", "length",
+                             "outer_diameter", "youngs_modulus", "density",
+                             "eccentricity_speed_rpm"},
+                   description="rig file -> linear stability threshold, whirl frequency, "
+                               "critical speeds, eccentricity (+ optional run-up onset)")
+
+
+_register()
