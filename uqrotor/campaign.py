@@ -82,7 +82,7 @@ from uqrotor.uq.designs import DESIGN_METHODS, Design, create_design
 from uqrotor.uq.parameters import ParameterSpace, parse_parameter_space
 from uqrotor.uq.polynomial_chaos import PCE_METHODS, basis_size, fit_pce
 from uqrotor.uq.runner import OutputSpec, run_samples, sample_rng
-from uqrotor.uq.sensitivity import sobol_indices
+from uqrotor.uq.sensitivity import morris_screening, sobol_indices
 
 __all__ = ["MODELS", "ModelEntry", "Campaign", "register_model", "load_campaign",
            "run_campaign", "campaign_statistics", "apply_overrides", "get_path",
@@ -746,7 +746,8 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
     design order, 95 % normal half-width ``1.96 std / sqrt(N)``); with ``[pce]``: ``pce_mean``,
     ``pce_std``, ``pce_loo_error``, ``pce_order``, ``pce_terms`` and ``sensitivity_first``,
     ``sensitivity_total`` (``qoi, parameter``) from the coefficients; with a ``saltelli``
-    design the sensitivity variables come from SALib with ``_ci_low``/``_ci_high``.
+    design the sensitivity variables come from SALib with ``_ci_low``/``_ci_high``; with a
+    ``morris`` design ``morris_mu_star``, ``morris_sigma``, ``morris_mu_star_ci``.
     Quadrature designs use the quadrature weights for ``mean``/``std``.
     """
     qois = _scalar_qois(ds)
@@ -863,6 +864,24 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
             lo1[k], hi1[k] = r.first_ci.T
             lot[k], hit[k] = r.total_ci.T
         out.attrs["sensitivity_method"] = "saltelli-jansen"
+    if campaign.design.method == "morris" and d:
+        mu = np.full((len(qois), d), np.nan)
+        sg, ci = np.full_like(mu, np.nan), np.full_like(mu, np.nan)
+        for k, q in enumerate(qois):
+            y = ds[q].values
+            if not np.all(ok & np.isfinite(y)):
+                continue  # elementary effects need every run of a trajectory
+            r = morris_screening(campaign.space, campaign.design, y,
+                                 n_bootstrap=campaign.sensitivity.get("n_bootstrap", 200),
+                                 confidence=campaign.sensitivity.get("confidence", 0.95),
+                                 seed=campaign.seed)
+            mu[k], sg[k], ci[k] = r.mu_star, r.sigma, r.mu_star_ci
+        dims = ("qoi", "parameter")
+        note = "QoI units per unit step of the input's probability (unit space)"
+        out["morris_mu_star"] = var(dims, mu, "Morris mean absolute elementary effect", note)
+        out["morris_sigma"] = var(dims, sg, "Morris elementary effect std", note)
+        out["morris_mu_star_ci"] = var(dims, ci, "half-width of the mu* bootstrap interval",
+                                       note)
     if out.attrs["sensitivity_method"] != "none":
         dims = ("qoi", "parameter")
         out["sensitivity_first"] = var(dims, s1, "first-order Sobol index", "1")

@@ -301,3 +301,23 @@ def test_register_model_hook_and_gaussian_copula_end_to_end(tmp_path):
     assert float(ds["pce_std"].sel(qoi="y")) == pytest.approx(math.sqrt(7.0), rel=1e-9)
     x = np.stack([ds["input_a"].values, ds["input_b"].values])
     assert np.corrcoef(x)[0, 1] > 0.2  # the samples are correlated (r = 0.5, n = 20)
+
+
+def test_quadrature_and_morris_campaigns(tmp_path):
+    quad = ISHIGAMI.replace('method = "lhs"\nsamples = 100', 'method = "quadrature"\norder = 9')
+    quad = quad.replace('method = "lars"\nmax_order = 14', 'method = "quadrature"')
+    ds = run_campaign(_write(tmp_path, quad, "q.toml"), progress=False)
+    exact = ishigami_indices()
+    # 10-point Gauss-Legendre per dimension (1000 nodes), degree-9 projection: the weighted
+    # mean is exact to round-off for the polynomial part; sin terms converge spectrally
+    # (measured errors ~1e-4 on the indices, 0.005 allowed).
+    assert ds.sizes["sample"] == 1000
+    assert float(ds["mean"].sel(qoi="y")) == pytest.approx(exact["mean"], rel=1e-6)
+    assert np.abs(ds["sensitivity_total"].sel(qoi="y").values - exact["total"]).max() < 0.005
+    morris = ISHIGAMI.replace('method = "lhs"\nsamples = 100', 'method = "morris"\nsamples = 30')
+    morris = morris.replace('[pce]\nmethod = "lars"\nmax_order = 14\n', "")
+    ds = run_campaign(_write(tmp_path, morris, "m.toml"), progress=False)
+    mu = ds["morris_mu_star"].sel(qoi="y").values
+    # every Ishigami input matters (x3 only through its interaction with x1): each mu*
+    # (effect per unit step of the input's probability) is well above 0.5
+    assert ds.sizes["sample"] == 30 * 4 and np.all(mu > 0.5)
