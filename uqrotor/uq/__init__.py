@@ -12,6 +12,8 @@ module                                  job (in the order a campaign uses them)
 :mod:`uqrotor.uq.polynomial_chaos`      PCE by OLS, LARS, OMP or projection; LOO error;
                                         moments, quantiles, PDF, Sobol from coefficients
 :mod:`uqrotor.uq.sensitivity`           Saltelli/Jansen Sobol' (SALib, bootstrap), Morris
+:mod:`uqrotor.uq.statistics`            two ensembles compared: mean/median shift with
+                                        bootstrap CI, Hodges-Lehmann, Cliff's delta, U test
 :mod:`uqrotor.uq.benchmark_functions`   Ishigami and Sobol' G with exact indices
 ======================================  =====================================================
 
@@ -29,14 +31,15 @@ from uqrotor.uq.sensitivity import (
     pce_sobol_indices,
     sobol_indices,
 )
+from uqrotor.uq.statistics import EnsembleComparison, compare_ensembles
 
 __all__ = [
     # functions
     "parse_parameter_space", "create_design", "run_samples", "sample_rng", "fit_pce",
-    "sobol_indices", "morris_screening", "pce_sobol_indices",
+    "sobol_indices", "morris_screening", "pce_sobol_indices", "compare_ensembles",
     # classes
     "Parameter", "ParameterSpace", "Design", "Model", "OutputSpec",
-    "PolynomialChaosExpansion", "SobolIndices", "MorrisResult",
+    "PolynomialChaosExpansion", "SobolIndices", "MorrisResult", "EnsembleComparison",
     # constants
     "DISTRIBUTIONS", "DESIGN_METHODS", "PCE_METHODS",
 ]
