@@ -1,17 +1,17 @@
 """Lubricants: viscosity-temperature laws, thermal properties and a small oil catalogue.
 
-Temperatures are in degrees Celsius (the unit of every oil data sheet); temperature
-*differences* (and ``beta`` in 1/K) are the same in K. Laws that need the absolute
-temperature (Walther / ASTM D341, Vogel) convert internally (``T_K = T_C + 273.15``).
-Everything else is SI: dynamic viscosity [Pa s], kinematic viscosity [m^2/s] (data sheets give
-mm^2/s = cSt), density [kg/m^3], specific heat [J/(kg K)], conductivity [W/(m K)].
+Temperatures are absolute, in kelvin, as everywhere inside uqrotor (``docs/design/frames.md``;
+degrees Celsius only at the CLI and in JSON fields ending ``_C``): 40 C is 313.15 K. Data-sheet
+values quoted below in C are converted where they are used. Everything else is SI: dynamic
+viscosity [Pa s], kinematic viscosity [m^2/s] (data sheets give mm^2/s = cSt), density
+[kg/m^3], specific heat [J/(kg K)], conductivity [W/(m K)].
 
 =======================  =================================================================
 law                      formula
 =======================  =================================================================
 :class:`ExponentialLaw`  ``mu = mu_ref exp(-beta (T - T_ref))`` (Reynolds' law)
-:class:`VogelLaw`        ``mu = a exp(b / (T_K - c))`` (Vogel-Fulcher-Tammann), ``c`` in K
-:class:`WaltherLaw`      ``log10 log10(nu_cSt + 0.7) = A - B log10(T_K)`` (ASTM D341),
+:class:`VogelLaw`        ``mu = a exp(b / (T - c))`` (Vogel-Fulcher-Tammann), ``c`` in K
+:class:`WaltherLaw`      ``log10 log10(nu_cSt + 0.7) = A - B log10(T)`` (ASTM D341),
                          fitted through two kinematic viscosities
 =======================  =================================================================
 
@@ -21,8 +21,9 @@ the grade (32, 46, 68 mm^2/s); the 100 C value, density at 15 C and pour point a
 values of Shell Tellus S2 M 32/46/68 (Shell technical data sheet, 2019 edition:
 5.4 / 6.7 / 8.6 mm^2/s at 100 C, 872 / 877 / 883 kg/m^3, pour point -30 / -30 / -24 C).
 Specific heat and conductivity follow Cragoe's correlations for petroleum oils (US Bureau of
-Standards Misc. Publ. 97, 1929): ``cp = (1684 + 3.39 T) / sqrt(s15)`` J/(kg K) and
-``k = 0.1167 (1 - 5.4e-4 T) / s15`` W/(m K), ``s15`` the specific gravity at 15 C.
+Standards Misc. Publ. 97, 1929): ``cp = (1684 + 3.39 T_C) / sqrt(s15)`` J/(kg K) and
+``k = 0.1167 (1 - 5.4e-4 T_C) / s15`` W/(m K), ``T_C`` in C, ``s15`` the specific gravity at
+15 C.
 """
 
 from __future__ import annotations
@@ -46,39 +47,41 @@ __all__ = [
     "user_oil",
 ]
 
+#: 0 C in kelvin
 KELVIN = 273.15
 
 
 def _check_temperatures(t, low: float, high: float, what: str) -> None:
-    """Raise unless every temperature [C] lies in ``[low, high]``."""
+    """Raise unless every temperature [K] lies in ``[low, high]``."""
     arr = np.asarray(t, dtype=float)
     if arr.size == 0:
         return
     tmin = float(np.min(arr))
     tmax = float(np.max(arr))
     if not (math.isfinite(tmin) and math.isfinite(tmax)):
-        raise InvalidInputError(f"temperature must be finite [C], got min {tmin}, max {tmax}")
+        raise InvalidInputError(f"temperature must be finite [K], got min {tmin}, max {tmax}")
     if tmin < low or tmax > high:
         bad = tmin if tmin < low else tmax
         raise InvalidInputError(
-            f"temperature must lie in [{low:g}, {high:g}] C for {what}, got {bad:.6g} C")
+            f"temperature must lie in [{low:.6g}, {high:.6g}] K ({low - KELVIN:.4g} ... "
+            f"{high - KELVIN:.4g} C) for {what}, got {bad:.6g} K ({bad - KELVIN:.4g} C)")
 
 
 class ViscosityLaw:
-    """Base class: dynamic viscosity [Pa s] as a function of temperature [C].
+    """Base class: dynamic viscosity [Pa s] as a function of temperature [K].
 
     Subclasses implement :meth:`_mu` (vectorised, no checks) and set ``t_min``/``t_max``, the
-    temperature range [C] where the law is valid; :meth:`viscosity` checks it.
+    temperature range [K] where the law is valid; :meth:`viscosity` checks it.
     """
 
-    t_min: float = -273.15
+    t_min: float = 0.0
     t_max: float = math.inf
 
     def _mu(self, t):  # pragma: no cover - abstract
         raise NotImplementedError
 
     def viscosity(self, temperature):
-        """Dynamic viscosity [Pa s] at ``temperature`` [C] (scalar or array).
+        """Dynamic viscosity [Pa s] at ``temperature`` [K] (scalar or array).
 
         Raises InvalidInputError outside ``[t_min, t_max]``.
         """
@@ -87,8 +90,8 @@ class ViscosityLaw:
         return float(out) if np.ndim(out) == 0 else out
 
     def temperature_coefficient(self, temperature) -> float:
-        """Local ``beta = -d ln(mu)/dT`` [1/K] at ``temperature`` [C] (central difference)."""
-        t = check_finite("temperature", temperature, "C")
+        """Local ``beta = -d ln(mu)/dT`` [1/K] at ``temperature`` [K] (central difference)."""
+        t = check_finite("temperature", temperature, "K")
         d = 1e-3
         lo, hi = max(t - d, self.t_min), min(t + d, self.t_max)
         return float(-(math.log(self.viscosity(hi)) - math.log(self.viscosity(lo))) / (hi - lo))
@@ -103,22 +106,22 @@ class ExponentialLaw(ViscosityLaw):
     mu_ref : float
         Dynamic viscosity at ``t_ref`` [Pa s].
     t_ref : float
-        Reference temperature [C].
+        Reference temperature [K].
     beta : float
         Temperature-viscosity coefficient [1/K], >= 0 (0: isoviscous).
     t_min, t_max : float
-        Validity range [C] (default -50 ... 250).
+        Validity range [K] (default 223.15 ... 523.15, i.e. -50 ... 250 C).
     """
 
     mu_ref: float
     t_ref: float
     beta: float
-    t_min: float = -50.0
-    t_max: float = 250.0
+    t_min: float = 223.15
+    t_max: float = 523.15
 
     def __post_init__(self):
         object.__setattr__(self, "mu_ref", check_positive("mu_ref", self.mu_ref, "Pa s"))
-        object.__setattr__(self, "t_ref", check_finite("t_ref", self.t_ref, "C"))
+        object.__setattr__(self, "t_ref", check_positive("t_ref", self.t_ref, "K"))
         object.__setattr__(self, "beta", check_nonnegative("beta", self.beta, "1/K"))
         _check_range_pair(self)
 
@@ -128,7 +131,7 @@ class ExponentialLaw(ViscosityLaw):
 
 @dataclass(frozen=True)
 class VogelLaw(ViscosityLaw):
-    """Vogel's law ``mu = a exp(b / (T + 273.15 - c))``.
+    """Vogel's law ``mu = a exp(b / (T - c))`` (``T`` in K).
 
     Parameters
     ----------
@@ -137,36 +140,35 @@ class VogelLaw(ViscosityLaw):
     b : float
         [K], > 0.
     c : float
-        [K], below the lowest valid absolute temperature.
+        [K], below the lowest valid temperature.
     t_min, t_max : float
-        Validity range [C] (default -30 ... 200); ``t_min + 273.15`` must exceed ``c``.
+        Validity range [K] (default 243.15 ... 473.15, i.e. -30 ... 200 C); must exceed ``c``.
     """
 
     a: float
     b: float
     c: float
-    t_min: float = -30.0
-    t_max: float = 200.0
+    t_min: float = 243.15
+    t_max: float = 473.15
 
     def __post_init__(self):
         object.__setattr__(self, "a", check_positive("a", self.a, "Pa s"))
         object.__setattr__(self, "b", check_positive("b", self.b, "K"))
         object.__setattr__(self, "c", check_finite("c", self.c, "K"))
         _check_range_pair(self)
-        if not self.t_min + KELVIN > self.c:
+        if not self.t_min > self.c:
             raise InvalidInputError(
-                f"c must be < t_min + 273.15 = {self.t_min + KELVIN:g} K (Vogel law), got "
-                f"{self.c:g} K")
+                f"c must be < t_min = {self.t_min:g} K (Vogel law), got {self.c:g} K")
 
     @classmethod
     def from_points(cls, points, **kwargs) -> VogelLaw:
-        """Fit through three ``(T [C], mu [Pa s])`` points (exact interpolation)."""
-        pts = [(check_finite("temperature", t, "C"), check_positive("viscosity", m, "Pa s"))
+        """Fit through three ``(T [K], mu [Pa s])`` points (exact interpolation)."""
+        pts = [(check_positive("temperature", t, "K"), check_positive("viscosity", m, "Pa s"))
                for t, m in points]
         if len(pts) != 3:
             raise InvalidInputError(f"points must hold 3 (T, mu) pairs, got {len(pts)}")
         (t1, m1), (t2, m2), (t3, m3) = sorted(pts)
-        k1, k2, k3 = (t + KELVIN for t in (t1, t2, t3))
+        k1, k2, k3 = t1, t2, t3
         l1, l2, l3 = math.log(m1), math.log(m2), math.log(m3)
         # ln mu = ln a + b / (T - c): eliminate ln a and b, solve for c
         r = (l1 - l2) / (l2 - l3)
@@ -189,7 +191,7 @@ class VogelLaw(ViscosityLaw):
         return cls(a=a, b=b, c=c, **kwargs)
 
     def _mu(self, t):
-        return self.a * np.exp(self.b / (t + KELVIN - self.c))
+        return self.a * np.exp(self.b / (t - self.c))
 
 
 @dataclass(frozen=True)
@@ -203,11 +205,11 @@ class WaltherLaw(ViscosityLaw):
     Parameters
     ----------
     t1, nu1, t2, nu2 : float
-        Two temperatures [C] and kinematic viscosities [mm^2/s] (e.g. 40 and 100 C).
+        Two temperatures [K] and kinematic viscosities [mm^2/s] (e.g. 313.15 and 373.15 K).
     density : callable
-        ``rho(T)`` [kg/m^3] for the dynamic viscosity.
+        ``rho(T)`` [kg/m^3], ``T`` in K, for the dynamic viscosity.
     t_min : float
-        Lowest valid temperature [C] (the pour point).
+        Lowest valid temperature [K] (the pour point).
     """
 
     t1: float
@@ -215,16 +217,16 @@ class WaltherLaw(ViscosityLaw):
     t2: float
     nu2: float
     density: object
-    t_min: float = -30.0
-    t_max: float = 250.0
+    t_min: float = 243.15
+    t_max: float = 523.15
 
     def __post_init__(self):
         for name in ("t1", "t2"):
-            object.__setattr__(self, name, check_finite(name, getattr(self, name), "C"))
+            object.__setattr__(self, name, check_positive(name, getattr(self, name), "K"))
         for name in ("nu1", "nu2"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name), "mm^2/s"))
         if not self.t2 > self.t1:
-            raise InvalidInputError(f"t2 must be > t1 = {self.t1:g} C, got {self.t2:g} C")
+            raise InvalidInputError(f"t2 must be > t1 = {self.t1:g} K, got {self.t2:g} K")
         if not self.nu2 < self.nu1:
             raise InvalidInputError(
                 f"nu2 must be < nu1 = {self.nu1:g} mm^2/s (viscosity falls with temperature), "
@@ -235,24 +237,24 @@ class WaltherLaw(ViscosityLaw):
                 f"{self.nu2:g}")
         y1 = math.log10(math.log10(self.nu1 + 0.7))
         y2 = math.log10(math.log10(self.nu2 + 0.7))
-        x1 = math.log10(self.t1 + KELVIN)
-        x2 = math.log10(self.t2 + KELVIN)
+        x1 = math.log10(self.t1)
+        x2 = math.log10(self.t2)
         b = (y1 - y2) / (x2 - x1)
         object.__setattr__(self, "_a", y1 + b * x1)
         object.__setattr__(self, "_b", b)
         # temperature where nu = 2 mm^2/s: the end of the law's range
-        t2cst = 10.0 ** ((self._a - math.log10(math.log10(2.7))) / b) - KELVIN
+        t2cst = 10.0 ** ((self._a - math.log10(math.log10(2.7))) / b)
         object.__setattr__(self, "t_max", float(min(self.t_max, t2cst)))
         _check_range_pair(self)
 
     def kinematic_viscosity(self, temperature):
-        """Kinematic viscosity [m^2/s] at ``temperature`` [C]."""
+        """Kinematic viscosity [m^2/s] at ``temperature`` [K]."""
         _check_temperatures(temperature, self.t_min, self.t_max, "WaltherLaw")
         out = self._nu(np.asarray(temperature, dtype=float))
         return float(out) if np.ndim(out) == 0 else out
 
     def _nu(self, t):
-        y = self._a - self._b * np.log10(t + KELVIN)
+        y = self._a - self._b * np.log10(t)
         return (10.0 ** (10.0**y) - 0.7) * 1e-6
 
     def _mu(self, t):
@@ -260,10 +262,10 @@ class WaltherLaw(ViscosityLaw):
 
 
 def _check_range_pair(law) -> None:
-    t_min = check_finite("t_min", law.t_min, "C")
+    t_min = check_finite("t_min", law.t_min, "K")
     t_max = float(law.t_max)
     if not t_max > t_min:
-        raise InvalidInputError(f"t_max must be > t_min = {t_min:g} C, got {t_max:g} C")
+        raise InvalidInputError(f"t_max must be > t_min = {t_min:g} K, got {t_max:g} K")
 
 
 @dataclass(frozen=True)
@@ -274,7 +276,7 @@ class Lubricant:
     ----------
     name : str
     viscosity_law : ViscosityLaw
-        Dynamic viscosity against temperature [C].
+        Dynamic viscosity against temperature [K].
     density : float
         Density at ``density_temperature`` [kg/m^3].
     specific_heat : float
@@ -282,9 +284,9 @@ class Lubricant:
     conductivity : float
         [W/(m K)] at ``density_temperature``.
     pour_point : float
-        [C]: temperatures below it are rejected.
+        [K]: temperatures below it are rejected.
     density_temperature : float
-        Reference temperature of the three properties [C] (default 15).
+        Reference temperature of the three properties [K] (default 288.15 = 15 C).
     expansion : float
         Volumetric expansion coefficient [1/K]: ``rho = rho_ref (1 - expansion (T - T_ref))``
         (default 0: constant).
@@ -299,8 +301,8 @@ class Lubricant:
     density: float
     specific_heat: float
     conductivity: float
-    pour_point: float = -273.15
-    density_temperature: float = 15.0
+    pour_point: float = 0.0
+    density_temperature: float = 288.15
     expansion: float = 0.0
     specific_heat_slope: float = 0.0
     conductivity_slope: float = 0.0
@@ -314,9 +316,9 @@ class Lubricant:
         set_(self, "specific_heat", check_positive("specific_heat", self.specific_heat,
                                                    "J/(kg K)"))
         set_(self, "conductivity", check_positive("conductivity", self.conductivity, "W/(m K)"))
-        set_(self, "pour_point", check_finite("pour_point", self.pour_point, "C"))
+        set_(self, "pour_point", check_nonnegative("pour_point", self.pour_point, "K"))
         set_(self, "density_temperature",
-             check_finite("density_temperature", self.density_temperature, "C"))
+             check_positive("density_temperature", self.density_temperature, "K"))
         set_(self, "expansion", check_nonnegative("expansion", self.expansion, "1/K"))
         set_(self, "specific_heat_slope",
              check_finite("specific_heat_slope", self.specific_heat_slope, "J/(kg K^2)"))
@@ -325,50 +327,51 @@ class Lubricant:
 
     @property
     def t_min(self) -> float:
-        """Lowest valid temperature [C]: the pour point or the law's lower limit."""
+        """Lowest valid temperature [K]: the pour point or the law's lower limit."""
         return max(self.pour_point, self.viscosity_law.t_min)
 
     @property
     def t_max(self) -> float:
-        """Highest valid temperature [C] (the viscosity law's upper limit)."""
+        """Highest valid temperature [K] (the viscosity law's upper limit)."""
         return self.viscosity_law.t_max
 
     def check_temperature(self, temperature, what: str = "temperature"):
-        """Raise InvalidInputError if any temperature [C] is outside ``[t_min, t_max]``."""
+        """Raise InvalidInputError if any temperature [K] is outside ``[t_min, t_max]``."""
         arr = np.asarray(temperature, dtype=float)
         if arr.size and float(np.min(arr)) < self.pour_point:
             raise InvalidInputError(
-                f"{what} must be >= the pour point {self.pour_point:g} C of {self.name}, got "
-                f"{float(np.min(arr)):.6g} C")
+                f"{what} must be >= the pour point {self.pour_point:.6g} K "
+                f"({self.pour_point - KELVIN:.4g} C) of {self.name}, got "
+                f"{float(np.min(arr)):.6g} K ({float(np.min(arr)) - KELVIN:.4g} C)")
         _check_temperatures(arr, self.t_min, self.t_max,
                             f"{self.name} ({type(self.viscosity_law).__name__})")
 
     def viscosity(self, temperature):
-        """Dynamic viscosity [Pa s] at ``temperature`` [C] (scalar or array), range-checked."""
+        """Dynamic viscosity [Pa s] at ``temperature`` [K] (scalar or array), range-checked."""
         self.check_temperature(temperature)
         out = self.viscosity_law._mu(np.asarray(temperature, dtype=float))
         return float(out) if np.ndim(out) == 0 else out
 
     def density_at(self, temperature) -> float:
-        """Density [kg/m^3] at ``temperature`` [C]."""
+        """Density [kg/m^3] at ``temperature`` [K]."""
         return self.density * (1.0 - self.expansion * (temperature - self.density_temperature))
 
     def specific_heat_at(self, temperature) -> float:
-        """Specific heat [J/(kg K)] at ``temperature`` [C]."""
+        """Specific heat [J/(kg K)] at ``temperature`` [K]."""
         return self.specific_heat + self.specific_heat_slope * (
             temperature - self.density_temperature)
 
     def conductivity_at(self, temperature) -> float:
-        """Thermal conductivity [W/(m K)] at ``temperature`` [C]."""
+        """Thermal conductivity [W/(m K)] at ``temperature`` [K]."""
         return self.conductivity + self.conductivity_slope * (
             temperature - self.density_temperature)
 
     def with_beta(self, beta: float, reference_temperature: float) -> Lubricant:
         """The same oil with an exponential law of slope ``beta`` [1/K] through this oil's
-        viscosity at ``reference_temperature`` [C] (for ``--viscosity-beta``)."""
+        viscosity at ``reference_temperature`` [K] (for ``--viscosity-beta``)."""
         mu_ref = self.viscosity(reference_temperature)
         law = ExponentialLaw(mu_ref, reference_temperature,
-                             _beta_checked(beta), t_min=self.t_min, t_max=250.0)
+                             _beta_checked(beta), t_min=self.t_min, t_max=523.15)
         return Lubricant(f"{self.name} (beta {beta:g} 1/K)", law, self.density,
                          self.specific_heat, self.conductivity, self.pour_point,
                          self.density_temperature, self.expansion, self.specific_heat_slope,
@@ -387,9 +390,9 @@ def _beta_checked(beta) -> float:
     return b
 
 
-def user_oil(viscosity: float, *, reference_temperature: float = 40.0, beta: float = 0.0,
+def user_oil(viscosity: float, *, reference_temperature: float = 313.15, beta: float = 0.0,
              density: float = 860.0, specific_heat: float = 2000.0, conductivity: float = 0.13,
-             pour_point: float = -30.0, name: str = "user") -> Lubricant:
+             pour_point: float = 243.15, name: str = "user") -> Lubricant:
     """A user-defined oil with an exponential viscosity law and constant properties.
 
     Parameters
@@ -397,38 +400,39 @@ def user_oil(viscosity: float, *, reference_temperature: float = 40.0, beta: flo
     viscosity : float
         Dynamic viscosity at ``reference_temperature`` [Pa s].
     reference_temperature : float
-        [C] (default 40).
+        [K] (default 313.15 = 40 C).
     beta : float
         Temperature-viscosity coefficient [1/K], >= 0 (default 0: isoviscous).
     density, specific_heat, conductivity : float
         [kg/m^3], [J/(kg K)], [W/(m K)] (defaults: the paper-004 oil).
     pour_point : float
-        [C].
+        [K] (default 243.15 = -30 C).
 
     Examples
     --------
     >>> oil = user_oil(0.02, beta=0.03)
-    >>> round(oil.viscosity(50.0) / oil.viscosity(40.0), 4)
+    >>> round(oil.viscosity(323.15) / oil.viscosity(313.15), 4)
     0.7408
     """
     law = ExponentialLaw(check_positive("viscosity", viscosity, "Pa s"),
-                         check_finite("reference_temperature", reference_temperature, "C"),
+                         check_positive("reference_temperature", reference_temperature, "K"),
                          _beta_checked(beta), t_min=pour_point)
     return Lubricant(name, law, density, specific_heat, conductivity, pour_point,
                      density_temperature=reference_temperature)
 
 
-def _catalogue_oil(name, nu40, nu100, rho15, pour):
+def _catalogue_oil(name, nu40, nu100, rho15, pour_c):
     s15 = rho15 / 999.0
+    t15 = 15.0 + KELVIN
 
     def rho(t, rho15=rho15):
-        return rho15 * (1.0 - 6.4e-4 * (t - 15.0))
+        return rho15 * (1.0 - 6.4e-4 * (t - t15))
 
-    law = WaltherLaw(40.0, nu40, 100.0, nu100, rho, t_min=pour)
+    law = WaltherLaw(40.0 + KELVIN, nu40, 100.0 + KELVIN, nu100, rho, t_min=pour_c + KELVIN)
     return Lubricant(name, law, density=rho15, specific_heat=1684.0 / math.sqrt(s15)
                      + 3.39 / math.sqrt(s15) * 15.0,
-                     conductivity=0.1167 * (1.0 - 5.4e-4 * 15.0) / s15, pour_point=pour,
-                     density_temperature=15.0, expansion=6.4e-4,
+                     conductivity=0.1167 * (1.0 - 5.4e-4 * 15.0) / s15,
+                     pour_point=pour_c + KELVIN, density_temperature=t15, expansion=6.4e-4,
                      specific_heat_slope=3.39 / math.sqrt(s15),
                      conductivity_slope=-0.1167 * 5.4e-4 / s15)
 
@@ -452,7 +456,7 @@ def get_lubricant(name: str) -> Lubricant:
     Examples
     --------
     >>> oil = get_lubricant("ISO-VG-32")
-    >>> round(oil.viscosity(40.0) * 1e3, 1)  # mPa s at 40 C
+    >>> round(oil.viscosity(313.15) * 1e3, 1)  # mPa s at 40 C
     27.5
     """
     key = str(name).strip().upper().replace(" ", "-").replace("_", "-")
