@@ -34,6 +34,7 @@ only through ``evaluate(params, rng)``) and the physics. A campaign config looks
 
     [statistics]
     quantiles = [0.05, 0.5, 0.95]
+    deterministic = true            # also run the model once at the nominal values
 
     [pce]                           # optional polynomial chaos + Sobol from its coefficients
     method = "lars"                 # least_squares, lars, omp, quadrature
@@ -202,6 +203,23 @@ class ModelEntry:
 
 #: name -> ModelEntry of every campaign model
 MODELS: dict[str, ModelEntry] = {}
+#: modules that register more models when imported (loaded on the first unknown name)
+PLUGIN_MODULES = ("uqrotor.rotor_model",)
+_plugins_loaded = False
+
+
+def _load_plugins() -> None:
+    """Import :data:`PLUGIN_MODULES` once (they call :func:`register_model`)."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    import importlib
+    import importlib.util
+
+    for name in PLUGIN_MODULES:
+        if importlib.util.find_spec(name) is not None:
+            importlib.import_module(name)
 
 
 def register_model(name: str, factory: Callable[[dict], Any], *, defaults: Mapping[str, Any],
@@ -231,6 +249,9 @@ def register_model(name: str, factory: Callable[[dict], Any], *, defaults: Mappi
     ...     def evaluate(self, overrides, rng):
     ...         return {"y": 2 * apply_overrides(self.config, overrides)["x"]}
     >>> register_model("doubler", Doubler, defaults={"x": 1.0}, replace=True)
+
+    Modules listed in :data:`PLUGIN_MODULES` (``uqrotor.rotor_model``, which registers
+    ``"rotor"``) are imported the first time a config names a model not registered yet.
     """
     if not isinstance(name, str) or not name.isidentifier():
         raise InvalidInputError(f"name must be an identifier, got {name!r}")
@@ -388,7 +409,7 @@ _SECTIONS = {
     "parameters": None,
     "correlation": {"parameters", "matrix"},
     "design": {"method", "samples", "order", "rule", "morris_levels"},
-    "statistics": {"quantiles", "convergence_points"},
+    "statistics": {"quantiles", "convergence_points", "deterministic"},
     "pce": {"method", "order", "max_order", "q_norm", "qois", "selection"},
     "sensitivity": {"n_bootstrap", "confidence"},
 }
@@ -450,6 +471,7 @@ class Campaign:
     scheduler: str | None = None
     quantiles: tuple[float, ...] = (0.05, 0.5, 0.95)
     convergence_points: int = 12
+    deterministic: bool = True
     pce: dict | None = None
     sensitivity: dict = field(default_factory=dict)
 
@@ -604,6 +626,8 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     model = cfg["model"]
     model_name = model.get("name")
     if model_name not in MODELS:
+        _load_plugins()
+    if model_name not in MODELS:
         raise _err(f"name must be one of {', '.join(repr(m) for m in MODELS)}, got "
                    f"{model_name!r}", file, "model.name")
     entry = MODELS[model_name]
@@ -663,6 +687,10 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         raise _err(f"quantiles must be a list of numbers in (0, 1), got {qs!r}", file,
                    "statistics.quantiles")
     conv = _get_int(stats, "convergence_points", 12, 2, file, "statistics")
+    deterministic = stats.get("deterministic", True)
+    if not isinstance(deterministic, bool):
+        raise _err(f"deterministic must be true or false, got {deterministic!r}", file,
+                   "statistics.deterministic")
 
     pce = None
     if "pce" in cfg:
@@ -717,7 +745,8 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
                     design=design, model_name=model_name, model_config=model_config,
                     output=out, chunk_size=chunk_size, sample_timeout=timeout,
                     workers=n_workers, scheduler=sched,
-                    quantiles=tuple(float(q) for q in qs), convergence_points=conv, pce=pce,
+                    quantiles=tuple(float(q) for q in qs), convergence_points=conv,
+                    deterministic=deterministic, pce=pce,
                     sensitivity=sens)
 
 
@@ -782,15 +811,16 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
                 cmean[k, j] = yg[:m].mean()
                 cstd[k, j] = yg[:m].std(ddof=1) if m > 1 else 0.0
     # deterministic value at the nominal parameters (own stream, outside the sample keys)
-    model = campaign.build_model()
     det = np.full(len(qois), np.nan)
-    try:
-        nominal = model.evaluate(campaign.space.nominal(), sample_rng(campaign.seed, 2**32 - 2))
-        for k, q in enumerate(qois):
-            if q in nominal and np.ndim(nominal[q]) == 0:
-                det[k] = float(nominal[q])
-    except Exception:  # noqa: BLE001 - a failed nominal run leaves NaN, the report says so
-        pass
+    if campaign.deterministic:
+        try:
+            nominal = campaign.build_model().evaluate(campaign.space.nominal(),
+                                                      sample_rng(campaign.seed, 2**32 - 2))
+            for k, q in enumerate(qois):
+                if q in nominal and np.ndim(nominal[q]) == 0:
+                    det[k] = float(nominal[q])
+        except Exception:  # noqa: BLE001 - a failed nominal run leaves NaN (report: n/a)
+            pass
     unit = {q: ds[q].attrs.get("units", "1") for q in qois}
     out = ds.assign_coords(qoi=("qoi", qarr), quantile=("quantile", probs, {
         "units": "1", "long_name": "probability level"}), n_runs=("n_runs", grid, {

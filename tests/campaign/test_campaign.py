@@ -321,3 +321,25 @@ def test_quadrature_and_morris_campaigns(tmp_path):
     # every Ishigami input matters (x3 only through its interaction with x1): each mu*
     # (effect per unit step of the input's probability) is well above 0.5
     assert ds.sizes["sample"] == 30 * 4 and np.all(mu > 0.5)
+
+
+@pytest.mark.slow
+def test_shipped_rotor_example_runs_end_to_end(tmp_path):
+    import tomllib
+
+    pytest.importorskip("uqrotor.rotor_model")
+    example = Path(__file__).resolve().parents[2] / "data/campaigns/rotor_sensitivity.toml"
+    cfg = tomllib.loads(example.read_text())
+    cfg["design"]["samples"] = 10  # 2 (d + 1) = 10 is the least the sparse PCE accepts
+    cfg["campaign"]["output"] = str(tmp_path / "rs.nc")
+    cfg["statistics"] = {"deterministic": False}
+    ds = run_campaign(load_campaign(cfg), progress=False)
+    assert np.all(ds["status"].values == 0), ds["message"].values
+    # every input reached the rig: the four input columns vary and the threshold responds
+    for name in ("clearance", "viscosity", "unbalance", "misalignment"):
+        assert np.ptp(ds[f"input_{name}"].values) > 0
+    assert np.ptp(ds["threshold_speed"].values) > 1.0  # rad/s
+    # a larger clearance lowers the threshold of plain bearings (Lund): rank correlation < 0
+    from scipy.stats import spearmanr
+
+    assert spearmanr(ds["input_clearance"].values, ds["threshold_speed"].values)[0] < -0.5
