@@ -9,7 +9,12 @@ closed-form short-bearing theory (``model='short'``) behind one interface:
   stability criterion as an :class:`OperatingPoint`,
 - ``sweep(load, speeds)``: equilibrium over a speed range.
 
-Frames and signs: ``docs/design/frames.md``. Units: SI throughout (speed in rad/s).
+Thermal models (``thermal='isothermal' | 'effective' | 'thd'``, with a ``lubricant`` and a
+``supply_temperature``) and a prescribed journal tilt (``equilibrium(..., tilt=(tx, ty))``)
+sit behind the same calls; see ``docs/design/thermal.md``.
+
+Frames and signs: ``docs/design/frames.md``. Units: SI throughout (speed in rad/s,
+temperatures in K).
 """
 
 from __future__ import annotations
@@ -30,7 +35,14 @@ from uqrotor.physics.bearing.coefficients import (
 )
 from uqrotor.physics.bearing.geometry import BearingGeometry
 from uqrotor.physics.bearing.grid import Grid, default_grid, parse_grid
+from uqrotor.physics.bearing.lubricant import KELVIN, Lubricant, get_lubricant
 from uqrotor.physics.bearing.reynolds import ReynoldsProblem, ReynoldsSolution
+from uqrotor.physics.bearing.thermal import (
+    ThermalModel,
+    ThermalSolution,
+    ThermalSolver,
+    make_thermal_model,
+)
 from uqrotor.validation import check_choice, check_finite, check_positive
 
 __all__ = ["MODELS", "OperatingPoint", "JournalBearing", "sommerfeld_number",
@@ -92,6 +104,29 @@ class OperatingPoint:
         Final force imbalance ``|F + W| / |W|``.
     pressure : ndarray or None
         Pressure field of the final solve [Pa] (finite model).
+    tilt : ndarray (2,)
+        Prescribed journal tilt (dx/dz, dy/dz) [rad] (zeros: aligned).
+    moment : ndarray (2,)
+        Film moment (Mx, My) on the journal about the mid-plane centre [N m].
+    stiffness_tilt, damping_tilt : ndarray (4, 4) or None
+        Coefficients over ``q = (x, y, tilt_x, tilt_y)`` (misaligned equilibrium or
+        ``moment_coefficients=True``): ``K = -dQ/dq``, ``C = -dQ/dq'`` with the generalised
+        film forces ``Q = (Fx, Fy, My, -Mx)`` conjugate to ``q`` (``tilt_x = dx/dz`` is a
+        rotation about +y, ``tilt_y = dy/dz`` one about -x); [N/m, N/rad, N m/m, N m/rad] and
+        the damping analogues. The upper-left 2x2 blocks equal ``stiffness``/``damping``.
+    max_temperature, outlet_temperature : float
+        Film maximum and outlet temperatures [K] (NaN when isothermal).
+    effective_viscosity : float
+        Viscosity at the mean film temperature [Pa s] (NaN when isothermal).
+    thermal_iterations : int or None
+        Fixed-point iterations of the thermal model (None when isothermal).
+    power_loss : float
+        Viscous dissipation of the film [W] from the energy equation's fluxes (thermal
+        models), else the friction power.
+    inlet_flow : float
+        Flow entering the film from grooves / holes [m^3/s] (NaN when isothermal).
+    thermal : ThermalSolution or None
+        Temperature field, heat balance and flows (thermal models).
     """
 
     speed: float
@@ -113,6 +148,22 @@ class OperatingPoint:
     reynolds_iterations: int
     residual: float
     pressure: np.ndarray | None = field(default=None, repr=False)
+    tilt: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    moment: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    stiffness_tilt: np.ndarray | None = field(default=None, repr=False)
+    damping_tilt: np.ndarray | None = field(default=None, repr=False)
+    max_temperature: float = math.nan
+    outlet_temperature: float = math.nan
+    effective_viscosity: float = math.nan
+    thermal_iterations: int | None = None
+    power_loss: float = math.nan
+    inlet_flow: float = math.nan
+    thermal: ThermalSolution | None = field(default=None, repr=False)
+
+    @property
+    def temperature(self) -> np.ndarray | None:
+        """Film temperature field [K] (thermal models), else None."""
+        return None if self.thermal is None else self.thermal.temperature
 
     @property
     def x(self) -> float:
@@ -150,7 +201,7 @@ class OperatingPoint:
             v = float(v)
             return v if math.isfinite(v) else None
 
-        return {
+        out = {
             "speed_rpm": num(self.speed_rpm),
             "load_N": [num(v) for v in self.load],
             "position_m": [num(v) for v in self.position],
@@ -172,6 +223,19 @@ class OperatingPoint:
             "reynolds_iterations": int(self.reynolds_iterations),
             "residual": num(self.residual),
         }
+        out.update({
+            "max_temperature_C": num(self.max_temperature - KELVIN),
+            "outlet_temperature_C": num(self.outlet_temperature - KELVIN),
+            "power_loss_W": num(self.power_loss if self.thermal_iterations is not None
+                                else self.friction_power),
+            "effective_viscosity_Pa_s": num(self.effective_viscosity),
+            "thermal_iterations": (None if self.thermal_iterations is None
+                                   else int(self.thermal_iterations)),
+        })
+        if np.any(self.tilt != 0.0) or self.stiffness_tilt is not None:
+            out["tilt_rad"] = [num(v) for v in self.tilt]
+            out["moment_N_m"] = [num(v) for v in self.moment]
+        return out
 
 
 class JournalBearing:
@@ -181,8 +245,9 @@ class JournalBearing:
     ----------
     geometry : BearingGeometry
         Dimensions, layout and boundary pressures.
-    viscosity : float or ndarray
-        Dynamic viscosity [Pa s] (constant, or a nodal field on the grid for ``finite``).
+    viscosity : float or ndarray or None
+        Dynamic viscosity [Pa s] (constant, or a nodal field on the grid for ``finite``);
+        None: the lubricant's viscosity at the supply temperature.
     model : {'finite', 'short'}
         ``finite``: Reynolds equation by projected SOR on ``grid``; ``short``: Ocvirk's
         closed form (pi-film, squeeze terms), ignores grooves and holes.
@@ -194,6 +259,19 @@ class JournalBearing:
         Relative tolerance of each Reynolds solve (default 1e-5); Newton stops at 10x this.
     max_iterations : int
         SOR sweep limit per solve.
+    thermal : {'isothermal', 'effective', 'thd'} or ThermalModel
+        Thermal model (:mod:`uqrotor.physics.bearing.thermal`); default isothermal (the
+        viscosity above everywhere). The others need ``model='finite'`` and a lubricant.
+    lubricant : Lubricant or str, optional
+        The oil (or a catalogue name, e.g. ``'ISO-VG-32'``); with ``viscosity=None`` it also
+        sets the isothermal viscosity.
+    supply_temperature : float, optional
+        Oil supply temperature [K] (default 313.15 K = 40 C when a lubricant is given).
+
+    With a thermal model, :meth:`equilibrium` iterates Reynolds and the energy balance to a
+    fixed point; the coefficients are those at the converged viscosity field, frozen (the
+    thermal transient is much slower than the vibration), and :meth:`force` and
+    :meth:`coefficients_at` use the viscosity field of the last equilibrium.
 
     Examples
     --------
@@ -205,14 +283,50 @@ class JournalBearing:
     0.43
     """
 
-    def __init__(self, geometry: BearingGeometry, viscosity, *, model: str = "finite",
+    def __init__(self, geometry: BearingGeometry, viscosity=None, *, model: str = "finite",
                  grid: Grid | str | None = None, cavitation: str = "reynolds",
-                 tolerance: float = 1e-5, max_iterations: int = 20000):
+                 tolerance: float = 1e-5, max_iterations: int = 20000,
+                 thermal: str | ThermalModel | None = None,
+                 lubricant: Lubricant | str | None = None,
+                 supply_temperature: float | None = None):
         if not isinstance(geometry, BearingGeometry):
             raise InvalidInputError(
                 f"geometry must be a BearingGeometry, got {type(geometry).__name__}")
         self.geometry = geometry
         self.model = check_choice("model", model, MODELS)
+        self.thermal_model = make_thermal_model(thermal)
+        if isinstance(lubricant, str):
+            lubricant = get_lubricant(lubricant)
+        if lubricant is not None and not isinstance(lubricant, Lubricant):
+            raise InvalidInputError(
+                f"lubricant must be a Lubricant or a catalogue name, got {lubricant!r}")
+        self.lubricant = lubricant
+        if supply_temperature is not None and lubricant is None:
+            raise InvalidInputError(
+                f"supply_temperature needs a lubricant, got supply_temperature "
+                f"{supply_temperature} K and no lubricant")
+        if self.thermal_model.active:
+            if lubricant is None:
+                raise InvalidInputError(
+                    f"lubricant must be given for thermal model "
+                    f"{self.thermal_model.name!r}, got None")
+            if self.model != "finite":
+                raise InvalidInputError(
+                    f"model must be 'finite' for thermal model {self.thermal_model.name!r}, "
+                    f"got {self.model!r}")
+        if lubricant is not None:
+            t_s = 313.15 if supply_temperature is None else supply_temperature
+            self.supply_temperature = check_positive("supply_temperature", t_s, "K")
+            lubricant.check_temperature(self.supply_temperature, "supply_temperature")
+            if viscosity is not None:
+                raise InvalidInputError(
+                    f"viscosity must be None when a lubricant is given (the lubricant sets it), "
+                    f"got {viscosity!r} and lubricant {lubricant.name!r}")
+            viscosity = lubricant.viscosity(self.supply_temperature)
+        else:
+            self.supply_temperature = math.nan
+        if viscosity is None:
+            raise InvalidInputError("viscosity must be given (Pa s) or a lubricant, got None")
         if isinstance(grid, str):
             grid = parse_grid(grid)
         self.grid = grid if grid is not None else default_grid(geometry)
@@ -225,6 +339,10 @@ class JournalBearing:
         if self.model == "short" and np.ndim(viscosity) != 0:
             raise InvalidInputError("viscosity must be a constant for model 'short', got a field")
         self.tolerance = self.problem.tolerance
+        self.thermal = None
+        if lubricant is not None and self.model == "finite":
+            self.thermal = ThermalSolver(self.problem, lubricant, self.thermal_model,
+                                         self.supply_temperature)
 
     @classmethod
     def from_dimensions(cls, *, diameter, length, radial_clearance, viscosity,
@@ -249,8 +367,12 @@ class JournalBearing:
 
     def __repr__(self) -> str:
         g = self.geometry
+        extra = ""
+        if self.thermal_model.active:
+            extra = (f", thermal={self.thermal_model.name!r}, lubricant="
+                     f"{self.lubricant.name!r}, supply {self.supply_temperature - KELVIN:g} C")
         return (f"JournalBearing(D={g.diameter:g} m, L={g.length:g} m, c={g.radial_clearance:g} "
-                f"m, layout={g.layout!r}, model={self.model!r}, grid={self.grid})")
+                f"m, layout={g.layout!r}, model={self.model!r}, grid={self.grid}{extra})")
 
     # -- forces -------------------------------------------------------------------------
     def _check_position(self, x, y):
@@ -324,8 +446,9 @@ class JournalBearing:
         sol = self.problem.solve(x, y, vx, vy, speed)
         return self._finite_coefficients(sol, x, y, vx, vy, speed)
 
-    def _finite_coefficients(self, sol, x, y, vx, vy, speed):
-        derivs, _, _ = self.problem.perturbations(sol, x, y, vx, vy, speed, n_pert=4)
+    def _finite_coefficients(self, sol, x, y, vx, vy, speed, tilt=(0.0, 0.0)):
+        derivs, _, _ = self.problem.perturbations(sol, x, y, vx, vy, speed, tilt=tilt,
+                                                  n_pert=4)
         k = -np.array([[derivs[0, 0], derivs[1, 0]], [derivs[0, 1], derivs[1, 1]]])
         c = -np.array([[derivs[2, 0], derivs[3, 0]], [derivs[2, 1], derivs[3, 1]]])
         return k, c
@@ -375,7 +498,8 @@ class JournalBearing:
         return rot @ np.array([xd, yd])
 
     def equilibrium(self, load, speed, *, initial_position=None,
-                    max_iterations: int = 60) -> OperatingPoint:
+                    max_iterations: int = 60, tilt=(0.0, 0.0),
+                    moment_coefficients: bool = False) -> OperatingPoint:
         """Static equilibrium under ``load`` at ``speed``, with coefficients and stability.
 
         Parameters
@@ -386,20 +510,41 @@ class JournalBearing:
             Spin speed [rad/s], > 0.
         initial_position : (2,) array_like, optional
             Start of the Newton search [m]; default: short-bearing estimate.
+        max_iterations : int
+            Newton iterations (per thermal iteration).
+        tilt : (float, float)
+            Prescribed journal tilt (dx/dz, dy/dz) [rad] (finite model): the mid-plane centre
+            is found so that the film force balances the load; the film moment is reported.
+        moment_coefficients : bool
+            Also compute the 4x4 coefficients over (x, y, tilt_x, tilt_y) (always done when
+            the tilt is non-zero).
 
         Newton on ``F(q) + W = 0`` with the exact Jacobian ``dF/dq`` from the linearised
-        Reynolds equation, steps limited to stay inside ``eps < 0.995`` and backtracked
-        when the imbalance grows. Raises :class:`~uqrotor.errors.EquilibriumError` (naming
-        the Sommerfeld number and the validated range) when it does not converge.
+        Reynolds equation, steps limited to stay inside ``eps < 0.995`` (at both bearing ends
+        for a tilted journal) and backtracked when the imbalance grows. With a thermal model,
+        Newton runs inside a fixed-point iteration on the viscosity field (under-relaxed)
+        until the largest temperature change is below the model's tolerance; the
+        coefficients are then those at the converged, frozen viscosity field. Raises
+        :class:`~uqrotor.errors.EquilibriumError` (naming the Sommerfeld number and the
+        validated range) when Newton does not converge, ConvergenceError when the thermal
+        iteration does not.
         """
         w_vec = self._load_vector(load)
         omega = check_positive("speed", speed, "rad/s")
+        tilt = self._check_tilt(tilt)
         wmag = float(np.hypot(*w_vec))
         g = self.geometry
+        if self.thermal is not None and self.thermal_model.active:
+            self.thermal.reset()
+            self.problem.set_viscosity(self.thermal.supply_viscosity)
         mu_mean = float(np.mean(self.problem.viscosity))
         s_num = sommerfeld_number(mu_mean, omega, g.length, g.diameter, g.radial_clearance,
                                   wmag)
         if self.model == "short":
+            if np.any(tilt != 0.0) or moment_coefficients:
+                raise InvalidInputError(
+                    f"tilt and moment coefficients need model 'finite', got model 'short' "
+                    f"with tilt {tuple(tilt)} rad")
             return self._short_equilibrium(w_vec, omega, s_num)
         c = g.radial_clearance
         if initial_position is None:
@@ -410,14 +555,79 @@ class JournalBearing:
             if q.shape != (2,) or not np.all(np.isfinite(q)):
                 raise InvalidInputError(
                     f"initial_position must be a finite (x, y) pair [m], got {initial_position!r}")
-        if np.hypot(*q) / c > 0.95:
+        tilted = bool(np.any(tilt != 0.0))
+        if tilted:
+            # keep the tilted journal clear of the bush at both ends
+            edge = 0.5 * g.length * float(np.hypot(*tilt))
+            room = 0.95 * c - edge
+            if np.hypot(*q) > room:
+                q *= max(room, 0.0) / np.hypot(*q)
+        elif np.hypot(*q) / c > 0.95:
             q *= 0.95 * c / np.hypot(*q)
-        newton_tol = 10.0 * self.tolerance
         prob = self.problem
         prob.reset_warm_start()
+        tsol = None
+        if self.thermal is not None and self.thermal_model.active:
+            q, sol, it, rnorm, tsol = self._thermal_equilibrium(w_vec, omega, q, s_num,
+                                                                max_iterations, tilt)
+        else:
+            q, sol, it, rnorm = self._newton(w_vec, omega, q, s_num, max_iterations, tilt)
+        if tilted or moment_coefficients:
+            k4, c4 = self._tilt_coefficients(sol, q, omega, tilt)
+            kmat, cmat = k4[:2, :2].copy(), c4[:2, :2].copy()
+        else:
+            k4 = c4 = None
+            kmat, cmat = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
+        post = film_outputs(prob, sol.pressure, q, omega, tilt=tilt)
+        op = self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post, True, it,
+                                   sol.iterations, rnorm, sol.pressure, sol.max_pressure,
+                                   sol.min_film_thickness)
+        op.tilt = tilt.copy()
+        op.moment = np.asarray(sol.moment, dtype=float).copy()
+        op.stiffness_tilt, op.damping_tilt = k4, c4
+        if tsol is not None:
+            op.thermal = tsol
+            op.max_temperature = tsol.max_temperature
+            op.outlet_temperature = tsol.outlet_temperature
+            op.effective_viscosity = tsol.effective_viscosity
+            op.thermal_iterations = tsol.iterations
+            op.power_loss = tsol.power_loss
+            op.inlet_flow = tsol.inlet_flow
+        return op
+
+    def _check_tilt(self, tilt) -> np.ndarray:
+        t = np.asarray(tilt, dtype=float)
+        if t.shape != (2,) or not np.all(np.isfinite(t)):
+            raise InvalidInputError(
+                f"tilt must be a finite (tilt_x, tilt_y) pair [rad], got {tilt!r}")
+        g = self.geometry
+        limit = g.radial_clearance / (0.5 * g.length)
+        mag = float(np.hypot(*t))
+        if not mag < limit:
+            raise ContactError(
+                f"tilt must be < c / (L/2) = {limit:.6g} rad in magnitude (the journal ends "
+                f"would touch the bush even when centred), got |tilt| = {mag:.6g} rad")
+        return t
+
+    def _eps_max(self, q, tilt) -> float:
+        """Largest eccentricity ratio along the bearing (mid-plane value when aligned)."""
+        c = self.geometry.radial_clearance
+        if tilt[0] == 0.0 and tilt[1] == 0.0:
+            return float(np.hypot(*q)) / c
+        half = 0.5 * self.geometry.length
+        return max(float(np.hypot(q[0] + tilt[0] * half, q[1] + tilt[1] * half)),
+                   float(np.hypot(q[0] - tilt[0] * half, q[1] - tilt[1] * half))) / c
+
+    def _newton(self, w_vec, omega, q, s_num, max_iterations, tilt):
+        """Newton on ``F(q) + W = 0`` at the current viscosity field; ``(q, sol, it, rnorm)``."""
+        c = self.geometry.radial_clearance
+        wmag = float(np.hypot(*w_vec))
+        newton_tol = 10.0 * self.tolerance
+        prob = self.problem
+        tl = (float(tilt[0]), float(tilt[1]))
 
         def imbalance(qq):
-            sol = prob.solve(qq[0], qq[1], 0.0, 0.0, omega)
+            sol = prob.solve(qq[0], qq[1], 0.0, 0.0, omega, tilt=tl)
             return sol, sol.force + w_vec
 
         try:
@@ -431,12 +641,12 @@ class JournalBearing:
                         f"imbalance {rnorm:.3g} of the load, eps {np.hypot(*q) / c:.4f}) at "
                         f"S = {s_num:.4g}; validated for S in {VALIDATED_SOMMERFELD}")
                 it += 1
-                kmat, _ = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
+                kmat, _ = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega, tilt=tl)
                 step = np.linalg.solve(kmat, r)  # J = dF/dq = -K, dq = -J^-1 r = K^-1 r
                 alpha = 1.0
                 for _ in range(30):
                     trial = q + alpha * step
-                    if np.hypot(*trial) / c < MAX_EQUILIBRIUM_ECCENTRICITY:
+                    if self._eps_max(trial, tl) < MAX_EQUILIBRIUM_ECCENTRICITY:
                         try:
                             sol_t, r_t = imbalance(trial)
                         except ContactError:
@@ -457,11 +667,46 @@ class JournalBearing:
         except ConvergenceError as exc:
             raise EquilibriumError(
                 f"equilibrium at S = {s_num:.4g} failed: {exc}") from exc
-        kmat, cmat = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
-        post = film_outputs(prob, sol.pressure, q, omega)
-        return self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post, True, it,
-                                     sol.iterations, rnorm, sol.pressure, sol.max_pressure,
-                                     sol.min_film_thickness)
+        return q, sol, it, rnorm
+
+    def _thermal_equilibrium(self, w_vec, omega, q, s_num, max_iterations, tilt):
+        """Fixed point: Newton at the current viscosity field, temperature, relaxed update."""
+        ts = self.thermal
+        prob = self.problem
+        mdl = self.thermal_model
+        t_prev = None
+        change = math.inf
+        newton_total = 0
+        for k in range(1, mdl.max_iterations + 1):
+            q, sol, it, rnorm = self._newton(w_vec, omega, q, s_num, max_iterations, tilt)
+            newton_total += it
+            tsol = ts.temperature(sol.pressure, q[0], q[1], omega, tilt)
+            if t_prev is not None:
+                change = float(np.max(np.abs(tsol.temperature - t_prev)))
+            t_prev = tsol.temperature
+            tsol.iterations = k
+            tsol.residual = change
+            if change <= mdl.tolerance:
+                return q, sol, newton_total, rnorm, tsol
+            prob.set_viscosity(ts.relax(prob.viscosity, ts.target_viscosity(tsol)))
+        raise ConvergenceError(
+            f"{mdl.name} thermal iteration did not converge in {mdl.max_iterations} iterations "
+            f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K) at "
+            f"speed {omega:g} rad/s; lower the relaxation or raise max_iterations",
+            iterations=mdl.max_iterations, residual=change)
+
+    def _tilt_coefficients(self, sol, q, omega, tilt):
+        """4x4 stiffness and damping over (x, y, tilt_x, tilt_y), generalised forces
+        (Fx, Fy, My, -Mx)."""
+        d, _, _ = self.problem.perturbations(sol, q[0], q[1], 0.0, 0.0, omega,
+                                             tilt=(float(tilt[0]), float(tilt[1])), n_pert=8)
+        # d[k, :] = d(Fx, Fy, Mx, My)/dq_k, q = x, y, vx, vy, tx, ty, vtx, vty
+        gen = np.stack([d[:, 0], d[:, 1], d[:, 3], -d[:, 2]], axis=1)  # (8, 4): dQ_i/dq_k
+        pos = [0, 1, 4, 5]
+        vel = [2, 3, 6, 7]
+        k4 = -gen[pos, :].T
+        c4 = -gen[vel, :].T
+        return k4, c4
 
     def _short_equilibrium(self, w_vec, omega, s_num) -> OperatingPoint:
         q = self._short_guess(w_vec, omega)
@@ -538,15 +783,16 @@ def short_pressure_field(problem: ReynoldsProblem, x, y, speed) -> np.ndarray:
 
 
 def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
-                 cavitated_shear: str = "striated") -> dict[str, float]:
-    """Friction power [W] and side leakage [m^3/s] from a pressure field (aligned journal).
+                 cavitated_shear: str = "striated", tilt=(0.0, 0.0)) -> dict[str, float]:
+    """Friction power [W] and side leakage [m^3/s] from a pressure field.
 
     Shear on the journal ``tau = mu Omega R / h * fill + h / (2R) dp/dtheta``. With
     ``cavitated_shear='striated'`` (default, physical) the film in the cavitated zone fills the
     fraction ``h_r / h`` of the gap (Couette flow continuity from the rupture line); with
     ``'full'`` the gap is taken as full everywhere, the assumption behind Raimondi & Boyd's
     friction variable (their table is reproduced that way: tests/validation). Side flow:
-    Poiseuille flux through both end rows, ``sum (h^3 / 12 mu) dp/dz R dtheta``.
+    Poiseuille flux through both end rows, ``sum (h^3 / 12 mu) dp/dz R dtheta``. ``tilt``:
+    journal slopes (dx/dz, dy/dz) [rad] of a misaligned journal.
     """
     check_choice("cavitated_shear", cavitated_shear, ("striated", "full"))
     g = problem.geometry
@@ -556,6 +802,9 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     dth = 2.0 * math.pi / m
     dz = g.length / (n - 1)
     h = g.radial_clearance - q[0] * np.cos(th) - q[1] * np.sin(th) + problem.extra_thickness
+    if tilt[0] != 0.0 or tilt[1] != 0.0:
+        z = problem.z[None, :]
+        h = h - tilt[0] * z * np.cos(th) - tilt[1] * z * np.sin(th)
     mu = problem.viscosity
     p = pressure
     cav = (p <= g.cavitation_pressure + 1e-12 * max(float(np.max(np.abs(p))), 1.0))
