@@ -207,7 +207,8 @@ n_bootstrap = 100
 
 @pytest.mark.parametrize("edit, key, match", [
     (("[design]", "[dezign]"), "dezign", "unknown section"),
-    (('name = "ishigami"', 'name = "rotor"'), "model.name", "name must be one of 'ishigami'"),
+    (('name = "ishigami"', 'name = "turbine"'), "model.name",
+     "name must be one of 'ishigami', 'sobol_g', 'short_bearing'.*got 'turbine'"),
     (('[parameters.x1]', '[parameters.x1]\npath = "x9"'), "parameters.x1.path",
      "path must reach numbers of the 'ishigami' model config, got 'x9'; allowed: a, b, x1"),
     (('samples = 100', 'samples = 6'), "design.samples",
