@@ -57,6 +57,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=200)
     parser.add_argument("--cost-ms", type=float, default=20.0)
+    parser.add_argument("--rotor", type=int, default=0, metavar="N",
+                        help="also time N samples of the 'rotor' campaign model (paper-004 "
+                             "rig, short and finite bearings) and extrapolate to 1000")
     args = parser.parse_args()
     n = args.samples
     inputs = {"x": np.linspace(0.0, 1.0, n)}
@@ -101,6 +104,34 @@ def main() -> None:
         t = _time(lambda c=c: run_campaign(c, progress=False))
         print(f"short-bearing closed-form campaign, 1000 MC samples, {workers} worker(s): "
               f"{t:.2f} s (incl. statistics and the netCDF write)")
+    if args.rotor:
+        _bench_rotor(args.rotor)
+
+
+def _bench_rotor(n: int) -> None:
+    """Linear threshold of the paper-004 rig: N samples of clearance and viscosity."""
+    from uqrotor.campaign import load_campaign, run_campaign
+
+    for film in ("short", "finite"):
+        camp = {
+            "campaign": {"seed": 5, "output": f"/tmp/uqrotor_bench_rotor_{film}.nc",
+                         "chunk_size": max(1, n // 4)},
+            "model": {"name": "rotor", "config": {"bearing_model": film}},
+            "parameters": {
+                "clearance": {"path": "bearings.*.radial_clearance", "distribution": "uniform",
+                              "low": 80e-6, "high": 100e-6},
+                "viscosity": {"path": "bearings.*.viscosity", "distribution": "uniform",
+                              "low": 0.018, "high": 0.022}},
+            "design": {"method": "mc", "samples": n},
+            "statistics": {"deterministic": False},
+        }
+        times = {}
+        for workers in (1, 2):
+            c = load_campaign(camp, workers=workers)
+            times[workers] = _time(lambda c=c: run_campaign(c, progress=False))
+        print(f"rotor model ({film} bearings), {n} samples: 1 worker {times[1]:.1f} s, "
+              f"2 workers {times[2]:.1f} s ({times[1] / times[2]:.2f}x); 1000 samples "
+              f"-> ~{1000 / n * times[2]:.0f} s with 2 workers")
 
 
 if __name__ == "__main__":
