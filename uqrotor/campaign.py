@@ -773,10 +773,11 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
     model at the nominal parameters), ``convergence_mean``, ``convergence_std``,
     ``convergence_mean_halfwidth`` (``qoi, n_runs``; the first N successful samples in
     design order, 95 % normal half-width ``1.96 std / sqrt(N)``); with ``[pce]``: ``pce_mean``,
-    ``pce_std``, ``pce_loo_error``, ``pce_order``, ``pce_terms`` and ``sensitivity_first``,
-    ``sensitivity_total`` (``qoi, parameter``) from the coefficients; with a ``saltelli``
-    design the sensitivity variables come from SALib with ``_ci_low``/``_ci_high``; with a
-    ``morris`` design ``morris_mu_star``, ``morris_sigma``, ``morris_mu_star_ci``.
+    ``pce_std``, ``pce_loo_error``, ``pce_quantile_value``, ``pce_order``, ``pce_terms`` and
+    ``sensitivity_first``, ``sensitivity_total`` (``qoi, parameter``) from the coefficients;
+    with a ``saltelli`` design the sensitivity variables come from SALib with
+    ``_ci_low``/``_ci_high``; with a ``morris`` design ``morris_mu_star``, ``morris_sigma``,
+    ``morris_mu_star_ci``.
     Quadrature designs use the quadrature weights for ``mean``/``std``.
     """
     qois = _scalar_qois(ds)
@@ -854,6 +855,10 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
     if campaign.pce is not None and d:
         pce_qois = campaign.pce["qois"] or qois
         pm, ps, ploo = (np.full(len(qois), np.nan) for _ in range(3))
+        pq = np.full((len(qois), probs.size), np.nan)
+        # surrogate sampling stream: a key of length 2, never a sample's (i,)
+        prng = np.random.default_rng(np.random.SeedSequence(campaign.seed,
+                                                            spawn_key=(2**32 - 1, 1)))
         porder, pterms = np.full(len(qois), -1), np.zeros(len(qois), dtype=np.int64)
         x = np.stack([ds[f"input_{n}"].values for n in names])
         for k, q in enumerate(qois):
@@ -873,10 +878,13 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
                 continue
             pm[k], ps[k], ploo[k] = fit.mean, fit.std, fit.loo_error
             porder[k], pterms[k] = fit.order, fit.coefficients.size
+            pq[k] = fit.quantiles(probs, prng, n_samples=100_000)
             s1[k], st[k] = fit.sobol_first(), fit.sobol_total()
         out["pce_mean"] = var(("qoi",), pm, "PCE mean")
         out["pce_std"] = var(("qoi",), ps, "PCE standard deviation")
         out["pce_loo_error"] = var(("qoi",), ploo, "PCE relative leave-one-out error", "1")
+        out["pce_quantile_value"] = var(("qoi", "quantile"), pq,
+                                        "quantile of 1e5 PCE surrogate samples")
         out["pce_order"] = var(("qoi",), porder, "PCE degree (-1: no fit)", "1")
         out["pce_terms"] = var(("qoi",), pterms, "PCE retained terms", "1")
         out.attrs["pce_method"] = campaign.pce["method"]

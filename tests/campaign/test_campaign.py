@@ -344,3 +344,28 @@ def test_shipped_rotor_example_runs_end_to_end(tmp_path):
     from scipy.stats import spearmanr
 
     assert spearmanr(ds["input_clearance"].values, ds["threshold_speed"].values)[0] < -0.5
+
+
+def test_pce_quantiles_of_the_sommerfeld_number(tmp_path):
+    text = SHORT.replace('qois = ["sommerfeld_number", "eccentricity_ratio"]',
+                         'qois = ["sommerfeld_number"]')
+    ds = run_campaign(_write(tmp_path, text), progress=False)
+    # S = k mu / W; P(S <= s) for mu ~ U(a, b), W ~ U(p, q) by 1-D quadrature of
+    # P(mu <= s W / k) over W; the surrogate is exact to ~1e-6 and 1e5 draws give quantile
+    # errors ~0.3 % (5 % and 95 % levels), so 1 % is > 3 sigma.
+    from scipy import integrate, optimize
+
+    cfg = MODELS["short_bearing"].defaults
+    r, l, c = cfg["radius"], cfg["length"], cfg["clearance"]
+    k = 314.159 / (2 * PI) * l * 2 * r * (r / c) ** 2
+    a, b, p, q = 0.02, 0.04, 1500.0, 2500.0
+
+    def cdf(s):
+        def f(w):
+            return np.clip((s * w / k - a) / (b - a), 0, 1) / (q - p)
+        return integrate.quad(f, p, q)[0]
+
+    for prob, val in zip(ds["quantile"].values,
+                         ds["pce_quantile_value"].sel(qoi="sommerfeld_number").values):
+        exact = optimize.brentq(lambda s, prob=prob: cdf(s) - prob, 0.01, 10)
+        assert val == pytest.approx(exact, rel=0.01)
