@@ -50,6 +50,8 @@ STATS = ("dissipation", "heat_to_grooves", "heat_from_grooves", "heat_side", "he
          "heat_walls", "inlet_flow", "side_flow", "outlet_temperature", "sweeps", "change",
          "created_flow", "recirculated_flow", "groove_arrival_flow")
 STATS_SIZE = len(STATS)
+#: width of the full-film / striated-film blend, relative to max|p| (see film_fill)
+CAV_BLEND = 1e-3
 
 
 @njit(cache=True)
@@ -65,12 +67,18 @@ def _nodes_h(geo, state, dh, trig, h):
 
 
 @njit(cache=True)
-def film_fill(p, fixed, h, p_cav, cav_mode, fill):
-    """Fill fraction of the film (1 in the full film, ``h_r / h`` in a cavitated zone).
+def film_fill(p, fixed, h, p_cav, cav_mode, fill, blend):
+    """Striated-film fill ``h_r / h`` and full-film weight ``s`` of every node.
 
-    Same rule as ``film_outputs``: walk each row in the rotation sense from a full-film node;
-    ``h_r`` is the film at the last full-film node. End rows (Dirichlet in pressure) take the
-    fill of their neighbour row. Returns the number of cavitated nodes.
+    ``s = clip((p - p_cav) / (CAV_BLEND max|p|), 0, 1)``: 1 in the full film, 0 where the
+    film is cavitated, linear in between. ``fill`` is the fill fraction of the striated film:
+    walking each row in the rotation sense, ``h_r`` is the film at the last node with
+    ``s = 1`` and ``fill = min(h_r / h, 1)`` at nodes with ``s < 1`` (the rule of
+    ``film_outputs``). The film carries ``s`` times the full-film flow plus ``1 - s`` times the
+    striated flow; the blend makes the energy equation continuous in the pressure, so the
+    fixed-point iteration does not cycle when the free boundary moves by a cell. Fixed
+    (Dirichlet) nodes are full; end rows take the values of their neighbour row. Returns the
+    number of nodes with ``s < 1``.
     """
     m, n = p.shape
     scale = 1.0
@@ -79,19 +87,21 @@ def film_fill(p, fixed, h, p_cav, cav_mode, fill):
             a = abs(p[i, j])
             if a > scale:
                 scale = a
-    thresh = p_cav + 1e-12 * scale
+    width = CAV_BLEND * scale
     ncav = 0
     for i in range(m):
         for j in range(n):
             fill[i, j] = 1.0
+            blend[i, j] = 1.0
     if cav_mode != 1:
         return 0
     for j in range(1, n - 1):
         start = -1
         anycav = False
         for i in range(m):
-            cav = (p[i, j] <= thresh) and fixed[i, j] == 0
-            if cav:
+            sv = 1.0 if fixed[i, j] else min(max((p[i, j] - p_cav) / width, 0.0), 1.0)
+            blend[i, j] = sv
+            if sv < 1.0:
                 anycav = True
             elif start < 0:
                 start = i
@@ -100,7 +110,7 @@ def film_fill(p, fixed, h, p_cav, cav_mode, fill):
         h_r = h[start, j]
         for k in range(1, m + 1):
             i = (start + k) % m
-            if (p[i, j] <= thresh) and fixed[i, j] == 0:
+            if blend[i, j] < 1.0:
                 f = h_r / h[i, j]
                 fill[i, j] = f if f < 1.0 else 1.0
                 ncav += 1
@@ -109,19 +119,22 @@ def film_fill(p, fixed, h, p_cav, cav_mode, fill):
     for i in range(m):
         fill[i, 0] = fill[i, 1]
         fill[i, n - 1] = fill[i, n - 2]
+        blend[i, 0] = blend[i, 1]
+        blend[i, n - 1] = blend[i, n - 2]
     return ncav
 
 
 @njit(cache=True)
 def energy_fluxes(p, fixed, group, mu, mfac, dh, geo, state, trig, cav_mode, fth, fz, fend, phi,
-                  fill, h):
+                  fill, blend, h):
     """Face fluxes [m^3/s], end-face outflows, nodal dissipation [W], fill and film [m].
 
     ``fth[i, j]``: flux through the east face of node (i, j) (towards i+1, periodic);
     ``fz[i, j]``: through the north face (towards j+1), ``j < n-1``; ``fend[i, 0/1]``: outflow
     through the bearing end at ``j = 0`` / ``n-1`` (negative: inflow from the ambient).
     Dissipation is zero at the Dirichlet nodes of ``group`` (>= 0: deep grooves and holes,
-    where the shear is negligible). Returns the total dissipation [W].
+    where the shear is negligible). ``fill``, ``blend``: see :func:`film_fill`. Returns the
+    total dissipation [W].
     """
     m, n = p.shape
     c, radius, length, p_cav = geo[0], geo[1], geo[2], geo[4]
@@ -130,7 +143,7 @@ def energy_fluxes(p, fixed, group, mu, mfac, dh, geo, state, trig, cav_mode, fth
     dz = length / (n - 1)
     u = omega * radius
     _nodes_h(geo, state, dh, trig, h)
-    film_fill(p, fixed, h, p_cav, cav_mode, fill)
+    film_fill(p, fixed, h, p_cav, cav_mode, fill, blend)
     r2dt2 = (radius * dtheta) ** 2
     dz2 = dz * dz
     for i in range(m):
@@ -141,10 +154,12 @@ def energy_fluxes(p, fixed, group, mu, mfac, dh, geo, state, trig, cav_mode, fth
             wj = 0.5 * dz if (j == 0 or j == n - 1) else dz
             h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - (x + tx * z) * cte - (y + ty * z) * ste
             iu = i if u >= 0.0 else ip
-            if fill[iu, j] < 1.0:
-                hc = fill[iu, j] * h[iu, j]
-                if hc > h_e:
-                    hc = h_e
+            sv = blend[iu, j]
+            if sv < 1.0:
+                hs = fill[iu, j] * h[iu, j]  # striated flow thickness
+                if hs > h_e:
+                    hs = h_e
+                hc = sv * h_e + (1.0 - sv) * hs
             else:
                 hc = h_e
             g = h_e * h_e * h_e * mfac[0, i, j] * r2dt2  # h^3 / (12 mu) at the face
@@ -176,7 +191,8 @@ def energy_fluxes(p, fixed, group, mu, mfac, dh, geo, state, trig, cav_mode, fth
             if group[i, j] >= 0:
                 phi[i, j] = 0.0
                 continue
-            phi[i, j] = area * (fill[i, j] * mu_ * u * u / hh
+            fd = blend[i, j] + (1.0 - blend[i, j]) * fill[i, j]
+            phi[i, j] = area * (fd * mu_ * u * u / hh
                                 + hh * hh * hh / (12.0 * mu_) * (dpt * dpt + dpz * dpz))
             total += phi[i, j]
         # end faces: the half cells' mass balance
@@ -209,7 +225,7 @@ def energy_solve(p, fixed, mu, mfac, dh, geo, state, trig, cav_mode, group, n_gr
     stats : float64[STATS_SIZE]
         Heat balance and flows (out), names in :data:`STATS`: powers [W] relative to the
         supply temperature, flows [m^3/s], outlet temperature [K], sweeps, last change [K].
-    work : (8, m, n) float64 scratch.
+    work : (9, m, n) float64 scratch.
 
     Returns
     -------
@@ -231,8 +247,9 @@ def energy_solve(p, fixed, mu, mfac, dh, geo, state, trig, cav_mode, group, n_gr
     diag = work[5]
     src = work[6]
     fend = np.zeros((m, 2))
+    blend = work[8]
     dis = energy_fluxes(p, fixed, group, mu, mfac, dh, geo, state, trig, cav_mode, fth, fz, fend,
-                        phi, fill, h)
+                        phi, fill, blend, h)
     u = state[8] * radius
     # conduction conductances between rows j and j+1 (north faces) [W/K]
     gc = work[7]

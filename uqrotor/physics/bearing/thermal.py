@@ -224,6 +224,9 @@ class ThermalSolution:
         walls| / dissipation.
     mixing_temperatures : ndarray
         Temperature of each groove / hole [K].
+    flipped_nodes : int
+        Nodes whose film state flipped between the last two iterations (see
+        :meth:`ThermalSolver.change`).
     """
 
     temperature: np.ndarray
@@ -238,6 +241,7 @@ class ThermalSolution:
     converged: bool = True
     heat_balance: dict = field(default_factory=dict)
     mixing_temperatures: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    flipped_nodes: int = 0
 
 
 def _groups(boundary, n_axial):
@@ -293,7 +297,7 @@ class ThermalSolver:
         self.supply_viscosity = lubricant.viscosity(t_s)
         self.group, self.n_groups = _groups(problem.boundary, problem.grid.n_axial)
         m, n = problem.grid.shape
-        self._work = np.empty((8, m, n))
+        self._work = np.empty((9, m, n))
         self._temp = np.full((m, n), t_s)
         self._tmix = np.full(max(self.n_groups, 1), t_s)
         mdl = self.model
@@ -324,6 +328,32 @@ class ThermalSolver:
             raise InvalidInputError(
                 f"{exc} (film temperature of the {self.model.name} model, supply "
                 f"{self.supply_temperature:g} K)") from None
+
+    def film_state(self, pressure) -> np.ndarray:
+        """Boolean field: True where the film is cavitated (same rule as ``film_outputs``)."""
+        prob = self.problem
+        if prob.cavitation != "reynolds":
+            return np.zeros(pressure.shape, dtype=bool)
+        p_cav = prob.geometry.cavitation_pressure
+        scale = max(float(np.max(np.abs(pressure))), 1.0)
+        cav = pressure <= p_cav + ke.CAV_BLEND * scale
+        cav &= ~prob.boundary.fixed.astype(bool)
+        return cav
+
+    def change(self, temperature, previous, cavitated, previous_cavitated):
+        """Largest temperature change [K] between two iterations (all nodes), and the number
+        of nodes whose film state (full / cavitated) changed between them (information: the
+        free boundary still moving).
+
+        The energy kernel blends full and striated film over a thin pressure band
+        (:func:`uqrotor.kernels.energy.film_fill`), so the temperature is continuous in the
+        pressure; with the sharp switch the film reformation node jumped by ~10 K when the
+        free boundary moved by one cell and the iteration cycled.
+        """
+        if previous is None:
+            return math.inf, 0
+        n_flip = int(np.count_nonzero(cavitated != previous_cavitated))
+        return float(np.max(np.abs(temperature - previous))), n_flip
 
     def relax(self, mu_old, mu_target):
         """Under-relaxed viscosity ``exp((1 - r) ln mu_old + r ln mu_target)``."""
@@ -388,7 +418,7 @@ class ThermalSolver:
         fend = np.zeros((m, 2))
         dis = ke.energy_fluxes(pressure, prob.boundary.fixed, self.group, prob.viscosity,
                                prob._mfac, prob.extra_thickness, prob.geo, state, prob.trig,
-                               cav_mode, w[0], w[1], fend, w[2], w[3], w[4])
+                               cav_mode, w[0], w[1], fend, w[2], w[3], w[8], w[4])
         fth = w[0]
         group = self.group
         if self.n_groups > 0:
@@ -458,16 +488,17 @@ class ThermalSolver:
         if not self.model.active:
             sol = prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt)
             return sol, self.isothermal_solution(sol.pressure, x, y, speed, tilt)
-        t_prev = None
+        t_prev = cav_prev = None
         mdl = self.model
         for it in range(1, mdl.max_iterations + 1):
             sol = prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt)
             tsol = self.temperature(sol.pressure, x, y, speed, tilt)
-            change = (math.inf if t_prev is None
-                      else float(np.max(np.abs(tsol.temperature - t_prev))))
-            t_prev = tsol.temperature
+            cav = self.film_state(sol.pressure)
+            change, n_flip = self.change(tsol.temperature, t_prev, cav, cav_prev)
+            t_prev, cav_prev = tsol.temperature, cav
             tsol.iterations = it
             tsol.residual = change
+            tsol.flipped_nodes = n_flip
             if change <= mdl.tolerance:
                 return sol, tsol
             prob.set_viscosity(self.relax(prob.viscosity, self.target_viscosity(tsol)))
