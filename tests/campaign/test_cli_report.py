@@ -44,3 +44,44 @@ def test_errors_exit_2_with_one_line(args, code, message, capsys, tmp_path, monk
     assert rc == code
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def _short(tmp_path, name, low, high):
+    text = f"""
+[campaign]
+seed = 1
+output = "{name}.nc"
+[model]
+name = "short_bearing"
+[parameters.viscosity]
+distribution = "uniform"
+low = {low}
+high = {high}
+[design]
+method = "lhs"
+samples = 40
+[statistics]
+deterministic = false
+"""
+    p = tmp_path / f"{name}.toml"
+    p.write_text(text)
+    assert main(["campaign", "run", str(p), "--no-progress"]) == 0
+    return tmp_path / f"{name}.nc"
+
+
+def test_compare_two_campaigns(tmp_path, capsys):
+    thin = _short(tmp_path, "thin", 0.02, 0.03)
+    thick = _short(tmp_path, "thick", 0.04, 0.05)
+    capsys.readouterr()
+    rc = main(["campaign", "compare", str(thin), str(thick), "--qoi", "eccentricity_ratio",
+               "--labels", "thin", "thick", "--out", str(tmp_path / "cmp.md")])
+    out = capsys.readouterr().out
+    assert rc == 0
+    # the viscosity ranges do not overlap and eccentricity falls monotonically with
+    # viscosity (Sommerfeld number up): every thick-oil run is below every thin-oil run
+    assert "Cliff's delta -1.000" in out and "(large)" in out
+    md = (tmp_path / "cmp.md").read_text()
+    assert "## eccentricity_ratio" in md
+    assert (tmp_path / "cmp_figures" / "eccentricity_ratio_comparison.png").stat().st_size > 5000
+    assert main(["campaign", "compare", str(thin), str(thick), "--qoi", "nope"]) == 2
+    assert "--qoi must name scalar QoIs of both files" in capsys.readouterr().err

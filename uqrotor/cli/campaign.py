@@ -22,6 +22,15 @@ examples:
   uqrotor campaign run data/campaigns/short_bearing_mc.toml --workers 2 --out sb.nc
   uqrotor campaign run big.toml --scheduler tcp://10.0.0.5:8786 --resume
   uqrotor campaign report sb.nc --out sb_report.md
+  uqrotor campaign compare deterministic.nc k1_random.nc --qoi onset_speed --out onset.md
+"""
+
+COMPARE_HELP = """\
+Compare the distributions of QoIs between two campaign files (A the reference, B e.g. the
+same rig with k-1 random loads): mean and median shift of B against A with bootstrap
+confidence intervals, the Hodges-Lehmann shift, Cliff's delta (effect size in [-1, 1]) with
+its interval, and Mann-Whitney / Kolmogorov-Smirnov p-values. Failed samples are dropped.
+With --out, a markdown report with overlaid histograms and CDFs is written.
 """
 
 RUN_HELP = """\
@@ -67,6 +76,19 @@ def register(subparsers) -> None:
     rep.add_argument("--out", default=None, metavar="report.md|.html",
                      help="report file (default: <F>_report.md next to F.nc)")
     rep.set_defaults(func=report)
+    cmp_ = sub.add_parser("compare", help="compare QoI distributions of two campaign files",
+                          description=COMPARE_HELP,
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+    cmp_.add_argument("reference", metavar="A.nc", help="reference campaign file")
+    cmp_.add_argument("other", metavar="B.nc", help="campaign file compared against A")
+    cmp_.add_argument("--qoi", nargs="+", default=None, metavar="NAME",
+                      help="QoIs to compare (default: every scalar QoI both files have)")
+    cmp_.add_argument("--confidence", type=float, default=0.95, help="interval level")
+    cmp_.add_argument("--labels", nargs=2, default=("A", "B"), metavar=("LA", "LB"),
+                      help="names of the two ensembles in the output")
+    cmp_.add_argument("--out", default=None, metavar="compare.md",
+                      help="also write a markdown report with figures")
+    cmp_.set_defaults(func=compare)
 
 
 def _positive_int(text: str) -> int:
@@ -119,4 +141,66 @@ def report(args) -> int:
     out = args.out or str(Path(args.results).with_suffix("")) + "_report.md"
     path = write_campaign_report(ds, out)
     print(f"report: {path}", file=sys.stdout)
+    return 0
+
+
+def compare(args) -> int:
+    """``campaign compare``: effect sizes of B against A for each QoI."""
+    import numpy as np
+
+    from uqrotor.errors import InvalidInputError
+    from uqrotor.storage.netcdf import open_results
+    from uqrotor.storage.schema import validate_dataset
+    from uqrotor.uq.statistics import compare_ensembles
+
+    a, b = open_results(args.reference), open_results(args.other)
+    for ds in (a, b):
+        validate_dataset(ds, "campaign")
+
+    def scalars(ds):
+        return [str(n) for n, v in ds.data_vars.items() if v.dims == ("sample",)
+                and not str(n).startswith("input_") and n not in ("status", "message")
+                and np.issubdtype(v.dtype, np.floating)]
+
+    common = [q for q in scalars(a) if q in scalars(b)]
+    qois = args.qoi or common
+    for q in qois:
+        if q not in common:
+            raise InvalidInputError(f"--qoi must name scalar QoIs of both files "
+                                    f"({', '.join(common)}), got {q!r}")
+    la, lb = args.labels
+    lines = [f"# {lb} against {la}", "",
+             f"{la}: `{args.reference}` ({a.sizes['sample']} samples); {lb}: `{args.other}` "
+             f"({b.sizes['sample']} samples). Effects are {lb} minus {la}; intervals at "
+             f"{100 * args.confidence:g} % (bootstrap). Cliff's delta is P({lb} > {la}) - "
+             f"P({lb} < {la}): |d| < 0.147 negligible, < 0.33 small, < 0.474 medium, else "
+             "large.", ""]
+    figs = []
+    for q in qois:
+        ya = np.where(a["status"].values == 0, a[q].values, np.nan)
+        yb = np.where(b["status"].values == 0, b[q].values, np.nan)
+        r = compare_ensembles(ya, yb, confidence=args.confidence)
+        units = str(a[q].attrs.get("units", ""))
+        text = r.summary(q, units)
+        print(text)
+        lines += [f"## {q}", "", text, ""]
+        figs.append((q, ya, yb, units))
+    if args.out is not None:
+        from pathlib import Path
+
+        from uqrotor.plotting.uq import plot_ensemble_comparison
+
+        out = Path(args.out)
+        if out.suffix != ".md":
+            raise InvalidInputError(f"--out must end in .md, got {args.out!r}")
+        figdir = out.with_name(out.stem + "_figures")
+        figdir.mkdir(parents=True, exist_ok=True)
+        for q, ya, yb, units in figs:
+            f = figdir / f"{q}_comparison.png"
+            plot_ensemble_comparison(ya, yb, f, labels=(la, lb), xlabel=f"{q} [{units}]",
+                                     title=f"{q}: {lb} against {la}")
+            k = lines.index(f"## {q}") + 4
+            lines.insert(k, f"![{q}]({f.relative_to(out.parent)})\n")
+        out.write_text("\n".join(lines), encoding="utf-8")
+        print(f"report: {out}")
     return 0

@@ -1,18 +1,20 @@
 """Figures of campaign datasets (``campaign/1``, :mod:`uqrotor.storage.schema` names only).
 
-=============================  ==============================================================
-function                       figure
-=============================  ==============================================================
-:func:`plot_distribution`      histogram of a QoI over the successful samples, with a kernel
-                               density estimate, the deterministic (nominal) value, the mean
-                               and the stored quantiles marked
-:func:`plot_sobol`             first and total Sobol indices per parameter as bars, with the
-                               confidence intervals when the dataset has them
-:func:`plot_convergence`       running mean +- 95 % half-width and running std against N
-=============================  ==============================================================
+=================================  ==========================================================
+function                           figure
+=================================  ==========================================================
+:func:`plot_distribution`          histogram of a QoI over the successful samples, with a
+                                   kernel density estimate, the deterministic (nominal)
+                                   value, the mean and the stored quantiles marked
+:func:`plot_sobol`                 first and total Sobol indices per parameter as bars, with
+                                   the confidence intervals when the dataset has them
+:func:`plot_convergence`           running mean +- 95 % half-width and running std against N
+:func:`plot_ensemble_comparison`   two ensembles of one QoI: histograms and empirical CDFs
+:func:`write_campaign_report`      markdown / HTML report with all of the above
+=================================  ==========================================================
 
-Each function takes the dataset and a QoI name, returns the ``matplotlib.figure.Figure`` and
-writes it to ``path`` (PNG/PDF/SVG by extension) when given (then the Agg backend is used).
+The plot functions return the ``matplotlib.figure.Figure`` and write it to ``path``
+(PNG/PDF/SVG by extension) when given (then the Agg backend is used).
 """
 
 from __future__ import annotations
@@ -22,7 +24,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-__all__ = ["plot_distribution", "plot_sobol", "plot_convergence", "write_campaign_report"]
+__all__ = ["plot_distribution", "plot_sobol", "plot_convergence", "plot_ensemble_comparison",
+           "write_campaign_report"]
 
 
 def _plt(path):
@@ -361,3 +364,27 @@ def write_campaign_report(ds: xr.Dataset, path) -> Path:
     text = (_markdown if path.suffix == ".md" else _html)(blocks, path.parent)
     path.write_text(text, encoding="utf-8")
     return path
+
+
+def plot_ensemble_comparison(a: np.ndarray, b: np.ndarray, path=None, *, labels=("A", "B"),
+                             xlabel: str = "", title: str = ""):
+    """Overlaid histograms and empirical CDFs of two ensembles of one QoI."""
+    plt = _plt(path)
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
+    bins = np.histogram_bin_edges(np.concatenate([a, b]), bins="auto")
+    for k, (v, lab) in enumerate(zip((a, b), labels)):
+        axes[0].hist(v, bins=bins, density=True, alpha=0.45, color=f"C{k}",
+                     label=f"{lab} (n={v.size})")
+        axes[0].axvline(np.median(v), color=f"C{k}", ls="--", lw=1.2)
+        axes[1].step(np.sort(v), np.arange(1, v.size + 1) / v.size, where="post",
+                     color=f"C{k}", label=lab)
+    axes[0].set(xlabel=xlabel, ylabel="probability density")
+    axes[1].set(xlabel=xlabel, ylabel="cumulative probability")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return _finish(fig, path)

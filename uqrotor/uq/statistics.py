@@ -83,7 +83,7 @@ class EnsembleComparison:
 
     def summary(self, name: str = "quantity", units: str = "") -> str:
         """One paragraph for a report."""
-        u = f" {units}" if units else ""
+        u = f" {units}" if units and units != "1" else ""
         lo, hi = self.mean_difference_ci
         dlo, dhi = self.cliffs_delta_ci
         return (f"{name}: mean {self.mean_a:.4g}{u} (n={self.n_a}) -> {self.mean_b:.4g}{u} "
