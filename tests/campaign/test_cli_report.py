@@ -85,3 +85,9 @@ def test_compare_two_campaigns(tmp_path, capsys):
     assert (tmp_path / "cmp_figures" / "eccentricity_ratio_comparison.png").stat().st_size > 5000
     assert main(["campaign", "compare", str(thin), str(thick), "--qoi", "nope"]) == 2
     assert "--qoi must name scalar QoIs of both files" in capsys.readouterr().err
+
+
+def test_report_refuses_an_unfinished_chunk_folder(tmp_path, capsys):
+    (tmp_path / "x.nc.chunks").mkdir()
+    assert main(["campaign", "report", str(tmp_path / "x.nc.chunks")]) == 2
+    assert "unfinished run" in capsys.readouterr().err

@@ -136,6 +136,12 @@ def report(args) -> int:
     from uqrotor.storage.netcdf import open_results
     from uqrotor.storage.schema import validate_dataset
 
+    if Path(args.results).is_dir():
+        from uqrotor.errors import InvalidInputError
+
+        raise InvalidInputError(f"results must be a finished campaign file, got the chunk "
+                                f"folder {args.results!r} of an unfinished run (finish it with "
+                                "'uqrotor campaign run CONFIG --resume')")
     ds = open_results(args.results)
     validate_dataset(ds, "campaign")
     out = args.out or str(Path(args.results).with_suffix("")) + "_report.md"

@@ -270,6 +270,11 @@ def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
                            "from PCE coefficients; the PCE's leave-one-out error above "
                            "measures their quality (below 1e-2 is good)."))
             b.append(("table", (head, rows)))
+            if "[correlation]" in a.get("config_text", ""):
+                b.append(("p", "The inputs are correlated (Gaussian copula): these indices "
+                               "refer to the decorrelated (Rosenblatt-transformed) inputs in "
+                               "declaration order, so the first parameter also carries the "
+                               "share it has in common with the later ones."))
             f3 = figdir / f"{figprefix}{q}_sobol.png"
             plot_sobol(ds, q, f3)
             b.append(("img", (f"Sobol indices of {q}", f3)))
