@@ -98,16 +98,22 @@ def rig_transient_model(rig: Rig, *, k1: bool = False, k1_percent: float = 20.0,
 
 
 def default_time_step(model, max_speed: float, integrator: str = "rk4") -> float:
-    """Fixed step, s: ``min(T_rev / 100, 1.5 / omega_max)`` for RK4 (explicit stability on
-    the stiffest structural mode, ``omega_max dt < 2.8`` with margin for the film modes);
-    ``T_rev / 100`` capped at 1e-4 s for HHT (implicit, accuracy-limited)."""
+    """Fixed step, s. RK4: ``min(T_rev / 100, 1.5 / rho)`` with ``rho`` the spectral radius
+    of the structural first-order matrix ``[[0, I], [-M^-1 K, -M^-1 (C + Omega G)]]`` at
+    ``max_speed`` (explicit stability: ``|lambda| dt < 2.8`` on both axes, the margin covers
+    the film modes; stiffness-proportional damping ``beta K`` puts ``beta omega_max^2`` on
+    the real axis). HHT: ``T_rev / 100`` capped at 1e-4 s (implicit, accuracy-limited)."""
     w = max(float(max_speed), 1.0)
     dt = min(2.0 * math.pi / w / 100.0, 1e-4)
     if integrator == "rk4":
-        lam = np.linalg.eigvals(model.mass_inverse @ model.stiffness)
-        wmax = float(np.sqrt(np.max(np.abs(lam))))
-        if wmax > 0.0:
-            dt = min(dt, 1.5 / wmax)
+        n = model.n_dof
+        a = np.zeros((2 * n, 2 * n))
+        a[:n, n:] = np.eye(n)
+        a[n:, :n] = -model.mass_inverse @ model.stiffness
+        a[n:, n:] = -model.mass_inverse @ (model.damping + w * model.gyroscopic)
+        rho = float(np.max(np.abs(np.linalg.eigvals(a))))
+        if rho > 0.0:
+            dt = min(dt, 1.5 / rho)
     return dt
 
 
@@ -155,7 +161,8 @@ def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = Non
                  seed: int | None = None, integrator: str = "rk4", hht_alpha: float = -0.05,
                  output_step: float = 1e-4, segments: int | None = None,
                  progress: Callable[[float], None] | None = None,
-                 rng: np.random.Generator | None = None) -> SimulationOutcome:
+                 rng: np.random.Generator | None = None,
+                 contact_ratio: float = 0.98) -> SimulationOutcome:
     """Nonlinear transient of a rig: constant speed or a linear ramp, from equilibrium.
 
     Parameters
@@ -189,6 +196,8 @@ def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = Non
     rng : numpy.random.Generator, optional
         Generator of the k-1 draws (a campaign's per-sample generator); default
         ``default_rng(SeedSequence(seed))``.
+    contact_ratio : float
+        Eccentricity ratio that ends the run as contact (status 2), (0, 1].
 
     Returns
     -------
@@ -226,7 +235,8 @@ def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = Non
         res = simulate_transient(model, profile, n_k * dt, dt, initial_state=state, rng=rng,
                                  save_every=save_every, integrator=integrator,
                                  hht_alpha=hht_alpha if integrator == "hht" else 0.0,
-                                 seed_entropy=entropy if k1 else None)
+                                 seed_entropy=entropy if k1 else None,
+                                 contact_ratio=contact_ratio)
         ds = res.to_dataset(rig.config_text)
         ds = ds.assign_coords(time=ds["time"].values + t0)
         parts.append(ds)
