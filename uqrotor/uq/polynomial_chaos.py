@@ -109,6 +109,9 @@ def evaluate_basis(germ: chaospy.Distribution, multi_indices: np.ndarray, germ_s
         ``(P, d)`` integer multi-indices.
     germ_samples : numpy.ndarray
         ``(d, n)`` points in germ space.
+    cache : dict, optional
+        Reused between calls to keep chaospy's univariate expansions (see
+        ``_univariate_values``).
     """
     d = len(germ)
     z = np.asarray(germ_samples, dtype=float).reshape(d, -1)
