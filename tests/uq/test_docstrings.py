@@ -1,4 +1,4 @@
-"""Docstrings of the public functions of the UQ layer name exactly their parameters."""
+"""Public functions with a numpydoc Parameters section list exactly their arguments."""
 
 from __future__ import annotations
 
@@ -32,14 +32,12 @@ def _functions():
         m = importlib.import_module(mod)
         for name in getattr(m, "__all__", []):
             obj = getattr(m, name)
-            if inspect.isfunction(obj) and obj.__doc__:
+            if inspect.isfunction(obj) and _documented("\n" + (inspect.getdoc(obj) or "")):
                 yield f"{mod}.{name}", obj
 
 
 @pytest.mark.parametrize("qualname, fn", list(_functions()), ids=lambda v: str(v))
 def test_parameters_section_matches_signature(qualname, fn):
-    documented = _documented(inspect.getdoc(fn) and "\n" + inspect.getdoc(fn))
-    if documented is None:
-        pytest.skip("no Parameters section (one-line docstring)")
+    documented = _documented("\n" + inspect.getdoc(fn))
     signature = [p for p in inspect.signature(fn).parameters if p not in ("self", "cls")]
     assert documented == signature, qualname
