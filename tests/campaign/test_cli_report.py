@@ -91,3 +91,83 @@ def test_report_refuses_an_unfinished_chunk_folder(tmp_path, capsys):
     (tmp_path / "x.nc.chunks").mkdir()
     assert main(["campaign", "report", str(tmp_path / "x.nc.chunks")]) == 2
     assert "unfinished run" in capsys.readouterr().err
+
+
+_SLOW_CHILD = """
+import sys, time
+from uqrotor.campaign import IshigamiModel, MODELS, register_model
+from uqrotor.cli.main import main
+
+class Slow(IshigamiModel):
+    def evaluate(self, overrides, rng):
+        time.sleep(0.03)
+        return super().evaluate(overrides, rng)
+
+register_model("slow_ishigami", Slow, defaults=MODELS["ishigami"].defaults)
+sys.exit(main(["campaign", "run", sys.argv[1], "--no-progress"] + sys.argv[2:]))
+"""
+
+_SLOW_CONFIG = """
+[campaign]
+seed = 9
+output = "slow.nc"
+chunk_size = 8
+[model]
+name = "slow_ishigami"
+[parameters.x1]
+distribution = "uniform"
+low = -3.0
+high = 3.0
+[parameters.x2]
+distribution = "uniform"
+low = -3.0
+high = 3.0
+[design]
+method = "sobol"
+samples = 64
+[statistics]
+deterministic = false
+"""
+
+
+@pytest.mark.slow
+def test_cli_resume_after_sigkill_equals_an_uninterrupted_run(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import numpy as np
+
+    from uqrotor.storage.netcdf import ChunkStore, open_results
+
+    cfg = tmp_path / "slow.toml"
+    cfg.write_text(_SLOW_CONFIG)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    store = ChunkStore(tmp_path / "slow.nc.chunks")
+    proc = subprocess.Popen([sys.executable, "-c", _SLOW_CHILD, str(cfg)], cwd=tmp_path,
+                            env=env)
+    try:
+        deadline = time.monotonic() + 60
+        while len(store.completed_chunks()) < 3 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    done = len(store.completed_chunks())
+    assert 3 <= done < 8 and not (tmp_path / "slow.nc").exists()
+    rc = subprocess.run([sys.executable, "-c", _SLOW_CHILD, str(cfg), "--resume"],
+                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert rc.returncode == 0, rc.stderr
+    resumed = open_results(tmp_path / "slow.nc")
+    rc = subprocess.run([sys.executable, "-c", _SLOW_CHILD, str(cfg), "--out",
+                         str(tmp_path / "fresh.nc")], cwd=tmp_path, env=env,
+                        capture_output=True, text=True, timeout=120)
+    assert rc.returncode == 0, rc.stderr
+    fresh = open_results(tmp_path / "fresh.nc")
+    for name in fresh.data_vars:
+        np.testing.assert_array_equal(resumed[name].values, fresh[name].values, err_msg=name)
+    assert not store.directory.exists()  # checkpoint removed after the final write
