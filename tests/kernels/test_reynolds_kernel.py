@@ -182,3 +182,22 @@ def test_odd_circumferential_count_converges_to_the_same_field():
     p_ref = np.zeros(a.shape[0])
     p_ref[free] = spla.spsolve(a[free][:, free].tocsc(), b[free])
     assert np.max(np.abs(sol.pressure.ravel() - p_ref)) < 1e-7 * np.max(np.abs(p_ref))
+
+
+def test_tilt_perturbations_converge_and_match_finite_differences():
+    """Tilt perturbation fields are antisymmetric in z (no net force): the stopping rule must
+    still terminate, and the moment derivatives must match central differences."""
+    prob = full_problem(Grid(48, 13), tol=1e-9)
+    x, y = 10e-6, -40e-6
+    sol = prob.solve(x, y, 0, 0, OMEGA, warm_start=False)
+    derivs, its, _ = prob.perturbations(sol, x, y, 0, 0, OMEGA, n_pert=8)
+    assert np.all(its < prob.max_iterations)
+    h = 1e-6  # rad; L/2 * h = 25 nm = 3e-4 c
+    mp = prob.solve(x, y, 0, 0, OMEGA, tilt=(h, 0.0), warm_start=False).moment
+    mm = prob.solve(x, y, 0, 0, OMEGA, tilt=(-h, 0.0), warm_start=False).moment
+    fd = (mp - mm) / (2 * h)
+    np.testing.assert_allclose(derivs[4, 2:], fd, rtol=2e-3, atol=2e-3 * np.max(np.abs(fd)))
+    # an aligned journal: tilting it gives a moment but (by symmetry) no net force; compare
+    # with the force a parallel shift of the bearing edge (L/2 * tilt) would give
+    scale = np.max(np.abs(derivs[0, :2])) * 0.5 * prob.geometry.length
+    assert np.max(np.abs(derivs[4, :2])) < 1e-6 * scale

@@ -376,18 +376,21 @@ def _sweep(pc, cc, c, project, p_cav, omega_sor, jh):
 
 @njit(cache=True)
 def _force_sums(pc, trig):
-    """Unscaled force sums of the split field (for the stopping rule only)."""
+    """Unscaled force sums of the split field, and ``sum |p|`` (for the stopping rule only)."""
     m = pc.shape[1]
     sx = 0.0
     sy = 0.0
+    sabs = 0.0
     for i in range(m):
         r = 0.0
         for c in range(2):
             for kk in range(pc.shape[2]):
-                r += pc[c, i, kk]
+                v = pc[c, i, kk]
+                r += v
+                sabs += abs(v)
         sx += r * trig[0, i]
         sy += r * trig[1, i]
-    return sx, sy
+    return sx, sy, sabs
 
 
 @njit(cache=True)
@@ -426,12 +429,15 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
         d_old = dmax
         amplify = 1.0 / (1.0 - rho)
         if dmax * amplify <= tol * pmax:
-            fx, fy = _force_sums(pc, trig)
-            fmag = math.sqrt(fx * fx + fy * fy)
+            fx, fy, sabs = _force_sums(pc, trig)
+            # the force scale must not vanish for fields with no net force (tilt perturbations
+            # are antisymmetric in z): floor it at a tenth of sum |p| (a hydrodynamic film
+            # carries 0.3-0.6 of it as net force, so the floor is inactive there)
+            fscale = max(math.sqrt(fx * fx + fy * fy), 0.1 * sabs)
             dfm = math.sqrt((fx - fx_old) ** 2 + (fy - fy_old) ** 2)
             fx_old = fx
             fy_old = fy
-            if dfm * amplify <= tol * fmag or pmax == 0.0:
+            if dfm * amplify <= tol * fscale or pmax == 0.0:
                 status = STATUS_CONVERGED
                 break
     _unsplit(pc, p, jh)
