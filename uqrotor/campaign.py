@@ -78,7 +78,8 @@ from uqrotor.errors import ConfigError, ContactError, ConvergenceError, InvalidI
 from uqrotor.storage.netcdf import ChunkStore, write_dataset
 from uqrotor.storage.provenance import provenance_attrs
 from uqrotor.storage.schema import validate_dataset
-from uqrotor.uq.benchmark_functions import SOBOL_G_A, ishigami, sobol_g
+from uqrotor.uq.benchmark_functions import SOBOL_G_A, IshigamiModel, SobolGModel
+from uqrotor.uq.config_paths import apply_overrides, get_path, is_number, numeric_paths
 from uqrotor.uq.designs import DESIGN_METHODS, Design, create_design
 from uqrotor.uq.parameters import ParameterSpace, parse_parameter_space
 from uqrotor.uq.polynomial_chaos import PCE_METHODS, basis_size, fit_pce
@@ -90,88 +91,6 @@ __all__ = ["MODELS", "ModelEntry", "Campaign", "register_model", "load_campaign"
            "ShortBearingModel", "IshigamiModel", "SobolGModel"]
 
 GRAVITY = 9.80665  # m/s^2, standard gravity (same constant as physics.bearing.coefficients)
-
-
-# ---------------------------------------------------------------------------------------------
-# dotted paths into a model config
-# ---------------------------------------------------------------------------------------------
-def _split(path: str) -> list[str]:
-    return [p for p in str(path).split(".") if p != ""]
-
-
-def _children(node: Any) -> list[tuple[Any, Any]]:
-    if isinstance(node, Mapping):
-        return list(node.items())
-    if isinstance(node, list):
-        return list(enumerate(node))
-    return []
-
-
-def _resolve(node: Any, parts: list[str]) -> list[Any]:
-    """Every value a path reaches (``*`` matches every child); [] if it reaches nothing."""
-    if not parts:
-        return [node]
-    head, rest = parts[0], parts[1:]
-    if head == "*":
-        return [v for _, c in _children(node) for v in _resolve(c, rest)]
-    if isinstance(node, Mapping) and head in node:
-        return _resolve(node[head], rest)
-    if isinstance(node, list) and head.isdigit() and int(head) < len(node):
-        return _resolve(node[int(head)], rest)
-    return []
-
-
-def get_path(config: Mapping[str, Any], path: str) -> list[Any]:
-    """Values a dotted path (``"bearings.*.radial_clearance"``, ``"disks.0.mass"``) reaches."""
-    return _resolve(config, _split(path))
-
-
-def _assign(node: Any, parts: list[str], value: float) -> None:
-    head, rest = parts[0], parts[1:]
-    if head == "*":
-        keys = [k for k, _ in _children(node)]
-    elif isinstance(node, list):
-        keys = [int(head)]
-    else:
-        keys = [head]
-    for k in keys:
-        if rest:
-            _assign(node[k], rest, value)
-        else:
-            node[k] = value
-
-
-def apply_overrides(config: Mapping[str, Any], overrides: Mapping[str, float]) -> dict:
-    """A deep copy of ``config`` with each dotted ``path`` set to its value.
-
-    Raises
-    ------
-    InvalidInputError
-        A path that reaches no numeric value of ``config``.
-    """
-    out = copy.deepcopy(dict(config))
-    for path, value in overrides.items():
-        found = get_path(out, path)
-        if not found or not all(_is_number(v) for v in found):
-            raise InvalidInputError(f"parameter path must reach numbers of the model config, "
-                                    f"got {path!r}")
-        _assign(out, _split(path), float(value))
-    return out
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
-
-
-def _numeric_paths(node: Any, prefix: str = "") -> list[str]:
-    out = []
-    for k, child in _children(node):
-        p = f"{prefix}.{k}" if prefix else str(k)
-        if _is_number(child):
-            out.append(p)
-        else:
-            out += _numeric_paths(child, p)
-    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -260,35 +179,6 @@ def register_model(name: str, factory: Callable[[dict], Any], *, defaults: Mappi
                                 f"got {name!r}")
     MODELS[name] = ModelEntry(factory, copy.deepcopy(dict(defaults)), frozenset(positive),
                               description)
-
-
-class IshigamiModel:
-    """Ishigami function; config ``a``, ``b`` and the inputs ``x1``, ``x2``, ``x3``."""
-
-    outputs = {"y": OutputSpec("1", "Ishigami function")}
-
-    def __init__(self, config: dict):
-        self.config = config
-
-    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
-        """Return ``{"y": f(x1, x2, x3)}``."""
-        c = apply_overrides(self.config, overrides)
-        return {"y": float(ishigami(c["x1"], c["x2"], c["x3"], c["a"], c["b"]))}
-
-
-class SobolGModel:
-    """Sobol' G function; config ``a`` (list) and inputs ``x1..x<d>`` (d = len(a) <= 8)."""
-
-    outputs = {"y": OutputSpec("1", "Sobol' G function")}
-
-    def __init__(self, config: dict):
-        self.config = config
-
-    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
-        """Return ``{"y": g(x)}``."""
-        c = apply_overrides(self.config, overrides)
-        a = list(c["a"])
-        return {"y": float(sobol_g(np.array([c[f"x{i + 1}"] for i in range(len(a))]), a))}
 
 
 def _short_bearing_dimensionless(eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -605,7 +495,7 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     seed = _get_int(camp, "seed", 0, 0, file, "campaign")
     chunk_size = _get_int(camp, "chunk_size", 64, 1, file, "campaign")
     timeout = camp.get("sample_timeout")
-    if timeout is not None and not (_is_number(timeout) and timeout > 0):
+    if timeout is not None and not (is_number(timeout) and timeout > 0):
         raise _err(f"sample_timeout must be a number > 0 s, got {timeout!r}", file,
                    "campaign.sample_timeout")
     n_workers = workers if workers is not None else camp.get("workers", 1)
@@ -645,10 +535,10 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         space = parse_parameter_space(cfg["parameters"], cfg.get("correlation"))
     except ConfigError as exc:
         raise ConfigError(str(exc), file=file) from None
-    allowed_paths = _numeric_paths(model_config)
+    allowed_paths = numeric_paths(model_config)
     for p in space.parameters:
         found = get_path(model_config, p.path)
-        if not found or not all(_is_number(v) for v in found):
+        if not found or not all(is_number(v) for v in found):
             shown = ", ".join(allowed_paths[:20]) + (", ..." if len(allowed_paths) > 20 else "")
             raise _err(f"path must reach numbers of the {model_name!r} model config, got "
                        f"{p.path!r}; allowed: {shown}", file, f"parameters.{p.name}.path")
@@ -683,7 +573,7 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     stats = cfg.get("statistics", {})
     qs = stats.get("quantiles", [0.05, 0.5, 0.95])
     if (not isinstance(qs, list) or not qs
-            or not all(_is_number(q) and 0.0 < q < 1.0 for q in qs)):
+            or not all(is_number(q) and 0.0 < q < 1.0 for q in qs)):
         raise _err(f"quantiles must be a list of numbers in (0, 1), got {qs!r}", file,
                    "statistics.quantiles")
     conv = _get_int(stats, "convergence_points", 12, 2, file, "statistics")
@@ -711,7 +601,7 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
             pce["order"] = _get_int({"order": pce["order"]}, "order", None, 0, file, "pce")
         elif pce["order"] is not None:
             pce["order"] = _get_int(t, "order", None, 1, file, "pce")
-        if not (_is_number(pce["q_norm"]) and 0 < pce["q_norm"] <= 1):
+        if not (is_number(pce["q_norm"]) and 0 < pce["q_norm"] <= 1):
             raise _err(f"q_norm must be a number in (0, 1], got {pce['q_norm']!r}", file,
                        "pce.q_norm")
         if pce["selection"] not in (None, "loo", "cv"):
@@ -737,7 +627,7 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     if sens:
         nb = _get_int(sens, "n_bootstrap", 200, 2, file, "sensitivity")
         cl = sens.get("confidence", 0.95)
-        if not (_is_number(cl) and 0 < cl < 1):
+        if not (is_number(cl) and 0 < cl < 1):
             raise _err(f"confidence must be a number in (0, 1), got {cl!r}", file,
                        "sensitivity.confidence")
         sens = {"n_bootstrap": nb, "confidence": float(cl)}

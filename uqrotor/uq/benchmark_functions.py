@@ -9,15 +9,21 @@ function              inputs, closed forms
                       ``V_i = 1 / (3 (1 + a_i)^2)`` (Saltelli & Sobol' 1995)
 ====================  ======================================================================
 
-They are plain NumPy (vectorised over the last axis) and are the ``"ishigami"`` and
-``"sobol_g"`` models of :mod:`uqrotor.campaign`.
+They are plain NumPy (vectorised over the last axis); :class:`IshigamiModel` and
+:class:`SobolGModel` wrap them as the ``"ishigami"`` and ``"sobol_g"`` campaign models.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
-__all__ = ["ishigami", "ishigami_indices", "sobol_g", "sobol_g_indices", "SOBOL_G_A"]
+from uqrotor.uq.config_paths import apply_overrides
+from uqrotor.uq.runner import OutputSpec
+
+__all__ = ["ishigami", "ishigami_indices", "sobol_g", "sobol_g_indices", "SOBOL_G_A",
+           "IshigamiModel", "SobolGModel"]
 
 #: coefficients of the 6-input Sobol' G function used in the studies (interactions included)
 SOBOL_G_A = (0.0, 0.5, 3.0, 9.0, 99.0, 99.0)
@@ -53,3 +59,32 @@ def sobol_g_indices(a=SOBOL_G_A) -> dict[str, np.ndarray | float]:
     v = float(np.prod(1 + vi) - 1)
     total = np.array([vi[i] * np.prod(np.delete(1 + vi, i)) for i in range(a.size)]) / v
     return {"mean": 1.0, "variance": v, "first": vi / v, "total": total}
+
+
+class IshigamiModel:
+    """Ishigami function; config ``a``, ``b`` and the inputs ``x1``, ``x2``, ``x3``."""
+
+    outputs = {"y": OutputSpec("1", "Ishigami function")}
+
+    def __init__(self, config: dict):
+        self.config = config
+
+    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
+        """Return ``{"y": f(x1, x2, x3)}``."""
+        c = apply_overrides(self.config, overrides)
+        return {"y": float(ishigami(c["x1"], c["x2"], c["x3"], c["a"], c["b"]))}
+
+
+class SobolGModel:
+    """Sobol' G function; config ``a`` (list) and inputs ``x1..x<d>`` (d = len(a) <= 8)."""
+
+    outputs = {"y": OutputSpec("1", "Sobol' G function")}
+
+    def __init__(self, config: dict):
+        self.config = config
+
+    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
+        """Return ``{"y": g(x)}``."""
+        c = apply_overrides(self.config, overrides)
+        a = list(c["a"])
+        return {"y": float(sobol_g(np.array([c[f"x{i + 1}"] for i in range(len(a))]), a))}
