@@ -10,6 +10,7 @@ import pytest
 
 MODULES = ["uqrotor.uq.parameters", "uqrotor.uq.designs", "uqrotor.uq.polynomial_chaos",
            "uqrotor.uq.sensitivity", "uqrotor.uq.runner", "uqrotor.uq.statistics",
+           "uqrotor.uq.config_paths",
            "uqrotor.storage.netcdf", "uqrotor.storage.provenance", "uqrotor.storage.schema",
            "uqrotor.campaign", "uqrotor.plotting.uq"]
 

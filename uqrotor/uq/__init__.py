@@ -14,7 +14,8 @@ module                                  job (in the order a campaign uses them)
 :mod:`uqrotor.uq.sensitivity`           Saltelli/Jansen Sobol' (SALib, bootstrap), Morris
 :mod:`uqrotor.uq.statistics`            two ensembles compared: mean/median shift with
                                         bootstrap CI, Hodges-Lehmann, Cliff's delta, U test
-:mod:`uqrotor.uq.benchmark_functions`   Ishigami and Sobol' G with exact indices
+:mod:`uqrotor.uq.benchmark_functions`   Ishigami and Sobol' G with exact indices (+ models)
+:mod:`uqrotor.uq.config_paths`          dotted paths (``bearings.*.viscosity``) into a config
 ======================================  =====================================================
 
 This package never imports :mod:`uqrotor.physics`; :mod:`uqrotor.campaign` is the glue.
