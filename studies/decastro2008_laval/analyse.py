@@ -21,6 +21,7 @@ import math
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -173,6 +174,7 @@ def main() -> None:
                 "threshold_bracket_kgm": [float(below), float(ours)],
                 "paper_threshold_kgm": paper}
             ax.axvspan(below, ours, color="g", alpha=0.2, label="ours: threshold bracket")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xlabel("unbalance m e (kg m)")
             ax.set_title(f"vertical rotor at {f:.0f} Hz (last 1.5 s of 3 s)")
             ax.legend(fontsize=7)

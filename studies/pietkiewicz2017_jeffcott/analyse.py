@@ -179,6 +179,16 @@ def main() -> None:
     fig.savefig(FIGURES / "orbits_spectra.png", dpi=110)
     plt.close(fig)
 
+    seeds = RESULTS / "onset_seeds.json"
+    if seeds.exists():
+        rows = json.loads(seeds.read_text())
+        on = np.array([r["onset_speed_rpm"] for r in rows], dtype=float)
+        wh = np.array([r["whip_onset_speed_rpm"] for r in rows], dtype=float)
+        out["k1_seed_spread"] = {"runs": rows, "onset_rpm_min_mean_max": [
+            float(np.nanmin(on)), float(np.nanmean(on)), float(np.nanmax(on))],
+            "whip_onset_rpm_min_mean_max": [float(np.nanmin(wh)), float(np.nanmean(wh)),
+                                            float(np.nanmax(wh))]}
+
     (HERE / "results.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(json.dumps(out, indent=2, default=float))
 

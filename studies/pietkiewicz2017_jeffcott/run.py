@@ -10,6 +10,7 @@ Runs (``results/*.nc``, not committed: regenerate with this script):
 * ``runup_short_det.nc`` / ``runup_short_k1.nc``: run-up 1000 -> 7000 rpm in 12 s (50 rad/s^2)
   with the closed-form short bearing (numba RK4, ~15 s each), deterministic unbalance force
   vs the k-1 randomised one (+-U[0, 20] % every step, seed 2017);
+* ``onset_seeds.json``: onset of the same k-1 run-up for seeds 2017...2022 (``--seeds``);
 * ``runup_finite_k1.nc`` (``--finite``): the same k-1 run-up with the finite-length
   Reynolds bearings (Python RK4, warm-started SOR every stage) over 4000 -> 6500 rpm in 5 s
   (~4 min).
@@ -20,6 +21,7 @@ Runs (``results/*.nc``, not committed: regenerate with this script):
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import time
 from pathlib import Path
@@ -72,16 +74,40 @@ def run_runup(label: str, rig, *, k1: bool, start: float, stop: float, duration:
     _save(ds, f"runup_{label}.nc")
 
 
+def run_seed_spread(rig, n: int, duration: float) -> None:
+    """Onset of the k-1 run-up over ``n`` seeds (one realisation is one draw): how much of
+    the deterministic/random difference is the particular sequence."""
+    from uqrotor.rotor_model import onset_summary, rigid_support_frequency
+
+    f_n = rigid_support_frequency(rig)
+    rows = []
+    for seed in range(SEED, SEED + n):
+        out = simulate_rig(rig, speed_start=1000 * RPM, speed_stop=7000 * RPM,
+                           duration=duration, k1=True, seed=seed, output_step=2e-4)
+        s, _ = onset_summary(out.dataset, "bearing1", natural_frequency=f_n,
+                             window_duration=0.2)
+        rows.append({"seed": seed, **{k: s[k] for k in ("onset_speed_rpm", "classification",
+                                                         "whirl_onset_speed_rpm",
+                                                         "whip_onset_speed_rpm")}})
+        print(f"  seed {seed}: {rows[-1]}")
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "onset_seeds.json").write_text(json.dumps(rows, indent=1))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--finite", action="store_true", help="also the finite-length run-up")
     ap.add_argument("--quick", action="store_true", help="4 s short-bearing ramps (smoke test)")
+    ap.add_argument("--seeds", type=int, default=6, help="k-1 realisations for the onset "
+                    "spread (short bearings, ~15 s each; 0 skips)")
     args = ap.parse_args()
     run_linear()
     short = with_bearing_model(load_rig(RIG), "short")
     duration = 4.0 if args.quick else 12.0
     run_runup("short_det", short, k1=False, start=1000, stop=7000, duration=duration)
     run_runup("short_k1", short, k1=True, start=1000, stop=7000, duration=duration)
+    if args.seeds:
+        run_seed_spread(short, args.seeds, duration)
     if args.finite:
         run_runup("finite_k1", load_rig(RIG), k1=True, start=4000, stop=6500, duration=5.0)
 
