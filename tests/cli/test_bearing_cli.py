@@ -123,3 +123,85 @@ def test_installed_entry_point_help():
     res = subprocess.run([sys.executable, "-m", "uqrotor.cli.main", "bearing", "--help"],
                          capture_output=True, text=True, check=True)
     assert "eccentricity_ratio" in res.stdout and "SI units" in res.stdout
+
+
+THERMAL_KEYS = ("max_temperature_C", "outlet_temperature_C", "power_loss_W", "side_flow_m3_s",
+                "effective_viscosity_Pa_s", "thermal_iterations")
+
+
+def test_thermal_json_matches_the_api(capsys):
+    """--thermal thd with the paper-004 oil (--viscosity-beta): the JSON thermal fields are
+    the API's operating point (same solver, same defaults: equal to round-off)."""
+    from uqrotor.physics.bearing.lubricant import user_oil
+
+    code, out, err = run_cli(capsys, BASE + ["--speed-rpm", "4000", "--layout",
+                                             "two-axial-groove", "--thermal", "thd",
+                                             "--viscosity-beta", "0.03",
+                                             "--supply-temperature", "40", "--json"])
+    assert code == 0, err
+    row = json.loads(out)
+    for key in THERMAL_KEYS:
+        assert row[key] is not None, key
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                           layout="two-axial-groove")
+    op = JournalBearing(geom, lubricant=user_oil(0.02, beta=0.03), thermal="thd",
+                        supply_temperature=313.15).equilibrium(1373.0, 4000 * math.pi / 30)
+    assert row["max_temperature_C"] == pytest.approx(op.max_temperature - 273.15, abs=1e-9)
+    assert row["eccentricity_ratio"] == pytest.approx(op.eccentricity_ratio, rel=1e-12)
+    assert row["thermal_iterations"] == op.thermal_iterations
+    assert 40.0 < row["outlet_temperature_C"] < row["max_temperature_C"]
+    assert "moment_N_m" not in row
+
+
+def test_lubricant_tilt_and_table(capsys):
+    code, out, err = run_cli(capsys, ["bearing", "--diameter", "0.1", "--length", "0.05",
+                                      "--clearance", "90e-6", "--lubricant", "ISO-VG-46",
+                                      "--thermal", "effective", "--load", "1373",
+                                      "--speed-rpm", "3000", "--tilt-rad", "0", "-1e-3",
+                                      "--json"])
+    assert code == 0, err
+    row = json.loads(out)
+    assert row["tilt_rad"] == [0.0, -0.001] and len(row["moment_N_m"]) == 2
+    assert row["moment_N_m"][0] < 0  # Mx < 0 opposes a negative dy/dz (restoring)
+    code, out, err = run_cli(capsys, BASE + ["--speed-rpm", "2000", "--thermal", "thd",
+                                             "--viscosity-beta", "0.03"])
+    assert code == 0, err
+    assert "thermal model thd" in out and "T_max" in out
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--thermal", "bogus"], ["--thermal", "bogus", "thd"]),
+    (["--viscosity-beta", "-1"], ["--viscosity-beta", "-1", ">= 0"]),
+    (["--tilt-rad", "0"], ["--tilt-rad", "2 arguments"]),
+])
+def test_bad_thermal_options_exit_2_with_one_line(capsys, extra, words):
+    with pytest.raises(SystemExit) as info:
+        main(BASE + ["--speed-rpm", "3000"] + extra)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err
+
+
+NO_OIL = ["bearing", "--diameter", "0.1", "--length", "0.05", "--clearance", "90e-6",
+          "--load", "1373", "--speed-rpm", "3000"]
+
+
+@pytest.mark.parametrize("args, words", [
+    (BASE + ["--speed-rpm", "3000", "--thermal", "thd"],
+     ["--thermal thd", "--lubricant", "--viscosity-beta"]),
+    (NO_OIL + ["--lubricant", "VG5"], ["--lubricant", "VG5", "ISO-VG-32, ISO-VG-46"]),
+    (NO_OIL + ["--lubricant", "ISO-VG-32", "--supply-temperature", "-50"],
+     ["--supply-temperature", "-50 C", "pour point", "-30 C"]),
+    (BASE + ["--speed-rpm", "3000", "--lubricant", "ISO-VG-32"],
+     ["--viscosity", "--lubricant", "exclude"]),
+    (BASE + ["--speed-rpm", "3000", "--tilt-rad", "0", "0.01"],
+     ["--tilt-rad", "0.01", "< c / (L/2) = 0.0036 rad"]),
+])
+def test_bad_thermal_values_exit_2_with_one_line(capsys, args, words):
+    code, _, err = run_cli(capsys, args)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1
+    for w in words:
+        assert w in err

@@ -10,11 +10,13 @@ import sys
 
 import numpy as np
 
-from uqrotor.cli.options import nonnegative_float, positive_float
+from uqrotor.cli.options import finite_float, nonnegative_float, positive_float
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.bearing.config import bearing_from_config, read_toml
 from uqrotor.physics.bearing.geometry import LAYOUTS
 from uqrotor.physics.bearing.journal_bearing import MODELS, threshold_crossing
+from uqrotor.physics.bearing.lubricant import CATALOGUE, KELVIN
+from uqrotor.physics.bearing.thermal import THERMAL_MODELS
 
 HELP = """\
 Static equilibrium of a journal bearing under a static load at one or more speeds, with the
@@ -30,19 +32,31 @@ sommerfeld_number (mu N L D (R/c)^2 / W, N in rev/s), min_film_thickness_m, max_
 friction_power_W, side_flow_m3_s, stiffness_N_per_m and damping_N_s_per_m (2x2, global frame:
 x horizontal, y up, rotation from x to y; K = -dF/dq), dimensionless (Lund's frame: x along the
 load; K c/W, B c Omega/W), whirl_frequency_ratio, threshold_speed_rpm (for a journal mass W/g;
-null = stable at all speeds), converged, iterations, residual.
+null = stable at all speeds), converged, iterations, residual; max_temperature_C,
+outlet_temperature_C, power_loss_W, effective_viscosity_Pa_s, thermal_iterations (null when
+isothermal) and, with --tilt-rad, tilt_rad and moment_N_m (film moment Mx, My on the journal).
+
+Thermal models (--thermal): isothermal (default), effective (one film temperature from the
+global heat balance), thd (2-D energy equation, adiabatic walls). The oil: --lubricant NAME
+(catalogue, Walther law through the data sheet) or --viscosity with --viscosity-beta (an
+exponential law through the viscosity at the supply temperature; rho 860, cp 2000, k 0.13).
 
 examples:
   uqrotor bearing --diameter 0.1 --length 0.05 --clearance 90e-6 --viscosity 0.02 \\
       --load 1373 --speed-rpm 1000 3000 7000 --layout two-axial-groove
   uqrotor bearing --config data/bearings/pietkiewicz2017_two_groove.toml --figure bearing.png
+  uqrotor bearing --diameter 0.1 --length 0.05 --clearance 90e-6 --viscosity 0.02 \
+      --viscosity-beta 0.03 --thermal thd --supply-temperature 40 --load 1373 \
+      --speed-rpm 1000 4000 --layout two-axial-groove
 """
 
 # CLI option for each BearingGeometry / JournalBearing argument (for error messages)
 OPTION_NAMES = {"diameter": "--diameter", "length": "--length",
                 "radial_clearance": "--clearance", "viscosity": "--viscosity",
                 "groove_width_deg": "--groove-width-deg", "layout": "--layout",
-                "model": "--model", "grid": "--grid", "load": "--load", "speed": "--speed-rpm"}
+                "model": "--model", "grid": "--grid", "load": "--load", "speed": "--speed-rpm",
+                "thermal": "--thermal", "lubricant": "--lubricant", "beta": "--viscosity-beta",
+                "supply_temperature": "--supply-temperature", "tilt": "--tilt-rad"}
 
 
 def grid_text(text: str) -> str:
@@ -70,11 +84,25 @@ def register(subparsers) -> None:
                    help="axial groove width [deg] (two-axial-groove; default 20)")
     g.add_argument("--supply-pressure", type=nonnegative_float, metavar="PA",
                    help="groove/hole supply pressure [Pa gauge] (default 0)")
+    t = p.add_argument_group("oil and thermal model")
+    t.add_argument("--thermal", choices=THERMAL_MODELS,
+                   help="thermal model (default isothermal)")
+    t.add_argument("--lubricant", metavar="NAME",
+                   help=f"catalogue oil instead of --viscosity: {', '.join(CATALOGUE)}")
+    t.add_argument("--supply-temperature", type=finite_float, metavar="C",
+                   help="oil supply temperature [deg C] (default 40)")
+    t.add_argument("--viscosity-beta", type=nonnegative_float, metavar="PER_K",
+                   help="viscosity-temperature coefficient beta [1/K]: mu = mu_s exp(-beta "
+                        "(T - T_s)) through --viscosity (or the lubricant) at the supply "
+                        "temperature")
     o = p.add_argument_group("operating point")
     o.add_argument("--load", type=positive_float, metavar="N",
                    help="static load on the journal [N], acting downward")
     o.add_argument("--speed-rpm", type=positive_float, nargs="+", metavar="RPM",
                    help="one or more spin speeds [rev/min]")
+    o.add_argument("--tilt-rad", type=finite_float, nargs=2, metavar=("AX", "AY"),
+                   help="prescribed journal tilt dx/dz, dy/dz [rad] (misalignment); "
+                        "|tilt| < c / (L/2)")
     n = p.add_argument_group("model and numerics")
     n.add_argument("--model", choices=MODELS,
                    help="finite: Reynolds by SOR (default); short: Ocvirk closed form")
@@ -85,6 +113,9 @@ def register(subparsers) -> None:
     out.add_argument("--json", action="store_true", help="one JSON object per speed and line")
     out.add_argument("--figure", metavar="FILE.png",
                      help="write the journal locus and the coefficients against speed")
+    # argparse takes '-1e-3' for an option (its negative-number pattern has no exponent):
+    # widen the pattern of this subparser so --tilt-rad 0 -1e-3 works as written
+    p._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
     p.set_defaults(func=run)
 
 
@@ -143,16 +174,37 @@ def run(args) -> int:
             raise ConfigError("unknown table; allowed: bearing, operating", file=file,
                               key=sorted(unknown)[0])
     table = dict(config.get("bearing", {}))
+    if args.supply_temperature is not None and not args.supply_temperature > -KELVIN:
+        raise InvalidInputError(f"--supply-temperature must be > -273.15 C, got "
+                                f"{args.supply_temperature}")
+    if args.lubricant is not None and args.viscosity is not None:
+        raise InvalidInputError(f"--viscosity and --lubricant exclude each other (the "
+                                f"lubricant sets the viscosity), got --viscosity "
+                                f"{args.viscosity} and --lubricant {args.lubricant}")
+    thermal = args.thermal if args.thermal is not None else table.get("thermal")
+    if (thermal in ("effective", "thd") and args.lubricant is None
+            and "lubricant" not in table and args.viscosity_beta is None
+            and "viscosity_beta" not in table):
+        raise InvalidInputError(f"--thermal {thermal} needs an oil law: --lubricant NAME, or "
+                                "--viscosity with --viscosity-beta PER_K, got neither")
+    if args.lubricant is not None:
+        table.pop("viscosity", None)
+    if args.viscosity is not None:
+        table.pop("lubricant", None)
     overrides = {"diameter": args.diameter, "length": args.length,
                  "radial_clearance": args.clearance, "viscosity": args.viscosity,
                  "layout": args.layout, "groove_width_deg": args.groove_width_deg,
                  "supply_pressure": args.supply_pressure, "model": args.model,
-                 "grid": args.grid}
-    missing = [OPTION_NAMES[k] for k in ("diameter", "length", "radial_clearance", "viscosity")
-               if overrides[k] is None and k not in table]
+                 "grid": args.grid, "thermal": args.thermal, "lubricant": args.lubricant,
+                 "supply_temperature_C": args.supply_temperature,
+                 "viscosity_beta": args.viscosity_beta}
+    needed = ["diameter", "length", "radial_clearance"]
+    if "lubricant" not in table and overrides["lubricant"] is None:
+        needed.append("viscosity")
+    missing = [OPTION_NAMES[k] for k in needed if overrides[k] is None and k not in table]
     if missing:
         raise InvalidInputError(f"{', '.join(missing)} required (or --config with a [bearing] "
-                                "table), got nothing")
+                                "table; --lubricant replaces --viscosity), got nothing")
     try:
         bearing = bearing_from_config(table, file=file, wrap_errors=file is not None,
                                       **overrides)
@@ -161,6 +213,17 @@ def run(args) -> int:
     except InvalidInputError as exc:
         raise InvalidInputError(_cli_message(exc)) from None
     load, speeds_rpm = _operating(args, config, file)
+    tilt = (0.0, 0.0)
+    if args.tilt_rad is not None:
+        g = bearing.geometry
+        limit = g.radial_clearance / (0.5 * g.length)
+        mag = math.hypot(*args.tilt_rad)
+        if not mag < limit:
+            raise InvalidInputError(
+                f"--tilt-rad must have magnitude < c / (L/2) = {limit:.6g} rad (the journal "
+                f"ends would touch the bush), got {args.tilt_rad[0]:g} {args.tilt_rad[1]:g} "
+                f"(magnitude {mag:.6g})")
+        tilt = tuple(args.tilt_rad)
     points = []
     progress = None
     if not args.json and len(speeds_rpm) > 5:
@@ -169,7 +232,8 @@ def run(args) -> int:
                         disable=None)
     for rpm in speeds_rpm:
         guess = points[-1].position if points else None
-        op = bearing.equilibrium(load, rpm * 2 * math.pi / 60.0, initial_position=guess)
+        op = bearing.equilibrium(load, rpm * 2 * math.pi / 60.0, initial_position=guess,
+                                 tilt=tilt)
         points.append(op)
         if args.json:
             print(json.dumps(op.to_dict()), flush=True)
@@ -215,4 +279,20 @@ def format_table(bearing, load, points) -> str:
     elif len(points) > 1:
         lines.append("Lund threshold (rigid rotor, journal mass W/g) not crossed in this speed "
                      "range")
+    if bearing.thermal_model.active or any(np.any(op.tilt != 0.0) for op in points):
+        lines.append(f"thermal model {bearing.thermal_model.name}"
+                     + (f", {bearing.lubricant.name}, supply "
+                        f"{bearing.supply_temperature - KELVIN:g} C"
+                        if bearing.lubricant is not None else ""))
+        lines.append("  speed   T_max   T_out   power    mu_eff    iter   moment Mx, My")
+        lines.append("  [rpm]    [C]     [C]     [W]    [mPa s]          [N m]")
+        for op in points:
+            act = op.thermal_iterations is not None
+            tmax = f"{op.max_temperature - KELVIN:7.1f}" if act else "      -"
+            tout = f"{op.outlet_temperature - KELVIN:7.1f}" if act else "      -"
+            mu = f"{op.effective_viscosity * 1e3:8.2f}" if act else "       -"
+            power = op.power_loss if act else op.friction_power
+            it = f"{op.thermal_iterations:5d}" if act else "    -"
+            lines.append(f"{op.speed_rpm:7.0f} {tmax} {tout} {power:7.1f} {mu}  {it}   "
+                         f"{op.moment[0]:8.3f} {op.moment[1]:8.3f}")
     return "\n".join(lines)

@@ -16,6 +16,14 @@ A ``[bearing]`` table (also used inside rotor rig files)::
     grid = "72x17"            # optional, default layout-aware
     cavitation = "reynolds"   # or "none"
     tolerance = 1e-5
+    thermal = "thd"           # or "isothermal" (default), "effective"
+    lubricant = "ISO-VG-32"   # catalogue oil (then no viscosity key), optional
+    supply_temperature_C = 40.0   # deg C (the unit is in the key), default 40
+    viscosity_beta = 0.03     # 1/K: exponential law through the supply viscosity, optional
+
+With ``viscosity`` and ``viscosity_beta`` (no ``lubricant``) the oil is
+``user_oil(viscosity, beta)`` (rho 860 kg/m^3, cp 2000 J/(kg K), k 0.13 W/(m K): the
+paper-004 oil) referenced at the supply temperature.
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ from typing import Any
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.bearing.geometry import BearingGeometry, SupplyHole
 from uqrotor.physics.bearing.journal_bearing import JournalBearing
+from uqrotor.physics.bearing.lubricant import KELVIN, get_lubricant, user_oil
 
 __all__ = ["BEARING_KEYS", "bearing_from_config", "read_toml"]
 
@@ -47,8 +56,12 @@ BEARING_KEYS = {
     "cavitation": "'reynolds' or 'none'",
     "tolerance": "relative SOR tolerance",
     "max_iterations": "SOR sweep limit",
+    "thermal": "'isothermal', 'effective' or 'thd'",
+    "lubricant": "catalogue oil name, e.g. 'ISO-VG-32'",
+    "supply_temperature_C": "oil supply temperature [deg C]",
+    "viscosity_beta": "viscosity-temperature coefficient [1/K]",
 }
-_REQUIRED = ("diameter", "length", "radial_clearance", "viscosity")
+_REQUIRED = ("diameter", "length", "radial_clearance")
 _GEOMETRY = ("diameter", "length", "radial_clearance", "layout", "groove_width_deg",
              "groove_angles_deg", "supply_pressure", "cavitation_pressure")
 
@@ -88,6 +101,12 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         if key not in data:
             raise ConfigError(f"missing ({BEARING_KEYS[key]})", file=file,
                               key=f"{prefix}.{key}")
+    if "viscosity" not in data and "lubricant" not in data:
+        raise ConfigError(f"missing ({BEARING_KEYS['viscosity']}, or a lubricant)", file=file,
+                          key=f"{prefix}.viscosity")
+    if "viscosity" in data and "lubricant" in data:
+        raise ConfigError("give viscosity or lubricant, not both", file=file,
+                          key=f"{prefix}.viscosity")
     key = prefix
     try:
         geo_args = {k: data[k] for k in _GEOMETRY if k in data}
@@ -103,11 +122,42 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         key = prefix
         geometry = BearingGeometry(supply_holes=tuple(holes), **geo_args)
         kwargs = {k: data[k] for k in ("model", "grid", "cavitation", "tolerance",
-                                       "max_iterations") if k in data}
-        return JournalBearing(geometry, data["viscosity"], **kwargs)
+                                       "max_iterations", "thermal") if k in data}
+        key = prefix
+        viscosity, lubricant = _oil(data)
+        if lubricant is not None:
+            kwargs["lubricant"] = lubricant
+            kwargs["supply_temperature"] = _supply_temperature(data)
+        return JournalBearing(geometry, viscosity, **kwargs)
     except ConfigError:
         raise
     except (InvalidInputError, TypeError) as exc:
         if not wrap_errors and isinstance(exc, InvalidInputError):
             raise
         raise ConfigError(str(exc), file=file, key=key) from None
+
+
+def _supply_temperature(data) -> float:
+    t_c = data.get("supply_temperature_C", 40.0)
+    try:
+        t = float(t_c)
+    except (TypeError, ValueError):
+        t = float("nan")
+    if not (t == t and t > -KELVIN and abs(t) < 1e4):
+        raise InvalidInputError(
+            f"supply_temperature_C must be a finite temperature > -273.15 C, got {t_c!r}")
+    return t + KELVIN
+
+
+def _oil(data):
+    """``(viscosity, lubricant)`` from the oil keys (exactly one of them is not None)."""
+    beta = data.get("viscosity_beta")
+    if "lubricant" in data:
+        oil = get_lubricant(data["lubricant"])
+        if beta is not None:
+            oil = oil.with_beta(beta, _supply_temperature(data))
+        return None, oil
+    if beta is not None:
+        return None, user_oil(data["viscosity"], beta=beta,
+                              reference_temperature=_supply_temperature(data))
+    return data["viscosity"], None
