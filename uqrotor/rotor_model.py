@@ -271,22 +271,29 @@ def linear_threshold(rig: Rig, speeds, n_modes: int = 4):
 
 def onset_summary(ds: xr.Dataset, location=None, natural_frequency: float | None = None,
                   window_duration: float | None = None) -> tuple[dict, Any]:
-    """``onset_speed_rpm``, ``classification`` (whirl / whip / none), whirl and whip onsets
-    and the sub-synchronous frequency ratio at the onset, from a ``transient/1`` run; and
-    the :class:`~uqrotor.analysis.onset.InstabilityOnset` itself."""
+    """``onset_speed_rpm``, ``classification`` (whirl / whip / none), whirl and whip onsets,
+    the sub-synchronous frequency ratio at the onset and ``instability_end_speed_rpm`` (mean
+    speed of the last window of the first unstable run: on a run-down, where the
+    sub-synchronous motion dies out), from a ``transient/1`` run; and the
+    :class:`~uqrotor.analysis.onset.InstabilityOnset` itself."""
     from uqrotor.analysis.onset import detect_onset_in_dataset
 
     o = detect_onset_in_dataset(ds, location, natural_frequency=natural_frequency,
                                 window_duration=window_duration)
-    ratio = float("nan")
+    ratio, end = float("nan"), float("nan")
     if o.detected:
-        i = int(np.argmin(np.abs(o.speed - o.onset_speed)))
+        i = int(np.argmin(np.abs(o.time - o.onset_time)))
         ratio = float(o.subsynchronous_ratio[i])
+        j = i
+        while j + 1 < o.unstable.size and o.unstable[j + 1]:
+            j += 1
+        end = float(o.speed[j] * 60.0 / (2.0 * math.pi))
     return {"onset_speed_rpm": float(o.onset_speed_rpm) if o.detected else float("nan"),
             "classification": o.classification if o.detected else "none",
             "whirl_onset_speed_rpm": float(o.whirl_onset_speed_rpm),
             "whip_onset_speed_rpm": float(o.whip_onset_speed_rpm),
-            "subsynchronous_ratio_at_onset": ratio}, o
+            "subsynchronous_ratio_at_onset": ratio,
+            "instability_end_speed_rpm": end}, o
 
 
 def rigid_support_frequency(rig: Rig) -> float:

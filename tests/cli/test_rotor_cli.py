@@ -85,14 +85,35 @@ def test_rundown_with_acceleration_sets_the_duration(capsys):
     assert data["classification"] == "none"
 
 
+def test_rundown_from_whip_reports_where_the_instability_ends(capsys):
+    """Paper 002 Laval rig (short bearings, horizontal): from the whip at 50 Hz (linear
+    threshold 42.7 Hz) down to 30 Hz in 2 s, HHT at 5e-5 s (the Rayleigh beta K term limits
+    RK4 to ~2e-6 s here). The whip is locked near the 22.3 Hz natural frequency and, as in the
+    study (studies/decastro2008_laval), survives below the linear threshold on the way down
+    (hysteresis) before dying out above 25 Hz."""
+    rig = ROOT / "data" / "rigs" / "decastro2008_laval.toml"
+    rc = main(["rotor", str(rig), "--analysis", "runup", "--speed-start-rpm", "3000",
+               "--speed-stop-rpm", "1800", "--duration", "2", "--integrator", "hht",
+               "--time-step", "5e-5", "--window", "0.5", "--no-progress", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0 and data["status"] == 0
+    assert data["classification"] == "whip"
+    assert data["natural_frequency_hz"] == pytest.approx(22.3, rel=0.01)
+    thr = data["linear_threshold_speed_rpm"]
+    assert 2400 < thr < 2700
+    assert 1800 <= data["instability_end_speed_rpm"] < thr
+
+
 def test_segmented_run_equals_one_run():
     """Segments continue from the exact state, speed and shaft angle: same arithmetic up to
     rounding of the restarted speed profile (1e-9 of the motion)."""
     rig = with_bearing_model(load_rig(JEFFCOTT), "short")
     kw = {"speed_start": 3000 * RPM, "speed_stop": 3600 * RPM, "duration": 0.06}
     one = simulate_rig(rig, segments=1, **kw).dataset
-    three = simulate_rig(rig, segments=3, **kw).dataset
+    done = []
+    three = simulate_rig(rig, segments=3, progress=done.append, **kw).dataset
     assert three.attrs["segments"] == 3
+    assert len(done) == 3 and done[-1] == 1.0 and np.all(np.diff(done) > 0)
     np.testing.assert_allclose(three["time"], one["time"], rtol=0, atol=1e-12)
     q1, q3 = one["displacement"].values, three["displacement"].values
     scale = np.max(np.abs(q1 - q1[0]))
