@@ -40,6 +40,7 @@ only through ``evaluate(params, rng)``) and the physics. A campaign config looks
     method = "lars"                 # least_squares, lars, omp, quadrature
     max_order = 8                   # (order = p for least_squares / quadrature)
     qois = ["eccentricity_ratio"]   # default: every scalar QoI
+    convergence = false             # true: also refit on the first N runs (indices vs N)
 
 Every check runs in :func:`load_campaign` before any sample: unknown sections, keys or
 parameter paths, distribution parameters out of range (including supports that reach a
@@ -300,7 +301,7 @@ _SECTIONS = {
     "correlation": {"parameters", "matrix"},
     "design": {"method", "samples", "order", "rule", "morris_levels"},
     "statistics": {"quantiles", "convergence_points", "deterministic"},
-    "pce": {"method", "order", "max_order", "q_norm", "qois", "selection"},
+    "pce": {"method", "order", "max_order", "q_norm", "qois", "selection", "convergence"},
     "sensitivity": {"n_bootstrap", "confidence"},
 }
 
@@ -596,7 +597,10 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         pce = {"method": pm, "q_norm": t.get("q_norm", 1.0), "selection": t.get("selection"),
                "max_order": _get_int(t, "max_order", 8, 1, file, "pce"),
                "order": t.get("order", design.order if quad else None),
-               "qois": t.get("qois")}
+               "qois": t.get("qois"), "convergence": t.get("convergence", False)}
+        if not isinstance(pce["convergence"], bool):
+            raise _err(f"convergence must be true or false, got {pce['convergence']!r}", file,
+                       "pce.convergence")
         if pm in ("least_squares", "quadrature"):
             pce["order"] = _get_int({"order": pce["order"]}, "order", None, 0, file, "pce")
         elif pce["order"] is not None:
@@ -666,8 +670,10 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
     ``pce_std``, ``pce_loo_error``, ``pce_quantile_value``, ``pce_order``, ``pce_terms`` and
     ``sensitivity_first``, ``sensitivity_total`` (``qoi, parameter``) from the coefficients;
     with a ``saltelli`` design the sensitivity variables come from SALib with
-    ``_ci_low``/``_ci_high``; with a ``morris`` design ``morris_mu_star``, ``morris_sigma``,
-    ``morris_mu_star_ci``.
+    ``_ci_low``/``_ci_high``; with ``[pce] convergence = true`` also
+    ``convergence_sensitivity_first``/``_total`` (``qoi, n_runs, parameter``, PCE refitted on
+    the first N runs, NaN below the PCE's minimum); with a ``morris`` design
+    ``morris_mu_star``, ``morris_sigma``, ``morris_mu_star_ci``.
     Quadrature designs use the quadrature weights for ``mean``/``std``.
     """
     qois = _scalar_qois(ds)
@@ -750,6 +756,8 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
         prng = np.random.default_rng(np.random.SeedSequence(campaign.seed,
                                                             spawn_key=(2**32 - 1, 1)))
         porder, pterms = np.full(len(qois), -1), np.zeros(len(qois), dtype=np.int64)
+        cs1 = np.full((len(qois), grid.size, d), np.nan)
+        cst = np.full_like(cs1, np.nan)
         x = np.stack([ds[f"input_{n}"].values for n in names])
         for k, q in enumerate(qois):
             if q not in pce_qois:
@@ -770,6 +778,22 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
             porder[k], pterms[k] = fit.order, fit.coefficients.size
             pq[k] = fit.quantiles(probs, prng, n_samples=100_000)
             s1[k], st[k] = fit.sobol_first(), fit.sobol_total()
+            if campaign.pce["convergence"] and campaign.design.weights is None:
+                need = _min_pce_samples(campaign.pce, d)[0]
+                zg, yg = campaign.space.to_germ(x[:, good]), y[good]
+                for j, m in enumerate(grid):
+                    if m < need or m > yg.size:
+                        continue
+                    try:
+                        sub = fit_pce(zg[:, :m], yg[:m], campaign.space.germ(),
+                                      method=campaign.pce["method"],
+                                      order=campaign.pce["order"],
+                                      max_order=campaign.pce["max_order"],
+                                      q_norm=campaign.pce["q_norm"],
+                                      selection=campaign.pce["selection"])
+                    except InvalidInputError:
+                        continue
+                    cs1[k, j], cst[k, j] = sub.sobol_first(), sub.sobol_total()
         out["pce_mean"] = var(("qoi",), pm, "PCE mean")
         out["pce_std"] = var(("qoi",), ps, "PCE standard deviation")
         out["pce_loo_error"] = var(("qoi",), ploo, "PCE relative leave-one-out error", "1")
@@ -777,6 +801,12 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
                                         "quantile of 1e5 PCE surrogate samples")
         out["pce_order"] = var(("qoi",), porder, "PCE degree (-1: no fit)", "1")
         out["pce_terms"] = var(("qoi",), pterms, "PCE retained terms", "1")
+        if campaign.pce["convergence"]:
+            dims3 = ("qoi", "n_runs", "parameter")
+            out["convergence_sensitivity_first"] = var(
+                dims3, cs1, "PCE first-order Sobol index from the first N runs", "1")
+            out["convergence_sensitivity_total"] = var(
+                dims3, cst, "PCE total Sobol index from the first N runs", "1")
         out.attrs["pce_method"] = campaign.pce["method"]
         out.attrs["sensitivity_method"] = "pce"
     if campaign.design.method == "saltelli" and d:

@@ -58,6 +58,18 @@ max_order = 14
 """
 
 
+def test_ishigami_pce_convergence_against_n(tmp_path):
+    text = ISHIGAMI.replace("max_order = 14", "max_order = 14\nconvergence = true")
+    ds = run_campaign(_write(tmp_path, text), progress=False)
+    exact = ishigami_indices()["total"]
+    st = ds["convergence_sensitivity_total"].sel(qoi="y")
+    n = ds["n_runs"].values
+    # the last point is the full 100-run fit (error <= 0.01); at 8-15 runs a degree-14
+    # sparse PCE cannot resolve Ishigami (errors of 0.1 or more): the curve shows it
+    assert np.abs(st.values[-1] - exact).max() <= 0.01
+    assert np.nanmax(np.abs(st.values[n <= 15] - exact)) > 0.05
+
+
 def test_ishigami_campaign_sparse_pce_within_001_with_100_runs(tmp_path):
     ds = run_campaign(_write(tmp_path, ISHIGAMI), progress=False)
     exact = ishigami_indices()

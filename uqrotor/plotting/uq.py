@@ -9,6 +9,7 @@ function                           figure
 :func:`plot_sobol`                 first and total Sobol indices per parameter as bars, with
                                    the confidence intervals when the dataset has them
 :func:`plot_convergence`           running mean +- 95 % half-width and running std against N
+:func:`plot_sobol_convergence`     PCE Sobol indices refitted on the first N runs, against N
 :func:`plot_ensemble_comparison`   two ensembles of one QoI: histograms and empirical CDFs
 :func:`write_campaign_report`      markdown / HTML report with all of the above
 =================================  ==========================================================
@@ -24,7 +25,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-__all__ = ["plot_distribution", "plot_sobol", "plot_convergence", "plot_ensemble_comparison",
+__all__ = ["plot_distribution", "plot_sobol", "plot_convergence", "plot_sobol_convergence",
+           "plot_ensemble_comparison",
            "write_campaign_report"]
 
 
@@ -133,6 +135,23 @@ def plot_convergence(ds: xr.Dataset, qoi: str, path=None):
         ax.set_ylabel(f"{what} of {_label(ds, qoi)}")
         ax.legend(fontsize=8)
     fig.suptitle(f"Convergence of the estimates of {qoi}")
+    return _finish(fig, path)
+
+
+def plot_sobol_convergence(ds: xr.Dataset, qoi: str, path=None):
+    """PCE total (solid) and first (dashed) Sobol indices of ``qoi`` against the runs used."""
+    plt = _plt(path)
+    n = ds["n_runs"].values
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
+    for k, p in enumerate(ds["parameter"].values):
+        st = ds["convergence_sensitivity_total"].sel(qoi=qoi, parameter=p).values
+        s1 = ds["convergence_sensitivity_first"].sel(qoi=qoi, parameter=p).values
+        ax.plot(n, st, f"C{k}o-", ms=3, label=f"{p} total")
+        ax.plot(n, s1, f"C{k}--", lw=1)
+    ax.set_xscale("log")
+    ax.set(xlabel="number of model runs N", ylabel="Sobol index (dashed: first order)",
+           title=f"Sobol indices of {qoi} against N (PCE refits)")
+    ax.legend(fontsize=8)
     return _finish(fig, path)
 
 
@@ -278,6 +297,11 @@ def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
             f3 = figdir / f"{figprefix}{q}_sobol.png"
             plot_sobol(ds, q, f3)
             b.append(("img", (f"Sobol indices of {q}", f3)))
+            if "convergence_sensitivity_total" in ds and np.any(np.isfinite(
+                    ds["convergence_sensitivity_total"].sel(qoi=q).values)):
+                f4 = figdir / f"{figprefix}{q}_sobol_convergence.png"
+                plot_sobol_convergence(ds, q, f4)
+                b.append(("img", (f"Sobol indices of {q} against N", f4)))
         import matplotlib.pyplot as plt
 
         plt.close("all")
