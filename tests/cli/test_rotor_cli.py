@@ -69,6 +69,13 @@ def test_runup_through_the_threshold_detects_whirl_above_the_linear_threshold(ca
     # whirl: sub-synchronous at 0.40-0.5 x the running speed (paper 004, Muszynska)
     assert 0.4 < data["subsynchronous_ratio_at_onset"] < 0.55
     assert data["natural_frequency_hz"] == pytest.approx(44.6, rel=0.02)
+    # the disc (node 5) sees the same instability, detected later: the unbalance sits at
+    # the disc, whose larger 1X orbit raises the detection level (sub > 0.5 x 1X)
+    rc, disc = _json(capsys, ["--analysis", "runup", "--speed-start-rpm", "4000",
+                              "--speed-stop-rpm", "6000", "--duration", "2", "--k1",
+                              "--location", "5", *SHORT])
+    assert disc["classification"] == "whirl"
+    assert data["onset_speed_rpm"] <= disc["onset_speed_rpm"] < 6000
     with xr.open_dataset(out) as ds:
         assert ds.attrs["classification"] == "whirl"
         assert float(ds["speed_rpm"][0]) == pytest.approx(4000.0)
@@ -140,6 +147,13 @@ def test_bad_options_are_one_line_errors(argv, message, capsys):
     rc = main(["rotor", str(JEFFCOTT), *argv, *SHORT])
     err = capsys.readouterr().err
     assert rc == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_unknown_location_names_the_allowed_ones(capsys):
+    rc = main(["rotor", str(JEFFCOTT), "--analysis", "transient", "--duration", "0.05",
+               "--location", "bearing9", *SHORT])
+    err = capsys.readouterr().err
+    assert rc == 2 and "location must be one of" in err and "bearing1" in err
 
 
 def test_bad_config_names_file_and_key(tmp_path, capsys):

@@ -179,8 +179,11 @@ def _whip_frequency(rig: Rig, args, lo: float, hi: float):
 def _onset(ds, args, f_n: float) -> dict:
     from uqrotor.rotor_model import onset_summary
 
+    loc = args.location
+    if loc is not None and loc.isdigit():
+        loc = int(loc)  # rotor nodes are named by their index
     try:
-        summary, _ = onset_summary(ds, args.location, natural_frequency=f_n,
+        summary, _ = onset_summary(ds, loc, natural_frequency=f_n,
                                    window_duration=args.window)
     except InvalidInputError as exc:
         if args.location is not None and "location" in str(exc):
@@ -235,6 +238,7 @@ def _runup(rig: Rig, args):
     if st is not None:
         summary["linear_threshold_speed_rpm"] = float(st.threshold_speed_rpm)
         summary["linear_whirl_frequency_hz"] = float(st.whirl_frequency)
+        summary["linear_message"] = st.message
     ds = out.dataset
     for k in ("onset_speed_rpm", "classification", "natural_frequency_hz"):
         ds.attrs[k] = summary[k]
@@ -308,7 +312,8 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="frequency whip locks near (default: first natural frequency with "
                         "the journals pinned)")
     g.add_argument("--location", default=None,
-                   help="bearing name (journal orbit) for the onset detection (default: first)")
+                   help="bearing name (journal orbit) or node index for the onset detection "
+                        "(default: the first bearing)")
     g.add_argument("--window", type=positive_float, default=None, metavar="S",
                    help="onset detection window, s (default 16 periods of half the speed)")
     g.add_argument("--no-progress", action="store_true", help="hide the progress bar")
