@@ -205,3 +205,27 @@ def test_bad_thermal_values_exit_2_with_one_line(capsys, args, words):
     assert len(err.strip().splitlines()) == 1
     for w in words:
         assert w in err
+
+
+def test_thermal_config_table(capsys, tmp_path):
+    """A [bearing] table with lubricant, thermal model and supply temperature in C; a table
+    with both viscosity and lubricant names the file and key."""
+    cfg = tmp_path / "thd.toml"
+    cfg.write_text('[bearing]\ndiameter = 0.1\nlength = 0.05\nradial_clearance = 90e-6\n'
+                   'layout = "two-axial-groove"\nlubricant = "ISO-VG-32"\nthermal = "thd"\n'
+                   'supply_temperature_C = 45.0\n[operating]\nload = 1373\n'
+                   'speeds_rpm = [3000]\n')
+    code, out, err = run_cli(capsys, ["bearing", "--config", str(cfg), "--json"])
+    assert code == 0, err
+    row = json.loads(out)
+    assert row["thermal_iterations"] >= 2 and row["max_temperature_C"] > 45.0
+    # supply viscosity of ISO VG 32 at 45 C: the Sommerfeld number uses it
+    from uqrotor.physics.bearing import get_lubricant
+    mu45 = get_lubricant("ISO-VG-32").viscosity(318.15)
+    s = mu45 * 50.0 * 0.05 * 0.1 * (0.05 / 90e-6) ** 2 / 1373.0
+    assert row["sommerfeld_number"] == pytest.approx(s, rel=1e-12)
+    bad = tmp_path / "both.toml"
+    bad.write_text(cfg.read_text().replace('lubricant = "ISO-VG-32"',
+                                           'lubricant = "ISO-VG-32"\nviscosity = 0.02'))
+    code, _, err = run_cli(capsys, ["bearing", "--config", str(bad)])
+    assert code == 2 and str(bad) in err and "bearing.viscosity" in err and "not both" in err
