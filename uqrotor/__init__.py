@@ -28,7 +28,9 @@ SpeedProfile, RotatingLoad, K1RandomLoad (paper 004's k-1 random load)
                               uqrotor.physics.loads
 detect_instability_onset, detect_onset_in_dataset
                               uqrotor.analysis.onset
-run_campaign                  uqrotor.campaign
+run_campaign, load_campaign, register_model
+                              uqrotor.campaign
+compare_ensembles             uqrotor.uq.statistics
 open_results                  uqrotor.storage.netcdf
 ============================  ==========================================================
 """
@@ -79,6 +81,9 @@ _LAZY = {
     "detect_instability_onset": "uqrotor.analysis.onset",
     "detect_onset_in_dataset": "uqrotor.analysis.onset",
     "run_campaign": "uqrotor.campaign",
+    "load_campaign": "uqrotor.campaign",
+    "register_model": "uqrotor.campaign",
+    "compare_ensembles": "uqrotor.uq.statistics",
     "open_results": "uqrotor.storage.netcdf",
 }
 
