@@ -198,3 +198,19 @@ def test_errors():
     with pytest.raises(InvalidInputError, match=r"temperature must lie in .*film "
                                                 r"temperature of the thd model"):
         b.equilibrium(1373.0, 4000 * RPM)
+
+
+@pytest.mark.parametrize("model", ["thd", "effective"])
+def test_hot_film_far_from_the_supply_viscosity_converges(model):
+    """ISO VG 68, light load, 6000 rpm: the first iterate (supply viscosity everywhere) puts
+    the film at ~3000 K, far outside Walther's range; intermediate iterates evaluate the law
+    clamped to its range and the relaxation adapts to the feedback slope ln(mu_s / mu), so
+    the fixed point converges (to ~100 C) instead of failing on the first iterate. The
+    converged field satisfies its own viscosity to the tolerance and lies inside the range."""
+    b = JournalBearing(GROOVED, lubricant="ISO-VG-68", thermal=model)
+    op = b.equilibrium(300.0, 6000 * RPM)
+    assert op.converged and op.thermal.residual <= b.thermal_model.tolerance
+    assert 360.0 < op.max_temperature < b.lubricant.t_max
+    hist = b.thermal.relaxation_history
+    assert min(hist) < 0.6  # the adaptive relaxation was needed
+    assert op.thermal.heat_balance["relative_error"] < 1e-6

@@ -672,11 +672,11 @@ class JournalBearing:
     def _thermal_equilibrium(self, w_vec, omega, q, s_num, max_iterations, tilt):
         """Fixed point: Newton at the current viscosity field, temperature, relaxed update."""
         ts = self.thermal
-        prob = self.problem
         mdl = self.thermal_model
         t_prev = cav_prev = None
         change = math.inf
         newton_total = 0
+        ts.start_iteration()
         for k in range(1, mdl.max_iterations + 1):
             q, sol, it, rnorm = self._newton(w_vec, omega, q, s_num, max_iterations, tilt)
             newton_total += it
@@ -688,8 +688,9 @@ class JournalBearing:
             tsol.residual = change
             tsol.flipped_nodes = n_flip
             if change <= mdl.tolerance:
+                ts.check_converged(tsol)
                 return q, sol, newton_total, rnorm, tsol
-            prob.set_viscosity(ts.relax(prob.viscosity, ts.target_viscosity(tsol)))
+            ts.update_viscosity(tsol, change)
         raise ConvergenceError(
             f"{mdl.name} thermal iteration did not converge in {mdl.max_iterations} iterations "
             f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K) at "

@@ -319,9 +319,20 @@ class ThermalSolver:
         self._tmix[:] = self.supply_temperature
 
     # -- viscosity from temperature ----------------------------------------------------------
-    def viscosity_of(self, temperature):
+    def viscosity_of(self, temperature, clamp: bool = False):
         """Viscosity [Pa s] of the lubricant at ``temperature`` [K], with a clear error if the
-        film leaves the lubricant's valid range."""
+        film leaves the lubricant's valid range.
+
+        ``clamp=True`` (intermediate fixed-point iterates only) evaluates the law at the
+        temperature clipped to its range instead: the first iterate, computed with the supply
+        viscosity everywhere, can be hundreds of kelvin too hot; only the converged field is
+        checked (:meth:`check_converged`).
+        """
+        if clamp:
+            t = np.clip(np.asarray(temperature, dtype=float), self.lubricant.t_min,
+                        self.lubricant.t_max)
+            out = self.lubricant.viscosity_law._mu(t)
+            return float(out) if np.ndim(out) == 0 else out
         try:
             return self.lubricant.viscosity(temperature)
         except InvalidInputError as exc:
@@ -355,12 +366,54 @@ class ThermalSolver:
         n_flip = int(np.count_nonzero(cavitated != previous_cavitated))
         return float(np.max(np.abs(temperature - previous))), n_flip
 
-    def relax(self, mu_old, mu_target):
+    def relax(self, mu_old, mu_target, r=None):
         """Under-relaxed viscosity ``exp((1 - r) ln mu_old + r ln mu_target)``."""
-        r = self.model.relaxation
+        r = self.model.relaxation if r is None else r
         if r == 1.0:
             return np.array(mu_target, dtype=float)
         return np.exp((1.0 - r) * np.log(mu_old) + r * np.log(mu_target))
+
+    # -- the fixed point -----------------------------------------------------------------------
+    def start_iteration(self) -> None:
+        """Reset the adaptive relaxation of a new fixed-point iteration."""
+        self._damp = 1.0
+        self._last_change = math.inf
+        self.relaxation_history = []
+
+    def relaxation_factor(self, tsol: ThermalSolution, change: float) -> float:
+        """Relaxation of this iteration: ``min(relaxation, 1 / (1 + s)) * damp``.
+
+        ``s = ln(mu(T_s) / mu(T_mean))`` is the slope of the map ``ln mu -> ln mu(T(mu))``
+        for a film whose temperature rise is proportional to its viscosity (dissipation
+        ``mu U^2 / h``): the map contracts by ``1 - r (1 + s)``, so ``r = 1 / (1 + s)`` is the
+        optimum (0.57 for the paper-004 bearing at 4000 rpm, 0.2 for a hot VG 68 film).
+        ``damp`` halves whenever the temperature change grows (down to 1/64).
+        """
+        t = tsol.temperature
+        free = self.free
+        t_mean = float(np.mean(t[free])) if free.any() else float(np.mean(t))
+        if isinstance(self.model, EffectiveTemperatureModel):
+            t_mean = tsol.heat_balance["effective_temperature"]
+        mu_mean = self.viscosity_of(t_mean, clamp=True)
+        slope = max(math.log(self.supply_viscosity / mu_mean), 0.0)
+        if change > self._last_change and len(self.relaxation_history) >= 2:
+            self._damp = max(self._damp * 0.5, 1.0 / 64.0)
+        self._last_change = change
+        r = min(self.model.relaxation, 1.0 / (1.0 + slope)) * self._damp
+        self.relaxation_history.append(r)
+        return r
+
+    def update_viscosity(self, tsol: ThermalSolution, change: float) -> None:
+        """Set the problem's viscosity one relaxed step towards the one of ``tsol``."""
+        prob = self.problem
+        r = self.relaxation_factor(tsol, change)
+        prob.set_viscosity(self.relax(prob.viscosity, self.target_viscosity(tsol), r))
+
+    def check_converged(self, tsol: ThermalSolution) -> None:
+        """Raise InvalidInputError if the converged film leaves the lubricant's range."""
+        self.viscosity_of(tsol.temperature)
+        if isinstance(self.model, EffectiveTemperatureModel):
+            self.viscosity_of(tsol.max_temperature)
 
     # -- temperature for a given pressure field ---------------------------------------------
     def _state(self, x, y, speed, tilt):
@@ -401,7 +454,8 @@ class ThermalSolver:
         return ThermalSolution(
             temperature=temp, max_temperature=float(temp.max()),
             outlet_temperature=float(stats[8]), power_loss=dis, inlet_flow=float(stats[6]),
-            side_flow=float(stats[7]), effective_viscosity=float(self.viscosity_of(t_mean)),
+            side_flow=float(stats[7]),
+            effective_viscosity=float(self.viscosity_of(t_mean, clamp=True)),
             heat_balance={"dissipation": dis, "convected": convected, "walls": walls,
                           "relative_error": err, "to_grooves": float(stats[1]),
                           "from_grooves": float(stats[2]), "side": float(stats[3]),
@@ -460,7 +514,7 @@ class ThermalSolver:
         return ThermalSolution(
             temperature=temp, max_temperature=float(t_out), outlet_temperature=float(t_out),
             power_loss=dis, inlet_flow=q_in, side_flow=q_side,
-            effective_viscosity=float(self.viscosity_of(t_eff)),
+            effective_viscosity=float(self.viscosity_of(t_eff, clamp=True)),
             heat_balance={"dissipation": dis, "convected": float(heat), "walls": 0.0,
                           "relative_error": abs(dis - heat) / dis if dis > 0 else 0.0,
                           "effective_temperature": float(t_eff), "inlet_temperature":
@@ -470,9 +524,10 @@ class ThermalSolver:
     def target_viscosity(self, tsol: ThermalSolution):
         """Viscosity field [Pa s] implied by a temperature solution."""
         if isinstance(self.model, THDModel):
-            return self.viscosity_of(tsol.temperature)
+            return self.viscosity_of(tsol.temperature, clamp=True)
         return np.full(self.problem.grid.shape,
-                       self.viscosity_of(tsol.heat_balance["effective_temperature"]))
+                       self.viscosity_of(tsol.heat_balance["effective_temperature"],
+                                         clamp=True))
 
     # -- coupled solve at a fixed journal position -------------------------------------------
     def solve_at(self, x, y, speed, *, tilt=(0.0, 0.0), reset: bool = True):
@@ -490,6 +545,7 @@ class ThermalSolver:
             return sol, self.isothermal_solution(sol.pressure, x, y, speed, tilt)
         t_prev = cav_prev = None
         mdl = self.model
+        self.start_iteration()
         for it in range(1, mdl.max_iterations + 1):
             sol = prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt)
             tsol = self.temperature(sol.pressure, x, y, speed, tilt)
@@ -500,8 +556,9 @@ class ThermalSolver:
             tsol.residual = change
             tsol.flipped_nodes = n_flip
             if change <= mdl.tolerance:
+                self.check_converged(tsol)
                 return sol, tsol
-            prob.set_viscosity(self.relax(prob.viscosity, self.target_viscosity(tsol)))
+            self.update_viscosity(tsol, change)
         raise ConvergenceError(
             f"{mdl.name} thermal iteration did not converge in {mdl.max_iterations} iterations "
             f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K); lower "
