@@ -280,7 +280,11 @@ class JournalBearing:
     >>> b = JournalBearing(g, viscosity=0.02)
     >>> op = b.equilibrium(1373.0, speed=314.16)
     >>> round(op.eccentricity_ratio, 2)
-    0.43
+    0.32
+    >>> hot = JournalBearing(g, lubricant="ISO-VG-32", thermal="thd")  # 40 C supply
+    >>> op = hot.equilibrium(1373.0, speed=314.16)
+    >>> round(op.max_temperature - 273.15), round(op.eccentricity_ratio, 2)
+    (64, 0.38)
     """
 
     def __init__(self, geometry: BearingGeometry, viscosity=None, *, model: str = "finite",
