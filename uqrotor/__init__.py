@@ -14,6 +14,9 @@ JournalBearing, OperatingPoint, sommerfeld_number, threshold_crossing
                               uqrotor.physics.bearing.journal_bearing
 ReynoldsProblem               uqrotor.physics.bearing.reynolds
 lund_stability                uqrotor.physics.bearing.coefficients
+Lubricant, get_lubricant, user_oil, ExponentialLaw, VogelLaw, WaltherLaw (oils, ISO VG 32/46/68);
+IsothermalModel, EffectiveTemperatureModel, THDModel, ThermalSolution; tilt_from_end_offsets
+                              uqrotor.physics.bearing
 Material, ShaftElement, Disk, PointMass, Rotor, BearingSupport, SpringSupport, Pedestal,
 Unbalance, StaticLoad, Probe  uqrotor.physics.rotor (rig-level unbalance at a node; the
                               DOF-level one of the transient is uqrotor.physics.loads.Unbalance)
@@ -53,6 +56,17 @@ _LAZY = {
     "threshold_crossing": "uqrotor.physics.bearing.journal_bearing",
     "ReynoldsProblem": "uqrotor.physics.bearing.reynolds",
     "lund_stability": "uqrotor.physics.bearing.coefficients",
+    "Lubricant": "uqrotor.physics.bearing",
+    "get_lubricant": "uqrotor.physics.bearing",
+    "user_oil": "uqrotor.physics.bearing",
+    "ExponentialLaw": "uqrotor.physics.bearing",
+    "VogelLaw": "uqrotor.physics.bearing",
+    "WaltherLaw": "uqrotor.physics.bearing",
+    "THDModel": "uqrotor.physics.bearing",
+    "EffectiveTemperatureModel": "uqrotor.physics.bearing",
+    "IsothermalModel": "uqrotor.physics.bearing",
+    "ThermalSolution": "uqrotor.physics.bearing",
+    "tilt_from_end_offsets": "uqrotor.physics.bearing",
     "Material": "uqrotor.physics.rotor",
     "ShaftElement": "uqrotor.physics.rotor",
     "Disk": "uqrotor.physics.rotor",
