@@ -704,12 +704,8 @@ class JournalBearing:
     def _tilt_coefficients(self, sol, q, omega, tilt):
         """4x4 stiffness and damping over (x, y, tilt_x, tilt_y), generalised forces
         (Fx, Fy, My, -Mx)."""
-        if tilt[0] == 0.0 and tilt[1] == 0.0:
-            d = self._aligned_tilt_derivatives(sol, q, omega)
-        else:
-            d, _, _ = self.problem.perturbations(sol, q[0], q[1], 0.0, 0.0, omega,
-                                                 tilt=(float(tilt[0]), float(tilt[1])),
-                                                 n_pert=8)
+        d, _, _ = self.problem.perturbations(sol, q[0], q[1], 0.0, 0.0, omega,
+                                             tilt=(float(tilt[0]), float(tilt[1])), n_pert=8)
         # d[k, :] = d(Fx, Fy, Mx, My)/dq_k, q = x, y, vx, vy, tx, ty, vtx, vty
         gen = np.stack([d[:, 0], d[:, 1], d[:, 3], -d[:, 2]], axis=1)  # (8, 4): dQ_i/dq_k
         pos = [0, 1, 4, 5]
@@ -717,40 +713,6 @@ class JournalBearing:
         k4 = -gen[pos, :].T
         c4 = -gen[vel, :].T
         return k4, c4
-
-    def _aligned_tilt_derivatives(self, sol, q, omega):
-        """``d(Fx, Fy, Mx, My)/dq`` (8 x 4) of an aligned journal.
-
-        Displacement and velocity columns from the linearised Reynolds equation; tilt and
-        tilt-rate columns by central differences of the nonlinear solve on a copy of the
-        problem at tolerance 1e-10 (step 1e-3 c / (L/2); truncation and solver error both
-        ~1e-6 relative). Reason: the tilt perturbation of an aligned, mid-plane-symmetric
-        film is antisymmetric, its net force is zero, and the SOR stopping rule of the
-        linearised solve (relative force change) cannot be met.
-        """
-        prob = self.problem
-        d = np.zeros((8, 4))
-        d4, _, _ = prob.perturbations(sol, q[0], q[1], 0.0, 0.0, omega, n_pert=4)
-        d[:4] = d4
-        g = self.geometry
-        fine = ReynoldsProblem(g, self.grid, prob.viscosity, cavitation=prob.cavitation,
-                               tolerance=1e-10, max_iterations=200000,
-                               extra_thickness=prob.extra_thickness)
-        step = 1e-3 * g.radial_clearance / (0.5 * g.length)
-        rate = step * max(abs(omega), 1.0)
-        base = sol.pressure
-        for k, (t, v) in zip((4, 5, 6, 7), (((step, 0.0), (0.0, 0.0)),
-                                            ((0.0, step), (0.0, 0.0)),
-                                            ((0.0, 0.0), (rate, 0.0)),
-                                            ((0.0, 0.0), (0.0, rate)))):
-            h = step if k < 6 else rate
-            vals = []
-            for sgn in (1.0, -1.0):
-                s = fine.solve(q[0], q[1], 0.0, 0.0, omega, tilt=(sgn * t[0], sgn * t[1]),
-                               tilt_rate=(sgn * v[0], sgn * v[1]), pressure=base)
-                vals.append(np.concatenate([s.force, s.moment]))
-            d[k] = (vals[0] - vals[1]) / (2.0 * h)
-        return d
 
     def _short_equilibrium(self, w_vec, omega, s_num) -> OperatingPoint:
         q = self._short_guess(w_vec, omega)
