@@ -11,6 +11,14 @@ Underdamped eigenvalues ``lambda = -zeta w_n + i w_d`` (``Im > 0``) are the mode
 speed (1X); the stability threshold is the lowest speed where the largest real part of all
 eigenvalues crosses zero (bracketed on the speed grid, refined by ``scipy.optimize.brentq``);
 its whirl frequency is the imaginary part of that eigenvalue.
+
+Performance (issue 5 sec. 10; results unchanged to round-off): within one Campbell/threshold
+call the speed-independent matrices (``M``, ``K``, ``C``, ``G``, static force) are assembled
+once (:class:`_CachedSystem`); the Campbell points compute eigenvalues only (LAPACK ``geev``
+without vectors, ~1.6x cheaper) and the whirl direction of the kept modes from one inverse
+iteration each (falling back to the full ``eig`` when two kept frequencies nearly coincide,
+where the whirl of a degenerate pair is not defined by the eigenvalues); the ``brentq``
+evaluations need eigenvalues only and reuse the evaluation at the returned root.
 """
 
 from __future__ import annotations
@@ -44,6 +52,33 @@ __all__ = [
 _REAL_TOL = 1e-9
 
 
+class _CachedSystem:
+    """Read-only view of a :class:`RotorSystem` whose speed-independent matrices and static
+    force are assembled once (copies are handed out, so callers may modify them); every
+    other attribute is the system's own. Valid while the system is not modified, i.e.
+    within one analysis call."""
+
+    _CACHED = ("mass_matrix", "stiffness_matrix", "damping_matrix", "gyroscopic_matrix",
+               "static_force")
+
+    def __init__(self, system: RotorSystem):
+        self._system = system
+        self._memo: dict[str, np.ndarray] = {}
+
+    def __getattr__(self, name: str):
+        if name in _CachedSystem._CACHED:
+            memo = self._memo
+            if name not in memo:
+                memo[name] = getattr(self._system, name)()
+            value = memo[name]
+            return lambda: value.copy()
+        return getattr(self._system, name)
+
+
+def _cached(system):
+    return system if isinstance(system, _CachedSystem) else _CachedSystem(system)
+
+
 def _equilibrium(system: RotorSystem, speed: float, initial=None) -> EquilibriumResult | None:
     if not system.bearings:
         return None
@@ -75,13 +110,57 @@ def _whirl(vec: np.ndarray, n_nodes: int) -> str:
     return "forward" if s < 0 else "backward"
 
 
-def _eig(m, c, k):
+def _state_matrix(m, c, k) -> np.ndarray:
     n = m.shape[0]
     minv_k = np.linalg.solve(m, k)
     minv_c = np.linalg.solve(m, c)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
-    lam, vec = scipy.linalg.eig(a)
+    return np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+
+
+def _eig(m, c, k):
+    n = m.shape[0]
+    lam, vec = scipy.linalg.eig(_state_matrix(m, c, k))
     return lam, vec[:n]
+
+
+def _eigvals(m, c, k) -> np.ndarray:
+    return scipy.linalg.eigvals(_state_matrix(m, c, k), check_finite=False)
+
+
+#: kept damped frequencies closer than this (relative) count as degenerate: full eig
+_DEGENERATE = 1e-6
+
+
+def _campbell_point(system, speed: float, n_modes: int, eq) -> tuple[np.ndarray, list, float]:
+    """Eigenvalues, whirl labels and max real part of the ``n_modes`` kept modes at
+    ``speed``: :func:`modal_analysis` without mode shapes (eigenvalues only; whirl from one
+    inverse iteration per kept mode)."""
+    m, c, k = linearized_matrices(system, speed, eq)
+    a = _state_matrix(m, c, k)
+    lam = scipy.linalg.eigvals(a, check_finite=False)
+    scale = np.max(np.abs(lam))
+    max_re = float(np.max(lam.real)) if lam.size else float("nan")
+    if abs(max_re) < _REAL_TOL * scale:
+        max_re = 0.0
+    under = np.where(lam.imag > _REAL_TOL * scale)[0]
+    srt = under[np.argsort(lam.imag[under])]
+    order = srt[:n_modes]
+    w = lam.imag[srt[: n_modes + 1]]
+    if w.size > 1 and np.min(np.diff(w)) <= _DEGENERATE * scale:
+        res = modal_analysis(system, speed, n_modes, equilibrium=eq)
+        return res.eigenvalues, list(res.whirl), res.max_real_part
+    n = m.shape[0]
+    nn = system.rotor.n_nodes
+    b = np.cos(np.arange(2 * n) * 0.7) + 1j * np.sin(np.arange(2 * n) * 1.3)
+    eye = np.eye(2 * n)
+    whirl = []
+    for j in order:
+        # shift off the eigenvalue by round-off so the factorisation stays regular
+        lu = scipy.linalg.lu_factor(a - (lam[j] * (1.0 + 1e-12)) * eye, check_finite=False)
+        v = scipy.linalg.lu_solve(lu, b, check_finite=False)
+        v = scipy.linalg.lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
+        whirl.append(_whirl(v[:n], nn))
+    return lam[order], whirl, max_re
 
 
 def modal_analysis(system: RotorSystem, speed: float, n_modes: int = 6, *,
@@ -150,6 +229,7 @@ def campbell_diagram(system: RotorSystem, speeds, n_modes: int = 6, *,
     speed in ``message`` (the other speeds are kept).
     """
     s = _speeds(speeds)
+    system = _cached(system)
     lam = np.full((s.size, n_modes), np.nan + 1j * np.nan)
     whirl = np.full((s.size, n_modes), "", dtype=object)
     max_re = np.full(s.size, np.nan)
@@ -165,11 +245,11 @@ def campbell_diagram(system: RotorSystem, speeds, n_modes: int = 6, *,
             continue
         if eq is not None:
             q0 = eq.displacement
-        res = modal_analysis(system, w, n_modes, equilibrium=eq)
-        nm = res.eigenvalues.size
-        lam[i, :nm] = res.eigenvalues
-        whirl[i, :nm] = res.whirl
-        max_re[i] = res.max_real_part
+        ev, wh, mr = _campbell_point(system, w, n_modes, eq)
+        nm = ev.size
+        lam[i, :nm] = ev
+        whirl[i, :nm] = wh
+        max_re[i] = mr
     msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"
     return CampbellResult(s, lam, whirl.astype(str), max_re, status, msg, config_text)
 
@@ -193,7 +273,7 @@ def critical_speeds(campbell: CampbellResult) -> np.ndarray:
 def _max_real(system: RotorSystem, speed: float, q0=None) -> tuple[float, complex, np.ndarray]:
     eq = _equilibrium(system, speed, q0)
     m, c, k = linearized_matrices(system, speed, eq)
-    lam, _ = _eig(m, c, k)
+    lam = _eigvals(m, c, k)
     i = int(np.argmax(lam.real))
     re = lam.real[i]
     if abs(re) < _REAL_TOL * np.max(np.abs(lam)):
@@ -221,6 +301,7 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         into the right half plane on the grid; "unstable at the lowest speed" when the
         first grid speed is already unstable (threshold then NaN, ``status`` 4).
     """
+    system = _cached(system)
     camp = campbell_diagram(system, speeds, n_modes, config_text=config_text)
     crit = critical_speeds(camp)
     s = camp.speeds
@@ -233,12 +314,19 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
     if i == 0 or not np.isfinite(mr[i - 1]):
         return StabilityResult(np.nan, np.nan, crit, camp, status=4,
                                message=f"unstable at the lowest speed {s[i]:.6g} rad/s")
+    memo: dict[float, tuple[float, complex, np.ndarray]] = {}
+
+    def evaluate(w: float) -> tuple[float, complex, np.ndarray]:
+        if w not in memo:
+            memo[w] = _max_real(system, w)
+        return memo[w]
+
     try:
-        thr, info = brentq(lambda w: _max_real(system, w)[0], s[i - 1], s[i],
+        thr, info = brentq(lambda w: evaluate(w)[0], s[i - 1], s[i],
                            xtol=xtol * s[i], rtol=xtol, full_output=True)
     except (ValueError, EquilibriumError) as exc:  # pragma: no cover - defensive
         raise ConvergenceError(f"threshold refinement failed: {exc}") from None
-    _, lam, _ = _max_real(system, thr)
+    _, lam, _ = evaluate(thr)
     # the mode that goes unstable: nearest eigenvalue among the Campbell modes at s[i]
     row = camp.eigenvalues[i]
     mode = int(np.nanargmin(np.abs(row.imag - abs(lam.imag)))) if np.any(np.isfinite(row)) \

@@ -1,0 +1,220 @@
+"""Campaign model ``"onset"``: one sample -> a run-up of the rig -> nonlinear onset QoIs.
+
+The ``"rotor"`` model (:mod:`uqrotor.rotor_model`) gives the *linear* threshold; this model
+integrates a run-up (deterministic unbalance force, or the k-1 randomised force of paper 004
+drawn from the sample's own generator, so every sample is one independent random-load
+realisation and the campaign is reproducible whatever the number of workers) and returns the
+nonlinear onset and the amplitudes around it:
+
+==================================  ======  ========================================================
+QoI                                 units   meaning
+==================================  ======  ========================================================
+``onset_speed_rpm``                 rpm     first sustained sub-synchronous window (whirl or whip)
+``whirl_onset_speed_rpm``           rpm     first sustained whirl (NaN: none)
+``whip_onset_speed_rpm``            rpm     first sustained whip (NaN: none)
+``onset_class``                     1       0 none, 1 whirl, 2 whip at the onset
+``subsync_ratio_at_onset``          1       sub-synchronous / running frequency at the onset
+``h2_amplitude_near_onset``         m       sub-synchronous (h/2) amplitude of the journal orbit,
+                                            ``near_onset_rpm`` above the onset
+``orbit_amplitude_near_onset``      m       largest journal excursion from the bush centre over
+                                            [onset, onset + ``near_onset_rpm``]
+``h2_amplitude_<N>rpm``             m       sub-synchronous amplitude at each of ``h2_speeds_rpm``
+``orbit_amplitude_<N>rpm``          m       largest journal excursion in the window around N rpm
+``max_runup_eccentricity_ratio``    1       largest eccentricity ratio of the run
+==================================  ======  ========================================================
+
+Config (``[model.config]``): everything of the ``"rotor"`` model (rig tables and parameter
+paths such as ``"bearings.*.radial_clearance"``, ``bearing_model``, default ``"short"``: the
+closed-form film is the only one cheap enough for ensembles of run-ups) plus an ``onset``
+table: ``speed_start_rpm``, ``speed_stop_rpm``, ``duration`` (s), ``time_step`` (s, 0 =
+automatic), ``k1`` (bool), ``k1_percent``, ``location`` (bearing name), ``window_duration``
+(s), ``overlap``, ``near_onset_rpm``, ``h2_speeds_rpm``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from uqrotor.rotor_model import (
+    ROTOR_DEFAULTS,
+    RotorModel,
+    onset_summary,
+    rigid_support_frequency,
+    simulate_rig,
+)
+from uqrotor.validation import check_positive, check_range
+
+__all__ = ["OnsetModel", "ONSET_DEFAULTS", "onset_qois"]
+
+_RPM = 2.0 * math.pi / 60.0
+_CLASSES = {"none": 0.0, "whirl": 1.0, "whip": 2.0}
+
+#: default ``onset`` table of the ``"onset"`` model
+_ONSET_TABLE = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 6800.0, "duration": 6.6,
+                "time_step": 0.0, "k1": True, "k1_percent": 20.0, "location": "bearing1",
+                "window_duration": 0.2, "overlap": 0.75, "near_onset_rpm": 250.0,
+                "h2_speeds_rpm": [5000.0, 5500.0, 6000.0]}
+
+#: default ``[model.config]`` of the ``"onset"`` campaign model
+ONSET_DEFAULTS = {**copy.deepcopy(ROTOR_DEFAULTS), "bearing_model": "short",
+                  "onset": copy.deepcopy(_ONSET_TABLE)}
+
+
+def onset_qois(ds, o, near_onset_rpm: float, h2_speeds_rpm, location: str) -> dict:
+    """Onset QoIs (see the module table) from a run-up dataset ``ds`` and its
+    :class:`~uqrotor.analysis.onset.InstabilityOnset` ``o``.
+
+    Parameters
+    ----------
+    ds : xr.Dataset
+        ``transient/1`` run-up with ``journal_position`` (m) and ``speed`` (rad/s).
+    o : InstabilityOnset
+        Onset detected on ``ds`` at ``location``.
+    near_onset_rpm : float
+        Speed span above the onset for the "near onset" amplitudes, rpm.
+    h2_speeds_rpm : sequence of float
+        Speeds, rpm, where the window amplitudes are reported.
+    location : str
+        Bearing whose journal orbit is used.
+    """
+    jp = ds["journal_position"].sel(bearing=location)
+    radius = np.hypot(jp.sel(direction="x").values, jp.sel(direction="y").values)
+    speed_t = ds["speed"].values
+    w_rpm = np.asarray(o.speed, dtype=float) / _RPM  # window mean speeds
+    half = 0.5 * (w_rpm[1] - w_rpm[0]) if w_rpm.size > 1 else 0.0
+
+    def orbit(lo_rpm: float, hi_rpm: float) -> float:
+        sel = (speed_t >= lo_rpm * _RPM) & (speed_t <= hi_rpm * _RPM)
+        return float(np.max(radius[sel])) if np.any(sel) else float("nan")
+
+    def window_at(rpm: float) -> int | None:
+        if w_rpm.size == 0 or rpm < w_rpm[0] - half or rpm > w_rpm[-1] + half:
+            return None
+        return int(np.argmin(np.abs(w_rpm - rpm)))
+
+    out: dict[str, float] = {}
+    nan = float("nan")
+    if o.detected:
+        on = float(o.onset_speed) / _RPM
+        j = window_at(on + near_onset_rpm)
+        out["h2_amplitude_near_onset"] = nan if j is None else float(
+            o.subsynchronous_amplitude[j])
+        out["orbit_amplitude_near_onset"] = orbit(on, on + near_onset_rpm)
+    else:
+        out["h2_amplitude_near_onset"] = nan
+        out["orbit_amplitude_near_onset"] = nan
+    for rpm in h2_speeds_rpm:
+        j = window_at(float(rpm))
+        key = f"{int(round(float(rpm)))}rpm"
+        out[f"h2_amplitude_{key}"] = nan if j is None else float(o.subsynchronous_amplitude[j])
+        out[f"orbit_amplitude_{key}"] = orbit(float(rpm) - half, float(rpm) + half) \
+            if j is not None else nan
+    return out
+
+
+class OnsetModel(RotorModel):
+    """Campaign model ``"onset"``: parameters by path into the rig -> run-up onset QoIs.
+
+    See the module docstring for the QoIs and the ``onset`` config table. Deterministic
+    (``k1 = false``) samples ignore their generator; k-1 samples draw the random force from
+    it. A run-up that fails (contact, non-finite state) returns its status and NaN QoIs.
+    """
+
+    def __init__(self, config: dict):
+        cfg = copy.deepcopy(dict(config))
+        table = copy.deepcopy(_ONSET_TABLE)
+        table.update(cfg.pop("onset", {}) or {})
+        super().__init__(cfg)
+        self.config["onset"] = table
+        r = table
+        self._w0 = check_positive("onset.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM
+        self._w1 = check_positive("onset.speed_stop_rpm", r["speed_stop_rpm"], "rpm") * _RPM
+        check_positive("onset.duration", r["duration"], "s")
+        check_range("onset.overlap", r["overlap"], 0.0, 1.0, high_inclusive=False)
+        from uqrotor.uq.runner import OutputSpec
+
+        specs = {
+            "onset_speed_rpm": ("rpm", "run-up onset speed of the sub-synchronous instability"),
+            "whirl_onset_speed_rpm": ("rpm", "first sustained oil whirl"),
+            "whip_onset_speed_rpm": ("rpm", "first sustained oil whip"),
+            "onset_class": ("1", "classification at the onset: 0 none, 1 whirl, 2 whip"),
+            "subsync_ratio_at_onset": ("1", "sub-synchronous / running frequency at onset"),
+            "h2_amplitude_near_onset": ("m", "sub-synchronous (h/2) journal amplitude "
+                                             f"{r['near_onset_rpm']:g} rpm above the onset"),
+            "orbit_amplitude_near_onset": ("m", "largest journal excursion within "
+                                                f"{r['near_onset_rpm']:g} rpm above the onset"),
+            "max_runup_eccentricity_ratio": ("1", "largest eccentricity ratio of the run"),
+        }
+        for rpm in r["h2_speeds_rpm"]:
+            key = f"{int(round(float(rpm)))}rpm"
+            specs[f"h2_amplitude_{key}"] = ("m", f"sub-synchronous journal amplitude at {key}")
+            specs[f"orbit_amplitude_{key}"] = ("m", f"largest journal excursion at {key}")
+        self.outputs = {k: OutputSpec(u, n) for k, (u, n) in specs.items()}
+
+    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
+        """Onset QoIs of one sample (see the module docstring)."""
+        rig, c = self.build(overrides)
+        r: Mapping[str, Any] = self.config["onset"]
+        dt = float(r.get("time_step", 0.0)) or None
+        k1 = bool(r.get("k1", True))
+        sim = simulate_rig(rig, speed_start=self._w0, speed_stop=self._w1,
+                           duration=float(r["duration"]), time_step=dt, k1=k1,
+                           k1_percent=float(r.get("k1_percent", 20.0)), rng=rng, segments=1,
+                           output_step=2e-4)
+        out: dict[str, Any] = {k: float("nan") for k in self.outputs}
+        out["max_runup_eccentricity_ratio"] = float(sim.dataset["eccentricity_ratio"].max())
+        if sim.status != 0:
+            out.update(status=sim.status, message=sim.message)
+            return out
+        loc = str(r.get("location", "bearing1"))
+        summary, o = onset_summary(sim.dataset, loc,
+                                   natural_frequency=rigid_support_frequency(rig),
+                                   window_duration=float(r["window_duration"]))
+        if float(r["overlap"]) != 0.5:  # onset_summary uses the detector's default 0.5
+            from uqrotor.analysis.onset import detect_onset_in_dataset
+
+            o = detect_onset_in_dataset(sim.dataset, loc,
+                                        natural_frequency=rigid_support_frequency(rig),
+                                        window_duration=float(r["window_duration"]),
+                                        overlap=float(r["overlap"]))
+            summary = _summary(o)
+        out.update({
+            "onset_speed_rpm": summary["onset_speed_rpm"],
+            "whirl_onset_speed_rpm": summary["whirl_onset_speed_rpm"],
+            "whip_onset_speed_rpm": summary["whip_onset_speed_rpm"],
+            "onset_class": _CLASSES[summary["classification"]],
+            "subsync_ratio_at_onset": summary["subsynchronous_ratio_at_onset"],
+        })
+        out.update(onset_qois(sim.dataset, o, float(r["near_onset_rpm"]), r["h2_speeds_rpm"],
+                              loc))
+        return out
+
+
+def _summary(o) -> dict:
+    ratio = float("nan")
+    if o.detected:
+        i = int(np.argmin(np.abs(o.time - o.onset_time)))
+        ratio = float(o.subsynchronous_ratio[i])
+    return {"onset_speed_rpm": float(o.onset_speed_rpm) if o.detected else float("nan"),
+            "classification": o.classification if o.detected else "none",
+            "whirl_onset_speed_rpm": float(o.whirl_onset_speed_rpm),
+            "whip_onset_speed_rpm": float(o.whip_onset_speed_rpm),
+            "subsynchronous_ratio_at_onset": ratio}
+
+
+def _register() -> None:
+    from uqrotor.campaign import register_model
+
+    register_model("onset", OnsetModel, defaults=ONSET_DEFAULTS, replace=True,
+                   positive={"radial_clearance", "viscosity", "diameter", "length",
+                             "outer_diameter", "youngs_modulus", "density"},
+                   description="rig file -> run-up (deterministic or k-1 load, per-sample "
+                               "seed) -> onset speed, class, h/2 and orbit amplitudes")
+
+
+_register()
