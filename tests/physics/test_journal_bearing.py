@@ -202,3 +202,22 @@ def test_lund_stability_closed_form_example():
     assert st.equivalent_stiffness == pytest.approx(2.0)
     assert st.whirl_frequency_ratio == pytest.approx(0.25)  # gamma^2 = (k/B)^2 = 1/16
     assert st.threshold_speed == pytest.approx(math.sqrt(2.0 / 0.0625 * 9.80665 / 1e-4))
+
+
+def test_default_grid_is_refined_at_high_eccentricity():
+    """Beyond eps 0.85 the default grid is refined 2x; the coefficients then stay within
+    Lund's tolerances of a 288x65 solution down to S = 0.02 (measured: 72x17 alone was
+    1.8x over the tolerance on Bxy there)."""
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=C,
+                           layout="two-axial-groove")
+    load = MU * (OMEGA / (2 * math.pi)) * 0.05 * 0.1 * (0.05 / C) ** 2 / 0.02
+    op = JournalBearing(geom, MU).equilibrium(load, OMEGA)
+    assert op.grid == "144x33" and op.to_dict()["grid"] == "144x33"
+    ref = JournalBearing(geom, MU, grid="288x65", tolerance=1e-7).equilibrium(load, OMEGA)
+    assert ref.grid == "288x65"  # an explicit grid is never changed
+    assert op.eccentricity_ratio == pytest.approx(ref.eccentricity_ratio, abs=1e-3)
+    for name, r in ref.dimensionless.items():
+        tol = 0.15 if abs(r) < 1.5 else 0.08 * abs(r)
+        assert abs(op.dimensionless[name] - r) < 0.5 * tol, name
+    light = JournalBearing(geom, MU).equilibrium(load / 20, OMEGA)
+    assert light.grid == "72x17"

@@ -52,6 +52,10 @@ MODELS = ("finite", "short")
 
 #: journal positions beyond this eccentricity ratio are not attempted by the equilibrium search
 MAX_EQUILIBRIUM_ECCENTRICITY = 0.995
+#: with the default grid, equilibria beyond this eccentricity are re-solved on a grid refined
+#: 2x in each direction (the default 72x17 keeps Lund's coefficients within 8 % down to
+#: S ~ 0.03, eps ~ 0.9; the refined one down to S ~ 0.01, eps ~ 0.96)
+REFINE_ECCENTRICITY = 0.85
 #: Sommerfeld-number range the equilibrium search is validated on (tests/validation)
 VALIDATED_SOMMERFELD = (0.01, 20.0)
 
@@ -127,6 +131,9 @@ class OperatingPoint:
         Flow entering the film from grooves / holes [m^3/s] (NaN when isothermal).
     thermal : ThermalSolution or None
         Temperature field, heat balance and flows (thermal models).
+    grid : str
+        Reynolds grid of the final solve, e.g. ``'72x17'``; with the default grid, equilibria
+        beyond ``REFINE_ECCENTRICITY`` are solved on the grid refined 2x (``'144x33'``).
     """
 
     speed: float
@@ -159,6 +166,7 @@ class OperatingPoint:
     power_loss: float = math.nan
     inlet_flow: float = math.nan
     thermal: ThermalSolution | None = field(default=None, repr=False)
+    grid: str = ""
 
     @property
     def temperature(self) -> np.ndarray | None:
@@ -222,6 +230,7 @@ class OperatingPoint:
             "iterations": int(self.iterations),
             "reynolds_iterations": int(self.reynolds_iterations),
             "residual": num(self.residual),
+            "grid": self.grid,
         }
         out.update({
             "max_temperature_C": num(self.max_temperature - KELVIN),
@@ -343,6 +352,13 @@ class JournalBearing:
         if self.model == "short" and np.ndim(viscosity) != 0:
             raise InvalidInputError("viscosity must be a constant for model 'short', got a field")
         self.tolerance = self.problem.tolerance
+        # the default grid is refined (2x in both directions) for equilibria beyond
+        # REFINE_ECCENTRICITY, where the pressure peak narrows (bearing_numerics.md)
+        self._refinable = (grid is None and self.model == "finite" and np.ndim(viscosity) == 0
+                           and not self.thermal_model.active)
+        self._refine_args = dict(viscosity=viscosity, cavitation=cavitation,
+                                 tolerance=tolerance, max_iterations=max_iterations)
+        self._refined = None
         self.thermal = None
         if lubricant is not None and self.model == "finite":
             self.thermal = ThermalSolver(self.problem, lubricant, self.thermal_model,
@@ -586,6 +602,11 @@ class JournalBearing:
         op = self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post, True, it,
                                    sol.iterations, rnorm, sol.pressure, sol.max_pressure,
                                    sol.min_film_thickness)
+        op.grid = str(self.grid)
+        if self._refinable and not tilted and op.eccentricity_ratio > REFINE_ECCENTRICITY:
+            return self._refined_bearing().equilibrium(
+                load, speed, initial_position=op.position, max_iterations=max_iterations,
+                moment_coefficients=moment_coefficients)
         op.tilt = tilt.copy()
         op.moment = np.asarray(sol.moment, dtype=float).copy()
         op.stiffness_tilt, op.damping_tilt = k4, c4
@@ -598,6 +619,14 @@ class JournalBearing:
             op.power_loss = tsol.power_loss
             op.inlet_flow = tsol.inlet_flow
         return op
+
+    def _refined_bearing(self) -> JournalBearing:
+        """The same bearing on the default grid refined 2x (cached)."""
+        if self._refined is None:
+            m, n = self.grid.shape
+            self._refined = JournalBearing(self.geometry, model="finite",
+                                           grid=Grid(2 * m, 2 * n - 1), **self._refine_args)
+        return self._refined
 
     def _check_tilt(self, tilt) -> np.ndarray:
         t = np.asarray(tilt, dtype=float)
