@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from uqrotor.errors import ConfigError
 from uqrotor.rotor_model import (
     ROTOR_DEFAULTS,
     RotorModel,
@@ -128,7 +129,12 @@ class OnsetModel(RotorModel):
     def __init__(self, config: dict):
         cfg = copy.deepcopy(dict(config))
         table = copy.deepcopy(_ONSET_TABLE)
-        table.update(cfg.pop("onset", {}) or {})
+        user = cfg.pop("onset", {}) or {}
+        for k in user:
+            if k not in _ONSET_TABLE:
+                raise ConfigError(f"unknown key; allowed: {', '.join(sorted(_ONSET_TABLE))}",
+                                  key=f"model.config.onset.{k}")
+        table.update(user)
         super().__init__(cfg)
         self.config["onset"] = table
         r = table

@@ -1,0 +1,111 @@
+"""The ``"onset"`` campaign model (uqrotor.onset_model): QoIs on a synthetic orbit with known
+components, and run-ups of the paper-004 rig (short bearings) through the model."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from uqrotor.analysis.onset import detect_onset_in_dataset
+from uqrotor.campaign import MODELS, load_campaign
+from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.onset_model import ONSET_DEFAULTS, OnsetModel, onset_qois
+from uqrotor.rotor_model import RotorModel
+
+RPM = math.pi / 30.0
+
+
+def _synthetic_runup(a_sync=10e-6, a_sub=30e-6, f_sub=40.0, t_on=2.0):
+    """Run-up 60 -> 100 Hz in 4 s: a 1X forward circle of radius ``a_sync`` plus, from
+    ``t_on``, a forward circle of radius ``a_sub`` at the fixed ``f_sub`` Hz (whip-like)."""
+    fs = 5000.0
+    t = np.arange(0.0, 4.0, 1.0 / fs)
+    f_run = 60.0 + 10.0 * t
+    theta = 2 * np.pi * (60.0 * t + 5.0 * t**2)
+    z = a_sync * np.exp(1j * theta) + np.where(t >= t_on, a_sub, 0.0) * np.exp(
+        2j * np.pi * f_sub * t)
+    jp = np.stack([z.real, z.imag], axis=-1)[:, None, :]
+    return xr.Dataset({"journal_position": (("time", "bearing", "direction"), jp),
+                       "speed": ("time", 2 * np.pi * f_run)},
+                      coords={"time": t, "bearing": ["b1"], "direction": ["x", "y"]})
+
+
+def test_onset_qois_recover_known_components():
+    ds = _synthetic_runup()
+    o = detect_onset_in_dataset(ds, "b1", window_duration=0.2, overlap=0.75)
+    assert o.detected
+    # onset: the first window holding the step at t = 2 s (80 Hz = 4800 rpm); windows are
+    # 0.2 s (+-1 Hz of ramp = 60 rpm) and hop 0.05 s, so within 120 rpm of 4800
+    assert abs(o.onset_speed_rpm - 4800.0) < 120.0
+    q = onset_qois(ds, o, 250.0, [4000.0, 5500.0], "b1")
+    # 40 Hz is on a 5 Hz bin of the 0.2 s window: the Hann amplitude is exact to ~1 %
+    assert q["h2_amplitude_5500rpm"] == pytest.approx(30e-6, rel=0.02)
+    assert q["h2_amplitude_near_onset"] == pytest.approx(30e-6, rel=0.02)
+    # before the step there is no 40 Hz content (Hann leakage of the 1X, >= 26 Hz away)
+    assert q["h2_amplitude_4000rpm"] < 0.01 * 30e-6
+    # the two circles line up many times per window: max radius = sum of radii (phase step
+    # per sample 2 pi 52/5000 rad -> cos error < 1e-3)
+    assert q["orbit_amplitude_5500rpm"] == pytest.approx(40e-6, rel=2e-3)
+    assert q["orbit_amplitude_4000rpm"] == pytest.approx(10e-6, rel=1e-6)
+    # a speed outside the record has no window
+    assert math.isnan(onset_qois(ds, o, 250.0, [9000.0], "b1")["h2_amplitude_9000rpm"])
+
+
+def test_registered_and_config_errors(tmp_path):
+    assert "onset" in MODELS
+    assert ONSET_DEFAULTS["onset"]["k1"] is True
+    with pytest.raises(InvalidInputError, match="onset.overlap"):
+        OnsetModel({"onset": {"overlap": 1.0}})
+    with pytest.raises(InvalidInputError, match="onset.speed_start_rpm"):
+        OnsetModel({"onset": {"speed_start_rpm": -1.0}})
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(textwrap.dedent("""
+        [campaign]
+        output = "o.nc"
+        [model]
+        name = "onset"
+        [model.config.onset]
+        duration = 1.0
+        [parameters.clearance]
+        path = "bearings.*.radial_clearance"
+        distribution = "uniform"
+        low = 85e-6
+        high = 95e-6
+        [design]
+        method = "mc"
+        samples = 2
+        """))
+    camp = load_campaign(cfg)
+    model = camp.build_model()
+    assert "onset_speed_rpm" in model.outputs and "h2_amplitude_5500rpm" in model.outputs
+    table = model.inner.config["onset"]
+    assert table["duration"] == 1.0 and table["speed_stop_rpm"] == 6800.0  # merged defaults
+    cfg.write_text(cfg.read_text().replace("duration = 1.0", "bogus = 1.0"))
+    with pytest.raises(ConfigError, match=r"model.config.onset.bogus\] unknown key"):
+        load_campaign(cfg).build_model()
+
+
+@pytest.mark.slow
+def test_runup_onset_above_linear_threshold_and_seeded():
+    """k-1 run-up 3500 -> 5300 rpm (52 rad/s^2; starting 1000 rpm below the threshold lets
+    the start transient from the static equilibrium die out first): the detected whirl starts
+    above the linear threshold (a mode must first become unstable, then grow to a detectable
+    size) and within 10 % of it (the paper-004 study measures 6-11 % at this ramp rate);
+    the same generator seed gives the same run."""
+    onset = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 5300.0, "duration": 3.6,
+             "h2_speeds_rpm": [5200.0]}
+    k1 = OnsetModel({"onset": onset})
+    a = k1.evaluate({}, np.random.default_rng(np.random.SeedSequence(7)))
+    b = k1.evaluate({}, np.random.default_rng(np.random.SeedSequence(7)))
+    thr = RotorModel({"bearing_model": "short"}).evaluate({}, np.random.default_rng(0))
+    assert a == b or all((x == y) or (np.isnan(x) and np.isnan(y)) for x, y in
+                         zip(a.values(), b.values(), strict=True))
+    th = thr["threshold_speed_rpm"]
+    assert th < a["onset_speed_rpm"] < 1.10 * th
+    assert a["onset_class"] == 1.0  # whirl first
+    assert 0.4 < a["subsync_ratio_at_onset"] < 0.55  # half-frequency whirl
+    assert a["h2_amplitude_5200rpm"] > 1e-6  # grown well above round-off by 5200 rpm
