@@ -16,9 +16,10 @@ Performance (issue 5 sec. 10; results unchanged to round-off): within one Campbe
 call the speed-independent matrices (``M``, ``K``, ``C``, ``G``, static force) are assembled
 once (:class:`_CachedSystem`); the Campbell points compute eigenvalues only (LAPACK ``geev``
 without vectors, ~1.6x cheaper) and the whirl direction of the kept modes from one inverse
-iteration each (falling back to the full ``eig`` when two kept frequencies nearly coincide,
-where the whirl of a degenerate pair is not defined by the eigenvalues); the ``brentq``
-evaluations need eigenvalues only and reuse the evaluation at the returned root.
+iteration each on the n x n quadratic pencil (falling back to the full ``eig`` when two kept
+frequencies nearly coincide, where the whirl of a degenerate pair is not defined by the
+eigenvalues); the ``brentq`` evaluations need eigenvalues only and reuse the evaluation at
+the returned root.
 """
 
 from __future__ import annotations
@@ -151,15 +152,15 @@ def _campbell_point(system, speed: float, n_modes: int, eq) -> tuple[np.ndarray,
         return res.eigenvalues, list(res.whirl), res.max_real_part
     n = m.shape[0]
     nn = system.rotor.n_nodes
-    b = np.cos(np.arange(2 * n) * 0.7) + 1j * np.sin(np.arange(2 * n) * 1.3)
-    eye = np.eye(2 * n)
+    b = np.cos(np.arange(n) * 0.7) + 1j * np.sin(np.arange(n) * 1.3)
     whirl = []
     for j in order:
-        # shift off the eigenvalue by round-off so the factorisation stays regular
-        lu = scipy.linalg.lu_factor(a - (lam[j] * (1.0 + 1e-12)) * eye, check_finite=False)
-        v = scipy.linalg.lu_solve(lu, b, check_finite=False)
-        v = scipy.linalg.lu_solve(lu, v / np.linalg.norm(v), check_finite=False)
-        whirl.append(_whirl(v[:n], nn))
+        # inverse iteration on the quadratic pencil: (s^2 M + s C + K)^-1 b is dominated by
+        # the eigenvector x_j of the eigenvalue nearest s (residue of the resolvent), here
+        # shifted off lambda_j by round-off so the matrix stays regular
+        sj = lam[j] * (1.0 + 1e-12)
+        v = np.linalg.solve((sj * sj) * m + sj * c + k, b)
+        whirl.append(_whirl(v, nn))
     return lam[order], whirl, max_re
 
 
