@@ -9,9 +9,10 @@ Measures, for the paper-004 bearing (D 0.1 m, L 0.05 m, c 90 um, 0.02 Pa s, 1373
   cavitation (the fastest general-purpose route; it cannot project, so it solves an easier
   problem).
 Targets (issue 2, this 2-core machine): 64x16 cold <= 50 us, warm <= 25 us; equilibrium +
-coefficients <= 5 ms per point. ``tol`` is the SOR stopping tolerance (default 1e-5; 1e-4
-still leaves the force within ~1e-4 of the converged value, 50x below the 64x16
-discretisation error). Timings are medians of 5 repeats; other load on the machine shows.
+coefficients <= 5 ms per point. ``tol`` is the SOR tolerance of cold solves, equilibrium and
+coefficients (default 1e-5); ``ftol`` that of the warm-started force path used in time stepping
+(``force_tolerance``, default 1e-4: a 1e-4 force error is 20-300x below the discretisation
+error of these grids). Timings are medians of 5 repeats; other load on the machine shows.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ def per_call(fn, n, repeat=5):
     return statistics.median(times)
 
 
-def reynolds_times(layout, grid, tol):
+def reynolds_times(layout, grid, tol, ftol):
     geom = BearingGeometry(diameter=D, length=L, radial_clearance=C, layout=layout)
-    b = JournalBearing(geom, MU, grid=grid, tolerance=tol)
+    b = JournalBearing(geom, MU, grid=grid, tolerance=tol, force_tolerance=ftol)
     prob = b.problem
     op = b.equilibrium(W, OMEGA)
     x, y = op.x, op.y
@@ -61,12 +62,12 @@ def reynolds_times(layout, grid, tol):
 
     def warm():
         p = converged.copy()
-        out = prob._kernel(p, state2, False)
+        out = prob._kernel(p, state2, False, fast=True)
         sweeps["warm"] = out[4]
 
     def warm_small():
         p = converged.copy()
-        out = prob._kernel(p, state3, False)
+        out = prob._kernel(p, state3, False, fast=True)
         sweeps["warm_small"] = out[4]
 
     def api_cold():
@@ -107,19 +108,21 @@ def main():
     print(f"short-bearing closed form: {short * 1e6:.2f} us per force\n")
     print("warm: from the converged field of a state 1 % (0.1 %) away; API: through the "
           "validated Python calls\n")
-    print(f"{'layout':18s} {'grid':7s} {'tol':>5s} {'cold us':>8s} {'warm us':>8s} "
+    print(f"{'layout':18s} {'grid':7s} {'tol':>5s} {'ftol':>5s} {'cold us':>8s} {'warm us':>8s} "
           f"{'(0.1%)':>7s} "
           f"{'API cold':>9s} {'API warm':>9s} {'sweeps c/w':>11s} {'cold/short':>10s} "
           f"{'LU (no cav) us':>15s}")
     results = {}
-    cases = [("full", Grid(64, 16), 1e-5), ("full", Grid(64, 16), 1e-4),
-             ("full", Grid(121, 21), 1e-5), ("full", Grid(121, 21), 1e-4),
-             ("two-axial-groove", Grid(72, 17), 1e-5), ("two-axial-groove", Grid(144, 33), 1e-5)]
-    for layout, grid, tol in cases:
-        r = reynolds_times(layout, grid, tol)
+    # (layout, grid, tolerance of cold/API solves, force_tolerance of the warm force path)
+    cases = [("full", Grid(64, 16), 1e-5, 1e-4), ("full", Grid(64, 16), 1e-5, 1e-5),
+             ("full", Grid(121, 21), 1e-5, 1e-4), ("full", Grid(121, 21), 1e-5, 1e-5),
+             ("two-axial-groove", Grid(72, 17), 1e-5, 1e-4),
+             ("two-axial-groove", Grid(144, 33), 1e-5, 1e-4)]
+    for layout, grid, tol, ftol in cases:
+        r = reynolds_times(layout, grid, tol, ftol)
         lu = direct_reference(r["b"], r["x"], r["y"])
         results[(layout, str(grid), tol)] = r
-        print(f"{layout:18s} {str(grid):7s} {tol:5.0e} {r['cold'] * 1e6:8.1f} "
+        print(f"{layout:18s} {str(grid):7s} {tol:5.0e} {ftol:5.0e} {r['cold'] * 1e6:8.1f} "
               f"{r['warm'] * 1e6:8.1f} {r['warm_small'] * 1e6:7.1f} "
               f"{r['api_cold'] * 1e6:9.1f} {r['api_warm'] * 1e6:9.1f} "
               f"{r['sweeps']['cold']:5d}/{r['sweeps']['warm']:<5d} "

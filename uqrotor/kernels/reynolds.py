@@ -347,28 +347,23 @@ def _sweep(pc, cc, c, project, p_cav, omega_sor, jh):
     m = pc.shape[1]
     dmax = 0.0
     pmax = 0.0
+    o = 1 - c
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
         im = i - 1 if i > 0 else m - 1
         off = (c + i) % 2
         ke = (jh - off + 1) // 2
-        x = pc[c, i]
-        e = pc[(ip + off) % 2, ip]
-        w = pc[(im + off) % 2, im]
-        y = pc[1 - c, i]
-        ce = cc[c, 0, i]
-        cw = cc[c, 1, i]
-        cn = cc[c, 2, i]
-        cs = cc[c, 3, i]
-        b = cc[c, 4, i]
+        ce_ = (ip + off) % 2
+        cw_ = (im + off) % 2
         for kk in range(1, ke + 1):
-            pg = (ce[kk] * e[kk] + cw[kk] * w[kk] + cn[kk] * y[kk + off]
-                  + cs[kk] * y[kk - 1 + off] - b[kk])
-            old = x[kk]
+            pg = (cc[c, 0, i, kk] * pc[ce_, ip, kk] + cc[c, 1, i, kk] * pc[cw_, im, kk]
+                  + cc[c, 2, i, kk] * pc[o, i, kk + off]
+                  + cc[c, 3, i, kk] * pc[o, i, kk - 1 + off] - cc[c, 4, i, kk])
+            old = pc[c, i, kk]
             new = old + omega_sor * (pg - old)
             if project:
                 new = max(new, p_cav)
-            x[kk] = new
+            pc[c, i, kk] = new
             dmax = max(dmax, abs(new - old))
             pmax = max(pmax, abs(new))
     return dmax, pmax

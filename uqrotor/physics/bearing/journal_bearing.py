@@ -268,6 +268,9 @@ class JournalBearing:
         Relative tolerance of each Reynolds solve (default 1e-5); Newton stops at 10x this.
     max_iterations : int
         SOR sweep limit per solve.
+    force_tolerance : float, optional
+        Tolerance of the fast nonlinear force :meth:`force` used in time stepping (default
+        ``max(tolerance, 1e-4)``).
     thermal : {'isothermal', 'effective', 'thd'} or ThermalModel
         Thermal model (:mod:`uqrotor.physics.bearing.thermal`); default isothermal (the
         viscosity above everywhere). The others need ``model='finite'`` and a lubricant.
@@ -299,6 +302,7 @@ class JournalBearing:
     def __init__(self, geometry: BearingGeometry, viscosity=None, *, model: str = "finite",
                  grid: Grid | str | None = None, cavitation: str = "reynolds",
                  tolerance: float = 1e-5, max_iterations: int = 20000,
+                 force_tolerance: float | None = None,
                  thermal: str | ThermalModel | None = None,
                  lubricant: Lubricant | str | None = None,
                  supply_temperature: float | None = None):
@@ -348,7 +352,8 @@ class JournalBearing:
         # the finite problem is built for both models: the short model uses its grid and
         # post-processing for friction power and side flow
         self.problem = ReynoldsProblem(geometry, self.grid, viscosity, cavitation=cavitation,
-                                       tolerance=tolerance, max_iterations=max_iterations)
+                                       tolerance=tolerance, max_iterations=max_iterations,
+                                       force_tolerance=force_tolerance)
         if self.model == "short" and np.ndim(viscosity) != 0:
             raise InvalidInputError("viscosity must be a constant for model 'short', got a field")
         self.tolerance = self.problem.tolerance
@@ -357,7 +362,8 @@ class JournalBearing:
         self._refinable = (grid is None and self.model == "finite" and np.ndim(viscosity) == 0
                            and not self.thermal_model.active)
         self._refine_args = dict(viscosity=viscosity, cavitation=cavitation,
-                                 tolerance=tolerance, max_iterations=max_iterations)
+                                 tolerance=tolerance, max_iterations=max_iterations,
+                                 force_tolerance=force_tolerance)
         self._refined = None
         self.thermal = None
         if lubricant is not None and self.model == "finite":
@@ -425,7 +431,8 @@ class JournalBearing:
         speed : float
             Spin speed [rad/s].
 
-        The finite model warm-starts from its last converged field. Raises
+        The finite model warm-starts from its last converged field and stops at the
+        problem's ``force_tolerance`` (default 1e-4, see :class:`ReynoldsProblem`). Raises
         :class:`~uqrotor.errors.ContactError` when ``eps >= 1`` and
         :class:`~uqrotor.errors.ConvergenceError` when the SOR fails.
         """
@@ -444,7 +451,7 @@ class JournalBearing:
         cold = prob._warm is None
         p = prob.initial_pressure() if cold else prob._warm
         state = np.array([x, y, 0.0, 0.0, vx, vy, 0.0, 0.0, speed])
-        fx, fy, _, _, it, res, status, hmin = prob._kernel(p, state, cold)
+        fx, fy, _, _, it, res, status, hmin = prob._kernel(p, state, cold, fast=True)
         if status != 0:
             prob.reset_warm_start()
             # the full (validated, error-raising) path reports what went wrong

@@ -136,9 +136,15 @@ class ReynoldsProblem:
         Dynamic viscosity [Pa s], constant or a nodal field.
     cavitation : {'reynolds', 'none'}
     tolerance : float
-        Relative tolerance of the stopping rule: largest SOR update / largest pressure and
-        relative force change between sweeps (default 1e-5: solver error ~1e-5 of the force,
-        far below the discretisation error of any practical grid; see bearing_numerics.md).
+        Relative tolerance of the stopping rule on the estimated error of the field and of
+        the force (default 1e-5: solver error ~1e-5 of the force, far below the
+        discretisation error of any practical grid; see bearing_numerics.md). Used by
+        :meth:`solve` (equilibrium, coefficients).
+    force_tolerance : float, optional
+        Tolerance of the fast kernel path used for time stepping (``_kernel(...,
+        fast=True)``, :meth:`JournalBearing.force`); default ``max(tolerance, 1e-4)``: a
+        1e-4 force error is 20-300x below the discretisation error of the 64x16 ... 72x17
+        grids, and saves a third of the sweeps of a warm-started solve.
     max_iterations : int
         Maximum SOR sweeps per solve (default 20000).
     extra_thickness : ndarray (n_theta, n_axial), optional
@@ -147,7 +153,8 @@ class ReynoldsProblem:
 
     def __init__(self, geometry: BearingGeometry, grid: Grid, viscosity, *,
                  cavitation: str = "reynolds", tolerance: float = 1e-5,
-                 max_iterations: int = 20000, extra_thickness=None):
+                 max_iterations: int = 20000, extra_thickness=None,
+                 force_tolerance: float | None = None):
         self.geometry = geometry
         self.grid = grid
         self.cavitation = check_choice("cavitation", cavitation, tuple(CAVITATION_MODELS))
@@ -155,6 +162,11 @@ class ReynoldsProblem:
         if not self.tolerance < 1e-2:
             raise InvalidInputError(f"tolerance must be < 0.01, got {tolerance}")
         self.max_iterations = int(check_positive("max_iterations", max_iterations))
+        if force_tolerance is None:
+            force_tolerance = max(self.tolerance, 1e-4)
+        self.force_tolerance = check_positive("force_tolerance", force_tolerance)
+        if not self.force_tolerance < 1e-2:
+            raise InvalidInputError(f"force_tolerance must be < 0.01, got {force_tolerance}")
         self.boundary: BoundaryConditions = build_boundary(geometry, grid)
         shape = grid.shape
         self.extra_thickness = np.zeros(shape)
@@ -171,6 +183,8 @@ class ReynoldsProblem:
                              self.boundary.theta0, geometry.cavitation_pressure])
         self._opts = np.array([float(CAVITATION_MODELS[self.cavitation]), self.omega_sor,
                                self.tolerance, float(self.max_iterations), 0.0, 0.0])
+        self._opts_fast = self._opts.copy()
+        self._opts_fast[2] = self.force_tolerance
         self.trig = kr.trig_tables(grid.n_theta, self.boundary.theta0)
         self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
         self._work = np.empty((9,) + shape)
@@ -297,9 +311,9 @@ class ReynoldsProblem:
             iterations=int(it), residual=float(res), converged=converged,
             min_film_thickness=float(hmin), max_pressure=float(p.max()))
 
-    def _kernel(self, p, state, cold):
-        """One kernel call (no validation): the fast path for time stepping."""
-        opts = self._opts
+    def _kernel(self, p, state, cold, fast=False):
+        """One kernel call (no validation); ``fast`` uses ``force_tolerance`` (time stepping)."""
+        opts = self._opts_fast if fast else self._opts
         opts[4] = 1.0 if cold else 0.0
         opts[5] = 1.0 if (self.fields_symmetric and state[2] == 0.0 and state[3] == 0.0
                           and state[6] == 0.0 and state[7] == 0.0) else 0.0
