@@ -270,7 +270,7 @@ class JournalBearing:
         SOR sweep limit per solve.
     force_tolerance : float, optional
         Tolerance of the fast nonlinear force :meth:`force` used in time stepping (default
-        ``max(tolerance, 1e-4)``).
+        ``tolerance``; 1e-4 suits explicit RK4 stepping, see :class:`ReynoldsProblem`).
     thermal : {'isothermal', 'effective', 'thd'} or ThermalModel
         Thermal model (:mod:`uqrotor.physics.bearing.thermal`); default isothermal (the
         viscosity above everywhere). The others need ``model='finite'`` and a lubricant.
@@ -432,7 +432,7 @@ class JournalBearing:
             Spin speed [rad/s].
 
         The finite model warm-starts from its last converged field and stops at the
-        problem's ``force_tolerance`` (default 1e-4, see :class:`ReynoldsProblem`). Raises
+        problem's ``force_tolerance`` (see :class:`ReynoldsProblem`). Raises
         :class:`~uqrotor.errors.ContactError` when ``eps >= 1`` and
         :class:`~uqrotor.errors.ConvergenceError` when the SOR fails.
         """

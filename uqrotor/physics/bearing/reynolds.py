@@ -142,9 +142,11 @@ class ReynoldsProblem:
         :meth:`solve` (equilibrium, coefficients).
     force_tolerance : float, optional
         Tolerance of the fast kernel path used for time stepping (``_kernel(...,
-        fast=True)``, :meth:`JournalBearing.force`); default ``max(tolerance, 1e-4)``: a
-        1e-4 force error is 20-300x below the discretisation error of the 64x16 ... 72x17
-        grids, and saves a third of the sweeps of a warm-started solve.
+        fast=True)``, :meth:`JournalBearing.force`); default ``tolerance``. For explicit
+        (RK4) time stepping 1e-4 is a good choice: the force error is then 20-300x below the
+        discretisation error of the 64x16 ... 72x17 grids and a warm-started solve needs a
+        third fewer sweeps; implicit (HHT) Newton iterations and finite-difference
+        derivatives of ``force`` want the default.
     max_iterations : int
         Maximum SOR sweeps per solve (default 20000).
     extra_thickness : ndarray (n_theta, n_axial), optional
@@ -163,7 +165,7 @@ class ReynoldsProblem:
             raise InvalidInputError(f"tolerance must be < 0.01, got {tolerance}")
         self.max_iterations = int(check_positive("max_iterations", max_iterations))
         if force_tolerance is None:
-            force_tolerance = max(self.tolerance, 1e-4)
+            force_tolerance = self.tolerance
         self.force_tolerance = check_positive("force_tolerance", force_tolerance)
         if not self.force_tolerance < 1e-2:
             raise InvalidInputError(f"force_tolerance must be < 0.01, got {force_tolerance}")
