@@ -110,6 +110,22 @@ def speed_profile_branch(t, t_branch, profile):
 
 
 @njit(cache=True)
+def _relative_state(q, v, brg_dof, brg_centre, b):
+    """Journal position and velocity of bearing ``b`` relative to its bush (housing DOFs
+    ``brg_dof[b, 2:]`` when >= 0, ground otherwise; bush centre ``brg_centre[b]``)."""
+    rx = q[brg_dof[b, 0]] - brg_centre[b, 0]
+    ry = q[brg_dof[b, 1]] - brg_centre[b, 1]
+    vx = v[brg_dof[b, 0]]
+    vy = v[brg_dof[b, 1]]
+    if brg_dof[b, 2] >= 0:
+        rx -= q[brg_dof[b, 2]]
+        ry -= q[brg_dof[b, 3]]
+        vx -= v[brg_dof[b, 2]]
+        vy -= v[brg_dof[b, 3]]
+    return rx, ry, vx, vy
+
+
+@njit(cache=True)
 def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
                unb_dof, unb_moment, unb_phase,
                rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
@@ -144,15 +160,7 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
         iy = brg_dof[b, 1]
         hx = brg_dof[b, 2]
         hy = brg_dof[b, 3]
-        rx = q[ix] - brg_centre[b, 0]
-        ry = q[iy] - brg_centre[b, 1]
-        vx = v[ix]
-        vy = v[iy]
-        if hx >= 0:
-            rx -= q[hx]
-            ry -= q[hy]
-            vx -= v[hx]
-            vy -= v[hy]
+        rx, ry, vx, vy = _relative_state(q, v, brg_dof, brg_centre, b)
         fx, fy = short_bearing_force(rx, ry, vx, vy, w, brg_param[b, 0], brg_param[b, 1],
                                      brg_param[b, 2], brg_param[b, 3])
         out_fb[b, 0] = fx
@@ -186,6 +194,18 @@ def _set_factors(i_step, dt, rot_interval, n_fac, k_fac):
     for r in range(rot_interval.size):
         k = int(math.floor(i_step * dt / rot_interval[r] + 1e-9))
         k_fac[r] = k if k < n_fac else n_fac - 1
+
+
+@njit(cache=True)
+def _in_contact(q, brg_dof, brg_param, brg_centre, contact_ratio):
+    """True if any journal (relative to its housing) reaches ``contact_ratio`` of the clearance."""
+    for b in range(brg_dof.shape[0]):
+        ex, ey, _, _ = _relative_state(q, q, brg_dof, brg_centre, b)
+        ex /= brg_param[b, 2]
+        ey /= brg_param[b, 2]
+        if ex * ex + ey * ey >= contact_ratio * contact_ratio:
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -308,17 +328,7 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             status = STATUS_NONFINITE
             event_time = t_new
             break
-        contact = False
-        for b in range(n_b):
-            ex = q[brg_dof[b, 0]] - brg_centre[b, 0]
-            ey = q[brg_dof[b, 1]] - brg_centre[b, 1]
-            if brg_dof[b, 2] >= 0:
-                ex -= q[brg_dof[b, 2]]
-                ey -= q[brg_dof[b, 3]]
-            ex /= brg_param[b, 2]
-            ey /= brg_param[b, 2]
-            if ex * ex + ey * ey >= contact_ratio * contact_ratio:
-                contact = True
+        contact = _in_contact(q, brg_dof, brg_param, brg_centre, contact_ratio)
         if contact:
             status = STATUS_CONTACT
             event_time = t_new
@@ -345,19 +355,7 @@ def _bearing_jacobian(q, v, w, brg_dof, brg_param, brg_centre, Kb_out, Cb_out):
     """Short-bearing ``K_b = -dF/dr``, ``C_b = -dF/dr'`` per bearing by central differences
     (steps 1e-7 c and 1e-7 c max(|omega|, 1); truncation ~1e-14 relative)."""
     for b in range(brg_dof.shape[0]):
-        ix = brg_dof[b, 0]
-        iy = brg_dof[b, 1]
-        hx = brg_dof[b, 2]
-        hy = brg_dof[b, 3]
-        rx = q[ix] - brg_centre[b, 0]
-        ry = q[iy] - brg_centre[b, 1]
-        vx = v[ix]
-        vy = v[iy]
-        if hx >= 0:
-            rx -= q[hx]
-            ry -= q[hy]
-            vx -= v[hx]
-            vy -= v[hy]
+        rx, ry, vx, vy = _relative_state(q, v, brg_dof, brg_centre, b)
         R = brg_param[b, 0]
         L = brg_param[b, 1]
         c = brg_param[b, 2]
@@ -527,17 +525,7 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
             q[i] = q1[i]
             v[i] = v1[i]
             a[i] = a1[i]
-        contact = False
-        for b in range(n_b):
-            ex = q[brg_dof[b, 0]] - brg_centre[b, 0]
-            ey = q[brg_dof[b, 1]] - brg_centre[b, 1]
-            if brg_dof[b, 2] >= 0:
-                ex -= q[brg_dof[b, 2]]
-                ey -= q[brg_dof[b, 3]]
-            ex /= brg_param[b, 2]
-            ey /= brg_param[b, 2]
-            if ex * ex + ey * ey >= contact_ratio * contact_ratio:
-                contact = True
+        contact = _in_contact(q, brg_dof, brg_param, brg_centre, contact_ratio)
         if contact:
             status = STATUS_CONTACT
             event_time = t_new
