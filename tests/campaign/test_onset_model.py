@@ -109,3 +109,28 @@ def test_runup_onset_above_linear_threshold_and_seeded():
     assert a["onset_class"] == 1.0  # whirl first
     assert 0.4 < a["subsync_ratio_at_onset"] < 0.55  # half-frequency whirl
     assert a["h2_amplitude_5200rpm"] > 1e-6  # grown well above round-off by 5200 rpm
+
+
+def test_fast_campbell_points_equal_modal_analysis():
+    """solvers.modal performance path (eigenvalues only, whirl by inverse iteration on the
+    quadratic pencil, degenerate pairs through the full eig) against modal_analysis point by
+    point: same eigenvalues to round-off (1e-9 relative is the stated tolerance) and the same
+    whirl labels; the isotropic spring-supported rotor at rest has exactly degenerate pairs
+    (fallback path), the paper-004 rig on short bearings none."""
+    from uqrotor.physics.rotor import Material, Rotor, ShaftElement, SpringSupport
+    from uqrotor.physics.system import RotorSystem
+    from uqrotor.solvers.modal import campbell_diagram, modal_analysis
+
+    steel = Material(2.1e11, 7850.0, poisson_ratio=0.3)
+    spring = RotorSystem(Rotor([ShaftElement(0.25, 0.05, steel)] * 4),
+                         supports=[SpringSupport("a", 0, 1e7), SpringSupport("b", 4, 1e7)])
+    rig, _ = RotorModel({"bearing_model": "short"}).build({})
+    for system, speeds in ((spring, [0.0, 100.0, 300.0]), (rig.system, [200.0, 470.0, 600.0])):
+        for w in speeds:  # one speed per call: both start the equilibrium cold
+            camp = campbell_diagram(system, [w], 4)
+            ref = modal_analysis(system, w, 4)
+            np.testing.assert_allclose(camp.eigenvalues[0], ref.eigenvalues, rtol=1e-9)
+            assert list(camp.whirl[0]) == list(ref.whirl)
+            scale = float(np.abs(ref.eigenvalues).max())
+            assert camp.max_real_part[0] == pytest.approx(ref.max_real_part, rel=1e-9,
+                                                          abs=1e-9 * scale)
