@@ -110,6 +110,17 @@ def speed_profile_branch(t, t_branch, profile):
 
 
 @njit(cache=True)
+def _store(row, t, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out):
+    """Write one output row: time, state, bearing forces and the applied k-1 factors."""
+    t_out[row] = t
+    q_out[row] = q
+    v_out[row] = v
+    fb_out[row] = fb
+    for r in range(fac_out.shape[1]):
+        fac_out[row, r] = rot_factor[r, k_fac[r]]
+
+
+@njit(cache=True)
 def _relative_state(q, v, brg_dof, brg_centre, b):
     """Journal position and velocity of bearing ``b`` relative to its bush (housing DOFs
     ``brg_dof[b, 2:]`` when >= 0, ground otherwise; bush centre ``brg_centre[b]``)."""
@@ -337,12 +348,8 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             _acceleration(t_new, t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
                           unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
                           rot_factor, brg_dof, brg_param, brg_centre, profile)
-            t_out[n_saved] = t_new
-            q_out[n_saved] = q
-            v_out[n_saved] = v
-            fb_out[n_saved] = fb
-            for r in range(n_r):
-                fac_out[n_saved, r] = rot_factor[r, k_fac[r]]
+            _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
+                   fac_out)
             n_saved += 1
         if contact:
             break
@@ -534,12 +541,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
             _net_force(t_new, t_new, q, v, k_fac, f1, fb, K, C, G, f_static, unb_dof,
                        unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
                        rot_factor, brg_dof, brg_param, brg_centre, profile)
-            t_out[n_saved] = t_new
-            q_out[n_saved] = q
-            v_out[n_saved] = v
-            fb_out[n_saved] = fb
-            for r in range(n_r):
-                fac_out[n_saved, r] = rot_factor[r, k_fac[r]]
+            _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
+                   fac_out)
             n_saved += 1
         if contact:
             break
