@@ -111,7 +111,8 @@ def test_direct_evaluate_errors_name_the_path_and_the_rig_key():
     # paper 002: first critical near 22 Hz (1320 rpm)
     assert out["critical_speed_1"] * 30 / math.pi == pytest.approx(1320, rel=0.1)
     # a rig value out of range is the rig parser's ConfigError naming the rig key
-    with pytest.raises(ConfigError, match=r"\[bearings\[0\]\.viscosity\] must be > 0"):
+    with pytest.raises(ConfigError,
+                       match=r"\[bearings\[0\]\.viscosity\] must be a finite number > 0 Pa s"):
         model.evaluate({"bearings.0.viscosity": -1.0}, None)
 
 

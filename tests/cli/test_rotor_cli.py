@@ -162,7 +162,8 @@ def test_bad_config_names_file_and_key(tmp_path, capsys):
     rc = main(["rotor", str(bad), "--analysis", "transient", "--duration", "0.01", *SHORT])
     err = capsys.readouterr().err
     assert rc == 2
-    assert str(bad) in err and "[bearings[0].viscosity]" in err and "must be > 0" in err
+    assert str(bad) in err and "[bearings[0].viscosity]" in err
+    assert "must be a finite number > 0 Pa s" in err
 
 
 def test_k1_without_unbalance_names_the_missing_key(tmp_path, capsys):

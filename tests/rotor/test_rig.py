@@ -72,7 +72,7 @@ def test_vertical_orientation_has_no_gravity():
 
 @pytest.mark.parametrize("mutate, key, text", [
     (lambda d: d["bearings"][0].update(radial_clearance=-1.0), "bearings[0].radial_clearance",
-     "must be > 0"),
+     "must be a finite number > 0 m"),
     (lambda d: d["bearings"][0].update(layout="three-lobe"), "bearings[0].layout",
      "must be one of 'full', 'two-axial-groove'"),
     (lambda d: d["bearings"][1].update(position=0.3), "bearings[1].position",

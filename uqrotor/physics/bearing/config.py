@@ -134,7 +134,12 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
     except (InvalidInputError, TypeError) as exc:
         if not wrap_errors and isinstance(exc, InvalidInputError):
             raise
-        raise ConfigError(str(exc), file=file, key=key) from None
+        msg = str(exc)
+        # validation messages start with the argument name: point at that key of the table
+        name = msg.split(" ", 1)[0]
+        if key == prefix and name in BEARING_KEYS and " " in msg:
+            key, msg = f"{prefix}.{name}", msg.split(" ", 1)[1]
+        raise ConfigError(msg, file=file, key=key) from None
 
 
 def _supply_temperature(data) -> float:

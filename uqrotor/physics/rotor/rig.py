@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.physics.bearing.config import BEARING_KEYS
 from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rotor import Rotor
@@ -177,30 +178,18 @@ def _material(rd: _Reader, t: dict, path: str) -> Material:
 def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings"):
     """Build a bearing (bearing protocol) from one rig ``[[bearings]]`` table.
 
-    Keys (SI): ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` (required);
-    ``layout`` ("full" | "two-axial-groove", default "full"), ``groove_width_deg``
-    (default 20), ``model`` ("finite" | "short", default "finite"), ``grid`` (e.g. "64x16",
-    finite model only). Returns :class:`uqrotor.physics.bearing.JournalBearing`.
+    The film keys are those of a ``[bearing]`` table (:data:`uqrotor.physics.bearing.config.
+    BEARING_KEYS`: ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` or
+    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short", default
+    "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
+    ``uqrotor bearing --config``; the rig's own keys (``name``, ``node``/``position``,
+    ``pedestal``, ``offset``) are ignored here. Returns
+    :class:`uqrotor.physics.bearing.JournalBearing`.
     """
-    from uqrotor.physics.bearing import JournalBearing
+    from uqrotor.physics.bearing.config import bearing_from_config
 
-    rd = _Reader(file)
-    d = rd.number(section, "diameter", key, positive=True)
-    ln = rd.number(section, "length", key, positive=True)
-    c = rd.number(section, "radial_clearance", key, positive=True)
-    mu = rd.number(section, "viscosity", key, positive=True)
-    layout = rd.string(section, "layout", key, default="full", choices=LAYOUTS)
-    groove = rd.number(section, "groove_width_deg", key, default=20.0, positive=True)
-    model = rd.string(section, "model", key, default="finite", choices=BEARING_MODELS)
-    grid = section.get("grid")
-    if grid is not None and not isinstance(grid, str):
-        raise rd.error(f"{key}.grid", f"must be a string like '64x16', got {grid!r}")
-    try:
-        return JournalBearing.from_dimensions(diameter=d, length=ln, radial_clearance=c,
-                                              viscosity=mu, layout=layout,
-                                              groove_width_deg=groove, model=model, grid=grid)
-    except InvalidInputError as exc:
-        raise rd.error(key, str(exc)) from None
+    film = {k: v for k, v in section.items() if k in BEARING_KEYS}
+    return bearing_from_config(film, file=file, prefix=key)
 
 
 def _node(rd: _Reader, t: dict, path: str, rotor: Rotor) -> int:
@@ -321,9 +310,7 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     bearings, sections_out = [], []
     for i, t in enumerate(rd.array_of_tables(data, "bearings")):
         path = f"bearings[{i}]"
-        known = {"name", "node", "position", "diameter", "length", "radial_clearance",
-                 "viscosity", "layout", "groove_width_deg", "model", "grid", "pedestal",
-                 "offset"}
+        known = {"name", "node", "position", "pedestal", "offset"} | set(BEARING_KEYS)
         extra = sorted(set(t) - known)
         if extra:
             raise rd.error(f"{path}.{extra[0]}", f"is not a bearing key (allowed: "
