@@ -3,7 +3,9 @@
     PYTHONPATH=. python benchmarks/bench_campaign.py [--samples 1000] [--skip-finite]
         [--identity 6] [--profile 10] [--finite-samples 3]
 
-Prints, with the load average beside every timing (the machine has 2 cores shared with other
+All timings run with one BLAS thread per process (``threadpoolctl``; OpenBLAS would
+otherwise use both cores in the serial run and hide the worker speed-up). Prints, with the
+load average beside every timing (the machine has 2 cores shared with other
 jobs; speed-ups are only meaningful when it is quiet):
 
 1. ``solvers.modal`` before/after the performance work: time of ``stability_threshold`` on
@@ -21,7 +23,8 @@ jobs; speed-ups are only meaningful when it is quiet):
    aligned, isothermal film with ambient supply pressure under a fixed load direction), the
    bearing loads from statics (the two-bearing rotor is statically determinate), then per
    sample only interpolation and eigenvalues; its threshold against the full finite model,
-   and 1000 samples with 1 and 2 workers (target <= 2 min);
+   and 1000 samples with 1 and 2 workers (target <= 2 min); the same tabulation of the
+   short-bearing film (target <= 30 s);
 5. the Dask overhead per sample (LocalCluster of 2 processes, null model).
 """
 
@@ -41,6 +44,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 RPM = math.pi / 30.0
@@ -155,7 +159,8 @@ def bench_mc_short(n: int) -> None:
             c = load_campaign(_rotor_campaign(n, "short", f"{tmp}/mc.nc"), workers=workers)
             before = load()
             t = time.perf_counter()
-            ds = run_campaign(c, progress=False)
+            with threadpool_limits(1):  # 1 BLAS thread per process (loky workers: 1 each)
+                ds = run_campaign(c, progress=False)
             times[workers] = time.perf_counter() - t
             ok = int(np.sum(ds["status"].values == 0))
         print(f"[3] 'rotor' model MC, {n} samples, short bearings, {workers} worker(s): "
@@ -251,9 +256,7 @@ class TabulatedThreshold:
 
 def bench_finite(n_full: int, n: int) -> None:
     import uqrotor.rotor_model  # noqa: F401
-    from uqrotor.physics.rotor.rig import load_rig
     from uqrotor.rotor_model import RotorModel
-    from uqrotor.uq.runner import run_samples
 
     model = RotorModel({"bearing_model": "finite"})
     c, mu = _samples(max(n_full, 1), 7)
@@ -267,26 +270,49 @@ def bench_finite(n_full: int, n: int) -> None:
     print(f"[4a] 'rotor' model, finite bearings: {per:.2f} s/sample ({load()}) -> 1000 "
           f"samples ~{1000 * per / 60:.0f} min on 1 core, ~{1000 * per / 120:.0f} min on 2",
           flush=True)
-    tab = TabulatedThreshold(load_rig(ROOT / "data/rigs/pietkiewicz2017_jeffcott.toml"))
-    diffs = [tab.threshold(ci, mi) / RPM - f for ci, mi, f in zip(c, mu, full, strict=True)]
-    print(f"[4b] table of {len(tab.kbar.x)} finite equilibria (S {tab.s_range[0]:.3g}-"
-          f"{tab.s_range[1]:.3g}) in {tab.table_time:.1f} s; tabulated threshold minus full "
-          f"finite model on the {len(full)} samples: "
-          f"{', '.join(f'{d:+.2f}' for d in diffs)} rpm (of ~{np.mean(full):.0f})", flush=True)
+    bench_tabulated("finite", n, c, mu, full)
+
+
+def bench_tabulated(film: str, n: int, c=None, mu=None, reference=None) -> None:
+    """Sommerfeld-tabulated threshold MC (``film`` bearings), checked against the full model
+    on the samples ``c``, ``mu`` (thresholds ``reference`` rpm, computed here if None)."""
+    from uqrotor.physics.rotor.rig import load_rig
+    from uqrotor.rotor_model import RotorModel, with_bearing_model
+    from uqrotor.uq.runner import run_samples
+
+    if c is None:
+        c, mu = _samples(3, 7)
+    if reference is None:
+        model = RotorModel({"bearing_model": film})
+        reference = [model.evaluate({"bearings.*.radial_clearance": ci,
+                                     "bearings.*.viscosity": mi},
+                                    np.random.default_rng(0))["threshold_speed_rpm"]
+                     for ci, mi in zip(c, mu, strict=True)]
+    rig = with_bearing_model(load_rig(ROOT / "data/rigs/pietkiewicz2017_jeffcott.toml"), film)
+    tab = TabulatedThreshold(rig)
+    diffs = [tab.threshold(ci, mi) / RPM - f for ci, mi, f in zip(c, mu, reference,
+                                                                   strict=True)]
+    print(f"[4b] {film}: table of {len(tab.kbar.x)} bearing equilibria (S "
+          f"{tab.s_range[0]:.3g}-{tab.s_range[1]:.3g}) in {tab.table_time:.1f} s; tabulated "
+          f"threshold minus the full '{film}' rotor model on {len(reference)} samples: "
+          f"{', '.join(f'{d:+.2f}' for d in diffs)} rpm (of ~{np.mean(reference):.0f})",
+          flush=True)
     cs, mus = _samples(n, 13)
     inputs = {"clearance": cs, "viscosity": mus}
     times = {}
     for workers in (1, 2):
         before = load()
         t = time.perf_counter()
-        ds = run_samples(tab, inputs, seed_entropy=1, workers=workers,
-                         chunk_size=max(1, n // 8), progress=False)
+        with threadpool_limits(1):
+            ds = run_samples(tab, inputs, seed_entropy=1, workers=workers,
+                             chunk_size=max(1, n // 8), progress=False)
         times[workers] = time.perf_counter() - t
         thr = ds["threshold_speed_rpm"].values
-        print(f"[4b] tabulated finite-bearing threshold MC, {n} samples, {workers} worker(s): "
+        print(f"[4b] {film}: tabulated threshold MC, {n} samples, {workers} worker(s): "
               f"{times[workers]:.1f} s (mean {np.nanmean(thr):.0f} rpm, sd "
               f"{np.nanstd(thr):.0f}; {before} before, {load()} after)", flush=True)
-    print(f"    speed-up {times[1] / times[2]:.2f}x; target <= 120 s for 1000 samples "
+    target = 120 if film == "finite" else 30
+    print(f"    speed-up {times[1] / times[2]:.2f}x; target <= {target} s for 1000 samples "
           f"(+ {tab.table_time:.1f} s table, once)", flush=True)
 
 
@@ -334,6 +360,8 @@ def main() -> None:
         bench_profile(args.profile)
     if args.samples:
         bench_mc_short(args.samples)
+    if args.samples:
+        bench_tabulated("short", args.samples)
     if not args.skip_finite:
         bench_finite(args.finite_samples, args.samples)
     if not args.skip_dask:
