@@ -26,6 +26,21 @@ jobs; speed-ups are only meaningful when it is quiet):
    and 1000 samples with 1 and 2 workers (target <= 2 min); the same tabulation of the
    short-bearing film (target <= 30 s);
 5. the Dask overhead per sample (LocalCluster of 2 processes, null model).
+
+Measured 2026-12-15 on the 2-core machine (other engineers' jobs running; 1-min load
+average at the start of the 1-worker / 2-worker run in brackets), 1000 samples:
+
+* ``stability_threshold`` per sample, modal.py of 9e6272e -> now: 138 -> 89 ms (1.54x),
+  largest relative difference of every result 0 (bitwise equal), whirl labels equal;
+* ``"rotor"`` model MC, short bearings: 91.4 s / 47.3 s, 1.93x (load 1.3 / 1.1); target
+  <= 30 s NOT met (eigenvalues ~45 %, Newton equilibria ~50 % of a sample);
+* ``"rotor"`` model, finite bearings: 0.21 s/sample (load 1.5), i.e. ~210 s / ~110 s by
+  extrapolation (not run at 1000);
+* Sommerfeld-tabulated short film: 38.0 s / 20.7 s, 1.83x (load 2.3 / 1.7), target met;
+  threshold equal to the full short model within 0.01 rpm;
+* Sommerfeld-tabulated finite film: 36.5 s / 20.3 s, 1.80x (load 1.5 / 1.3), target met
+  (+0.1 s for the 40-point table); within 0.06-1.7 rpm of the full finite model (~4250 rpm);
+* Dask LocalCluster (2 processes): 0.08 ms/sample overhead (0.17 ms at load 2.7).
 """
 
 from __future__ import annotations
