@@ -1,7 +1,7 @@
 """Paper 004 rotor: deterministic vs k-1 randomised instability onset as distributions.
 
 Three campaigns of run-ups 3500 -> 6800 rpm in 6.6 s (52 rad/s^2) of the paper-004 rig with
-closed-form short bearings (the finite-length film costs ~1 min per second of run-up on one
+closed-form short bearings (the finite-length film costs ~80 s per second of run-up on one
 core, far too slow for ensembles of run-ups on 2 cores), model ``"onset"``
 (:mod:`uqrotor.onset_model`), plus the single deterministic nominal run:
 
@@ -10,7 +10,7 @@ core, far too slow for ensembles of run-ups on 2 cores), model ``"onset"``
   5 %), 24 LHS samples, deterministic unbalance force;
 * ``k1_inputs.toml``: the same 24 input samples, k-1 load (one realisation per sample).
 
-Results in ``results/*.nc`` (not committed); ``analyse.py`` makes the comparison.
+Results in ``results/*.nc`` (committed, 100 kB each); ``analyse.py`` makes the comparison.
 
     PYTHONPATH=. python studies/onset_ensembles/run.py [--workers 2] [--resume]
 """

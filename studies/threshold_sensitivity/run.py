@@ -7,8 +7,9 @@ clearance, viscosity, unbalance and misalignment (issue 5 sec. 8).
 * ``pce_onset.toml``: ``"onset"`` model (:mod:`uqrotor.onset_model`), k-1 run-ups
   3800 -> 6000 rpm, sparse PCE on 32 Sobol' points (``--no-onset`` skips it, ~3 min).
 
-Short-bearing film throughout (the finite film is ~100x slower per equilibrium). Datasets in
-``results/`` (not committed), markdown reports from ``uqrotor campaign report`` in
+Short-bearing film throughout (the finite film is ~2x slower for the
+linear analysis, ~70x for run-ups). Datasets in
+``results/`` (committed, small), markdown reports from ``uqrotor campaign report`` in
 ``reports/``; ``analyse.py`` writes ``results.json`` and the comparison figure.
 
     PYTHONPATH=. python studies/threshold_sensitivity/run.py [--workers 2] [--no-onset]
