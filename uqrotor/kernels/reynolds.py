@@ -59,6 +59,7 @@ __all__ = [
     "residual_norm",
     "film_force",
     "film_perturbations",
+    "striated_fill",
 ]
 
 # Packed argument layouts (kept stable: the transient kernels call film_force directly).
@@ -543,6 +544,37 @@ def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
     res = residual_norm(p, coef, project, geo[4], jh)
     fx, fy, mx, my = integrate_force(p, geo, trig)
     return fx, fy, mx, my, it, res, status, hmin
+
+
+@njit(cache=True)
+def striated_fill(cav, h):
+    """Fill fraction of the gap, ``h_rupture / h`` in cavitated nodes (1 elsewhere).
+
+    Along each axial row, walking around the circumference in the rotation sense from a
+    full-film node, the Couette flow ``U h_r / 2`` that leaves the last full-film node
+    (thickness ``h_r``) is carried on as a striated film: fill ``min(h_r / h, 1)``. Rows that
+    are all full or all cavitated get 1.
+    """
+    m, n = h.shape
+    fill = np.ones((m, n))
+    for j in range(n):
+        start = -1
+        n_cav = 0
+        for i in range(m):
+            if cav[i, j]:
+                n_cav += 1
+            elif start < 0:
+                start = i
+        if n_cav == 0 or start < 0:
+            continue
+        h_r = h[start, j]
+        for k in range(1, m + 1):
+            i = (start + k) % m
+            if cav[i, j]:
+                fill[i, j] = min(h_r / h[i, j], 1.0)
+            else:
+                h_r = h[i, j]
+    return fill
 
 
 @njit(cache=True)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
-from uqrotor.kernels.reynolds import axial_weights
+from uqrotor.kernels.reynolds import axial_weights, striated_fill
 from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
 from uqrotor.physics.bearing.coefficients import (
     LundStability,
@@ -851,21 +851,10 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     p = pressure
     cav = (p <= g.cavitation_pressure + 1e-12 * max(float(np.max(np.abs(p))), 1.0))
     cav &= ~problem.boundary.fixed.astype(bool)
-    fill = np.ones_like(p)
     if cavitated_shear == "striated" and problem.cavitation == "reynolds" and cav.any():
-        for j in range(n):
-            col = cav[:, j]
-            if not col.any() or col.all():
-                continue
-            # walk around the circumference in the rotation sense from a full-film node
-            start = int(np.argmin(col))
-            h_r = h[start, j]
-            for k in range(1, m + 1):
-                i = (start + k) % m
-                if col[i]:
-                    fill[i, j] = min(h_r / h[i, j], 1.0)
-                else:
-                    h_r = h[i, j]
+        fill = striated_fill(cav, np.ascontiguousarray(h))
+    else:
+        fill = np.ones_like(p)
     dpdth = (np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)) / (2.0 * dth)
     tau = mu * speed * r / h * fill + h / (2.0 * r) * dpdth
     w = axial_weights(n, dz)
