@@ -22,6 +22,7 @@ the integrator and docs/design/rotor_model.md for the rig schema.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import tomllib
 from collections.abc import Callable, Mapping
@@ -353,6 +354,7 @@ def _model_tables(doc: dict) -> dict:
 
 def _defaults() -> dict:
     base = {"rig": _DEFAULT_RIG, "bearing_model": "short", "eccentricity_speed_rpm": 3000.0,
+            "linear_method": "full",
             "n_modes": 4,
             "runup": {"enabled": False, "speed_start_rpm": 3000.0, "speed_stop_rpm": 7000.0,
                       "duration": 3.0, "time_step": 0.0, "k1": True, "k1_percent": 20.0}}
@@ -384,13 +386,126 @@ _RUNUP_SPECS = {
 }
 _CLASSES = {"none": 0.0, "whirl": 1.0, "whip": 2.0}
 
+class BearingTables:
+    """A rotor system whose bearings are linearised from Sommerfeld-number tables.
+
+    For a rigid, aligned, isothermal film with a constant viscosity and a load of fixed
+    direction, the dimensionless coefficients ``K c / W`` and ``B c Omega / W`` depend on the
+    Sommerfeld number ``S = mu N L D (R/c)^2 / W`` alone (and on L/D and the layout). With the
+    bearing loads fixed by statics (a two-bearing rotor without pedestals or other supports is
+    statically determinate: the reactions do not depend on the films), the coefficients at
+    any speed, clearance and viscosity are an interpolation in ``ln S`` (cubic spline) of one
+    table of bearing equilibria per bearing, built once per bearing geometry and cached.
+    :mod:`uqrotor.solvers.modal` uses :meth:`linearized_bearings` instead of solving the
+    kinetostatic equilibrium at every speed (the ``linear_method = "tabulated"`` option of
+    :class:`RotorModel`; measured within 0.01 rpm (short film) and 2 rpm (finite film) of the
+    full analysis on the paper-004 rig, ``benchmarks/bench_campaign.py``).
+
+    Parameters
+    ----------
+    system : RotorSystem
+        Two :class:`~uqrotor.physics.rotor.BearingSupport` s with isothermal
+        :class:`~uqrotor.physics.bearing.JournalBearing` s, no pedestals, no spring supports.
+    reactions : (2, 2) array_like
+        Static film force on each journal (N), from one kinetostatic equilibrium.
+    cache : dict, optional
+        Shared table cache (key: bearing geometry, model and load direction).
+    """
+
+    #: table points per decade of S
+    POINTS_PER_DECADE = 16
+
+    def __init__(self, system, reactions, cache: dict | None = None):
+        from uqrotor.physics.bearing import JournalBearing
+
+        bad = None
+        if len(system.bearings) != 2 or system.pedestals or system.supports:
+            bad = "two bearings, no pedestals and no spring supports (statically determinate)"
+        for b in system.bearings:
+            jb = b.bearing
+            if not isinstance(jb, JournalBearing) or (
+                    jb.thermal is not None and jb.thermal_model.active) or np.ptp(
+                    jb.problem.viscosity) != 0.0 or jb.geometry.supply_pressure != 0.0 or \
+                    jb.geometry.cavitation_pressure != 0.0:
+                bad = ("isothermal JournalBearing films with a constant viscosity and ambient "
+                       "supply and cavitation pressures (else S is not the only parameter)")
+        if bad is not None:
+            raise InvalidInputError(f"linear_method 'tabulated' needs {bad}; use 'full'")
+        self._system = system
+        self.reactions = np.asarray(reactions, dtype=float).reshape(2, 2)
+        self._cache = {} if cache is None else cache
+
+    def __getattr__(self, name):
+        return getattr(self._system, name)
+
+    def _table(self, k: int, s_needed: float):
+        from scipy.interpolate import CubicSpline
+
+        jb = self._system.bearings[k].bearing
+        g = jb.geometry
+        w = -self.reactions[k]  # load applied to the journal
+        wmag = float(np.hypot(*w))
+        u = w / wmag
+        # the dimensionless coefficients depend on S and on the clearance-free geometry only
+        holes = tuple((h.diameter / g.diameter, h.angle_deg, h.axial_position / g.length)
+                      for h in g.supply_holes)
+        key = (round(g.length / g.diameter, 12), g.layout, g.groove_width_deg,
+               g.groove_angles_deg, holes, jb.model, str(jb.grid), jb.problem.cavitation,
+               round(float(u[0]), 6) + 0.0, round(float(u[1]), 6) + 0.0)
+        entry = self._cache.get(key)
+        ls_needed = math.log(s_needed)
+        if entry is None or not entry[0] <= ls_needed <= entry[1]:
+            lo, hi = (ls_needed - 1.0, ls_needed + 1.0) if entry is None else (
+                min(entry[0], ls_needed - 0.5), max(entry[1], ls_needed + 0.5))
+            n = max(8, int(math.ceil((hi - lo) / math.log(10) * self.POINTS_PER_DECADE)))
+            ls = np.linspace(lo, hi, n)
+            mu = float(jb.problem.viscosity.flat[0])
+            c = g.radial_clearance
+            # S = mu N L D (R/c)^2 / W: choose the speed that gives each S at this load
+            speeds = np.exp(ls) * wmag / (mu * g.length * g.diameter * (0.5 * g.diameter / c)
+                                          ** 2) * 2 * math.pi
+            kk, cc = [], []
+            guess = None
+            for om in speeds:
+                op = jb.equilibrium(w, float(om), initial_position=guess) if \
+                    jb.model == "finite" else jb.equilibrium(w, float(om))
+                guess = op.position
+                kk.append(np.asarray(op.stiffness).ravel() * c / wmag)
+                cc.append(np.asarray(op.damping).ravel() * c * om / wmag)
+            entry = (lo, hi, CubicSpline(ls, np.array(kk), axis=0),
+                     CubicSpline(ls, np.array(cc), axis=0))
+            self._cache[key] = entry
+        return entry
+
+    def linearized_bearings(self, speed: float):
+        """Stiffness and damping (2x2 each, global frame) of both bearings at ``speed``."""
+        ks, cs = [], []
+        for k, b in enumerate(self._system.bearings):
+            jb = b.bearing
+            g = jb.geometry
+            wmag = float(np.hypot(*self.reactions[k]))
+            mu = float(jb.problem.viscosity.flat[0])
+            c = g.radial_clearance
+            s_num = mu * speed / (2 * math.pi) * g.length * g.diameter * (
+                0.5 * g.diameter / c) ** 2 / wmag
+            _, _, kbar, cbar = self._table(k, s_num)
+            ls = math.log(s_num)
+            ks.append(kbar(ls).reshape(2, 2) * wmag / c)
+            cs.append(cbar(ls).reshape(2, 2) * wmag / (c * speed))
+        return ks, cs
+
+
 
 class RotorModel:
     """Campaign model ``"rotor"``: one parameter sample -> rig -> linear analyses (+ run-up).
 
     The config (``[model.config]``, defaults :data:`ROTOR_DEFAULTS`) holds ``rig`` (rig file,
     relative to the working directory or the repository), ``bearing_model`` (``"short"``
-    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``eccentricity_speed_rpm``,
+    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``linear_method``
+    (``"full"``: kinetostatic equilibrium with the nonlinear bearings at every speed;
+    ``"tabulated"``: bearing coefficients from Sommerfeld-number tables,
+    :class:`BearingTables`, for statically determinate two-bearing rigs, 2-3x faster),
+    ``eccentricity_speed_rpm``,
     ``n_modes``, a ``runup`` table (``enabled``, ``speed_start_rpm``, ``speed_stop_rpm``,
     ``duration`` s, ``time_step`` s (0: automatic), ``k1``, ``k1_percent``) and the rig tables
     of the default rig (``bearings``, ``disks``, ``unbalances``, ``speed``, ...). Parameter
@@ -426,6 +541,9 @@ class RotorModel:
         if bm is not None:
             check_choice("bearing_model", bm, BEARING_MODELS)
         self.bearing_model = bm
+        self.linear_method = check_choice("linear_method", merged.get("linear_method", "full"),
+                                          ("full", "tabulated"))
+        self._tables: dict = {}
         self.runup = bool(merged.get("runup", {}).get("enabled", False))
         specs = dict(_QOI_SPECS, **(_RUNUP_SPECS if self.runup else {}))
         from uqrotor.uq.runner import OutputSpec
@@ -457,13 +575,17 @@ class RotorModel:
 
         rig, c = self.build(overrides)
         lo, hi = rig.speed_range
-        st = linear_threshold(rig, np.linspace(lo, hi, rig.n_speeds), int(c["n_modes"]))
+        w_e = check_positive("eccentricity_speed_rpm", c["eccentricity_speed_rpm"], "rpm") * _RPM
+        eq = solve_equilibrium(rig.system, w_e)
+        analysed = rig
+        if self.linear_method == "tabulated":
+            tables = BearingTables(rig.system, eq.bearing_force, self._tables)
+            analysed = dataclasses.replace(rig, system=tables)
+        st = linear_threshold(analysed, np.linspace(lo, hi, rig.n_speeds), int(c["n_modes"]))
         if st is None:
             raise ConvergenceError("linear stability analysis failed (no equilibrium or no "
                                    f"threshold refinement over {lo:.4g}-{hi:.4g} rad/s)")
         crit = np.asarray(st.critical_speeds, dtype=float)
-        w_e = check_positive("eccentricity_speed_rpm", c["eccentricity_speed_rpm"], "rpm") * _RPM
-        eq = solve_equilibrium(rig.system, w_e)
         ecc = np.asarray(eq.eccentricity_ratio, dtype=float)
         clear = np.array([b.bearing.radial_clearance for b in rig.system.bearings])
         out = {

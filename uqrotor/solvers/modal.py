@@ -24,6 +24,8 @@ the returned root.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
@@ -80,9 +82,33 @@ def _cached(system):
     return system if isinstance(system, _CachedSystem) else _CachedSystem(system)
 
 
-def _equilibrium(system: RotorSystem, speed: float, initial=None) -> EquilibriumResult | None:
+@dataclass(frozen=True)
+class LinearizedBearings:
+    """Bearing coefficients at one speed, given rather than solved (bearing tables).
+
+    ``stiffness``/``damping``: one 2x2 array per bearing, global frame; ``displacement`` is
+    None (no kinetostatic state behind them).
+    """
+
+    stiffness: list
+    damping: list
+    displacement: None = None
+
+
+def _equilibrium(system: RotorSystem, speed: float, initial=None):
+    """Kinetostatic equilibrium at ``speed``, or the system's own linearised bearings.
+
+    A system object may provide ``linearized_bearings(speed) -> (stiffness list, damping
+    list)`` (e.g. :class:`uqrotor.rotor_model.BearingTables`: coefficients interpolated from
+    Sommerfeld-number tables); the modal analyses then use those instead of solving the
+    equilibrium with the nonlinear bearings.
+    """
     if not system.bearings:
         return None
+    provider = getattr(system, "linearized_bearings", None)
+    if provider is not None:
+        k, c = provider(speed)
+        return LinearizedBearings(list(k), list(c))
     return solve_equilibrium(system, speed, initial=initial)
 
 
@@ -113,9 +139,10 @@ def _whirl(vec: np.ndarray, n_nodes: int) -> str:
 
 def _state_matrix(m, c, k) -> np.ndarray:
     n = m.shape[0]
-    minv_k = np.linalg.solve(m, k)
-    minv_c = np.linalg.solve(m, c)
-    return np.block([[np.zeros((n, n)), np.eye(n)], [-minv_k, -minv_c]])
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :] = -np.linalg.solve(m, np.hstack((k, c)))  # one factorisation of M for both
+    return a
 
 
 def _eig(m, c, k):
