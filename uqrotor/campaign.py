@@ -124,7 +124,7 @@ class ModelEntry:
 #: name -> ModelEntry of every campaign model
 MODELS: dict[str, ModelEntry] = {}
 #: modules that register more models when imported (loaded on the first unknown name)
-PLUGIN_MODULES = ("uqrotor.rotor_model", "uqrotor.onset_model")
+PLUGIN_MODULES = ("uqrotor.rotor_model", "uqrotor.onset_model", "uqrotor.bearing_model")
 _plugins_loaded = False
 
 
