@@ -16,31 +16,25 @@ jobs; speed-ups are only meaningful when it is quiet):
 3. the ``--samples`` Monte Carlo of the linear stability threshold (``"rotor"`` model,
    clearance U(80, 100) um and viscosity lognormal 10 %, short-bearing forces) through
    ``run_campaign`` with 1 and 2 loky workers (target <= 30 s; 2 workers >= 1.8x);
-4. finite-length isothermal bearings: (a) the ``"rotor"`` model with ``bearing_model =
-   "finite"`` on ``--finite-samples`` samples, extrapolated to 1000; (b) coefficients on a
-   speed grid: the finite bearing's dimensionless coefficients ``K c / W`` and
-   ``C c omega / W`` tabulated once against the Sommerfeld number (exact scaling for a rigid,
-   aligned, isothermal film with ambient supply pressure under a fixed load direction), the
-   bearing loads from statics (the two-bearing rotor is statically determinate), then per
-   sample only interpolation and eigenvalues; its threshold against the full finite model,
-   and 1000 samples with 1 and 2 workers (target <= 2 min); the same tabulation of the
-   short-bearing film (target <= 30 s);
+4. the same Monte Carlo with ``linear_method = "tabulated"`` (bearing coefficients from
+   Sommerfeld-number tables, :class:`uqrotor.rotor_model.BearingTables`; exact scaling for
+   this statically determinate, isothermal two-bearing rig) and the 14-point speed grid of
+   ``data/campaigns/threshold_mc.toml``, with short films (target <= 30 s) and finite-length
+   Reynolds films (target <= 2 min), after checking tabulated against full thresholds on
+   ``--finite-samples`` samples;
 5. the Dask overhead per sample (LocalCluster of 2 processes, null model).
 
-Measured 2026-12-15 on the 2-core machine (other engineers' jobs running; 1-min load
-average at the start of the 1-worker / 2-worker run in brackets), 1000 samples:
+Measured 2026-12-15 on the 2-core machine (quiet: 1-min load average 0.3-1.5), 1000 samples:
 
-* ``stability_threshold`` per sample, modal.py of 9e6272e -> now: 138 -> 89 ms (1.54x),
+* ``stability_threshold`` per sample, modal.py of 9e6272e -> now: 139 -> 90 ms (1.55x),
   largest relative difference of every result 0 (bitwise equal), whirl labels equal;
-* ``"rotor"`` model MC, short bearings: 91.4 s / 47.3 s, 1.93x (load 1.3 / 1.1); target
-  <= 30 s NOT met (eigenvalues ~45 %, Newton equilibria ~50 % of a sample);
-* ``"rotor"`` model, finite bearings: 0.21 s/sample (load 1.5), i.e. ~210 s / ~110 s by
-  extrapolation (not run at 1000);
-* Sommerfeld-tabulated short film: 38.0 s / 20.7 s, 1.83x (load 2.3 / 1.7), target met;
-  threshold equal to the full short model within 0.01 rpm;
-* Sommerfeld-tabulated finite film: 36.5 s / 20.3 s, 1.80x (load 1.5 / 1.3), target met
-  (+0.1 s for the 40-point table); within 0.06-1.7 rpm of the full finite model (~4250 rpm);
-* Dask LocalCluster (2 processes): 0.08 ms/sample overhead (0.17 ms at load 2.7).
+* ``"rotor"`` model MC, full linearisation, short bearings: 89.6 s / 45.0 s, 1.99x;
+* tabulated, short films: 39.6 s / 20.3 s, 1.95x (target 30 s met); thresholds within
+  0.001 rpm of the full analysis, critical speeds within 1.3 rpm (14- vs 27-point grid);
+* tabulated, finite films: 47.4 s / 26.5 s, 1.79x (each worker builds its own table; target
+  2 min met); within 0.4 rpm of the full finite analysis (~4300 rpm), whose own cost is
+  0.2 s/sample (~98 s on 2 workers);
+* Dask LocalCluster (2 processes): 0.08-0.12 ms/sample overhead.
 """
 
 from __future__ import annotations
@@ -150,10 +144,15 @@ def bench_profile(n: int) -> None:
     print("\n".join("    " + ln for ln in lines), flush=True)
 
 
-def _rotor_campaign(n: int, film: str, out: str) -> dict:
+def _rotor_campaign(n: int, film: str, out: str, tabulated: bool = False) -> dict:
+    config = {"bearing_model": film}
+    if tabulated:  # as data/campaigns/threshold_mc.toml
+        config.update(linear_method="tabulated",
+                      speed={"range_rpm": [500.0, 7000.0], "n_points": 14,
+                             "operating_rpm": 3000.0})
     return {
         "campaign": {"seed": 5, "output": out, "chunk_size": max(1, n // 8)},
-        "model": {"name": "rotor", "config": {"bearing_model": film}},
+        "model": {"name": "rotor", "config": config},
         "parameters": {
             "clearance": {"path": "bearings.*.radial_clearance", "distribution": "uniform",
                           "low": 80e-6, "high": 100e-6, "units": "m"},
@@ -164,171 +163,53 @@ def _rotor_campaign(n: int, film: str, out: str) -> dict:
     }
 
 
-def bench_mc_short(n: int) -> None:
+def bench_mc(n: int, film: str = "short", tabulated: bool = False) -> None:
     import uqrotor.rotor_model  # noqa: F401
     from uqrotor.campaign import load_campaign, run_campaign
 
+    tag = "[4]" if tabulated else "[3]"
+    what = f"{film} bearings" + (", tabulated (linear_method)" if tabulated else "")
     times = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as tmp:
-            c = load_campaign(_rotor_campaign(n, "short", f"{tmp}/mc.nc"), workers=workers)
+            c = load_campaign(_rotor_campaign(n, film, f"{tmp}/mc.nc", tabulated),
+                              workers=workers)
             before = load()
             t = time.perf_counter()
             with threadpool_limits(1):  # 1 BLAS thread per process (loky workers: 1 each)
                 ds = run_campaign(c, progress=False)
             times[workers] = time.perf_counter() - t
             ok = int(np.sum(ds["status"].values == 0))
-        print(f"[3] 'rotor' model MC, {n} samples, short bearings, {workers} worker(s): "
+        print(f"{tag} 'rotor' model MC, {n} samples, {what}, {workers} worker(s): "
               f"{times[workers]:.1f} s ({1e3 * times[workers] / n:.0f} ms/sample wall, "
               f"{ok} ok; {before} before, {load()} after)", flush=True)
+    target = 120 if film == "finite" else 30
     print(f"    speed-up 2 workers / 1: {times[1] / times[2]:.2f}x (target >= 1.8); "
-          f"target <= 30 s for 1000 samples", flush=True)
+          f"target <= {target} s for 1000 samples", flush=True)
 
 
 # --------------------------------------------------------------------------------------------
-# finite bearings, coefficients tabulated against the Sommerfeld number
+# tabulated bearings (Sommerfeld-number tables, uqrotor.rotor_model.BearingTables)
 # --------------------------------------------------------------------------------------------
-def _sommerfeld(mu, omega, length, diameter, clearance, load):
-    return mu * omega / (2 * math.pi) * length * diameter / load * (0.5 * diameter
-                                                                   / clearance) ** 2
-
-
-class TabulatedThreshold:
-    """Linear threshold of the paper-004 rig with finite-bearing coefficients interpolated
-    (cubic in ln S) from one table; parameters ``clearance`` (m) and ``viscosity`` (Pa s)
-    of both bearings. Picklable (loky/Dask workers)."""
-
-    def __init__(self, rig, n_table: int = 40):
-        from scipy.interpolate import CubicSpline
-
-        from uqrotor.solvers.equilibrium import solve_equilibrium
-
-        system = rig.system
-        self.system = system
-        self.speeds = np.linspace(*rig.speed_range, rig.n_speeds)
-        self.m = system.mass_matrix()
-        self.k = system.stiffness_matrix()
-        self.c = system.damping_matrix()
-        self.g = system.gyroscopic_matrix()
-        eq = solve_equilibrium(system, 3000 * RPM)
-        self.loads = np.hypot(eq.bearing_force[:, 0], eq.bearing_force[:, 1])  # N, statics
-        b = system.bearings[0].bearing
-        geo = b.geometry
-        self.length, self.diameter = geo.length, geo.diameter
-        self.c0, self.mu0 = geo.radial_clearance, float(np.mean(b.problem.viscosity))
-        w0 = float(self.loads[0])
-        s_of = lambda w: _sommerfeld(self.mu0, w, self.length, self.diameter,  # noqa: E731
-                                     self.c0, w0)
-        # speeds giving S from 0.5 S(500 rpm) to 2 S(7000 rpm) at the nominal bearing
-        omegas = np.geomspace(250 * RPM, 14000 * RPM, n_table)
-        s, kk, cc = [], [], []
-        t = time.perf_counter()
-        for w in omegas:
-            op = b.equilibrium((0.0, -w0), w)
-            s.append(s_of(w))
-            kk.append(np.asarray(op.stiffness) * self.c0 / w0)
-            cc.append(np.asarray(op.damping) * self.c0 * w / w0)
-        self.table_time = time.perf_counter() - t
-        ls = np.log(s)
-        self.kbar = CubicSpline(ls, np.array(kk).reshape(len(s), 4), axis=0)
-        self.cbar = CubicSpline(ls, np.array(cc).reshape(len(s), 4), axis=0)
-        self.s_range = (s[0], s[-1])
-
-    def max_real(self, w: float, clearance: float, viscosity: float) -> float:
-        import scipy.linalg
-
-        ks, cs = [], []
-        for load in self.loads:
-            ls = math.log(_sommerfeld(viscosity, w, self.length, self.diameter, clearance,
-                                      load))
-            ks.append(self.kbar(ls).reshape(2, 2) * load / clearance)
-            cs.append(self.cbar(ls).reshape(2, 2) * load / (clearance * w))
-        kt = self.k + self.system.scatter_bearing_matrices(ks)
-        ct = self.c + w * self.g + self.system.scatter_bearing_matrices(cs)
-        n = self.m.shape[0]
-        a = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-np.linalg.solve(self.m, kt), -np.linalg.solve(self.m, ct)]])
-        return float(np.max(scipy.linalg.eigvals(a, check_finite=False).real))
-
-    def threshold(self, clearance: float, viscosity: float) -> float:
-        from scipy.optimize import brentq
-
-        prev = None
-        for w in self.speeds:
-            mr = self.max_real(w, clearance, viscosity)
-            if mr > 0:
-                if prev is None:
-                    return float("nan")
-                return brentq(self.max_real, prev, w, args=(clearance, viscosity),
-                              xtol=1e-6 * w, rtol=1e-6)
-            prev = w
-        return float("nan")
-
-    def evaluate(self, params, rng):
-        thr = self.threshold(params["clearance"], params["viscosity"])
-        return {"threshold_speed_rpm": thr / RPM}
-
-
-def bench_finite(n_full: int, n: int) -> None:
-    import uqrotor.rotor_model  # noqa: F401
+def bench_tabulated_accuracy(film: str, n: int) -> None:
+    """Tabulated minus full threshold on ``n`` samples, and the full model's cost."""
     from uqrotor.rotor_model import RotorModel
 
-    model = RotorModel({"bearing_model": "finite"})
-    c, mu = _samples(max(n_full, 1), 7)
-    full = []
-    t = time.perf_counter()
+    full = RotorModel({"bearing_model": film})
+    tab = RotorModel({"bearing_model": film, "linear_method": "tabulated"})
+    c, mu = _samples(max(n, 1), 7)
+    diffs, t_full = [], 0.0
     for ci, mi in zip(c, mu, strict=True):
-        full.append(model.evaluate({"bearings.*.radial_clearance": ci,
-                                    "bearings.*.viscosity": mi},
-                                   np.random.default_rng(0))["threshold_speed_rpm"])
-    per = (time.perf_counter() - t) / len(full)
-    print(f"[4a] 'rotor' model, finite bearings: {per:.2f} s/sample ({load()}) -> 1000 "
-          f"samples ~{1000 * per / 60:.0f} min on 1 core, ~{1000 * per / 120:.0f} min on 2",
-          flush=True)
-    bench_tabulated("finite", n, c, mu, full)
-
-
-def bench_tabulated(film: str, n: int, c=None, mu=None, reference=None) -> None:
-    """Sommerfeld-tabulated threshold MC (``film`` bearings), checked against the full model
-    on the samples ``c``, ``mu`` (thresholds ``reference`` rpm, computed here if None)."""
-    from uqrotor.physics.rotor.rig import load_rig
-    from uqrotor.rotor_model import RotorModel, with_bearing_model
-    from uqrotor.uq.runner import run_samples
-
-    if c is None:
-        c, mu = _samples(3, 7)
-    if reference is None:
-        model = RotorModel({"bearing_model": film})
-        reference = [model.evaluate({"bearings.*.radial_clearance": ci,
-                                     "bearings.*.viscosity": mi},
-                                    np.random.default_rng(0))["threshold_speed_rpm"]
-                     for ci, mi in zip(c, mu, strict=True)]
-    rig = with_bearing_model(load_rig(ROOT / "data/rigs/pietkiewicz2017_jeffcott.toml"), film)
-    tab = TabulatedThreshold(rig)
-    diffs = [tab.threshold(ci, mi) / RPM - f for ci, mi, f in zip(c, mu, reference,
-                                                                   strict=True)]
-    print(f"[4b] {film}: table of {len(tab.kbar.x)} bearing equilibria (S "
-          f"{tab.s_range[0]:.3g}-{tab.s_range[1]:.3g}) in {tab.table_time:.1f} s; tabulated "
-          f"threshold minus the full '{film}' rotor model on {len(reference)} samples: "
-          f"{', '.join(f'{d:+.2f}' for d in diffs)} rpm (of ~{np.mean(reference):.0f})",
-          flush=True)
-    cs, mus = _samples(n, 13)
-    inputs = {"clearance": cs, "viscosity": mus}
-    times = {}
-    for workers in (1, 2):
-        before = load()
+        o = {"bearings.*.radial_clearance": ci, "bearings.*.viscosity": mi}
         t = time.perf_counter()
-        with threadpool_limits(1):
-            ds = run_samples(tab, inputs, seed_entropy=1, workers=workers,
-                             chunk_size=max(1, n // 8), progress=False)
-        times[workers] = time.perf_counter() - t
-        thr = ds["threshold_speed_rpm"].values
-        print(f"[4b] {film}: tabulated threshold MC, {n} samples, {workers} worker(s): "
-              f"{times[workers]:.1f} s (mean {np.nanmean(thr):.0f} rpm, sd "
-              f"{np.nanstd(thr):.0f}; {before} before, {load()} after)", flush=True)
-    target = 120 if film == "finite" else 30
-    print(f"    speed-up {times[1] / times[2]:.2f}x; target <= {target} s for 1000 samples "
-          f"(+ {tab.table_time:.1f} s table, once)", flush=True)
+        a = full.evaluate(o, np.random.default_rng(0))["threshold_speed_rpm"]
+        t_full += time.perf_counter() - t
+        diffs.append(tab.evaluate(o, np.random.default_rng(0))["threshold_speed_rpm"] - a)
+    per = t_full / len(diffs)
+    print(f"[4] {film}: tabulated minus full threshold on {len(diffs)} samples: "
+          f"{', '.join(f'{d:+.3f}' for d in diffs)} rpm; full '{film}' model {per:.2f} "
+          f"s/sample ({load()}) -> 1000 samples ~{1000 * per / 2:.0f} s on 2 workers",
+          flush=True)
 
 
 class _Null:
@@ -374,11 +255,13 @@ def main() -> None:
     if args.profile:
         bench_profile(args.profile)
     if args.samples:
-        bench_mc_short(args.samples)
-    if args.samples:
-        bench_tabulated("short", args.samples)
+        bench_mc(args.samples, "short")
+        bench_tabulated_accuracy("short", args.finite_samples)
+        bench_mc(args.samples, "short", tabulated=True)
     if not args.skip_finite:
-        bench_finite(args.finite_samples, args.samples)
+        bench_tabulated_accuracy("finite", args.finite_samples)
+        if args.samples:
+            bench_mc(args.samples, "finite", tabulated=True)
     if not args.skip_dask:
         bench_dask()
 
