@@ -840,13 +840,9 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     g = problem.geometry
     m, n = pressure.shape
     r = g.radius
-    th = problem.theta[:, None]
     dth = 2.0 * math.pi / m
     dz = g.length / (n - 1)
-    h = g.radial_clearance - q[0] * np.cos(th) - q[1] * np.sin(th) + problem.extra_thickness
-    if tilt[0] != 0.0 or tilt[1] != 0.0:
-        z = problem.z[None, :]
-        h = h - tilt[0] * z * np.cos(th) - tilt[1] * z * np.sin(th)
+    h = problem.film_thickness(q[0], q[1], tilt)
     mu = problem.viscosity
     p = pressure
     cav = (p <= g.cavitation_pressure + 1e-12 * max(float(np.max(np.abs(p))), 1.0))

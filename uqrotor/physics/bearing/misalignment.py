@@ -54,13 +54,8 @@ def tilt_from_end_offsets(offset_start, offset_end, length):
 
 def film_thickness(bearing, position, tilt=(0.0, 0.0)) -> np.ndarray:
     """Film thickness on the bearing's grid [m] for a journal at ``position`` with ``tilt``."""
-    prob = bearing.problem
-    th = prob.theta[:, None]
-    z = prob.z[None, :]
-    c = bearing.geometry.radial_clearance
-    x, y = float(position[0]), float(position[1])
-    return (c + prob.extra_thickness - (x + tilt[0] * z) * np.cos(th)
-            - (y + tilt[1] * z) * np.sin(th))
+    return bearing.problem.film_thickness(float(position[0]), float(position[1]),
+                                          (float(tilt[0]), float(tilt[1])))
 
 
 def minimum_film(bearing, position, tilt=(0.0, 0.0)):

@@ -323,6 +323,12 @@ class ReynoldsProblem:
         return kr.film_force(p, b.fixed, b.pressure, self.extra_thickness, self.viscosity,
                              self._mfac, self.geo, state, opts, self.trig, self._work)
 
+    def film_thickness(self, x, y, tilt=(0.0, 0.0)) -> np.ndarray:
+        """Film thickness on the grid [m] for a journal centre (x, y) [m] at the mid-plane
+        and axis slopes ``tilt`` = (dx/dz, dy/dz) [rad] (the kernel's formula)."""
+        state = np.array([x, y, tilt[0], tilt[1], 0.0, 0.0, 0.0, 0.0, 0.0], dtype=float)
+        return kr.film_thickness(self.geo, state, self.extra_thickness, self.trig)
+
     def reset_warm_start(self) -> None:
         """Forget the last solution: the next solve starts cold."""
         self._warm = None
