@@ -478,6 +478,24 @@ def energy_solve(p, fixed, mu, mfac, dh, geo, state, trig, cav_mode, group, n_gr
 
 
 @njit(cache=True)
+def _exchange(ga, gb, f, ta, tb, q_arr, h_arr, q_dep):
+    """Book the flow ``f`` from a node of group ``ga`` to one of ``gb`` (< 0: the film) when it
+    crosses into or out of a groove group: arriving flow and enthalpy, departing flow."""
+    if ga < 0 and gb >= 0:
+        if f > 0.0:
+            q_arr[gb] += f
+            h_arr[gb] += f * ta
+        else:
+            q_dep[gb] -= f
+    elif ga >= 0 and gb < 0:
+        if f > 0.0:
+            q_dep[ga] += f
+        else:
+            q_arr[ga] -= f
+            h_arr[ga] -= f * tb
+
+
+@njit(cache=True)
 def _group_exchange(fth, fz, group, temp, q_arr, h_arr, q_dep):
     """Flows arriving at each group from the film (with their enthalpy ``F T``) and leaving
     each group into the film [m^3/s]."""
@@ -485,34 +503,9 @@ def _group_exchange(fth, fz, group, temp, q_arr, h_arr, q_dep):
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
         for j in range(n):
-            ga = group[i, j]
-            gb = group[ip, j]
-            f = fth[i, j]  # from (i, j) to (ip, j)
-            if ga < 0 and gb >= 0:
-                if f > 0.0:
-                    q_arr[gb] += f
-                    h_arr[gb] += f * temp[i, j]
-                else:
-                    q_dep[gb] -= f
-            elif ga >= 0 and gb < 0:
-                if f > 0.0:
-                    q_dep[ga] += f
-                else:
-                    q_arr[ga] -= f
-                    h_arr[ga] -= f * temp[ip, j]
+            # face (i, j) -> (ip, j), then (i, j) -> (i, j + 1)
+            _exchange(group[i, j], group[ip, j], fth[i, j], temp[i, j], temp[ip, j], q_arr,
+                      h_arr, q_dep)
             if j < n - 1:
-                ga = group[i, j]
-                gb = group[i, j + 1]
-                f = fz[i, j]
-                if ga < 0 and gb >= 0:
-                    if f > 0.0:
-                        q_arr[gb] += f
-                        h_arr[gb] += f * temp[i, j]
-                    else:
-                        q_dep[gb] -= f
-                elif ga >= 0 and gb < 0:
-                    if f > 0.0:
-                        q_dep[ga] += f
-                    else:
-                        q_arr[ga] -= f
-                        h_arr[ga] -= f * temp[i, j + 1]
+                _exchange(group[i, j], group[i, j + 1], fz[i, j], temp[i, j], temp[i, j + 1],
+                          q_arr, h_arr, q_dep)

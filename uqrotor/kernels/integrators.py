@@ -291,12 +291,7 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
     _acceleration(t0, t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
                   unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
                   brg_dof, brg_param, brg_centre, profile)
-    t_out[0] = t0
-    q_out[0] = q
-    v_out[0] = v
-    fb_out[0] = fb
-    for r in range(n_r):
-        fac_out[0, r] = rot_factor[r, k_fac[r]]
+    _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
     step = 0
     while step < n_steps:
@@ -442,12 +437,7 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
                rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof, brg_param,
                brg_centre, profile)
     a = np.linalg.solve(M, f0)
-    t_out[0] = t0
-    q_out[0] = q
-    v_out[0] = v
-    fb_out[0] = fb
-    for r in range(n_r):
-        fac_out[0, r] = rot_factor[r, k_fac[r]]
+    _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
     step = 0
     c_q = 1.0 / (beta * dt * dt)
