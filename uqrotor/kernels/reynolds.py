@@ -304,26 +304,18 @@ def _half_height(n, sym):
 
 @njit(cache=True)
 def _split(p, coef, pc, cc, jh):
-    """Checkerboard split: node (i, j) of colour ``(i + j) % 2`` goes to ``[colour, i, j//2 + 1]``.
-
-    Index 0 and the last index are ghosts (pressure 0, never swept); with odd ``n`` the rows of
-    one parity have one real entry fewer and a further ghost. Coefficients are copied for the
-    swept rows ``j < jh`` only.
+    """Checkerboard split along the circumference: node (i, j) of colour ``(i + j) % 2`` goes
+    to ``[colour, j, i // 2]``, so each colour of an axial row is one contiguous run of about
+    ``m / 2`` nodes. Coefficients are copied for the swept rows ``j < jh`` only.
     """
     m, n = p.shape
-    nk2 = pc.shape[2]
-    for i in range(m):
-        for c in range(2):
-            pc[c, i, 0] = 0.0
-            pc[c, i, nk2 - 2] = 0.0
-            pc[c, i, nk2 - 1] = 0.0
-        for j in range(n):
+    for j in range(n):
+        for i in range(m):
             c = (i + j) % 2
-            kk = j // 2 + 1
-            pc[c, i, kk] = p[i, j]
+            pc[c, j, i // 2] = p[i, j]
             if j < jh:
                 for q in range(5):
-                    cc[c, q, i, kk] = coef[q, i, j]
+                    cc[c, q, j, i // 2] = coef[q, i, j]
 
 
 @njit(cache=True)
@@ -331,61 +323,96 @@ def _unsplit(pc, p, jh):
     m, n = p.shape
     for i in range(m):
         for j in range(jh):
-            p[i, j] = pc[(i + j) % 2, i, j // 2 + 1]
+            p[i, j] = pc[(i + j) % 2, j, i // 2]
         for j in range(jh, n):  # mirror image (only when jh < n, i.e. symmetric)
             jm = n - 1 - j
-            p[i, j] = pc[(i + jm) % 2, i, jm // 2 + 1]
+            p[i, j] = pc[(i + jm) % 2, jm, i // 2]
 
 
 @njit(cache=True, fastmath=True)
-def _sweep(pc, cc, c, project, p_cav, omega_sor, jh):
-    """Update every node of colour ``c`` with ``j < jh``; contiguous inner loops.
+def _update(pc, cc, c, j, l, pe, pw, project, p_cav, omega_sor):
+    """SOR update of node ``[c, j, l]`` given its east and west neighbour values."""
+    o = 1 - c
+    pg = (cc[c, 0, j, l] * pe + cc[c, 1, j, l] * pw + cc[c, 2, j, l] * pc[o, j + 1, l]
+          + cc[c, 3, j, l] * pc[o, j - 1, l] - cc[c, 4, j, l])
+    old = pc[c, j, l]
+    new = old + omega_sor * (pg - old)
+    if project:
+        new = max(new, p_cav)
+    pc[c, j, l] = new
+    return abs(new - old), abs(new)
 
-    Node (i, j = 2k + off), ``off = (c + i) % 2``: east/west neighbours are (i+-1, j), stored at
-    the same k in the colour of their row; north/south are (i, j+-1) in the other colour of the
-    same row at k + off and k - 1 + off. Returns ``(max |update|, max |p|)``.
+
+@njit(cache=True, fastmath=True)
+def _seam_update(pc, cc, c, j, l, s, m, project, p_cav, omega_sor):
+    """Update of a row's first or last node: neighbours looked up across the periodic seam."""
+    i = 2 * l + s
+    ie = i + 1 if i < m - 1 else 0
+    iw = i - 1 if i > 0 else m - 1
+    return _update(pc, cc, c, j, l, pc[(ie + j) % 2, j, ie // 2],
+                   pc[(iw + j) % 2, j, iw // 2], project, p_cav, omega_sor)
+
+
+@njit(cache=True, fastmath=True)
+def _sweep(pc, cc, c, project, p_cav, omega_sor, jh, m):
+    """Update every node of colour ``c`` in the free rows ``1 <= j < min(jh, n-1)``.
+
+    Row j of colour c holds the nodes ``i = 2 l + s``, ``s = (c + j) % 2``: north/south
+    neighbours (i, j+-1) are the other colour at the same l, east/west (i+-1, j) the other
+    colour at ``l + s`` and ``l - 1 + s`` -- a contiguous inner loop. The first and last node
+    of a row look their neighbours up across the periodic seam (where, with odd ``m``, they
+    have the same colour). Returns ``(max |update|, max |p|)``.
     """
-    m = pc.shape[1]
+    n = pc.shape[1]
+    o = 1 - c
     dmax = 0.0
     pmax = 0.0
-    o = 1 - c
-    for i in range(m):
-        ip = i + 1 if i < m - 1 else 0
-        im = i - 1 if i > 0 else m - 1
-        off = (c + i) % 2
-        ke = (jh - off + 1) // 2
-        ce_ = (ip + off) % 2
-        cw_ = (im + off) % 2
-        for kk in range(1, ke + 1):
-            pg = (cc[c, 0, i, kk] * pc[ce_, ip, kk] + cc[c, 1, i, kk] * pc[cw_, im, kk]
-                  + cc[c, 2, i, kk] * pc[o, i, kk + off]
-                  + cc[c, 3, i, kk] * pc[o, i, kk - 1 + off] - cc[c, 4, i, kk])
-            old = pc[c, i, kk]
+    for j in range(1, min(jh, n - 1)):
+        s = (c + j) % 2
+        nl = (m - s + 1) // 2
+        x = pc[c, j]
+        y = pc[o, j]
+        yn = pc[o, j + 1]
+        ys = pc[o, j - 1]
+        ce = cc[c, 0, j]
+        cw = cc[c, 1, j]
+        cn = cc[c, 2, j]
+        cs = cc[c, 3, j]
+        b = cc[c, 4, j]
+        for l in range(1, nl - 1):
+            pg = ce[l] * y[l + s] + cw[l] * y[l - 1 + s] + cn[l] * yn[l] + cs[l] * ys[l] - b[l]
+            old = x[l]
             new = old + omega_sor * (pg - old)
             if project:
                 new = max(new, p_cav)
-            pc[c, i, kk] = new
+            x[l] = new
             dmax = max(dmax, abs(new - old))
             pmax = max(pmax, abs(new))
+        d, a = _seam_update(pc, cc, c, j, 0, s, m, project, p_cav, omega_sor)
+        dmax = max(dmax, d)
+        pmax = max(pmax, a)
+        if nl > 1:
+            d, a = _seam_update(pc, cc, c, j, nl - 1, s, m, project, p_cav, omega_sor)
+            dmax = max(dmax, d)
+            pmax = max(pmax, a)
     return dmax, pmax
 
 
 @njit(cache=True)
-def _force_sums(pc, trig):
-    """Unscaled force sums of the split field, and ``sum |p|`` (for the stopping rule only)."""
-    m = pc.shape[1]
+def _force_sums(pc, trig, jh):
+    """Unscaled force sums of the swept rows of the split field, and ``sum |p|`` (for the
+    stopping rule only)."""
+    n = pc.shape[1]
+    m = trig.shape[1]
     sx = 0.0
     sy = 0.0
     sabs = 0.0
-    for i in range(m):
-        r = 0.0
-        for c in range(2):
-            for kk in range(pc.shape[2]):
-                v = pc[c, i, kk]
-                r += v
-                sabs += abs(v)
-        sx += r * trig[0, i]
-        sy += r * trig[1, i]
+    for j in range(1, min(jh, n - 1)):
+        for i in range(m):
+            v = pc[(i + j) % 2, j, i // 2]
+            sx += v * trig[0, i]
+            sy += v * trig[1, i]
+            sabs += abs(v)
     return sx, sy, sabs
 
 
@@ -393,17 +420,17 @@ def _force_sums(pc, trig):
 def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     """Red-black (projected) SOR on the pre-divided stencil; ``p`` is updated in place.
 
-    The field and stencil are split by colour (checkerboard) so each half sweep runs over
-    contiguous memory. ``sym`` (0/1): sweep half the length (coefficients already folded by
-    :func:`_fold_symmetric`) and mirror at the end. Returns ``(iterations, status)``; status 0
-    if the stopping rule was met (estimated error ``update / (1 - rho) <= tol * max|p|`` and
-    force change ``/ (1 - rho) <= tol * |F|``, rho the measured contraction per sweep), 1 if
-    ``max_iter`` was reached.
+    The field and stencil are split by colour (checkerboard, along the circumference) so each
+    half sweep runs over contiguous rows of about m/2 nodes. ``sym`` (0/1): sweep half the
+    length (coefficients already folded by :func:`_fold_symmetric`) and mirror at the end.
+    Returns ``(iterations, status)``: status 0 if the stopping rule was met (estimated error
+    ``update / (1 - rho) <= tol * max|p|`` and force change ``/ (1 - rho) <= tol * |F|``, rho
+    the measured contraction per sweep), 1 if ``max_iter`` was reached.
     """
     m, n = p.shape
-    nk2 = (n + 1) // 2 + 2
-    pc = np.empty((2, m, nk2))
-    cc = np.empty((2, 5, m, nk2))
+    mh = (m + 1) // 2
+    pc = np.empty((2, n, mh))
+    cc = np.empty((2, 5, n, mh))
     jh = _half_height(n, sym)
     _split(p, coef, pc, cc, jh)
     fx_old = np.inf
@@ -413,8 +440,8 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     status = STATUS_MAX_ITER
     while it < max_iter:
         it += 1
-        d1, p1 = _sweep(pc, cc, 0, project, p_cav, omega_sor, jh)
-        d2, p2 = _sweep(pc, cc, 1, project, p_cav, omega_sor, jh)
+        d1, p1 = _sweep(pc, cc, 0, project, p_cav, omega_sor, jh, m)
+        d2, p2 = _sweep(pc, cc, 1, project, p_cav, omega_sor, jh, m)
         dmax = max(d1, d2)
         pmax = max(p1, p2)
         # error estimate of a linearly converging iteration: |e| <= |update| / (1 - rho), with
@@ -425,7 +452,7 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
         d_old = dmax
         amplify = 1.0 / (1.0 - rho)
         if dmax * amplify <= tol * pmax:
-            fx, fy, sabs = _force_sums(pc, trig)
+            fx, fy, sabs = _force_sums(pc, trig, jh)
             # the force scale must not vanish for fields with no net force (tilt perturbations
             # are antisymmetric in z): floor it at a tenth of sum |p| (a hydrodynamic film
             # carries 0.3-0.6 of it as net force, so the floor is inactive there)
