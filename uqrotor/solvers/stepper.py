@@ -14,6 +14,7 @@ Contract for a new method (subclass :class:`TimeStepper`):
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Callable
 
 import numpy as np
@@ -29,7 +30,7 @@ _CONTACT_MESSAGE = "Journal contact: eccentricity ratio reached the contact limi
 EventFunction = Callable[[float, np.ndarray], "tuple[int, str] | None"]
 
 
-class TimeStepper:
+class TimeStepper(ABC):
     """Base class of the fixed-step steppers.
 
     Parameters
@@ -82,8 +83,9 @@ class TimeStepper:
         self.event_time: float | None = None
         self.message = ""
 
+    @abstractmethod
     def _step_impl(self) -> tuple[bool, str]:
-        raise NotImplementedError
+        """Advance ``self.t``/``self.y`` by one step; return ``(ok, message)``."""
 
     def step(self) -> str | None:
         """Advance one step; return ``None`` or a message when the integration stopped."""

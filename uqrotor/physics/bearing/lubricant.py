@@ -29,6 +29,7 @@ Standards Misc. Publ. 97, 1929): ``cp = (1684 + 3.39 T_C) / sqrt(s15)`` J/(kg K)
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,7 +68,7 @@ def _check_temperatures(t, low: float, high: float, what: str) -> None:
             f"{high - KELVIN:.4g} C) for {what}, got {bad:.6g} K ({bad - KELVIN:.4g} C)")
 
 
-class ViscosityLaw:
+class ViscosityLaw(ABC):
     """Base class: dynamic viscosity [Pa s] as a function of temperature [K].
 
     Subclasses implement :meth:`_mu` (vectorised, no checks) and set ``t_min``/``t_max``, the
@@ -77,8 +78,9 @@ class ViscosityLaw:
     t_min: float = 0.0
     t_max: float = math.inf
 
-    def _mu(self, t):  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def _mu(self, t):
+        """Viscosity [Pa s] at temperature ``t`` [K], vectorised, no range checks."""
 
     def viscosity(self, temperature):
         """Dynamic viscosity [Pa s] at ``temperature`` [K] (scalar or array).
