@@ -65,10 +65,10 @@ __all__ = [
 # Packed argument layouts (kept stable: the transient kernels call film_force directly).
 #   geo   = [clearance, radius, length, theta0, p_cav]
 #   state = [x, y, tilt_x, tilt_y, vx, vy, vtilt_x, vtilt_y, omega]
-#   opts  = [cav_mode, omega_sor, tol, max_iter, cold_start, symmetric]
+#   opts  = [cav_mode, omega_sor, tol, max_iter, cold_start, symmetric, residual]
 GEO_SIZE = 5
 STATE_SIZE = 9
-OPTS_SIZE = 6
+OPTS_SIZE = 7
 
 STATUS_CONVERGED = 0
 STATUS_MAX_ITER = 1
@@ -537,8 +537,10 @@ def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
     geo : float64[5], ``[clearance, radius, length, theta0, p_cav]`` [m, m, m, rad, Pa].
     state : float64[9], ``[x, y, tilt_x, tilt_y, vx, vy, vtilt_x, vtilt_y, omega]``
         [m, m, rad, rad, m/s, m/s, rad/s, rad/s, rad/s].
-    opts : float64[6], ``[cav_mode, omega_sor, tol, max_iter, cold_start, symmetric]``;
-        ``symmetric`` = 1 only if fixed, pfix, dh, mu and the state are symmetric in z.
+    opts : float64[7], ``[cav_mode, omega_sor, tol, max_iter, cold_start, symmetric,
+        residual]``; ``symmetric`` = 1 only if fixed, pfix, dh, mu and the state are symmetric
+        in z; ``residual`` = 0 skips the final residual (returned as NaN; the fast force path
+        of time stepping, which judges convergence by the stopping rule's status alone).
     trig : (6, m) float64 from :func:`trig_tables`.
     work : (9, m, n) float64 scratch (conductances, rhs and stencil).
 
@@ -568,7 +570,7 @@ def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
         _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh)
     it, status = sor_solve(p, coef, project, geo[4], opts[1], opts[2], int(opts[3]), trig,
                            sym)
-    res = residual_norm(p, coef, project, geo[4], jh)
+    res = residual_norm(p, coef, project, geo[4], jh) if opts[6] != 0.0 else np.nan
     fx, fy, mx, my = integrate_force(p, geo, trig)
     return fx, fy, mx, my, it, res, status, hmin
 

@@ -184,9 +184,10 @@ class ReynoldsProblem:
         self.geo = np.array([geometry.radial_clearance, geometry.radius, geometry.length,
                              self.boundary.theta0, geometry.cavitation_pressure])
         self._opts = np.array([float(CAVITATION_MODELS[self.cavitation]), self.omega_sor,
-                               self.tolerance, float(self.max_iterations), 0.0, 0.0])
+                               self.tolerance, float(self.max_iterations), 0.0, 0.0, 1.0])
         self._opts_fast = self._opts.copy()
         self._opts_fast[2] = self.force_tolerance
+        self._opts_fast[6] = 0.0  # the fast path reports the stopping rule's status only
         self.trig = kr.trig_tables(grid.n_theta, self.boundary.theta0)
         self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
         self._work = np.empty((9,) + shape)
