@@ -599,6 +599,12 @@ class JournalBearing:
                                                                 max_iterations, tilt)
         else:
             q, sol, it, rnorm = self._newton(w_vec, omega, q, s_num, max_iterations, tilt)
+        if (self._refinable and not tilted
+                and float(np.hypot(*q)) / c > REFINE_ECCENTRICITY):
+            # re-solve on the refined grid from here (before any coefficient work is wasted)
+            return self._refined_bearing().equilibrium(
+                load, speed, initial_position=q, max_iterations=max_iterations,
+                moment_coefficients=moment_coefficients)
         if tilted or moment_coefficients:
             k4, c4 = self._tilt_coefficients(sol, q, omega, tilt)
             kmat, cmat = k4[:2, :2].copy(), c4[:2, :2].copy()
@@ -610,10 +616,6 @@ class JournalBearing:
                                    sol.iterations, rnorm, sol.pressure, sol.max_pressure,
                                    sol.min_film_thickness)
         op.grid = str(self.grid)
-        if self._refinable and not tilted and op.eccentricity_ratio > REFINE_ECCENTRICITY:
-            return self._refined_bearing().equilibrium(
-                load, speed, initial_position=op.position, max_iterations=max_iterations,
-                moment_coefficients=moment_coefficients)
         op.tilt = tilt.copy()
         op.moment = np.asarray(sol.moment, dtype=float).copy()
         op.stiffness_tilt, op.damping_tilt = k4, c4
