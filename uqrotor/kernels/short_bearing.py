@@ -43,9 +43,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-__all__ = ["short_bearing_force", "short_bearing_equilibrium"]
+__all__ = ["short_bearing_force", "short_bearing_coefficients", "short_bearing_equilibrium"]
 
 
 @njit(cache=True)
@@ -111,6 +112,35 @@ def short_bearing_force(x, y, vx, vy, omega, radius, length, clearance, viscosit
     i_sc = 3.0 * X * Y * w5 * T + X * w4 * g2 + 2.0 * Y * w4 * g1 + w2 * dg1_dy
     scale = viscosity * radius * length ** 3 / clearance ** 3
     return scale * (A * i_sc + B * i_cc), scale * (A * i_ss + B * i_sc)
+
+
+@njit(cache=True)
+def short_bearing_coefficients(x, y, vx, vy, omega, radius, length, clearance, viscosity):
+    """Stiffness ``K = -dF/dq`` (N/m) and damping ``C = -dF/dq'`` (N s/m), 2x2 each, at the
+    journal state (x, y, vx, vy): central differences of :func:`short_bearing_force` with
+    steps 1e-6 c and 1e-6 c max(|omega|, 1 rad/s) (truncation ~1e-12 relative)."""
+    h = 1e-6 * clearance
+    hv = h * max(abs(omega), 1.0)
+    k = np.empty((2, 2))
+    c = np.empty((2, 2))
+    for j in range(2):
+        dx = h if j == 0 else 0.0
+        dy = h if j == 1 else 0.0
+        fxp, fyp = short_bearing_force(x + dx, y + dy, vx, vy, omega, radius, length,
+                                       clearance, viscosity)
+        fxm, fym = short_bearing_force(x - dx, y - dy, vx, vy, omega, radius, length,
+                                       clearance, viscosity)
+        k[0, j] = -(fxp - fxm) / (2.0 * h)
+        k[1, j] = -(fyp - fym) / (2.0 * h)
+        dvx = hv if j == 0 else 0.0
+        dvy = hv if j == 1 else 0.0
+        fxp, fyp = short_bearing_force(x, y, vx + dvx, vy + dvy, omega, radius, length,
+                                       clearance, viscosity)
+        fxm, fym = short_bearing_force(x, y, vx - dvx, vy - dvy, omega, radius, length,
+                                       clearance, viscosity)
+        c[0, j] = -(fxp - fxm) / (2.0 * hv)
+        c[1, j] = -(fyp - fym) / (2.0 * hv)
+    return k, c
 
 
 @njit(cache=True)

@@ -26,7 +26,11 @@ import numpy as np
 
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
 from uqrotor.kernels.reynolds import axial_weights, striated_fill
-from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
+from uqrotor.kernels.short_bearing import (
+    short_bearing_coefficients,
+    short_bearing_equilibrium,
+    short_bearing_force,
+)
 from uqrotor.physics.bearing.coefficients import (
     LundStability,
     dimensionless_coefficients,
@@ -483,22 +487,8 @@ class JournalBearing:
     def _short_coefficients(self, x, y, vx, vy, speed):
         g = self.geometry
         mu = float(self.problem.viscosity.flat[0])
-        h = 1e-6 * g.radial_clearance
-        args = (speed, g.radius, g.length, g.radial_clearance, mu)
-        hv = h * max(abs(speed), 1.0)
-
-        def f(q):
-            return np.array(short_bearing_force(q[0], q[1], q[2], q[3], *args))
-
-        q0 = np.array([x, y, vx, vy], dtype=float)
-        steps = (h, h, hv, hv)
-        cols = []
-        for j in range(4):
-            dq = np.zeros(4)
-            dq[j] = steps[j]
-            cols.append((f(q0 + dq) - f(q0 - dq)) / (2.0 * steps[j]))
-        d = np.array(cols).T  # d[i, j] = dF_i/dq_j
-        return -d[:, :2], -d[:, 2:]
+        return short_bearing_coefficients(x, y, vx, vy, speed, g.radius, g.length,
+                                          g.radial_clearance, mu)
 
     # -- equilibrium --------------------------------------------------------------------
     def _load_vector(self, load) -> np.ndarray:

@@ -14,13 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uqrotor.kernels.short_bearing import short_bearing_equilibrium, short_bearing_force
+from uqrotor.kernels.short_bearing import (
+    short_bearing_coefficients,
+    short_bearing_equilibrium,
+    short_bearing_force,
+)
 from uqrotor.validation import check_array_finite, check_finite, check_positive
 
 __all__ = ["ShortBearing", "ShortBearingEquilibrium"]
 
-#: relative step (of the clearance) of the central differences giving K and C
-_FD_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -95,22 +97,9 @@ class ShortBearing:
 
         Central differences with steps 1e-6 c and 1e-6 c max(|speed|, 1 rad/s).
         """
-        h = _FD_STEP * self.radial_clearance
-        hv = h * max(abs(speed), 1.0)
-        k = np.empty((2, 2))
-        c = np.empty((2, 2))
-        for j in range(2):
-            dq = np.zeros(2)
-            dq[j] = h
-            fp = self.force(x + dq[0], y + dq[1], vx, vy, speed)
-            fm = self.force(x - dq[0], y - dq[1], vx, vy, speed)
-            k[:, j] = -(np.array(fp) - np.array(fm)) / (2 * h)
-            dv = np.zeros(2)
-            dv[j] = hv
-            fp = self.force(x, y, vx + dv[0], vy + dv[1], speed)
-            fm = self.force(x, y, vx - dv[0], vy - dv[1], speed)
-            c[:, j] = -(np.array(fp) - np.array(fm)) / (2 * hv)
-        return k, c
+        return short_bearing_coefficients(float(x), float(y), float(vx), float(vy),
+                                          float(speed), self.radius, self.length,
+                                          self.radial_clearance, self.viscosity)
 
     def equilibrium(self, load, speed: float) -> ShortBearingEquilibrium:
         """Journal position where the film carries ``load`` = (Wx, Wy) N applied to the journal.
