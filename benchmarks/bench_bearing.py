@@ -12,7 +12,11 @@ Targets (issue 2, this 2-core machine): 64x16 cold <= 50 us, warm <= 25 us; equi
 coefficients <= 5 ms per point. ``tol`` is the SOR tolerance of cold solves, equilibrium and
 coefficients (default 1e-5); ``ftol`` that of the warm-started force path used in time stepping
 (``force_tolerance``, default 1e-4: a 1e-4 force error is 20-300x below the discretisation
-error of these grids). Timings are medians of 5 repeats; other load on the machine shows.
+error of these grids).
+
+Timings are the best of 7 repeats of a loop (as ``timeit`` recommends: other load on the
+machine, and this shared VM's slow phases, only ever add time, so the minimum is the
+reproducible number); the median is printed beside the warm solves to show the spread.
 """
 
 from __future__ import annotations
@@ -32,7 +36,9 @@ D, L, C, MU, W = 0.1, 0.05, 90e-6, 0.02, 1373.0
 OMEGA = 3000 * 2 * math.pi / 60
 
 
-def per_call(fn, n, repeat=5):
+def per_call(fn, n, repeat=7, spread=False):
+    """Seconds per call: best of ``repeat`` loops of ``n`` calls (and the median if
+    ``spread``)."""
     fn()
     times = []
     for _ in range(repeat):
@@ -40,7 +46,9 @@ def per_call(fn, n, repeat=5):
         for _ in range(n):
             fn()
         times.append((time.perf_counter() - t) / n)
-    return statistics.median(times)
+    if spread:
+        return min(times), statistics.median(times)
+    return min(times)
 
 
 def reynolds_times(layout, grid, tol, ftol):
@@ -77,7 +85,8 @@ def reynolds_times(layout, grid, tol, ftol):
         b.problem._warm = converged.copy()
         b.force(1.01 * x, 1.01 * y, 0.0, 0.0, OMEGA)
 
-    return {"cold": per_call(cold, 400), "warm": per_call(warm, 400),
+    warm_best, warm_median = per_call(warm, 400, spread=True)
+    return {"cold": per_call(cold, 400), "warm": warm_best, "warm_median": warm_median,
             "warm_small": per_call(warm_small, 400),
             "api_cold": per_call(api_cold, 400), "api_warm": per_call(api_warm, 400),
             "sweeps": sweeps, "b": b, "x": x, "y": y}
@@ -109,7 +118,7 @@ def main():
     print("warm: from the converged field of a state 1 % (0.1 %) away; API: through the "
           "validated Python calls\n")
     print(f"{'layout':18s} {'grid':7s} {'tol':>5s} {'ftol':>5s} {'cold us':>8s} {'warm us':>8s} "
-          f"{'(0.1%)':>7s} "
+          f"{'(median)':>8s} {'(0.1%)':>7s} "
           f"{'API cold':>9s} {'API warm':>9s} {'sweeps c/w':>11s} {'cold/short':>10s} "
           f"{'LU (no cav) us':>15s}")
     results = {}
@@ -123,7 +132,7 @@ def main():
         lu = direct_reference(r["b"], r["x"], r["y"])
         results[(layout, str(grid), tol)] = r
         print(f"{layout:18s} {str(grid):7s} {tol:5.0e} {ftol:5.0e} {r['cold'] * 1e6:8.1f} "
-              f"{r['warm'] * 1e6:8.1f} {r['warm_small'] * 1e6:7.1f} "
+              f"{r['warm'] * 1e6:8.1f} {r['warm_median'] * 1e6:8.1f} {r['warm_small'] * 1e6:7.1f} "
               f"{r['api_cold'] * 1e6:9.1f} {r['api_warm'] * 1e6:9.1f} "
               f"{r['sweeps']['cold']:5d}/{r['sweeps']['warm']:<5d} "
               f"{r['cold'] / short:10.0f} {lu * 1e6:15.1f}")

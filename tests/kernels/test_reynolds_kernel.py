@@ -102,7 +102,7 @@ def test_symmetric_half_sweep_equals_full_sweep():
         opts[4], opts[5] = 1.0, sym
         res = kr.film_force(p, prob.boundary.fixed, prob.boundary.pressure,
                             prob.extra_thickness, prob.viscosity, prob._mfac, prob.geo, state,
-                            opts, prob.trig, np.empty((9, 48, 13)))
+                            opts, prob.trig, np.empty(kr.work_size(48, 13)))
         assert res[6] == kr.STATUS_CONVERGED
         out.append((p, np.array(res[:2])))
     assert np.max(np.abs(out[0][0] - out[1][0])) < 1e-7 * out[0][0].max()
@@ -201,3 +201,22 @@ def test_tilt_perturbations_converge_and_match_finite_differences():
     # with the force a parallel shift of the bearing edge (L/2 * tilt) would give
     scale = np.max(np.abs(derivs[0, :2])) * 0.5 * prob.geometry.length
     assert np.max(np.abs(derivs[4, :2])) < 1e-6 * scale
+
+
+@pytest.mark.parametrize("m", [8, 9, 32, 33])
+def test_split_layout_round_trip_and_ghosts(m):
+    """The colour-split layout holds every node once and its ghost slots hold the periodic
+    neighbours across the seam (node i = 2 (k - 1) + s, modulo m), for even and odd m."""
+    n = 7
+    p = np.arange(m * n, dtype=float).reshape(m, n) + 1.0
+    pc, _, _, _ = kr._split_views(np.full(kr.work_size(m, n), np.nan), m, n)
+    kr._split_field(p, pc)
+    for j in range(n):
+        for c in range(2):
+            s = (c + j) % 2
+            nl = (m - s + 1) // 2
+            for k in range(nl + 2):
+                assert pc[c, j, k] == p[(2 * (k - 1) + s) % m, j]
+    back = np.zeros_like(p)
+    kr._unsplit(pc, back, n)
+    np.testing.assert_array_equal(back, p)

@@ -24,15 +24,20 @@ Cavitation (``cav_mode``): 0 = none (full Sommerfeld, negative gauge pressures a
 
 Speed: every node's update is ``p_GS = cE p_E + cW p_W + cN p_N + cS p_S - b`` with the five
 coefficients pre-divided by the diagonal; Dirichlet nodes carry ``c* = 0, b = -p_fixed`` so the
-sweep has no branch on the mask. A cold start begins from the short-bearing (Ocvirk) pressure
-profile of the same film, scaled for the finite length, which halves the sweep count.
+sweep has no branch on the mask. Field and stencil live in a colour-split layout with ghost
+slots (see "colour-split layout" below): each half sweep is a set of contiguous, branch-free
+inner loops. The stencil is assembled row by row straight into that layout. A cold start
+begins from the short-bearing (Ocvirk) pressure profile of the same film, scaled for the finite
+length, which halves the sweep count.
 
-Stopping rule (``tol``): the estimated error of the field, largest SOR update / (1 - rho) with
-rho the contraction measured from successive updates, relative to the largest pressure, AND the
-force change between sweeps / (1 - rho) relative to the force, both below ``tol``; the error
-estimate keeps fine grids (rho near 1) from stopping early. The
-relative residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes is computed once at the end
-and returned with the sweep count, so a caller can judge (and tests check) what it got.
+Stopping rule (``tol``), in 2-norms over the swept nodes: the estimated error of the field,
+``||update|| / (1 - rho)`` with rho the contraction per sweep measured from successive updates,
+relative to ``||p||``, AND the force change between sweeps ``/ (1 - rho)`` relative to the
+force, both below ``tol``; the error estimate keeps fine grids (rho near 1) from stopping
+early. (2-norms rather than maxima: sum reductions vectorise, max chains serialise the sweep.)
+The relative residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes is computed once at the
+end (unless the caller skips it) and returned with the sweep count, so a caller can judge (and
+tests check) what it got.
 """
 
 from __future__ import annotations
@@ -53,11 +58,10 @@ __all__ = [
     "viscosity_factors",
     "film_thickness",
     "assemble",
-    "sor_solve",
     "integrate_force",
     "axial_weights",
-    "residual_norm",
     "film_force",
+    "work_size",
     "film_perturbations",
     "striated_fill",
 ]
@@ -131,18 +135,15 @@ def viscosity_factors(mu, geo):
 
 
 @njit(cache=True)
-def assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh):
-    """Fill face conductances and the right-hand side of rows ``j < jh``; return min film.
+def _assemble_row(geo, state, dh, mfac, trig, j, ge, gn, rhs):
+    """Face conductances and right-hand side of axial row ``j`` (1-D buffers of length m);
+    returns the row's minimum film thickness.
 
-    ``ge[i, j]`` couples node (i, j) with (i+1, j) (east face, periodic); ``gn[i, j]`` couples
-    (i, j) with (i, j+1) (north face, j < n-1). Both already divided by the squared spacing
-    (``mfac`` from :func:`viscosity_factors`), so the discrete equation at a free node is::
-
-        ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
-            = rhs
-
-    ``jh < n`` assembles only the half of a mid-plane-symmetric problem (the minimum film of
-    the other half is the same).
+    ``ge[i]`` couples node (i, j) with (i+1, j) (east face, periodic), ``gn[i]`` couples
+    (i, j) with (i, j+1) (north face; 0 on the last row); both already divided by the squared
+    spacing (``mfac`` from :func:`viscosity_factors`). The west face of node i is the east face
+    of node i-1, so ``rhs[i] = omega/(2 dtheta) (h_e[i] - h_e[i-1]) + dh/dt``: the discrete
+    Couette flow balance is exact.
     """
     m, n = dh.shape
     c, length = geo[0], geo[2]
@@ -150,95 +151,58 @@ def assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh):
     vx, vy, vtx, vty, omega = state[4], state[5], state[6], state[7], state[8]
     dtheta = 2.0 * math.pi / m
     dz = length / (n - 1)
+    z = -0.5 * length + j * dz
+    zn = z + 0.5 * dz
+    xj = x + tx * z
+    yj = y + ty * z
+    xn = x + tx * zn
+    yn = y + ty * zn
+    vxj = vx + vtx * z
+    vyj = vy + vty * z
     half_omega_dt = 0.5 * omega / dtheta
     hmin = 1e300
+    # east-face film of node m-1 first: it is the west face of node 0
+    h_prev = c + 0.5 * (dh[m - 1, j] + dh[0, j]) - xj * trig[2, m - 1] - yj * trig[3, m - 1]
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
-        im = i - 1 if i > 0 else m - 1
         ct, st = trig[0, i], trig[1, i]
-        cte, ste = trig[2, i], trig[3, i]
-        ctw, stw = trig[4, i], trig[5, i]
-        for j in range(jh):
-            z = -0.5 * length + j * dz
-            xj = x + tx * z
-            yj = y + ty * z
-            h_node = c + dh[i, j] - xj * ct - yj * st
-            hmin = min(hmin, h_node)
-            h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * cte - yj * ste
-            h_w = c + 0.5 * (dh[i, j] + dh[im, j]) - xj * ctw - yj * stw
-            ge[i, j] = h_e * h_e * h_e * mfac[0, i, j]
-            if j < n - 1:
-                zn = z + 0.5 * dz
-                h_n = (c + 0.5 * (dh[i, j] + dh[i, j + 1]) - (x + tx * zn) * ct
-                       - (y + ty * zn) * st)
-                gn[i, j] = h_n * h_n * h_n * mfac[1, i, j]
-            else:
-                gn[i, j] = 0.0
-            dhdt = -(vx + vtx * z) * ct - (vy + vty * z) * st
-            rhs[i, j] = half_omega_dt * (h_e - h_w) + dhdt
+        hmin = min(hmin, c + dh[i, j] - xj * ct - yj * st)
+        h_e = c + 0.5 * (dh[i, j] + dh[ip, j]) - xj * trig[2, i] - yj * trig[3, i]
+        ge[i] = h_e * h_e * h_e * mfac[0, i, j]
+        if j < n - 1:
+            h_n = c + 0.5 * (dh[i, j] + dh[i, j + 1]) - xn * ct - yn * st
+            gn[i] = h_n * h_n * h_n * mfac[1, i, j]
+        else:
+            gn[i] = 0.0
+        rhs[i] = half_omega_dt * (h_e - h_prev) - vxj * ct - vyj * st
+        h_prev = h_e
     return hmin
 
 
 @njit(cache=True)
-def _coefficients(ge, gn, rhs, fixed, pfix, coef, jh):
-    """Pre-divided stencil ``coef[0:4] = cE, cW, cN, cS``, ``coef[4] = b``, ``coef[5] = D``
-    on rows ``j < jh``.
+def assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh):
+    """Fill face conductances ``ge, gn`` and the right-hand side ``rhs`` (all (m, n)) of rows
+    ``j < jh``; return the minimum film thickness.
 
-    Fixed nodes get ``c* = 0`` and ``b = -pfix`` so the sweep leaves them at ``pfix``.
+    The discrete equation at a free node (see :func:`_assemble_row`) is::
+
+        ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
+            = rhs
+
+    ``jh < n`` assembles only the half of a mid-plane-symmetric problem (the minimum film of
+    the other half is the same).
     """
-    m, n = ge.shape
-    for i in range(m):
-        im = i - 1 if i > 0 else m - 1
-        for j in range(jh):
-            if not fixed[i, j] and 0 < j < n - 1:
-                ce = ge[i, j]
-                cw = ge[im, j]
-                cn = gn[i, j]
-                cs = gn[i, j - 1]
-                d = ce + cw + cn + cs
-                inv = 1.0 / d
-                coef[0, i, j] = ce * inv
-                coef[1, i, j] = cw * inv
-                coef[2, i, j] = cn * inv
-                coef[3, i, j] = cs * inv
-                coef[4, i, j] = rhs[i, j] * inv
-                coef[5, i, j] = d
-            else:
-                coef[0, i, j] = 0.0
-                coef[1, i, j] = 0.0
-                coef[2, i, j] = 0.0
-                coef[3, i, j] = 0.0
-                coef[4, i, j] = -pfix[i, j]
-                coef[5, i, j] = 0.0
-
-
-@njit(cache=True)
-def _fold_symmetric(coef):
-    """Turn the stencil into the half-length problem with a symmetry (Neumann) mid-plane.
-
-    The last swept row couples to its own mirror image: with ``n`` even the north neighbour of
-    ``j = n/2 - 1`` is its mirror (``p_N = p``), so ``cN`` moves to the diagonal; with ``n`` odd
-    the middle row's north neighbour mirrors its south one (``cS += cN``). Without this fold
-    the lagged mirror value under-relaxes the mid-plane row and doubles the sweep count.
-    """
-    m = coef.shape[1]
-    n = coef.shape[2]
-    for i in range(m):
-        if n % 2 == 0:
-            j = n // 2 - 1
-            if coef[5, i, j] != 0.0:
-                f = 1.0 / (1.0 - coef[2, i, j])
-                coef[0, i, j] *= f
-                coef[1, i, j] *= f
-                coef[3, i, j] *= f
-                coef[4, i, j] *= f
-                coef[2, i, j] = 0.0
-                coef[5, i, j] *= 1.0 / f
-        else:
-            j = (n - 1) // 2
-            if coef[5, i, j] != 0.0:
-                coef[3, i, j] += coef[2, i, j]
-                coef[2, i, j] = 0.0
+    m = dh.shape[0]
+    rows = np.empty((3, m))
+    hmin = 1e300
+    for j in range(jh):
+        hmin = min(hmin, _assemble_row(geo, state, dh, mfac, trig, j, rows[0], rows[1],
+                                       rows[2]))
+        for i in range(m):
+            ge[i, j] = rows[0, i]
+            gn[i, j] = rows[1, i]
+            rhs[i, j] = rows[2, i]
+    return hmin
 
 
 @njit(cache=True)
@@ -294,6 +258,15 @@ def integrate_force(p, geo, trig):
     return fx * a, fy * a, mx * a, my * a
 
 
+# -- colour-split layout ------------------------------------------------------------------
+# Node (i, j) of colour (i + j) % 2 lives at [colour, j, i // 2 + 1]: each colour of an axial
+# row is one contiguous run of about m/2 nodes, and slots 0 and nl + 1 of a run are ghost
+# copies of its periodic neighbours across the seam (slot k holds node i = 2 (k - 1) + s of
+# the run's shift s = (colour + j) % 2, indices taken modulo m), so the sweep's inner loop has
+# no seam branch. The stencil ``cc[colour, q, j, slot]`` holds q = 0..3: cE, cW, cN, cS
+# pre-divided by the diagonal, q = 4: b = rhs / D, q = 5: D.
+
+
 @njit(cache=True)
 def _half_height(n, sym):
     """Rows swept: all ``n``, or the half ``j < jh`` of a mid-plane-symmetric problem."""
@@ -303,70 +276,169 @@ def _half_height(n, sym):
 
 
 @njit(cache=True)
-def _split(p, coef, pc, cc, jh):
-    """Checkerboard split along the circumference: node (i, j) of colour ``(i + j) % 2`` goes
-    to ``[colour, j, i // 2]``, so each colour of an axial row is one contiguous run of about
-    ``m / 2`` nodes. Coefficients are copied for the swept rows ``j < jh`` only.
+def work_size(m, n):
+    """Length of the flat float64 scratch array of :func:`film_force` on an (m, n) grid."""
+    w = (m + 1) // 2 + 2
+    return 14 * n * w + 4 * w + 4 * m
+
+
+@njit(cache=True)
+def _split_views(work, m, n):
+    """Views of the flat scratch ``work``: split field ``(2, n, w)``, stencil ``(2, 6, n, w)``,
+    split trig ``(2, 2, w)`` and row buffers ``(4, m)``, ``w = (m + 1) // 2 + 2``.
+
+    Nothing needs zeroing: every slot the sweeps read is written first (unused end slots of
+    the shorter runs of odd ``m`` are never read).
     """
+    w = (m + 1) // 2 + 2
+    a = 2 * n * w
+    b = a + 12 * n * w
+    c = b + 4 * w
+    return (work[:a].reshape((2, n, w)), work[a:b].reshape((2, 6, n, w)),
+            work[b:c].reshape((2, 2, w)), work[c:c + 4 * m].reshape((4, m)))
+
+
+@njit(cache=True)
+def _fold_of(j, n, jh):
+    """Fold mode of row ``j`` of a problem swept on rows ``j < jh`` (see :func:`_store_row`)."""
+    if jh == n or j != jh - 1:
+        return 0
+    return 1 if n % 2 == 0 else 2
+
+
+@njit(cache=True)
+def _store_row(cc, j, n, ge, gn, gs, rhs, fixed, pfix, fold):
+    """Pre-divided split stencil of row ``j`` from its face conductances (1-D, length m):
+    east faces ``ge``, north faces ``gn``, south faces ``gs`` (the previous row's north faces)
+    and the right-hand side; ``fixed``, ``pfix`` the row's Dirichlet mask and values.
+
+    Fixed nodes (and the end rows) get ``c* = 0``, ``b = -pfix`` so a sweep leaves them at
+    ``pfix``. ``fold`` turns the last row of a half-length (mid-plane-symmetric) problem into
+    a symmetry (Neumann) row: 1 (n even) its north neighbour is its own mirror image, so
+    ``cN`` drops out of the equation; 2 (n odd, middle row) the north neighbour mirrors the
+    south one (``cS += cN``). Without the fold the lagged mirror value under-relaxes the
+    mid-plane row and doubles the sweep count.
+    """
+    m = ge.shape[0]
+    end_row = j == 0 or j == n - 1
+    for c in range(2):
+        s = (c + j) % 2
+        nl = (m - s + 1) // 2
+        for k in range(1, nl + 1):
+            i = 2 * (k - 1) + s
+            if end_row or fixed[i]:
+                cc[c, 0, j, k] = 0.0
+                cc[c, 1, j, k] = 0.0
+                cc[c, 2, j, k] = 0.0
+                cc[c, 3, j, k] = 0.0
+                cc[c, 4, j, k] = -pfix[i]
+                cc[c, 5, j, k] = 0.0
+                continue
+            ce = ge[i]
+            cw = ge[i - 1] if i > 0 else ge[m - 1]
+            cn = gn[i]
+            cs = gs[i]
+            if fold == 1:
+                cn = 0.0
+            elif fold == 2:
+                cs = cs + cn
+                cn = 0.0
+            d = ce + cw + cn + cs
+            inv = 1.0 / d
+            cc[c, 0, j, k] = ce * inv
+            cc[c, 1, j, k] = cw * inv
+            cc[c, 2, j, k] = cn * inv
+            cc[c, 3, j, k] = cs * inv
+            cc[c, 4, j, k] = rhs[i] * inv
+            cc[c, 5, j, k] = d
+
+
+@njit(cache=True)
+def _stencil_from_faces(ge, gn, rhs, fixed, pfix, cc, jh):
+    """Split stencil of rows ``j < jh`` from full-layout conductances (``assemble``)."""
+    n = ge.shape[1]
+    for j in range(jh):
+        gs = gn[:, j - 1] if j > 0 else gn[:, j]  # row 0 is fixed: gs unused
+        _store_row(cc, j, n, ge[:, j], gn[:, j], gs, rhs[:, j], fixed[:, j], pfix[:, j],
+                   _fold_of(j, n, jh))
+
+
+@njit(cache=True)
+def _stencil_from_state(geo, state, dh, mfac, trig, fixed, pfix, cc, jh, rows):
+    """Assemble rows ``j < jh`` straight into the split stencil; return the minimum film.
+
+    Row by row (:func:`_assemble_row`) into the scratch ``rows`` (4, m), keeping the previous
+    row's north faces as the south faces: no full-size conductance arrays are written or read
+    back.
+    """
+    n = dh.shape[1]
+    hmin = 1e300
+    for j in range(jh):
+        if j % 2 == 0:
+            gn, gs = rows[1], rows[2]
+        else:
+            gn, gs = rows[2], rows[1]
+        hmin = min(hmin, _assemble_row(geo, state, dh, mfac, trig, j, rows[0], gn, rows[3]))
+        _store_row(cc, j, n, rows[0], gn, gs, rows[3], fixed[:, j], pfix[:, j],
+                   _fold_of(j, n, jh))
+    return hmin
+
+
+@njit(cache=True)
+def _refresh_ghosts(pc, m):
+    """Set every run's ghost slots from the nodes they mirror (general ``m``)."""
+    n = pc.shape[1]
+    for c in range(2):
+        for j in range(n):
+            s = (c + j) % 2
+            nl = (m - s + 1) // 2
+            i0 = (s - 2) % m
+            i1 = (2 * nl + s) % m
+            pc[c, j, 0] = pc[(i0 + j) % 2, j, i0 // 2 + 1]
+            pc[c, j, nl + 1] = pc[(i1 + j) % 2, j, i1 // 2 + 1]
+
+
+@njit(cache=True)
+def _split_field(p, pc):
+    """Copy a full field into the split layout (all rows) and fill the ghosts."""
     m, n = p.shape
     for j in range(n):
         for i in range(m):
-            c = (i + j) % 2
-            pc[c, j, i // 2] = p[i, j]
-            if j < jh:
-                for q in range(5):
-                    cc[c, q, j, i // 2] = coef[q, i, j]
+            pc[(i + j) % 2, j, i // 2 + 1] = p[i, j]
+    _refresh_ghosts(pc, m)
 
 
 @njit(cache=True)
 def _unsplit(pc, p, jh):
+    """Split field back to ``p``; rows ``j >= jh`` (symmetric problems) are mirror images."""
     m, n = p.shape
     for i in range(m):
+        k = i // 2 + 1
         for j in range(jh):
-            p[i, j] = pc[(i + j) % 2, j, i // 2]
-        for j in range(jh, n):  # mirror image (only when jh < n, i.e. symmetric)
+            p[i, j] = pc[(i + j) % 2, j, k]
+        for j in range(jh, n):
             jm = n - 1 - j
-            p[i, j] = pc[(i + jm) % 2, jm, i // 2]
+            p[i, j] = pc[(i + jm) % 2, jm, k]
 
 
 @njit(cache=True, fastmath=True)
-def _update(pc, cc, c, j, l, pe, pw, project, p_cav, omega_sor):
-    """SOR update of node ``[c, j, l]`` given its east and west neighbour values."""
-    o = 1 - c
-    pg = (cc[c, 0, j, l] * pe + cc[c, 1, j, l] * pw + cc[c, 2, j, l] * pc[o, j + 1, l]
-          + cc[c, 3, j, l] * pc[o, j - 1, l] - cc[c, 4, j, l])
-    old = pc[c, j, l]
-    new = old + omega_sor * (pg - old)
-    if project:
-        new = max(new, p_cav)
-    pc[c, j, l] = new
-    return abs(new - old), abs(new)
-
-
-@njit(cache=True, fastmath=True)
-def _seam_update(pc, cc, c, j, l, s, m, project, p_cav, omega_sor):
-    """Update of a row's first or last node: neighbours looked up across the periodic seam."""
-    i = 2 * l + s
-    ie = i + 1 if i < m - 1 else 0
-    iw = i - 1 if i > 0 else m - 1
-    return _update(pc, cc, c, j, l, pc[(ie + j) % 2, j, ie // 2],
-                   pc[(iw + j) % 2, j, iw // 2], project, p_cav, omega_sor)
-
-
-@njit(cache=True, fastmath=True)
-def _sweep(pc, cc, c, project, p_cav, omega_sor, jh, m):
+def _sweep(pc, cc, c, p_floor, omega_sor, jh, m):
     """Update every node of colour ``c`` in the free rows ``1 <= j < min(jh, n-1)``.
 
-    Row j of colour c holds the nodes ``i = 2 l + s``, ``s = (c + j) % 2``: north/south
-    neighbours (i, j+-1) are the other colour at the same l, east/west (i+-1, j) the other
-    colour at ``l + s`` and ``l - 1 + s`` -- a contiguous inner loop. The first and last node
-    of a row look their neighbours up across the periodic seam (where, with odd ``m``, they
-    have the same colour). Returns ``(max |update|, max |p|)``.
+    A run of colour c with shift s reads its east and west neighbours at slots ``k + s`` and
+    ``k - 1 + s`` of the other colour's run of the same row, and its north/south neighbours at
+    slot k of the other colour's runs of rows j +- 1 (same shift): contiguous inner loops.
+    The projection is ``max(p, p_floor)`` (``p_floor = -inf`` without cavitation), so the loop
+    has no branch. With even ``m`` the ghosts of a run are copies of its own end nodes,
+    refreshed as the run is finished; with odd ``m`` the seam joins nodes of one colour and all
+    ghosts are refreshed after the half sweep. Returns ``(sum update^2, sum p^2)``: sums, not
+    maxima, because sum reductions vectorise and max chains do not (a 2x faster sweep).
     """
     n = pc.shape[1]
     o = 1 - c
-    dmax = 0.0
-    pmax = 0.0
+    d2 = 0.0
+    p2 = 0.0
+    even = m % 2 == 0
     for j in range(1, min(jh, n - 1)):
         s = (c + j) % 2
         nl = (m - s + 1) // 2
@@ -379,60 +451,64 @@ def _sweep(pc, cc, c, project, p_cav, omega_sor, jh, m):
         cn = cc[c, 2, j]
         cs = cc[c, 3, j]
         b = cc[c, 4, j]
-        for l in range(1, nl - 1):
-            pg = ce[l] * y[l + s] + cw[l] * y[l - 1 + s] + cn[l] * yn[l] + cs[l] * ys[l] - b[l]
-            old = x[l]
-            new = old + omega_sor * (pg - old)
-            if project:
-                new = max(new, p_cav)
-            x[l] = new
-            dmax = max(dmax, abs(new - old))
-            pmax = max(pmax, abs(new))
-        d, a = _seam_update(pc, cc, c, j, 0, s, m, project, p_cav, omega_sor)
-        dmax = max(dmax, d)
-        pmax = max(pmax, a)
-        if nl > 1:
-            d, a = _seam_update(pc, cc, c, j, nl - 1, s, m, project, p_cav, omega_sor)
-            dmax = max(dmax, d)
-            pmax = max(pmax, a)
-    return dmax, pmax
+        for k in range(1, nl + 1):
+            pg = ce[k] * y[k + s] + cw[k] * y[k - 1 + s] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
+            old = x[k]
+            new = max(old + omega_sor * (pg - old), p_floor)
+            x[k] = new
+            d2 += (new - old) * (new - old)
+            p2 += new * new
+        if even:
+            x[0] = x[nl]
+            x[nl + 1] = x[1]
+    if not even:
+        _refresh_ghosts(pc, m)
+    return d2, p2
 
 
 @njit(cache=True)
-def _force_sums(pc, trig, jh):
+def _split_trig(trig, ts):
+    """Fill ``ts`` (2, 2, w): cos and sin of the nodes of runs with shift 0 and 1."""
+    m = trig.shape[1]
+    for i in range(m):
+        ts[i % 2, 0, i // 2 + 1] = trig[0, i]
+        ts[i % 2, 1, i // 2 + 1] = trig[1, i]
+
+
+@njit(cache=True, fastmath=True)
+def _force_sums(pc, ts, jh, m):
     """Unscaled force sums of the swept rows of the split field, and ``sum |p|`` (for the
     stopping rule only)."""
     n = pc.shape[1]
-    m = trig.shape[1]
     sx = 0.0
     sy = 0.0
     sabs = 0.0
     for j in range(1, min(jh, n - 1)):
-        for i in range(m):
-            v = pc[(i + j) % 2, j, i // 2]
-            sx += v * trig[0, i]
-            sy += v * trig[1, i]
-            sabs += abs(v)
+        for c in range(2):
+            s = (c + j) % 2
+            nl = (m - s + 1) // 2
+            x = pc[c, j]
+            tc = ts[s, 0]
+            tsn = ts[s, 1]
+            for k in range(1, nl + 1):
+                v = x[k]
+                sx += v * tc[k]
+                sy += v * tsn[k]
+                sabs += abs(v)
     return sx, sy, sabs
 
 
 @njit(cache=True)
-def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
-    """Red-black (projected) SOR on the pre-divided stencil; ``p`` is updated in place.
+def _sor_iterate(pc, cc, project, p_cav, omega_sor, tol, max_iter, ts, jh, m):
+    """Red-black (projected) SOR sweeps on the split field until the stopping rule holds.
 
-    The field and stencil are split by colour (checkerboard, along the circumference) so each
-    half sweep runs over contiguous rows of about m/2 nodes. ``sym`` (0/1): sweep half the
-    length (coefficients already folded by :func:`_fold_symmetric`) and mirror at the end.
-    Returns ``(iterations, status)``: status 0 if the stopping rule was met (estimated error
-    ``update / (1 - rho) <= tol * max|p|`` and force change ``/ (1 - rho) <= tol * |F|``, rho
-    the measured contraction per sweep), 1 if ``max_iter`` was reached.
+    Stopping rule, in 2-norms over the swept nodes: the estimated error of the field,
+    ``||update|| / (1 - rho) <= tol ||p||``, and the force change between sweeps,
+    ``|dF| / (1 - rho) <= tol |F|``, with rho the contraction per sweep measured from
+    successive updates. Returns ``(iterations, status)``: status 0 if the rule was met, 1 if
+    ``max_iter`` was reached.
     """
-    m, n = p.shape
-    mh = (m + 1) // 2
-    pc = np.empty((2, n, mh))
-    cc = np.empty((2, 5, n, mh))
-    jh = _half_height(n, sym)
-    _split(p, coef, pc, cc, jh)
+    p_floor = p_cav if project else -np.inf
     fx_old = np.inf
     fy_old = np.inf
     d_old = np.inf
@@ -440,19 +516,19 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
     status = STATUS_MAX_ITER
     while it < max_iter:
         it += 1
-        d1, p1 = _sweep(pc, cc, 0, project, p_cav, omega_sor, jh, m)
-        d2, p2 = _sweep(pc, cc, 1, project, p_cav, omega_sor, jh, m)
-        dmax = max(d1, d2)
-        pmax = max(p1, p2)
+        d2a, p2a = _sweep(pc, cc, 0, p_floor, omega_sor, jh, m)
+        d2b, p2b = _sweep(pc, cc, 1, p_floor, omega_sor, jh, m)
+        dn = math.sqrt(d2a + d2b)
+        pn = math.sqrt(p2a + p2b)
         # error estimate of a linearly converging iteration: |e| <= |update| / (1 - rho), with
         # the contraction rho measured from successive updates (clamped: early sweeps and
         # changes of the cavitated set make it noisy)
-        rho = dmax / d_old if d_old > 0.0 else 0.0
+        rho = dn / d_old if d_old > 0.0 else 0.0
         rho = min(max(rho, 0.0), 0.99)
-        d_old = dmax
+        d_old = dn
         amplify = 1.0 / (1.0 - rho)
-        if dmax * amplify <= tol * pmax:
-            fx, fy, sabs = _force_sums(pc, trig, jh)
+        if dn * amplify <= tol * pn:
+            fx, fy, sabs = _force_sums(pc, ts, jh, m)
             # the force scale must not vanish for fields with no net force (tilt perturbations
             # are antisymmetric in z): floor it at a tenth of sum |p| (a hydrodynamic film
             # carries 0.3-0.6 of it as net force, so the floor is inactive there)
@@ -460,47 +536,70 @@ def sor_solve(p, coef, project, p_cav, omega_sor, tol, max_iter, trig, sym):
             dfm = math.sqrt((fx - fx_old) ** 2 + (fy - fy_old) ** 2)
             fx_old = fx
             fy_old = fy
-            if dfm * amplify <= tol * fscale or pmax == 0.0:
+            if dfm * amplify <= tol * fscale or pn == 0.0:
                 status = STATUS_CONVERGED
                 break
-    _unsplit(pc, p, jh)
     return it, status
 
 
-@njit(cache=True)
-def residual_norm(p, coef, project, p_cav, jh):
-    """Relative projected residual ``||D (P(p_GS) - p)|| / ||D b||`` over free nodes, rows
-    ``j < jh`` (all rows, or the swept half of a symmetric problem).
+@njit(cache=True, fastmath=True)
+def _residual_split(pc, cc, project, p_cav, jh, m):
+    """Relative projected residual ``||D (P(p_GS) - p)|| / ||D b||`` over the free nodes of
+    rows ``j < jh`` of the split field (ghosts current).
 
-    ``P`` is the projection onto ``p >= p_cav`` (identity when ``project`` is 0). Returns 0
-    when the right-hand side vanishes and the field is already the solution.
+    ``P`` is the projection onto ``p >= p_cav`` (identity when ``project`` is 0). Returns the
+    absolute norm when the right-hand side vanishes (0 if the field is the solution).
     """
-    m, n = p.shape
+    n = pc.shape[1]
     r2 = 0.0
     f2 = 0.0
-    for i in range(m):
-        ip = i + 1 if i < m - 1 else 0
-        im = i - 1 if i > 0 else m - 1
-        for j in range(1, min(jh, n - 1)):
-            d = coef[5, i, j]
-            if d == 0.0:
-                continue
-            pg = (coef[0, i, j] * p[ip, j] + coef[1, i, j] * p[im, j]
-                  + coef[2, i, j] * p[i, j + 1] + coef[3, i, j] * p[i, j - 1] - coef[4, i, j])
-            if project and pg < p_cav:
-                pg = p_cav
-            r = d * (pg - p[i, j])
-            r2 += r * r
-            b = d * coef[4, i, j]
-            f2 += b * b
+    for j in range(1, min(jh, n - 1)):
+        for c in range(2):
+            o = 1 - c
+            s = (c + j) % 2
+            nl = (m - s + 1) // 2
+            for k in range(1, nl + 1):
+                d = cc[c, 5, j, k]
+                if d == 0.0:
+                    continue
+                pg = (cc[c, 0, j, k] * pc[o, j, k + s] + cc[c, 1, j, k] * pc[o, j, k - 1 + s]
+                      + cc[c, 2, j, k] * pc[o, j + 1, k] + cc[c, 3, j, k] * pc[o, j - 1, k]
+                      - cc[c, 4, j, k])
+                if project and pg < p_cav:
+                    pg = p_cav
+                r = d * (pg - pc[c, j, k])
+                r2 += r * r
+                b = d * cc[c, 4, j, k]
+                f2 += b * b
     if f2 == 0.0:
         return math.sqrt(r2)
     return math.sqrt(r2 / f2)
 
 
 @njit(cache=True)
-def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh):
-    """Short-bearing pressure of the same film, scaled by ``1 / (1 + 2 (L/D)^2)``."""
+def _solve_split(p, pc, cc, ts, project, p_cav, omega_sor, tol, max_iter, trig, jh,
+                 residual):
+    """Solve the split-stencil problem from the field ``p`` (updated in place); ``ts`` is
+    scratch for the split trig table.
+
+    Returns ``(iterations, status, residual)`` (residual NaN unless ``residual``).
+    """
+    m = p.shape[0]
+    _split_field(p, pc)
+    _split_trig(trig, ts)
+    it, status = _sor_iterate(pc, cc, project, p_cav, omega_sor, tol, max_iter, ts, jh, m)
+    res = _residual_split(pc, cc, project, p_cav, jh, m) if residual else np.nan
+    _unsplit(pc, p, jh)
+    return it, status, res
+
+
+@njit(cache=True)
+def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, cc, cav_mode, jh):
+    """Short-bearing pressure of the same film, scaled by ``1 / (1 + 2 (L/D)^2)``.
+
+    The local right-hand side ``omega/2 dh/dtheta + dh/dt`` is read back from the split
+    stencil (``b D``) of free nodes.
+    """
     m, n = p.shape
     c, radius, length, p_cav = geo[0], geo[1], geo[2], geo[4]
     x, y, tx, ty = state[0], state[1], state[2], state[3]
@@ -509,13 +608,17 @@ def _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh):
     scale = 1.0 / (1.0 + 2.0 * ld * ld)
     for i in range(m):
         ct, st = trig[0, i], trig[1, i]
+        k = i // 2 + 1
         for j in range(n):
-            if fixed[i, j] or j >= jh:  # rows >= jh: mirror half, set at the end of the solve
+            if fixed[i, j] or j >= jh or j == 0 or j == n - 1:
+                # fixed, or a mirror row (set at the end of the solve)
                 p[i, j] = pfix[i, j]
             else:
+                col = (i + j) % 2
+                rhs = cc[col, 4, j, k] * cc[col, 5, j, k]
                 z = -0.5 * length + j * dz
                 hh = c + dh[i, j] - (x + tx * z) * ct - (y + ty * z) * st
-                v = scale * 6.0 * mu[i, j] * rhs[i, j] * (z * z - 0.25 * length * length) / (
+                v = scale * 6.0 * mu[i, j] * rhs * (z * z - 0.25 * length * length) / (
                     hh * hh * hh)
                 if cav_mode == 1 and v < p_cav:
                     v = p_cav
@@ -542,7 +645,7 @@ def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
         in z; ``residual`` = 0 skips the final residual (returned as NaN; the fast force path
         of time stepping, which judges convergence by the stopping rule's status alone).
     trig : (6, m) float64 from :func:`trig_tables`.
-    work : (9, m, n) float64 scratch (conductances, rhs and stencil).
+    work : float64[work_size(m, n)], scratch (split field, stencil, row buffers).
 
     Returns
     -------
@@ -550,27 +653,20 @@ def film_force(p, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work):
     the journal, SOR sweeps, final relative residual, status (0 converged, 1 max_iter reached,
     2 contact: the film thickness is <= 0 somewhere, forces NaN) and minimum film [m].
     """
-    ge = work[0]
-    gn = work[1]
-    rhs = work[2]
-    coef = work[3:9]
     m, n = p.shape
     sym = int(opts[5])
     jh = _half_height(n, sym)
-    hmin = assemble(geo, state, dh, mfac, trig, ge, gn, rhs, jh)
+    pc, cc, ts, rows = _split_views(work, m, n)
+    hmin = _stencil_from_state(geo, state, dh, mfac, trig, fixed, pfix, cc, jh, rows)
     if not hmin > 0.0:
         nan = np.nan
         return nan, nan, nan, nan, 0, nan, STATUS_CONTACT, hmin
     cav_mode = int(opts[0])
     project = 1 if cav_mode == 1 else 0
-    _coefficients(ge, gn, rhs, fixed, pfix, coef, jh)
-    if sym:
-        _fold_symmetric(coef)
     if opts[4] != 0.0:
-        _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, rhs, cav_mode, jh)
-    it, status = sor_solve(p, coef, project, geo[4], opts[1], opts[2], int(opts[3]), trig,
-                           sym)
-    res = residual_norm(p, coef, project, geo[4], jh) if opts[6] != 0.0 else np.nan
+        _cold_start(p, fixed, pfix, geo, state, dh, mu, trig, cc, cav_mode, jh)
+    it, status, res = _solve_split(p, pc, cc, ts, project, geo[4], opts[1], opts[2],
+                                   int(opts[3]), trig, jh, opts[6] != 0.0)
     fx, fy, mx, my = integrate_force(p, geo, trig)
     return fx, fy, mx, my, it, res, status, hmin
 
@@ -651,7 +747,7 @@ def film_perturbations(p, fixed, dh, mfac, geo, state, opts, trig, n_pert, out_d
     dge = np.empty((m, n))
     dgn = np.zeros((m, n))
     drhs = np.empty((m, n))
-    coef = np.empty((6, m, n))
+    pc, cc, ts, _ = _split_views(np.empty(work_size(m, n)), m, n)
     for k in range(n_pert):
         # k: 0 x, 1 y, 2 vx, 3 vy, 4 tilt_x, 5 tilt_y, 6 vtilt_x, 7 vtilt_y
         for i in range(m):
@@ -704,18 +800,18 @@ def film_perturbations(p, fixed, dh, mfac, geo, state, opts, trig, n_pert, out_d
                 if j > 0:
                     ap -= dgn[i, j - 1] * (p[i, j] - p[i, j - 1])
                 drhs[i, j] = drhs[i, j] - ap
-        _coefficients(ge, gn, drhs, frozen, zero, coef, n)
         sym = int(opts[5]) if k < 4 else 0  # tilt perturbations are antisymmetric
-        if sym:
-            _fold_symmetric(coef)
+        jh = _half_height(n, sym)
+        _stencil_from_faces(ge, gn, drhs, frozen, zero, cc, jh)
         dp = out_dp[k]
         for i in range(m):
             for j in range(n):
                 dp[i, j] = 0.0
-        it, st_k = sor_solve(dp, coef, 0, 0.0, opts[1], opts[2], int(opts[3]), trig, sym)
+        it, st_k, res_k = _solve_split(dp, pc, cc, ts, 0, 0.0, opts[1], opts[2], int(opts[3]),
+                                       trig, jh, True)
         iters[k] = it
         status[k] = st_k
-        resid[k] = residual_norm(dp, coef, 0, 0.0, n)
+        resid[k] = res_k
         fx, fy, mx, my = integrate_force(dp, geo, trig)
         derivs[k, 0] = fx
         derivs[k, 1] = fy

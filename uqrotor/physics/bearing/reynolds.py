@@ -190,7 +190,7 @@ class ReynoldsProblem:
         self._opts_fast[6] = 0.0  # the fast path reports the stopping rule's status only
         self.trig = kr.trig_tables(grid.n_theta, self.boundary.theta0)
         self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
-        self._work = np.empty((9,) + shape)
+        self._work = np.empty(kr.work_size(*shape))
         self._warm = None
         self._update_symmetry()
 
