@@ -12,7 +12,8 @@ MODULES = ["uqrotor.uq.parameters", "uqrotor.uq.designs", "uqrotor.uq.polynomial
            "uqrotor.uq.sensitivity", "uqrotor.uq.runner", "uqrotor.uq.statistics",
            "uqrotor.uq.config_paths",
            "uqrotor.storage.netcdf", "uqrotor.storage.provenance", "uqrotor.storage.schema",
-           "uqrotor.campaign", "uqrotor.plotting.uq"]
+           "uqrotor.campaign", "uqrotor.campaign.models", "uqrotor.campaign.config",
+           "uqrotor.campaign.statistics", "uqrotor.campaign.run", "uqrotor.plotting.uq"]
 
 
 def _documented(doc: str) -> list[str] | None:

@@ -1,0 +1,372 @@
+"""Campaign TOML config -> validated :class:`Campaign` (see :mod:`uqrotor.campaign`)."""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import tempfile
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uqrotor.campaign.models import MODELS, _load_plugins
+from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.uq.config_paths import get_path, is_number, numeric_paths
+from uqrotor.uq.designs import DESIGN_METHODS, Design, create_design
+from uqrotor.uq.parameters import ParameterSpace, parse_parameter_space
+from uqrotor.uq.polynomial_chaos import PCE_METHODS, basis_size
+
+_SECTIONS = {
+    "campaign": {"name", "seed", "output", "chunk_size", "workers", "scheduler",
+                 "description", "sample_timeout"},
+    "model": {"name", "config"},
+    "parameters": None,
+    "correlation": {"parameters", "matrix"},
+    "design": {"method", "samples", "order", "rule", "morris_levels"},
+    "statistics": {"quantiles", "convergence_points", "deterministic"},
+    "pce": {"method", "order", "max_order", "q_norm", "qois", "selection", "convergence"},
+    "sensitivity": {"n_bootstrap", "confidence"},
+}
+
+
+class _PathModel:
+    """Adapter: runner params by parameter name -> model overrides by config path."""
+
+    def __init__(self, inner: Any, paths: Mapping[str, str]):
+        self.inner = inner
+        self.paths = dict(paths)
+        self.outputs = getattr(inner, "outputs", None)
+
+    def evaluate(self, params: Mapping[str, float], rng: np.random.Generator) -> dict:
+        return self.inner.evaluate({self.paths[k]: v for k, v in params.items()}, rng)
+
+
+@dataclass
+class Campaign:
+    """A validated campaign, ready to run (from :func:`load_campaign`).
+
+    Attributes
+    ----------
+    name : str
+    config_text : str
+        The config exactly as read (stored in the dataset's provenance).
+    file : str or None
+        Config path (for error messages); relative paths of the config resolve from its folder.
+    seed : int
+        Root ``SeedSequence`` entropy.
+    space : ParameterSpace
+    design : Design
+    model_name : str
+    model_config : dict
+        Merged model config (defaults + ``[model.config]``).
+    output : pathlib.Path
+        Final netCDF file; checkpoint chunks go to ``<output>.chunks/``.
+    chunk_size, workers : int
+    scheduler : str or None
+    quantiles : tuple of float
+    pce : dict or None
+        Validated ``[pce]`` table.
+    sensitivity : dict
+        ``[sensitivity]`` options (bootstrap of the Saltelli estimator).
+    """
+
+    name: str
+    config_text: str
+    file: str | None
+    seed: int
+    space: ParameterSpace
+    design: Design
+    model_name: str
+    model_config: dict
+    output: Path
+    chunk_size: int = 64
+    sample_timeout: float | None = None
+    workers: int = 1
+    scheduler: str | None = None
+    quantiles: tuple[float, ...] = (0.05, 0.5, 0.95)
+    convergence_points: int = 12
+    deterministic: bool = True
+    pce: dict | None = None
+    sensitivity: dict = field(default_factory=dict)
+
+    @property
+    def chunk_dir(self) -> Path:
+        """Checkpoint folder of the campaign."""
+        return self.output.with_name(self.output.name + ".chunks")
+
+    def build_model(self) -> _PathModel:
+        """The registered model wrapped to receive parameters by name."""
+        inner = MODELS[self.model_name].factory(copy.deepcopy(self.model_config))
+        return _PathModel(inner, {p.name: p.path for p in self.space.parameters})
+
+    def inputs(self) -> dict[str, np.ndarray]:
+        """``{name: (n,) values}`` of every parameter at the design points."""
+        return self.space.table(self.design.physical)
+
+
+def _err(msg: str, file, key) -> ConfigError:
+    return ConfigError(msg, file=file, key=key)
+
+
+def _get_int(table: Mapping, key: str, default: int | None, minimum: int, file, prefix: str):
+    v = table.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+        raise _err(f"{key} must be an integer >= {minimum}, got {v!r}", file, f"{prefix}.{key}")
+    return v
+
+
+def _check_writable(output: Path, file) -> None:
+    parent = output.parent
+    probe = parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    writable = probe.is_dir()
+    if writable:  # a real write: os.access says yes to root on read-only mounts
+        try:
+            with tempfile.TemporaryFile(dir=probe):
+                pass
+        except OSError:
+            writable = False
+    if not writable:
+        raise _err(f"output must be a path in a writable folder, got {str(output)!r} "
+                   f"({str(probe)!r} is not a writable folder)", file, "campaign.output")
+    if output.exists() and (output.is_dir() or not os.access(output, os.W_OK)):
+        raise _err(f"output must be a writable file path, got {str(output)!r}", file,
+                   "campaign.output")
+
+
+def _support_low(p) -> float:
+    """Lower end of a parameter's support (lognormal: 0 excluded, so reported as tiny)."""
+    v = p.value
+    if p.distribution == "fixed":
+        return v["value"]
+    if p.distribution == "normal":
+        return -math.inf
+    if p.distribution == "lognormal":
+        return math.ulp(0.0)
+    return v["low"]
+
+
+def _min_pce_samples(pce: dict, d: int) -> tuple[int, str]:
+    """Smallest number of successful runs a PCE fit needs, with the reason."""
+    if pce["method"] == "least_squares":
+        p = basis_size(d, pce["order"], pce["q_norm"])
+        return p, f"the basis size of a degree-{pce['order']} PCE in {d} parameters"
+    return 2 * (d + 1), f"2 (d + 1) for a sparse {pce['method']} PCE in {d} parameters"
+
+
+def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str | None = None,
+                  workers: int | None = None, scheduler: str | None = None,
+                  base_dir: str | os.PathLike | None = None) -> Campaign:
+    """Read and validate a campaign config; nothing runs.
+
+    Parameters
+    ----------
+    source : path-like or mapping
+        A TOML file, or the already parsed tables (then ``config_text`` is their repr).
+    output : str, optional
+        Overrides ``[campaign] output`` (CLI ``--out``).
+    workers : int, optional
+        Overrides ``[campaign] workers`` (CLI ``--workers``).
+    scheduler : str, optional
+        Overrides ``[campaign] scheduler`` (CLI ``--scheduler``).
+    base_dir : path-like, optional
+        Folder relative paths resolve from (default: the config's folder, else the cwd).
+
+    Returns
+    -------
+    Campaign
+
+    Raises
+    ------
+    ConfigError
+        Naming the file and key of the first problem found.
+    """
+    file = None
+    if isinstance(source, Mapping):
+        cfg = copy.deepcopy(dict(source))
+        text = repr(cfg)
+        base = Path(base_dir) if base_dir is not None else Path.cwd()
+    else:
+        path = Path(source)
+        file = str(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"config file could not be read: {exc.strerror}", file=file
+                              ) from None
+        try:
+            cfg = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"invalid TOML: {exc}", file=file) from None
+        base = Path(base_dir) if base_dir is not None else path.resolve().parent
+    for section, table in cfg.items():
+        if section not in _SECTIONS:
+            raise _err(f"unknown section; allowed: {', '.join(_SECTIONS)}", file, section)
+        if not isinstance(table, Mapping):
+            raise _err("must be a table", file, section)
+        allowed = _SECTIONS[section]
+        if allowed is not None:
+            for k in table:
+                if k not in allowed:
+                    raise _err(f"unknown key; allowed: {', '.join(sorted(allowed))}", file,
+                               f"{section}.{k}")
+    for section in ("model", "parameters", "design"):
+        if section not in cfg:
+            raise _err("section is required", file, section)
+    camp = cfg.get("campaign", {})
+    name = str(camp.get("name", Path(file).stem if file else "campaign"))
+    seed = _get_int(camp, "seed", 0, 0, file, "campaign")
+    chunk_size = _get_int(camp, "chunk_size", 64, 1, file, "campaign")
+    timeout = camp.get("sample_timeout")
+    if timeout is not None and not (is_number(timeout) and timeout > 0):
+        raise _err(f"sample_timeout must be a number > 0 s, got {timeout!r}", file,
+                   "campaign.sample_timeout")
+    n_workers = workers if workers is not None else camp.get("workers", 1)
+    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+        raise _err(f"workers must be an integer >= 1, got {n_workers!r}", file,
+                   "campaign.workers")
+    sched = scheduler if scheduler is not None else (camp.get("scheduler") or None)
+    if sched is not None and not isinstance(sched, str):
+        raise _err(f"scheduler must be an address string, got {sched!r}", file,
+                   "campaign.scheduler")
+    out = Path(output if output is not None else camp.get("output", f"{name}.nc"))
+    if not out.is_absolute():
+        out = (Path.cwd() if output is not None else base) / out
+    if out.suffix != ".nc":
+        raise _err(f"output must end in .nc, got {str(out)!r}", file, "campaign.output")
+    _check_writable(out, file)
+
+    model = cfg["model"]
+    model_name = model.get("name")
+    if model_name not in MODELS:
+        _load_plugins()
+    if model_name not in MODELS:
+        raise _err(f"name must be one of {', '.join(repr(m) for m in MODELS)}, got "
+                   f"{model_name!r}", file, "model.name")
+    entry = MODELS[model_name]
+    user = model.get("config", {})
+    if not isinstance(user, Mapping):
+        raise _err("must be a table", file, "model.config")
+    model_config = copy.deepcopy(dict(entry.defaults))
+    for k, v in user.items():
+        if k not in model_config:
+            raise _err(f"unknown key for model {model_name!r}; allowed: "
+                       f"{', '.join(sorted(model_config))}", file, f"model.config.{k}")
+        model_config[k] = v
+
+    try:
+        space = parse_parameter_space(cfg["parameters"], cfg.get("correlation"))
+    except ConfigError as exc:
+        raise ConfigError(str(exc), file=file) from None
+    allowed_paths = numeric_paths(model_config)
+    for p in space.parameters:
+        found = get_path(model_config, p.path)
+        if not found or not all(is_number(v) for v in found):
+            shown = ", ".join(allowed_paths[:20]) + (", ..." if len(allowed_paths) > 20 else "")
+            raise _err(f"path must reach numbers of the {model_name!r} model config, got "
+                       f"{p.path!r}; allowed: {shown}", file, f"parameters.{p.name}.path")
+        if any(p.path == q or p.path.split(".")[-1] == q.split(".")[-1]
+               for q in entry.positive):
+            low = _support_low(p)
+            if not low > 0:
+                raise _err(f"{p.distribution} distribution must keep {p.path!r} > 0 (its "
+                           f"support starts at {low:g}); use truncated_normal, lognormal, "
+                           "uniform or beta with low > 0", file, f"parameters.{p.name}")
+
+    des = cfg["design"]
+    method = des.get("method", "mc")
+    if method not in DESIGN_METHODS:
+        raise _err(f"method must be one of {', '.join(repr(m) for m in DESIGN_METHODS)}, got "
+                   f"{method!r}", file, "design.method")
+    quad = method in ("quadrature", "sparse_grid")
+    if quad:
+        order = _get_int(des, "order", None, 0, file, "design")
+        n_samples = 0
+    else:
+        n_samples = _get_int(des, "samples", None, 2 if method != "morris" else 1, file,
+                             "design")
+        order = None
+    try:
+        design = create_design(space, method, n_samples, seed=seed, order=order,
+                               rule=str(des.get("rule", "gaussian")),
+                               morris_levels=des.get("morris_levels", 4))
+    except InvalidInputError as exc:
+        raise _err(str(exc), file, "design") from None
+
+    stats = cfg.get("statistics", {})
+    qs = stats.get("quantiles", [0.05, 0.5, 0.95])
+    if (not isinstance(qs, list) or not qs
+            or not all(is_number(q) and 0.0 < q < 1.0 for q in qs)):
+        raise _err(f"quantiles must be a list of numbers in (0, 1), got {qs!r}", file,
+                   "statistics.quantiles")
+    conv = _get_int(stats, "convergence_points", 12, 2, file, "statistics")
+    deterministic = stats.get("deterministic", True)
+    if not isinstance(deterministic, bool):
+        raise _err(f"deterministic must be true or false, got {deterministic!r}", file,
+                   "statistics.deterministic")
+
+    pce = None
+    if "pce" in cfg:
+        t = cfg["pce"]
+        pm = t.get("method", "quadrature" if quad else "lars")
+        if pm not in PCE_METHODS:
+            raise _err(f"method must be one of {', '.join(repr(m) for m in PCE_METHODS)}, "
+                       f"got {pm!r}", file, "pce.method")
+        if (pm == "quadrature") != quad:
+            raise _err(f"method 'quadrature' needs design.method 'quadrature' or "
+                       f"'sparse_grid' (and those need it), got pce.method {pm!r} with design "
+                       f"{method!r}", file, "pce.method")
+        pce = {"method": pm, "q_norm": t.get("q_norm", 1.0), "selection": t.get("selection"),
+               "max_order": _get_int(t, "max_order", 8, 1, file, "pce"),
+               "order": t.get("order", design.order if quad else None),
+               "qois": t.get("qois"), "convergence": t.get("convergence", False)}
+        if not isinstance(pce["convergence"], bool):
+            raise _err(f"convergence must be true or false, got {pce['convergence']!r}", file,
+                       "pce.convergence")
+        if pm in ("least_squares", "quadrature"):
+            pce["order"] = _get_int({"order": pce["order"]}, "order", None, 0, file, "pce")
+        elif pce["order"] is not None:
+            pce["order"] = _get_int(t, "order", None, 1, file, "pce")
+        if not (is_number(pce["q_norm"]) and 0 < pce["q_norm"] <= 1):
+            raise _err(f"q_norm must be a number in (0, 1], got {pce['q_norm']!r}", file,
+                       "pce.q_norm")
+        if pce["selection"] not in (None, "loo", "cv"):
+            raise _err(f"selection must be one of 'loo', 'cv', got {pce['selection']!r}",
+                       file, "pce.selection")
+        if not quad:
+            need, why = _min_pce_samples(pce, space.dimension)
+            if design.size < need:
+                raise _err(f"samples must be >= {need} ({why}), got {design.size}", file,
+                           "design.samples")
+        probe = MODELS[model_name].factory(copy.deepcopy(model_config))
+        known = list(getattr(probe, "outputs", None) or {})
+        if pce["qois"] is not None:
+            if not isinstance(pce["qois"], list) or not all(isinstance(q, str)
+                                                            for q in pce["qois"]):
+                raise _err(f"qois must be a list of QoI names, got {pce['qois']!r}", file,
+                           "pce.qois")
+            for q in pce["qois"]:
+                if known and q not in known:
+                    raise _err(f"qois must name outputs of model {model_name!r} "
+                               f"({', '.join(known)}), got {q!r}", file, "pce.qois")
+    sens = dict(cfg.get("sensitivity", {}))
+    if sens:
+        nb = _get_int(sens, "n_bootstrap", 200, 2, file, "sensitivity")
+        cl = sens.get("confidence", 0.95)
+        if not (is_number(cl) and 0 < cl < 1):
+            raise _err(f"confidence must be a number in (0, 1), got {cl!r}", file,
+                       "sensitivity.confidence")
+        sens = {"n_bootstrap": nb, "confidence": float(cl)}
+    return Campaign(name=name, config_text=text, file=file, seed=seed, space=space,
+                    design=design, model_name=model_name, model_config=model_config,
+                    output=out, chunk_size=chunk_size, sample_timeout=timeout,
+                    workers=n_workers, scheduler=sched,
+                    quantiles=tuple(float(q) for q in qs), convergence_points=conv,
+                    deterministic=deterministic, pce=pce,
+                    sensitivity=sens)

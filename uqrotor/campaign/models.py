@@ -1,0 +1,211 @@
+"""Campaign model registry and the built-in closed-form models (see :mod:`uqrotor.campaign`)."""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+from uqrotor.uq.benchmark_functions import SOBOL_G_A, IshigamiModel, SobolGModel
+from uqrotor.uq.config_paths import apply_overrides
+from uqrotor.uq.runner import OutputSpec
+
+GRAVITY = 9.80665  # m/s^2, standard gravity (same constant as physics.bearing.coefficients)
+
+
+@dataclass(frozen=True)
+class ModelEntry:
+    """A registered campaign model.
+
+    Attributes
+    ----------
+    factory : callable
+        ``factory(config: dict) -> Model`` (called once per campaign, in the main process;
+        the returned model is pickled to the workers).
+    defaults : mapping
+        The full default model config; the user's ``[model.config]`` may only change these
+        keys, and parameter paths must reach numbers in it.
+    positive : frozenset of str
+        Paths whose values must stay > 0 (a parameter there needs a support in (0, inf)).
+    description : str
+        One line for ``uqrotor campaign`` help and reports.
+    """
+
+    factory: Callable[[dict], Any]
+    defaults: Mapping[str, Any]
+    positive: frozenset[str] = frozenset()
+    description: str = ""
+
+
+#: name -> ModelEntry of every campaign model
+MODELS: dict[str, ModelEntry] = {}
+#: modules that register more models when imported (loaded on the first unknown name)
+PLUGIN_MODULES = ("uqrotor.rotor_model", "uqrotor.onset_model", "uqrotor.bearing_model")
+_plugins_loaded = False
+
+
+def _load_plugins() -> None:
+    """Import :data:`PLUGIN_MODULES` once (they call :func:`register_model`)."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    import importlib
+    import importlib.util
+
+    for name in PLUGIN_MODULES:
+        if importlib.util.find_spec(name) is not None:
+            importlib.import_module(name)
+
+
+def register_model(name: str, factory: Callable[[dict], Any], *, defaults: Mapping[str, Any],
+                   positive=(), description: str = "", replace: bool = False) -> None:
+    """Make a model available to campaign configs as ``[model] name = "<name>"``.
+
+    Parameters
+    ----------
+    name : str
+        Registry key.
+    factory : callable
+        ``factory(config) -> Model`` (see the module docstring for the protocol).
+    defaults : mapping
+        Default model config (nested tables and lists allowed).
+    positive : iterable of str
+        Paths that must stay > 0.
+    description : str
+        One-line description.
+    replace : bool
+        Allow replacing an existing entry.
+
+    Examples
+    --------
+    >>> class Doubler:
+    ...     def __init__(self, config):
+    ...         self.config = config
+    ...     def evaluate(self, overrides, rng):
+    ...         return {"y": 2 * apply_overrides(self.config, overrides)["x"]}
+    >>> register_model("doubler", Doubler, defaults={"x": 1.0}, replace=True)
+
+    Modules listed in :data:`PLUGIN_MODULES` (``uqrotor.rotor_model``, which registers
+    ``"rotor"``) are imported the first time a config names a model not registered yet.
+    """
+    if not isinstance(name, str) or not name.isidentifier():
+        raise InvalidInputError(f"name must be an identifier, got {name!r}")
+    if name in MODELS and not replace:
+        raise InvalidInputError(f"name must not be registered already (pass replace=True), "
+                                f"got {name!r}")
+    MODELS[name] = ModelEntry(factory, copy.deepcopy(dict(defaults)), frozenset(positive),
+                              description)
+
+
+def _short_bearing_dimensionless(eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Ocvirk K c/W and B c Omega/W in Lund's frame (x_L along the load) (closed_forms.md)."""
+    e2 = eps * eps
+    pi2 = math.pi**2
+    h0 = (pi2 * (1 - e2) + 16 * e2) ** -1.5
+    s = math.sqrt(1 - e2)
+    a_uu = 4 * h0 * (pi2 * (2 - e2) + 16 * e2)
+    a_uv = h0 * math.pi * (pi2 * (1 - e2) ** 2 - 16 * e2**2) / (eps * s)
+    a_vu = -h0 * math.pi * (pi2 * (1 - e2) * (1 + 2 * e2) + 32 * e2 * (1 + e2)) / (eps * s)
+    a_vv = 4 * h0 * (pi2 * (1 + 2 * e2) + 32 * e2 * (1 + e2) / (1 - e2))
+    b_uu = 2 * math.pi * h0 * s * (pi2 * (1 + 2 * e2) - 16 * e2) / eps
+    b_uv = -8 * h0 * (pi2 * (1 + 2 * e2) - 16 * e2)
+    b_vv = 2 * math.pi * h0 * (pi2 * (1 - e2) ** 2 + 48 * e2) / (eps * s)
+    # Lund x_L = v (load direction), y_L = u: K_L = [[a_vv, a_vu], [a_uv, a_uu]]
+    return (np.array([[a_vv, a_vu], [a_uv, a_uu]]), np.array([[b_vv, b_uv], [b_uv, b_uu]]))
+
+
+class ShortBearingModel:
+    """Rigid rotor of weight ``load`` on one short (Ocvirk, pi-film) bearing, closed forms.
+
+    Config (SI): ``radius``, ``length``, ``clearance`` (m), ``viscosity`` (Pa s), ``load``
+    (N, downward), ``speed`` (rad/s). QoIs at ``speed``: eccentricity ratio, attitude angle,
+    minimum film thickness, Sommerfeld number ``S = mu N L D (R/c)^2 / W``; Lund's threshold
+    ``omega_s`` of that operating point (journal mass ``W/g``), the whirl frequency ratio, and the
+    onset speed where the running speed meets the threshold (``omega = omega_s(eps(omega))``,
+    Brent's method), with ``stability_margin = onset / speed`` (> 1: stable).
+    A speed range without a crossing is a recorded failure (status 1).
+    """
+
+    outputs = {
+        "eccentricity_ratio": OutputSpec("1", "eccentricity ratio"),
+        "attitude_angle": OutputSpec("rad", "attitude angle"),
+        "min_film_thickness": OutputSpec("m", "minimum film thickness"),
+        "sommerfeld_number": OutputSpec("1", "Sommerfeld number"),
+        "threshold_speed": OutputSpec("rad/s", "Lund threshold speed at the operating point"),
+        "whirl_frequency_ratio": OutputSpec("1", "whirl frequency ratio"),
+        "onset_speed": OutputSpec("rad/s", "linear stability onset speed"),
+        "stability_margin": OutputSpec("1", "onset speed / running speed"),
+    }
+
+    def __init__(self, config: dict):
+        self.config = config
+
+    @staticmethod
+    def _point(c: dict, speed: float):
+        from uqrotor.kernels.short_bearing import short_bearing_equilibrium
+        from uqrotor.physics.bearing.coefficients import lund_stability
+
+        eps, att, _, _, it, res = short_bearing_equilibrium(
+            c["load"], speed, c["radius"], c["length"], c["clearance"], c["viscosity"])
+        if not res <= 1e-12:
+            raise ConvergenceError(f"short-bearing equilibrium bisection did not converge "
+                                   f"(bracket {res:g} after {it} iterations)", iterations=it,
+                                   residual=res)
+        if not 0.0 < eps < 1.0:
+            raise ContactError(f"eccentricity ratio {eps:g} is outside (0, 1)")
+        k, b = _short_bearing_dimensionless(eps)
+        coef = {f"K{n}": float(k.flat[i]) for i, n in enumerate(("xx", "xy", "yx", "yy"))}
+        coef.update({f"B{n}": float(b.flat[i]) for i, n in enumerate(("xx", "xy", "yx", "yy"))})
+        return eps, att, lund_stability(coef, c["clearance"], gravity=GRAVITY)
+
+    def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
+        """QoIs of one sample (see the class docstring)."""
+        from scipy.optimize import brentq
+
+        c = apply_overrides(self.config, overrides)
+        for key in ("radius", "length", "clearance", "viscosity", "load", "speed"):
+            if not c[key] > 0:
+                raise InvalidInputError(f"{key} must be > 0, got {c[key]}")
+        speed = c["speed"]
+        eps, att, lund = self._point(c, speed)
+
+        lo, hi = speed * 1e-3, speed * 1e3
+
+        def gap(w: float) -> float:
+            # stable at every speed (gamma^2 <= 0) is "far below the threshold"
+            return w - min(self._point(c, w)[2].threshold_speed, 10.0 * hi)
+
+        if not gap(lo) < 0 < gap(hi):
+            raise ConvergenceError(f"no stability onset between {lo:.3g} and {hi:.3g} rad/s")
+        onset, info = brentq(gap, lo, hi, xtol=1e-10 * speed, rtol=1e-12, full_output=True)
+        if not info.converged:
+            raise ConvergenceError("onset-speed root search did not converge",
+                                   iterations=info.iterations)
+        d = 2 * c["radius"]
+        sommerfeld = (c["viscosity"] * speed / (2 * math.pi) * c["length"] * d
+                      * (c["radius"] / c["clearance"]) ** 2 / c["load"])
+        return {"eccentricity_ratio": eps, "attitude_angle": att,
+                "min_film_thickness": c["clearance"] * (1 - eps),
+                "sommerfeld_number": sommerfeld, "threshold_speed": lund.threshold_speed,
+                "whirl_frequency_ratio": lund.whirl_frequency_ratio, "onset_speed": onset,
+                "stability_margin": onset / speed}
+
+
+register_model("ishigami", IshigamiModel, defaults={"a": 7.0, "b": 0.1, "x1": 0.0, "x2": 0.0,
+                                                     "x3": 0.0},
+               description="Ishigami function (analytic Sobol indices)")
+register_model("sobol_g", SobolGModel,
+               defaults={"a": list(SOBOL_G_A), **{f"x{i + 1}": 0.5 for i in range(8)}},
+               description="Sobol' G function (analytic Sobol indices)")
+register_model("short_bearing", ShortBearingModel,
+               defaults={"radius": 0.05, "length": 0.03, "clearance": 1.0e-4,
+                         "viscosity": 0.03, "load": 2000.0, "speed": 314.159},
+               positive={"radius", "length", "clearance", "viscosity", "load", "speed"},
+               description="rigid rotor on a short (Ocvirk) bearing: eccentricity, Lund "
+                           "threshold and onset speed in closed form")
