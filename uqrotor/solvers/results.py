@@ -30,8 +30,20 @@ def _var(dims, data, units: str, long_name: str):
     return (dims, np.asarray(data), {"units": units, "long_name": long_name})
 
 
+class _Outcome:
+    """``success``: ``status == 0`` (mixed into every result; ``status`` and ``message`` are
+    dataclass fields of each result, with its own default message)."""
+
+    status: int
+
+    @property
+    def success(self) -> bool:
+        """True when the analysis finished with status 0."""
+        return self.status == 0
+
+
 @dataclass
-class EquilibriumResult:
+class EquilibriumResult(_Outcome):
     """Kinetostatic equilibrium of a rotor system.
 
     Attributes
@@ -68,10 +80,6 @@ class EquilibriumResult:
     message: str = "converged"
     config_text: str = ""
 
-    @property
-    def success(self) -> bool:
-        """True when the Newton iteration converged."""
-        return self.status == 0
 
     @property
     def attitude_angle(self) -> np.ndarray:
@@ -116,7 +124,7 @@ class EquilibriumResult:
 
 
 @dataclass
-class ModalResult:
+class ModalResult(_Outcome):
     """Damped modes of the linearised system at one speed (rad/s).
 
     ``eigenvalues`` (n_modes,) complex, rad/s, ascending damped natural frequency
@@ -135,10 +143,6 @@ class ModalResult:
     status: int = 0
     message: str = "ok"
 
-    @property
-    def success(self) -> bool:
-        """True when the eigenvalue problem was solved."""
-        return self.status == 0
 
     @property
     def natural_frequency(self) -> np.ndarray:
@@ -203,7 +207,7 @@ def _modal_vars(eig: np.ndarray, whirl: np.ndarray) -> dict:
 
 
 @dataclass
-class CampbellResult:
+class CampbellResult(_Outcome):
     """Modes over a speed grid (Campbell diagram data).
 
     ``eigenvalues`` (n_speed, n_mode) complex rad/s (NaN where fewer modes were found),
@@ -218,10 +222,6 @@ class CampbellResult:
     message: str = "ok"
     config_text: str = ""
 
-    @property
-    def success(self) -> bool:
-        """True when every speed was solved."""
-        return self.status == 0
 
     @property
     def natural_frequency(self) -> np.ndarray:
@@ -245,7 +245,7 @@ class CampbellResult:
 
 
 @dataclass
-class StabilityResult:
+class StabilityResult(_Outcome):
     """Stability threshold and critical speeds.
 
     ``threshold_speed`` rad/s (NaN if stable over the whole range, ``status`` then 0 and
@@ -262,10 +262,6 @@ class StabilityResult:
     message: str = "ok"
     iterations: int = 0
 
-    @property
-    def success(self) -> bool:
-        """True when the analysis ran (a threshold may or may not exist)."""
-        return self.status == 0
 
     @property
     def threshold_speed_rpm(self) -> float:
@@ -310,7 +306,7 @@ class StabilityResult:
 
 
 @dataclass
-class UnbalanceResult:
+class UnbalanceResult(_Outcome):
     """Steady unbalance response over speed.
 
     ``response`` (n_speed, n_nodes, 2) complex amplitudes, m: ``x(t) = Re(X exp(i Omega t))``
@@ -327,10 +323,6 @@ class UnbalanceResult:
     message: str = "ok"
     config_text: str = ""
 
-    @property
-    def success(self) -> bool:
-        """True when every speed was solved."""
-        return self.status == 0
 
     @property
     def amplitude(self) -> np.ndarray:
