@@ -174,15 +174,15 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
                 dims3, cst, "PCE total Sobol index from the first N runs", "1")
         out.attrs["pce_method"] = campaign.pce["method"]
         out.attrs["sensitivity_method"] = "pce"
+    # bootstrap settings of the sampling-based estimators (Saltelli-Jansen, Morris)
+    boot = {"n_bootstrap": campaign.sensitivity.get("n_bootstrap", 200),
+            "confidence": campaign.sensitivity.get("confidence", 0.95), "seed": campaign.seed}
     if campaign.design.method == "saltelli" and d:
         for k, q in enumerate(qois):
             y = ds[q].values
             if not np.all(ok & np.isfinite(y)):
                 continue  # the estimator needs every run of the design
-            r = sobol_indices(campaign.space, campaign.design, y,
-                              n_bootstrap=campaign.sensitivity.get("n_bootstrap", 200),
-                              confidence=campaign.sensitivity.get("confidence", 0.95),
-                              seed=campaign.seed)
+            r = sobol_indices(campaign.space, campaign.design, y, **boot)
             s1[k], st[k] = r.first, r.total
             lo1[k], hi1[k] = r.first_ci.T
             lot[k], hit[k] = r.total_ci.T
@@ -194,10 +194,7 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
             y = ds[q].values
             if not np.all(ok & np.isfinite(y)):
                 continue  # elementary effects need every run of a trajectory
-            r = morris_screening(campaign.space, campaign.design, y,
-                                 n_bootstrap=campaign.sensitivity.get("n_bootstrap", 200),
-                                 confidence=campaign.sensitivity.get("confidence", 0.95),
-                                 seed=campaign.seed)
+            r = morris_screening(campaign.space, campaign.design, y, **boot)
             mu[k], sg[k], ci[k] = r.mu_star, r.sigma, r.mu_star_ci
         dims = ("qoi", "parameter")
         note = "QoI units per unit step of the input's probability (unit space)"
