@@ -196,14 +196,7 @@ class _PythonRHS:
                 kb, cb = a.bearing.coefficients_at(x, y, w, vx=vx, vy=vy)
             except TypeError:  # coefficients_at(x, y, speed) without velocities
                 kb, cb = a.bearing.coefficients_at(x, y, w)
-            block = (1.0 + alpha) * (np.asarray(kb) + c_v * np.asarray(cb))
-            jd = [a.dof_x, a.dof_y]
-            J[np.ix_(jd, jd)] += block
-            if a.housing_dof_x >= 0:
-                hd = [a.housing_dof_x, a.housing_dof_y]
-                J[np.ix_(hd, hd)] += block
-                J[np.ix_(jd, hd)] -= block
-                J[np.ix_(hd, jd)] -= block
+            a.scatter_matrix(J, (1.0 + alpha) * (np.asarray(kb) + c_v * np.asarray(cb)))
         return J
 
 

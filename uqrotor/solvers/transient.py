@@ -162,6 +162,17 @@ class BearingAttachment:
             f[self.housing_dof_x] -= fx
             f[self.housing_dof_y] -= fy
 
+    def scatter_matrix(self, jac: np.ndarray, block: np.ndarray) -> None:
+        """Add a 2x2 bearing block (stiffness-like, ``d(-F)/dr``) to ``jac`` in place: ``+``
+        on the journal and housing diagonals, ``-`` on their couplings."""
+        jd = [self.dof_x, self.dof_y]
+        jac[np.ix_(jd, jd)] += block
+        if self.housing_dof_x >= 0:
+            hd = [self.housing_dof_x, self.housing_dof_y]
+            jac[np.ix_(hd, hd)] += block
+            jac[np.ix_(jd, hd)] -= block
+            jac[np.ix_(hd, jd)] -= block
+
 
 @dataclass(frozen=True)
 class StaticState:
@@ -479,13 +490,7 @@ class TransientModel:
                 for a in self.bearings:
                     x, y, _, _ = a.relative_state(q, np.zeros_like(q))
                     kb, _ = a.bearing.coefficients_at(x, y, omega)
-                    idx = [a.dof_x, a.dof_y]
-                    J[np.ix_(idx, idx)] += kb
-                    if a.housing_dof_x >= 0:
-                        hdx = [a.housing_dof_x, a.housing_dof_y]
-                        J[np.ix_(hdx, hdx)] += kb
-                        J[np.ix_(idx, hdx)] -= kb
-                        J[np.ix_(hdx, idx)] -= kb
+                    a.scatter_matrix(J, np.asarray(kb))
                 dz = np.linalg.solve(J * scale / fref, r)
             except (np.linalg.LinAlgError, ContactError, ConvergenceError):
                 return z, res, it, "Newton failed: singular or invalid Jacobian"
