@@ -9,6 +9,10 @@ closed-form short-bearing theory (``model='short'``) behind one interface:
   stability criterion as an :class:`OperatingPoint`,
 - ``sweep(load, speeds)``: equilibrium over a speed range.
 
+Cavitation: ``cavitation='reynolds'`` (Swift-Stieber, default), ``'none'`` (full Sommerfeld) or
+``'jfo'`` (mass-conserving Jakobsson-Floberg-Olsson; the film fraction is on the solution and
+the operating point; ``docs/design/jfo.md``).
+
 Thermal models (``thermal='isothermal' | 'effective' | 'thd'``, with a ``lubricant`` and a
 ``supply_temperature``) and a prescribed journal tilt (``equilibrium(..., tilt=(tx, ty))``)
 sit behind the same calls; see ``docs/design/thermal.md``.
@@ -138,6 +142,10 @@ class OperatingPoint:
     grid : str
         Reynolds grid of the final solve, e.g. ``'72x17'``; with the default grid, equilibria
         beyond ``REFINE_ECCENTRICITY`` are solved on the grid refined 2x (``'144x33'``).
+    film_fraction : ndarray or None
+        Film fraction theta [-] of the mass-conserving model (``cavitation='jfo'``; 1 in the
+        full film), else None. With ``'jfo'``, ``inlet_flow`` is the discrete supply inflow
+        (equal to the side flow at a steady equilibrium).
     """
 
     speed: float
@@ -171,6 +179,7 @@ class OperatingPoint:
     inlet_flow: float = math.nan
     thermal: ThermalSolution | None = field(default=None, repr=False)
     grid: str = ""
+    film_fraction: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def temperature(self) -> np.ndarray | None:
@@ -266,8 +275,10 @@ class JournalBearing:
         closed form (pi-film, squeeze terms), ignores grooves and holes.
     grid : Grid or str, optional
         Reynolds grid, e.g. ``'64x16'``; default :func:`default_grid` (layout-aware).
-    cavitation : {'reynolds', 'none'}
-        Swift-Stieber projection or full Sommerfeld (finite model).
+    cavitation : {'reynolds', 'none', 'jfo'}
+        Swift-Stieber projection, full Sommerfeld, or mass-conserving JFO cavitation (finite
+        model; needs grooves or supply holes; isothermal only; coefficients by central
+        differences of the nonlinear force, see ``docs/design/jfo.md``).
     tolerance : float
         Relative tolerance of each Reynolds solve (default 1e-5); Newton stops at 10x this.
     max_iterations : int
@@ -348,6 +359,11 @@ class JournalBearing:
             self.supply_temperature = math.nan
         if viscosity is None:
             raise InvalidInputError("viscosity must be given (Pa s) or a lubricant, got None")
+        if cavitation == "jfo" and self.thermal_model.active:
+            raise InvalidInputError(
+                f"cavitation must be 'reynolds' or 'none' with thermal model "
+                f"{self.thermal_model.name!r} (the energy equation uses the Reynolds film), got "
+                "'jfo'")
         if isinstance(grid, str):
             grid = parse_grid(grid)
         self.grid = grid if grid is not None else default_grid(geometry)
@@ -601,7 +617,7 @@ class JournalBearing:
         else:
             k4 = c4 = None
             kmat, cmat = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega)
-        post = film_outputs(prob, sol.pressure, q, omega, tilt=tilt)
+        post = film_outputs(prob, sol.pressure, q, omega, tilt=tilt, fill=sol.film_fraction)
         op = self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post, True, it,
                                    sol.iterations, rnorm, sol.pressure, sol.max_pressure,
                                    sol.min_film_thickness)
@@ -609,6 +625,10 @@ class JournalBearing:
         op.tilt = tilt.copy()
         op.moment = np.asarray(sol.moment, dtype=float).copy()
         op.stiffness_tilt, op.damping_tilt = k4, c4
+        if sol.film_fraction is not None:
+            op.film_fraction = sol.film_fraction
+            op.inlet_flow = prob.flows(sol, q[0], q[1], 0.0, 0.0, omega,
+                                       tilt=(float(tilt[0]), float(tilt[1])))["supply_inflow"]
         if tsol is not None:
             op.thermal = tsol
             op.max_temperature = tsol.max_temperature
@@ -673,7 +693,14 @@ class JournalBearing:
                         f"imbalance {rnorm:.3g} of the load, eps {np.hypot(*q) / c:.4f}) at "
                         f"S = {s_num:.4g}; validated for S in {VALIDATED_SOMMERFELD}")
                 it += 1
-                kmat, _ = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega, tilt=tl)
+                if prob.cavitation == "jfo":
+                    # position derivatives only (4 solves, not 8)
+                    d, _, _ = prob.difference_derivatives(sol, q[0], q[1], 0.0, 0.0, omega,
+                                                          tilt=tl, variables=(0, 1))
+                    kmat = -d[:, :2].T
+                else:
+                    kmat, _ = self._finite_coefficients(sol, q[0], q[1], 0.0, 0.0, omega,
+                                                        tilt=tl)
                 step = np.linalg.solve(kmat, r)  # J = dF/dq = -K, dq = -J^-1 r = K^-1 r
                 alpha = 1.0
                 for _ in range(30):
@@ -817,7 +844,8 @@ def short_pressure_field(problem: ReynoldsProblem, x, y, speed) -> np.ndarray:
 
 
 def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
-                 cavitated_shear: str = "striated", tilt=(0.0, 0.0)) -> dict[str, float]:
+                 cavitated_shear: str = "striated", tilt=(0.0, 0.0),
+                 fill=None) -> dict[str, float]:
     """Friction power [W] and side leakage [m^3/s] from a pressure field.
 
     Shear on the journal ``tau = mu Omega R / h * fill + h / (2R) dp/dtheta``. With
@@ -826,7 +854,9 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     ``'full'`` the gap is taken as full everywhere, the assumption behind Raimondi & Boyd's
     friction variable (their table is reproduced that way: tests/validation). Side flow:
     Poiseuille flux through both end rows, ``sum (h^3 / 12 mu) dp/dz R dtheta``. ``tilt``:
-    journal slopes (dx/dz, dy/dz) [rad] of a misaligned journal.
+    journal slopes (dx/dz, dy/dz) [rad] of a misaligned journal. ``fill``: the film fraction
+    of a mass-conserving (JFO) solution (n_theta, n_axial), used as the fill everywhere with
+    ``cavitated_shear='striated'``.
     """
     check_choice("cavitated_shear", cavitated_shear, ("striated", "full"))
     g = problem.geometry
@@ -839,7 +869,9 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     p = pressure
     cav = (p <= g.cavitation_pressure + 1e-12 * max(float(np.max(np.abs(p))), 1.0))
     cav &= ~problem.boundary.fixed.astype(bool)
-    if cavitated_shear == "striated" and problem.cavitation == "reynolds" and cav.any():
+    if fill is not None and cavitated_shear == "striated":
+        fill = np.asarray(fill, dtype=float)
+    elif cavitated_shear == "striated" and problem.cavitation == "reynolds" and cav.any():
         fill = striated_fill(cav, np.ascontiguousarray(h))
     else:
         fill = np.ones_like(p)

@@ -2,7 +2,9 @@
 
 :class:`ReynoldsProblem` holds everything that does not change between solves of one bearing
 (grid, Dirichlet mask, viscosity field, packed geometry) so a solve costs one kernel call.
-:func:`optimal_relaxation` computes the SOR factor from the grid.
+:func:`optimal_relaxation` computes the SOR factor from the grid. ``cavitation='jfo'`` solves
+the mass-conserving (Jakobsson-Floberg-Olsson / Elrod-Adams) problem with
+:mod:`uqrotor.kernels.jfo` instead (``docs/design/jfo.md``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+from uqrotor.kernels import jfo as kj
 from uqrotor.kernels import reynolds as kr
 from uqrotor.physics.bearing.geometry import BearingGeometry
 from uqrotor.physics.bearing.grid import BoundaryConditions, Grid, build_boundary
@@ -26,8 +29,15 @@ __all__ = [
     "optimal_relaxation",
 ]
 
-#: cavitation models: 'reynolds' = Swift-Stieber by projection, 'none' = full Sommerfeld
-CAVITATION_MODELS = {"none": 0, "reynolds": 1}
+#: cavitation models: 'reynolds' = Swift-Stieber by projection, 'none' = full Sommerfeld,
+#: 'jfo' = mass-conserving Jakobsson-Floberg-Olsson (p-theta, kernels/jfo.py)
+CAVITATION_MODELS = {"none": 0, "reynolds": 1, "jfo": 2}
+
+#: central-difference step of the JFO coefficients, relative to the clearance (positions)
+#: and to clearance x speed (velocities); step study in docs/design/jfo.md
+JFO_DIFFERENCE_STEP = 1e-3
+#: tolerance of the perturbed JFO solves behind the difference coefficients
+JFO_DIFFERENCE_TOLERANCE = 1e-8
 
 
 def sparse_operator(ge, gn, free=None):
@@ -108,6 +118,10 @@ class ReynoldsSolution:
         [m].
     max_pressure : float
         [Pa].
+    film_fraction : ndarray (n_theta, n_axial) or None
+        Film fraction theta [-] of the mass-conserving model (``cavitation='jfo'``): 1 in the
+        full film, the fraction of the gap filled with oil in the cavitated zone; None for
+        the other models. ``residual`` is then the relative mass residual (jfo.md).
     """
 
     pressure: np.ndarray
@@ -118,6 +132,7 @@ class ReynoldsSolution:
     converged: bool
     min_film_thickness: float
     max_pressure: float
+    film_fraction: np.ndarray | None = None
 
     @property
     def status(self) -> str:
@@ -134,7 +149,12 @@ class ReynoldsProblem:
     grid : Grid
     viscosity : float or ndarray (n_theta, n_axial)
         Dynamic viscosity [Pa s], constant or a nodal field.
-    cavitation : {'reynolds', 'none'}
+    cavitation : {'reynolds', 'none', 'jfo'}
+        ``reynolds``: Swift-Stieber condition by projection; ``none``: full Sommerfeld;
+        ``jfo``: mass-conserving cavitation (rupture and reformation conserve mass, the
+        cavitated film content is carried by Couette flow; needs a supply: grooves or holes).
+        With ``jfo`` the coefficients come from central differences of the nonlinear force
+        (:meth:`perturbations`).
     tolerance : float
         Relative tolerance of the stopping rule on the estimated error of the field and of
         the force (default 1e-5: solver error ~1e-5 of the force, far below the
@@ -192,6 +212,15 @@ class ReynoldsProblem:
         self._mfac = kr.viscosity_factors(self.viscosity, self.geo)
         self._work = np.empty(kr.work_size(*shape))
         self._warm = None
+        self._warm_theta = None
+        self._jfo = self.cavitation == "jfo"
+        if self._jfo:
+            if not self.boundary.supply.any():
+                raise InvalidInputError(
+                    f"cavitation 'jfo' needs an oil supply (a groove or a supply hole): a "
+                    f"bearing without one runs dry under mass conservation, got layout "
+                    f"{geometry.layout!r} with {len(geometry.supply_holes)} supply holes")
+            self._jwork = np.empty(kj.jfo_work_size(*shape))
         self._update_symmetry()
 
     # -- set-up --------------------------------------------------------------------------
@@ -257,7 +286,7 @@ class ReynoldsProblem:
     # -- solves --------------------------------------------------------------------------
     def solve(self, x, y, vx=0.0, vy=0.0, speed=0.0, *, tilt=(0.0, 0.0),
               tilt_rate=(0.0, 0.0), pressure=None, warm_start=True,
-              raise_on_failure=True) -> ReynoldsSolution:
+              raise_on_failure=True, film_fraction=None) -> ReynoldsSolution:
         """Solve for the pressure field at one journal state.
 
         Parameters
@@ -276,6 +305,9 @@ class ReynoldsProblem:
             If False and no ``pressure`` is given, start cold (Dirichlet values, zeros).
         raise_on_failure : bool
             Raise ConvergenceError if the SOR does not converge (else flag it).
+        film_fraction : ndarray, optional
+            Warm-start film fraction [-] (``cavitation='jfo'``, with ``pressure``); default:
+            the last solution's, or 1 (full film) when ``pressure`` is given.
 
         Returns
         -------
@@ -294,7 +326,14 @@ class ReynoldsProblem:
         else:
             p = self.initial_pressure()
             cold = True
-        out = self._kernel(p, state, cold)
+        theta = None
+        if self._jfo:
+            theta = self._start_fraction(film_fraction, pressure is not None, cold)
+        elif film_fraction is not None:
+            raise InvalidInputError(
+                f"film_fraction must be None for cavitation {self.cavitation!r} (only 'jfo' "
+                "has a film fraction), got an array")
+        out = self._kernel(p, state, cold, theta=theta)
         fx, fy, mx, my, it, res, status, hmin = out
         if status == kr.STATUS_CONTACT:
             raise ContactError(
@@ -302,22 +341,55 @@ class ReynoldsProblem:
                 f"x = {x:g} m, y = {y:g} m, tilt = {tuple(tilt)} rad: the journal touches the bush")
         converged = status == kr.STATUS_CONVERGED
         if not converged and raise_on_failure:
+            what = ("JFO (mass-conserving) Gauss-Seidel" if self._jfo else "Reynolds SOR")
+            kind = "mass residual" if self._jfo else "residual"
             raise ConvergenceError(
-                f"Reynolds SOR did not converge in {it} sweeps (relative residual {res:.3g}, "
+                f"{what} did not converge in {it} sweeps (relative {kind} {res:.3g}, "
                 f"tolerance {self.tolerance:g}) at x = {x:g} m, y = {y:g} m, speed = {speed:g} "
                 "rad/s; refine the grid or raise max_iterations",
                 iterations=int(it), residual=float(res))
         if converged:
             self._warm = p
+            self._warm_theta = theta
         return ReynoldsSolution(
             pressure=p, force=np.array([fx, fy]), moment=np.array([mx, my]),
             iterations=int(it), residual=float(res), converged=converged,
-            min_film_thickness=float(hmin), max_pressure=float(p.max()))
+            min_film_thickness=float(hmin), max_pressure=float(p.max()),
+            film_fraction=None if theta is None else theta.copy())
 
-    def _kernel(self, p, state, cold, fast=False):
-        """One kernel call (no validation); ``fast`` uses ``force_tolerance`` (time stepping)."""
+    def _start_fraction(self, film_fraction, pressure_given, cold) -> np.ndarray:
+        """Validated warm-start film fraction of a JFO solve (a fresh array)."""
+        shape = self.grid.shape
+        if film_fraction is not None:
+            th = np.array(film_fraction, dtype=float, order="C")
+            if th.shape != shape or not np.all(np.isfinite(th)) or np.any(th < 0.0) or np.any(
+                    th > 1.0):
+                raise InvalidInputError(
+                    f"film_fraction must be a finite array of shape {shape} with values in "
+                    f"[0, 1], got shape {th.shape}")
+            return th
+        if not cold and not pressure_given and self._warm_theta is not None:
+            return self._warm_theta.copy()
+        return np.ones(shape)
+
+    def _kernel(self, p, state, cold, fast=False, theta=None):
+        """One kernel call (no validation); ``fast`` uses ``force_tolerance`` (time stepping).
+
+        ``cavitation='jfo'``: ``theta`` is the film-fraction field (warm start in, solution
+        out); None uses the warm field in place (or a fresh one, stored as the warm field),
+        the fast path of :meth:`JournalBearing.force`.
+        """
         opts = self._opts_fast if fast else self._opts
         opts[4] = 1.0 if cold else 0.0
+        if self._jfo:
+            if theta is None:
+                if cold or self._warm_theta is None:
+                    self._warm_theta = np.ones(self.grid.shape)
+                theta = self._warm_theta
+            b = self.boundary
+            return kj.jfo_film_force(p, theta, b.fixed, b.pressure, self.extra_thickness,
+                                     self.viscosity, self._mfac, self.geo, state, opts,
+                                     self.trig, self._jwork)
         opts[5] = 1.0 if (self.fields_symmetric and state[2] == 0.0 and state[3] == 0.0
                           and state[6] == 0.0 and state[7] == 0.0) else 0.0
         b = self.boundary
@@ -333,10 +405,15 @@ class ReynoldsProblem:
     def reset_warm_start(self) -> None:
         """Forget the last solution: the next solve starts cold."""
         self._warm = None
+        self._warm_theta = None
 
     def perturbations(self, solution: ReynoldsSolution, x, y, vx=0.0, vy=0.0, speed=0.0, *,
                       tilt=(0.0, 0.0), tilt_rate=(0.0, 0.0), n_pert: int = 4):
         """Derivatives of force and moment from the linearised Reynolds equation.
+
+        With ``cavitation='jfo'`` (no linearised route: the film content is transported, the
+        active set is not a free boundary with ``p = dp/dn = 0``) the derivatives are
+        central differences of the nonlinear force, see :meth:`difference_derivatives`.
 
         Returns
         -------
@@ -350,6 +427,9 @@ class ReynoldsProblem:
         n_pert = int(n_pert)
         if n_pert not in (4, 8):
             raise InvalidInputError(f"n_pert must be 4 or 8, got {n_pert}")
+        if self._jfo:
+            return self.difference_derivatives(solution, x, y, vx, vy, speed, tilt=tilt,
+                                               tilt_rate=tilt_rate, variables=range(n_pert))
         dp = np.zeros((n_pert, m, n))
         opts = self._opts.copy()
         opts[5] = 1.0 if (self.fields_symmetric and not np.any(state[[2, 3, 6, 7]])) else 0.0
@@ -363,3 +443,103 @@ class ReynoldsProblem:
                 f"residual {res[k]:.3g}, tolerance {self.tolerance:g})",
                 iterations=int(its[k]), residual=float(res[k]))
         return derivs, its, res
+
+    def difference_derivatives(self, solution: ReynoldsSolution, x, y, vx=0.0, vy=0.0,
+                               speed=0.0, *, tilt=(0.0, 0.0), tilt_rate=(0.0, 0.0),
+                               variables=(0, 1, 2, 3), step: float = JFO_DIFFERENCE_STEP,
+                               tolerance: float = JFO_DIFFERENCE_TOLERANCE):
+        """Force and moment derivatives by central differences of the nonlinear solve.
+
+        Parameters
+        ----------
+        solution : ReynoldsSolution
+            Converged solution at the state (the perturbed solves warm-start from it).
+        x, y, vx, vy, speed, tilt, tilt_rate
+            The state, as :meth:`solve`.
+        variables : iterable of int
+            Indices into ``q = [x, y, vx, vy, tilt_x, tilt_y, vtilt_x, vtilt_y]``.
+        step : float
+            Relative step: ``step c`` [m] for positions, ``step c / (L/2)`` [rad] for tilts,
+            and those times ``max(|speed|, 1 rad/s)`` for the rates (default
+            ``JFO_DIFFERENCE_STEP``, from the step study in docs/design/jfo.md).
+        tolerance : float
+            Tolerance of the perturbed solves (default ``JFO_DIFFERENCE_TOLERANCE``): the
+            difference quotient amplifies the solver error by ``1 / step``.
+
+        Returns
+        -------
+        derivs : ndarray (len(variables), 4)
+            ``d(Fx, Fy, Mx, My)/dq_k`` (same layout as :meth:`perturbations`).
+        iterations : ndarray of int, residuals : ndarray
+            Sweeps and mass residuals of the two solves of each variable (their sum / max).
+        """
+        step = check_positive("step", step)
+        tolerance = check_positive("tolerance", tolerance)
+        base = self.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        variables = [int(k) for k in variables]
+        for k in variables:
+            if not 0 <= k < 8:
+                raise InvalidInputError(f"variables must be indices in 0..7, got {k}")
+        c = self.geometry.radial_clearance
+        spin = max(abs(base[8]), 1.0)
+        half = 0.5 * self.geometry.length
+        # q index -> (state index, step)
+        where = {0: (0, step * c), 1: (1, step * c), 2: (4, step * c * spin),
+                 3: (5, step * c * spin), 4: (2, step * c / half), 5: (3, step * c / half),
+                 6: (6, step * c / half * spin), 7: (7, step * c / half * spin)}
+        opts = self._opts.copy()
+        opts[2] = tolerance
+        opts[4] = 0.0
+        b = self.boundary
+        p0 = solution.pressure
+        th0 = (solution.film_fraction if solution.film_fraction is not None
+               else np.ones(self.grid.shape))
+        derivs = np.zeros((len(variables), 4))
+        iters = np.zeros(len(variables), dtype=np.int64)
+        resid = np.zeros(len(variables))
+        for row, k in enumerate(variables):
+            idx, d = where[k]
+            out = []
+            for sign in (1.0, -1.0):
+                st = base.copy()
+                st[idx] += sign * d
+                p = p0.copy()
+                th = th0.copy()
+                r = kj.jfo_film_force(p, th, b.fixed, b.pressure, self.extra_thickness,
+                                      self.viscosity, self._mfac, self.geo, st, opts,
+                                      self.trig, self._jwork)
+                if r[6] == kr.STATUS_CONTACT:
+                    raise ContactError(
+                        f"the difference step {d:.3g} of variable {k} reaches contact at "
+                        f"x = {x:g} m, y = {y:g} m; lower the step")
+                if r[6] != kr.STATUS_CONVERGED:
+                    raise ConvergenceError(
+                        f"JFO difference solve {k} did not converge in {r[4]} sweeps (mass "
+                        f"residual {r[5]:.3g}, tolerance {tolerance:g})",
+                        iterations=int(r[4]), residual=float(r[5]))
+                out.append(np.array(r[:4]))
+                iters[row] += r[4]
+                resid[row] = max(resid[row], r[5])
+            derivs[row] = (out[0] - out[1]) / (2.0 * d)
+        return derivs, iters, resid
+
+    def flows(self, solution: ReynoldsSolution, x, y, vx=0.0, vy=0.0, speed=0.0, *,
+              tilt=(0.0, 0.0), tilt_rate=(0.0, 0.0)) -> dict[str, float]:
+        """Discrete volumetric flows of a solution [m^3/s] (face fluxes of the kernel).
+
+        Returns ``side_flow`` (leakage through both ends), ``supply_inflow`` (net outflow
+        of the groove and hole nodes into the film), ``squeeze`` (``sum theta dh/dt dA``)
+        and ``imbalance`` (sum of the control volumes' net inflows); by construction
+        ``supply_inflow = side_flow + squeeze + imbalance``, and a mass-conserving solution
+        has ``imbalance`` at solver tolerance. The film fraction is the solution's (JFO) or
+        1 (the other models, which do not conserve mass in the cavitated zone).
+        """
+        state = self.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        th = (solution.film_fraction if solution.film_fraction is not None
+              else np.ones(self.grid.shape))
+        b = self.boundary
+        side, inflow, sqz, imb = kj.jfo_flows(
+            np.ascontiguousarray(solution.pressure, dtype=float), np.ascontiguousarray(th),
+            b.fixed, b.supply, self.extra_thickness, self._mfac, self.geo, state, self.trig)
+        return {"side_flow": float(side), "supply_inflow": float(inflow),
+                "squeeze": float(sqz), "imbalance": float(imb)}
