@@ -13,10 +13,11 @@ Statistics (Gaussian noise of known sigma, so ``-2 ln L = chi2 + const``):
 * standard errors from the Jacobian at the optimum, ``cov = (J^T J)^-1`` (sigma known, not
   rescaled by chi2/dof);
 * ``AIC = chi2 + 2 k``, ``BIC = chi2 + k ln N`` (k fitted parameters, N residuals); the
-  candidates are ranked by BIC. The best one *explains* the data only when it beats the
-  baseline by ``delta BIC >= significance`` (default 10, "very strong" on Kass & Raftery's
-  scale); two candidates within ``delta BIC < 2`` of each other are reported as not
-  distinguishable by these data;
+  candidates are ranked by BIC, except that among those within ``delta BIC < 2`` of the
+  top one (not distinguishable by these data, reported as such) the one with the fewest
+  parameters goes first (parsimony). The best one *explains* the data only when it beats
+  the baseline by ``delta BIC >= significance`` (default 10, "very strong" on Kass &
+  Raftery's scale);
 * held-out gain: each candidate is refitted on the training speeds (``1 - holdout`` of them,
   interleaved, both ends kept) and its chi2 on the held-out speeds is compared with the
   baseline's there.
@@ -258,8 +259,22 @@ def _from_u(p: Parameter, u: float) -> float:
     return p.baseline + p.scale * u
 
 
+def _central_jacobian(fun, u: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                      step: float) -> np.ndarray:
+    """Jacobian of ``fun`` at ``u`` by central differences of ``step`` (scaled units),
+    one-sided where a bound is closer than ``step``."""
+    cols = []
+    for j in range(u.size):
+        up, dn = u.copy(), u.copy()
+        up[j] = min(u[j] + step, hi[j])
+        dn[j] = max(u[j] - step, lo[j])
+        cols.append((fun(up) - fun(dn)) / (up[j] - dn[j]))
+    return np.column_stack(cols)
+
+
 def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect | str, *,
-               mask: np.ndarray | None = None, diff_step: float = 1e-3) -> CandidateFit:
+               mask: np.ndarray | None = None, diff_step: float = 1e-2,
+               jacobian_step: float = 0.1) -> CandidateFit:
     """Fit one effect's parameters to the measurement (bounded least squares).
 
     Parameters
@@ -270,9 +285,15 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     mask : (n,) bool ndarray, optional
         Speeds to fit (default all); chi2 and the prediction are still reported on all.
     diff_step : float
-        Relative finite-difference step of the Jacobian in the scaled parameters (each
-        parameter is fitted as ``baseline + scale u``, so the step is ``1e-3 scale``: well
-        above the film solver's tolerance).
+        Finite-difference step of the optimiser's Jacobian in the scaled parameters (each
+        parameter is fitted as ``baseline + scale u``; the step is ``diff_step scale`` near
+        the baseline).
+    jacobian_step : float
+        Central-difference step (in ``scale`` units) of the Jacobian behind the standard
+        errors. The model is an iterative solve: its outputs carry round-off of about 1e-4
+        relative (equilibrium tolerance), so a tiny step would turn that noise into a large,
+        wrong slope and an overconfident error; 0.1 scale (e.g. 1 % viscosity) is far above
+        that noise and small enough for the model to be linear over it.
 
     Returns
     -------
@@ -313,7 +334,7 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
         warnings.simplefilter("ignore", RuntimeWarning)
         sol = least_squares(fun, u0, bounds=(lo, hi), method="trf", diff_step=diff_step,
                             x_scale=1.0, max_nfev=200)
-    jac = np.asarray(sol.jac)
+    jac = _central_jacobian(fun, sol.x, lo, hi, jacobian_step)
     cov_u = np.linalg.pinv(jac.T @ jac)
     se_u = np.sqrt(np.clip(np.diag(cov_u), 0.0, None))
     est = np.array([_from_u(p, ui) for p, ui in zip(params, sol.x, strict=True)])
@@ -325,7 +346,8 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     chi2 = float(np.sum(normalized_residuals(meas, pred, sigma) ** 2))
     n_res = meas.shape[0] * (2 if model.kind == "static_locus" else 4)
     return CandidateFit(eff.name, params, est, se, chi2, n_res, math.nan, pred, at_bound,
-                        int(sol.status), str(sol.message), int(sol.nfev + len(starts)))
+                        int(sol.status), str(sol.message),
+                        int(sol.nfev + len(starts) + 2 * len(params) + 1))
 
 
 @dataclass
@@ -386,7 +408,7 @@ class Diagnosis:
         """Other candidates within delta BIC < 2 of the best (not distinguishable)."""
         if self.best is None:
             return []
-        return [c.effect for c in self.candidates[1:] if c.bic - self.best.bic < 2.0]
+        return [c.effect for c in self.candidates[1:] if abs(c.bic - self.best.bic) < 2.0]
 
     def rms(self, chi2: float, n_speeds: int | None = None) -> float:
         """RMS normalised residual ``sqrt(chi2 / N)`` (N residuals over ``n_speeds``)."""
@@ -476,5 +498,13 @@ def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
                 normalized_residuals(meas[hold], train.prediction[hold], sigma[hold]) ** 2))
         fits.append(fit)
     fits.sort(key=lambda f: f.bic)
+    # parsimony: among the candidates within delta BIC < 2 of the top one (not
+    # distinguishable), put the one with the fewest parameters first (e.g. a horizontal seal
+    # force before the general two-component force that contains it)
+    close = [f for f in fits if f.bic - fits[0].bic < 2.0] if fits else []
+    if close:
+        simplest = min(close, key=lambda f: (f.n_parameters, f.bic))
+        fits.remove(simplest)
+        fits.insert(0, simplest)
     return Diagnosis(measurement, base, chi0, chi0_hold, indicators, hints, fits, hold,
                      significance)
