@@ -128,8 +128,8 @@ def test_pocket_slider_closed_form_rupture_transport_reformation():
     of mean thickness (h1 + h2)/2, a first-order smearing: the pressure error is 0.25 % of
     the peak on 60 cells and halves with each refinement (measured 2.5e-3, 1.2e-3); the
     tolerances are 1.5x those. The cavitated content equals 2Q/(U h2) to round-off (pure
-    Couette transport at constant h); the front node is partly filled (the front lies
-    inside its cell)."""
+    Couette transport at constant h) except in the two edge cells: the first sits behind
+    the smeared step face, the front node is partly filled (the front lies inside it)."""
     errs = []
     for cells in (60, 120):
         r = pocket_slider(cells)
@@ -140,7 +140,7 @@ def test_pocket_slider_closed_form_rupture_transport_reformation():
         # rupture at the pocket's leading edge, reformation at the closed-form front
         assert abs(cav.min() - r["a_cell"]) <= 1.0
         assert abs(cav.max() - r["front_cell"]) <= 1.0
-        interior = r["theta"][cav[:-1]]
+        interior = r["theta"][cav[1:-1]]  # the edge nodes sit next to the smeared step
         np.testing.assert_allclose(interior, r["theta_cav"], rtol=1e-9)
     assert errs[0] < 3.75e-3 and errs[1] < 1.9e-3
     assert errs[1] < 0.6 * errs[0]  # first order: the error halves
@@ -156,7 +156,8 @@ def long_bearing_reference(eps, c, radius, mu, omega, groove_deg, width_deg):
         return c * (1 + eps * math.sin(f))
 
     def integral(a, b, hr):
-        return quad(lambda f: (h(f) - hr) / h(f) ** 3, a, b, limit=200)[0]
+        return quad(lambda f: (h(f) - hr) / h(f) ** 3, a, b, limit=200, epsabs=1e-2,
+                    epsrel=1e-10)[0]
 
     down = math.radians(groove_deg + 0.5 * width_deg)
     fr = brentq(lambda f: integral(down, f, h(f)), math.radians(271.0),
@@ -336,20 +337,29 @@ def test_starved_bearing_paper001():
 
 
 def test_grid_convergence_of_jfo_load():
-    """Starved paper-001 bearing at a fixed journal position: the JFO load on 60x11,
-    120x21, 240x41 against 480x81. The change between successive grids shrinks (measured
-    ratios about 2-4); the 120x21 (paper) grid is within 2 % of the finest, and the
-    240x41 grid within 1 %."""
-    g = starved_geometry()
-    x, y = 8e-6, -14e-6
-    loads = {}
-    for grid in ((60, 11), (120, 21), (240, 41), (480, 81)):
-        prob = ReynoldsProblem(g, Grid(*grid), MU001, cavitation="jfo", tolerance=1e-6)
-        loads[grid] = np.linalg.norm(prob.solve(x, y, 0.0, 0.0, OMEGA001).force)
-    fine = loads[(480, 81)]
-    e = [abs(loads[k] - fine) / fine for k in ((60, 11), (120, 21), (240, 41))]
-    assert e[1] < 0.02 and e[2] < 0.01
-    assert e[2] < e[1] < e[0]
+    """One 20 deg axial groove at 90 deg, journal displaced along +x (eps 0.5): the groove
+    sits in the diverging zone, the film ruptures behind it, the content h_g/h refills the
+    gap in the converging zone (a JFO reformation front, ~270 deg) and the pressure zone
+    runs from there through the minimum film. Load on 72x17, 144x33, 288x65 (grooves on
+    grid lines): the changes shrink at first order (the upwinded content and the front
+    cell; measured 9.1 N then 4.7 N, ratio 1.9), asserted ratio 1.5-3; the Richardson
+    estimate of the 72x17 (default-grid) error is 0.65 %, asserted < 1 %. (Reynolds at the
+    same state converges faster and is 4 % off: it reforms at the thickest film.)"""
+    g = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                        layout="two-axial-groove", groove_angles_deg=(90.0,),
+                        groove_width_deg=20.0)
+    omega = 3000 * 2 * math.pi / 60
+    x, y = 0.5 * 90e-6, 0.0
+    loads = []
+    for grid in ((72, 17), (144, 33), (288, 65)):
+        prob = ReynoldsProblem(g, Grid(*grid), 0.02, cavitation="jfo", tolerance=1e-7)
+        loads.append(np.linalg.norm(prob.solve(x, y, 0.0, 0.0, omega).force))
+    d1, d2 = loads[0] - loads[1], loads[1] - loads[2]
+    assert 1.5 < d1 / d2 < 3.0
+    limit = loads[2] - d2 * d2 / (d1 - d2)  # Richardson with the observed ratio
+    assert abs(loads[0] - limit) / limit < 0.01
+    rey = ReynoldsProblem(g, Grid(72, 17), 0.02).solve(x, y, 0.0, 0.0, omega)
+    assert np.linalg.norm(rey.force) > 1.02 * limit
 
 
 # -- coefficients ---------------------------------------------------------------------------
@@ -399,7 +409,8 @@ def test_bad_input():
     full = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6)
     with pytest.raises(InvalidInputError, match="cavitation 'jfo' needs an oil supply"):
         JournalBearing(full, 0.02, cavitation="jfo")
-    with pytest.raises(InvalidInputError, match="with thermal model 'thd', got 'jfo'"):
+    with pytest.raises(InvalidInputError,
+                       match="cavitation must be 'reynolds' or 'none' with thermal model 'thd'"):
         JournalBearing(g, lubricant="ISO-VG-32", thermal="thd", cavitation="jfo")
     prob = ReynoldsProblem(g, Grid(120, 21), MU001, cavitation="jfo")
     with pytest.raises(InvalidInputError, match="film_fraction must be a finite array"):
