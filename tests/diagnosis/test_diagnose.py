@@ -60,6 +60,7 @@ def test_hidden_effect_is_ranked_first_and_sized_within_two_sigma(effect, truth,
         # error; the seed is fixed, so this is deterministic)
         assert abs(est - value) <= 2 * se, (name, est, se, value)
         assert se < 0.25 * abs(value)   # and the effect is actually resolved
+    assert d.adequate   # the right effect brings the residuals to the noise level
     # gain: the extended model leaves noise-sized residuals, on fitted and held-out speeds
     assert d.rms(d.best.chi2) < 1.3 < d.rms(d.baseline_chi2)
     n_hold = int(d.holdout.sum())
@@ -141,3 +142,16 @@ def test_bad_effect_names_are_rejected():
         diagnose(ds, ["oil"])
     with pytest.raises(InvalidInputError, match=r"for kind 'static_locus', got 'runout'"):
         diagnose(ds, ["runout"])
+
+
+def test_a_model_form_error_is_not_passed_off_as_an_adequate_fix():
+    """Data from the finite-length grooved bearing, diagnosed with the short-bearing film:
+    a force soaks up part of the discrepancy, but the fit is flagged as not reaching the
+    noise (the short film misses the grooves and the finite length: several-sigma
+    structured residuals, far beyond chi2 sampling spread)."""
+    ds = synthesize("static_locus", BEARING, LOCUS_RPM, hidden={"force_x": -90.0},
+                    noise=0.4e-6, seed=41)
+    ds.attrs["bearing_model"] = "short"
+    d = diagnose(ds, ["seal_force", "probe_offset"], holdout=0.0)
+    assert d.best is not None and d.adequate is False, d.verdict
+    assert "model-form error" in d.verdict

@@ -92,6 +92,7 @@ def _summary(d) -> dict:
             for c in d.candidates],
         "best_effect": best.effect if best is not None else None,
         "ambiguous_with": d.ambiguous,
+        "adequate": d.adequate,
         "verdict": d.verdict,
     }
 

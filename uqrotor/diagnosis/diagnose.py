@@ -18,6 +18,9 @@ Statistics (Gaussian noise of known sigma, so ``-2 ln L = chi2 + const``):
   parameters goes first (parsimony). The best one *explains* the data only when it beats
   the baseline by ``delta BIC >= significance`` (default 10, "very strong" on Kass &
   Raftery's scale);
+* adequacy: the best candidate's chi2 is tested against the chi2 distribution with
+  ``N - k`` degrees of freedom; a p-value below :data:`ADEQUACY_P` says the effect explains
+  part of the discrepancy only (another effect, or a model-form error, remains);
 * held-out gain: each candidate is refitted on the training speeds (``1 - holdout`` of them,
   interleaved, both ends kept) and its chi2 on the held-out speeds is compared with the
   baseline's there.
@@ -30,6 +33,7 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.stats
 import xarray as xr
 from scipy.optimize import least_squares
 
@@ -39,6 +43,7 @@ from uqrotor.errors import InvalidInputError, UqrotorError
 from uqrotor.validation import check_finite, check_range
 
 __all__ = [
+    "ADEQUACY_P",
     "CandidateFit",
     "Diagnosis",
     "measured_values",
@@ -51,6 +56,8 @@ __all__ = [
 
 #: a model failure at a speed counts as a residual of this many sigma (recorded in status)
 _FAILED_RESIDUAL = 1e3
+#: goodness-of-fit p-value below which the best candidate does not reach the noise level
+ADEQUACY_P = 1e-3
 
 
 def measured_values(measurement: xr.Dataset) -> np.ndarray:
@@ -403,6 +410,23 @@ class Diagnosis:
         top = self.candidates[0]
         return top if self.delta_bic(top) >= self.significance else None
 
+    def goodness_of_fit(self, chi2: float, n_parameters: int) -> float:
+        """p-value of ``chi2`` for ``N - k`` degrees of freedom (the probability of a chi2
+        at least this large if the model were right and the noise as stated)."""
+        dof = max(self.n_residuals - n_parameters, 1)
+        return float(scipy.stats.chi2.sf(chi2, dof))
+
+    @property
+    def adequate(self) -> bool | None:
+        """The best candidate brings the residuals down to the noise level (goodness-of-fit
+        p-value >= :data:`ADEQUACY_P`); None when there is no best candidate. False means
+        the effect explains much but not all: another effect, or an error in the model's
+        form (e.g. the wrong film model), remains."""
+        b = self.best
+        if b is None:
+            return None
+        return self.goodness_of_fit(b.chi2, b.n_parameters) >= ADEQUACY_P
+
     @property
     def ambiguous(self) -> list[str]:
         """Other candidates within delta BIC < 2 of the best (not distinguishable)."""
@@ -432,6 +456,11 @@ class Diagnosis:
         amb = (f"; not distinguishable from {', '.join(self.ambiguous)}" if self.ambiguous
                else "")
         bound = "; an estimate is at its prior bound" if b.at_bound else ""
+        if not self.adequate:
+            dof = max(self.n_residuals - b.n_parameters, 1)
+            bound += (f"; it leaves residuals above the noise (chi2/dof {b.chi2 / dof:.2f}, "
+                      f"p {self.goodness_of_fit(b.chi2, b.n_parameters):.1e}): another "
+                      "effect or a model-form error remains")
         return (f"{b.effect} ({EFFECTS[b.effect].description}): {b.describe()}; RMS residual "
                 f"{self.rms(self.baseline_chi2):.2f} -> {self.rms(b.chi2):.2f} sigma "
                 f"(chi2 {self.baseline_chi2:.1f} -> {b.chi2:.1f}, delta BIC "

@@ -138,6 +138,7 @@ def diagnosis_dataset(d: Diagnosis) -> xr.Dataset:
              "baseline_chi2": d.baseline_chi2, "baseline_holdout_chi2": d.baseline_holdout_chi2,
              "significance_delta_bic": d.significance,
              "best_effect": best.effect if best is not None else "none",
+             "best_adequate": {None: "n/a", True: "yes", False: "no"}[d.adequate],
              "verdict": d.verdict, "hints": json.dumps(d.hints),
              "indicators": json.dumps(d.indicators),
              "parameter_units": json.dumps({p.name: p.unit for c in d.candidates
