@@ -304,7 +304,7 @@ def test_two_axial_groove_loaded_pad_identical_unloaded_pad_unfed():
 
 def test_starved_bearing_paper001():
     """Paper 001's poorly lubricated bearing (5 mm hole at 180 deg, gauge supply 25 kPa,
-    cavitation -2 kPa; 121x21 as the paper), 800 N at 140 Hz. Under JFO only the band of
+    cavitation -2 kPa; 120x21, the paper's 121x21 made even), 800 N at 140 Hz. Under JFO only the band of
     the circumference downstream of the hole is full; elsewhere the film reaching the
     converging zone is the partly filled content of the cavitated zone, so it reforms late
     (theta < 1 at the start of the converging zone off the hole's band) and the pressure
@@ -313,7 +313,7 @@ def test_starved_bearing_paper001():
     10 deg smaller, side flow less than half, the hole feeds the side flow (JFO mass
     balance), theta < 0.8 at the hole's angle off its band and 1 inside it."""
     g = starved_geometry()
-    kw = dict(grid="121x21")
+    kw = dict(grid="120x21")
     opr = JournalBearing(g, MU001, **kw).equilibrium(800.0, OMEGA001)
     b = JournalBearing(g, MU001, cavitation="jfo", **kw)
     opj = b.equilibrium(800.0, OMEGA001)
