@@ -154,7 +154,6 @@ def residual_indicators(measurement: xr.Dataset, predicted: np.ndarray
                 hints.append("constant residual in both directions: a probe offset "
                              "(probe_offset)")
         return out, hints
-    dr = max(float(np.min(np.diff(speeds))) if n > 1 else 0.0, 0.0)
     low = speeds <= speeds[0] + 0.2 * (speeds[-1] - speeds[0])
     for d, name in enumerate("xy"):
         wm, am = _peak(speeds, np.abs(meas[:, d]))
@@ -165,10 +164,9 @@ def residual_indicators(measurement: xr.Dataset, predicted: np.ndarray
             np.mean(np.abs(meas[low, d] - predicted[low, d]) / sigma[low]))
         res = (meas[:, d] - predicted[:, d]) / sigma
         out[f"chi2_{name}"] = float(np.sum(np.abs(res) ** 2))
-    shift = 0.5 * (out["peak_speed_shift_x"] + out["peak_speed_shift_y"])
+    shift = max(out["peak_speed_shift_x"], out["peak_speed_shift_y"], key=abs)
     ratio = 0.5 * (out["peak_amplitude_ratio_x"] + out["peak_amplitude_ratio_y"])
-    step = dr / max(float(speeds.mean()), 1e-30)
-    if abs(shift) > 0.5 * step and abs(shift) > 0.01:
+    if abs(shift) > 0.02:
         hints.append(f"resonance peak at {100 * shift:+.1f} % of the model's speed: the "
                      "bearing-support stiffness differs (viscosity, clearance, support)")
     if abs(ratio - 1.0) > 0.1:
