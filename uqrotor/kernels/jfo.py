@@ -86,12 +86,16 @@ def jfo_work_size(m, n):
 
 
 @njit(cache=True)
-def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef):
+def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold=-1):
     """Fill ``coef`` (N_COEF, m, n): face conductances ``ge`` (east), ``gn`` (north) over the
     squared spacing [m/(Pa s)], the inverse diagonal ``1 / D`` (0 at fixed nodes and the end
     rows), the transport coefficients ``a = |omega|/(2 dphi) h_out + dh/dt`` and
     ``b = |omega|/(2 dphi) h_in`` [m/s] of the module docstring, and ``dh/dt`` [m/s]; return
     the minimum nodal film thickness [m].
+
+    ``fold`` >= 0 names the last swept row of a mid-plane-symmetric problem with an even row
+    count: its north neighbour is its own mirror image, so its north conductance drops out
+    of the diagonal (a symmetry face carries no flow).
     """
     m, n = dh.shape
     c, length = geo[0], geo[2]
@@ -146,17 +150,23 @@ def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef):
             if fixed[i, j] or j == 0 or j == n - 1:
                 dinv[i, j] = 0.0
             else:
-                d = ge[i, j] + ge[im, j] + gn[i, j] + gn[i, j - 1]
+                d = ge[i, j] + ge[im, j] + gn[i, j - 1]
+                if j != fold:
+                    d += gn[i, j]
                 dinv[i, j] = 1.0 / d
     return hmin
 
 
 @njit(cache=True)
-def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd):
-    """One switched Gauss-Seidel sweep in the rotation sense from column ``i0``.
+def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold):
+    """One switched Gauss-Seidel sweep in the rotation sense from column ``i0`` over rows
+    ``1 <= j < jh``.
 
+    ``jh < n - 1``: a mid-plane-symmetric problem; every update is copied to the mirror row
+    at once, so the middle row of an odd count sees its current mirror neighbours, and the
+    last row of an even count (``fold``) drops its north coupling (its own mirror image).
     Returns the squared norms ``(dp2, p2, dt2, t2)`` of the pressure and film-fraction
-    updates and fields over the free nodes.
+    updates and fields over the swept free nodes.
     """
     m, n = p.shape
     ge = coef[0]
@@ -169,17 +179,19 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd):
     dt2 = 0.0
     t2 = 0.0
     step = 1 if fwd else -1
+    mirror = jh < n - 1
     for kk in range(m):
         i = (i0 + step * kk) % m
         im = i - 1 if i > 0 else m - 1
         ip = i + 1 if i < m - 1 else 0
         iu = im if fwd else ip
-        for j in range(1, n - 1):
+        for j in range(1, jh):
             di = dinv[i, j]
             if di == 0.0:
                 continue
-            sp = (ge[i, j] * p[ip, j] + ge[im, j] * p[im, j] + gn[i, j] * p[i, j + 1]
-                  + gn[i, j - 1] * p[i, j - 1])
+            sp = ge[i, j] * p[ip, j] + ge[im, j] * p[im, j] + gn[i, j - 1] * p[i, j - 1]
+            if j != fold:
+                sp += gn[i, j] * p[i, j + 1]
             bt = b[i, j] * theta[iu, j]
             th = theta[i, j]
             old = p[i, j]
@@ -188,12 +200,16 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd):
                 new = old + w * (pg - old)
                 if new > p_cav:
                     p[i, j] = new
+                    if mirror:
+                        p[i, n - 1 - j] = new
                     dp2 += (new - old) * (new - old)
                     p2 += new * new
                     t2 += 1.0
                     continue
                 new = p_cav
                 p[i, j] = new
+                if mirror:
+                    p[i, n - 1 - j] = new
                 dp2 += (new - old) * (new - old)
             # cavitated: p = p_cav, solve the balance for the film fraction
             p2 += p_cav * p_cav
@@ -207,6 +223,8 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd):
             else:
                 tn = 1.0  # no outflow capacity: the film cannot stay partial
             theta[i, j] = tn
+            if mirror:
+                theta[i, n - 1 - j] = tn
             dt2 += (tn - th) * (tn - th)
             t2 += tn * tn
     return dp2, p2, dt2, t2
@@ -279,7 +297,7 @@ def _cold_start(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, rwo
     ropts[2] = max(opts[2], 1e-3)
     ropts[3] = opts[3]
     ropts[4] = 1.0
-    ropts[5] = 0.0
+    ropts[5] = opts[5]
     ropts[6] = 0.0
     out = kr.film_force(p, fixed, pfix, dh, mu, mfac, geo, state, ropts, trig, rwork)
     status = out[6]
@@ -322,9 +340,10 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
         grooves and holes feed a full film).
     fixed, pfix, dh, mu, mfac, geo, state, trig : as :func:`uqrotor.kernels.reynolds.film_force`.
     opts : float64[7], the Reynolds layout ``[cav_mode, omega_sor, tol, max_iter, cold_start,
-        symmetric, residual]``; ``cav_mode`` and ``symmetric`` are ignored (the whole grid is
-        swept), ``residual`` = 0 skips the final mass residual only if the stopping rule
-        already computed it (it always does: the rule ends on it).
+        symmetric, residual]``; ``cav_mode`` is ignored; ``symmetric`` = 1 only if fixed,
+        pfix, dh, mu and the state are symmetric in z (half the rows are swept);
+        ``residual`` is ignored (the stopping rule ends on the mass residual, so it is
+        always computed).
     work : float64[jfo_work_size(m, n)], scratch.
 
     Returns
@@ -337,7 +356,14 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
     nc = N_COEF * m * n
     coef = work[:nc].reshape((N_COEF, m, n))
     rwork = work[nc:]
-    hmin = jfo_assemble(geo, state, dh, mfac, trig, fixed, coef)
+    sym = opts[5] != 0.0
+    jh = n - 1
+    fold = -1
+    if sym:
+        jh = n // 2 + 1 if n % 2 == 1 else n // 2
+        if n % 2 == 0:
+            fold = jh - 1
+    hmin = jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold)
     if not hmin > 0.0:
         nan = np.nan
         return nan, nan, nan, nan, 0, nan, kr.STATUS_CONTACT, hmin
@@ -364,7 +390,7 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
     res = np.nan
     while it < max_iter:
         it += 1
-        dp2, p2, dt2, t2 = _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd)
+        dp2, p2, dt2, t2 = _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold)
         dn = math.sqrt(dp2)
         tn = math.sqrt(dt2)
         rho = dn / d_old if d_old > 0.0 else 0.0

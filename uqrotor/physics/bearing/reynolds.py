@@ -382,6 +382,8 @@ class ReynoldsProblem:
         opts = self._opts_fast if fast else self._opts
         opts[4] = 1.0 if cold else 0.0
         if self._jfo:
+            opts[5] = 1.0 if (self.fields_symmetric and state[2] == 0.0 and state[3] == 0.0
+                              and state[6] == 0.0 and state[7] == 0.0) else 0.0
             if theta is None:
                 if cold or self._warm_theta is None:
                     self._warm_theta = np.ones(self.grid.shape)
@@ -503,6 +505,8 @@ class ReynoldsProblem:
             for sign in (1.0, -1.0):
                 st = base.copy()
                 st[idx] += sign * d
+                opts[5] = 1.0 if (self.fields_symmetric and not np.any(st[[2, 3, 6, 7]])) \
+                    else 0.0
                 p = p0.copy()
                 th = th0.copy()
                 r = kj.jfo_film_force(p, th, b.fixed, b.pressure, self.extra_thickness,
