@@ -155,3 +155,16 @@ def test_a_model_form_error_is_not_passed_off_as_an_adequate_fix():
     d = diagnose(ds, ["seal_force", "probe_offset"], holdout=0.0)
     assert d.best is not None and d.adequate is False, d.verdict
     assert "model-form error" in d.verdict
+
+
+def test_effects_that_do_not_apply_are_skipped_with_the_reason(tmp_path):
+    cfg = tmp_path / "oil.toml"
+    cfg.write_text('[bearing]\ndiameter = 0.1\nlength = 0.05\nradial_clearance = 90e-6\n'
+                   'lubricant = "ISO-VG-32"\nmodel = "short"\n[operating]\nload = 1373.0\n')
+    ds = synthesize("static_locus", cfg, LOCUS_RPM, hidden={"offset_x": 2e-6}, noise=0.4e-6,
+                    seed=2)
+    d = diagnose(ds, holdout=0.0)
+    assert set(d.skipped) == {"viscosity"} and "constant 'viscosity'" in d.skipped["viscosity"]
+    assert d.best is not None and d.best.effect == "probe_offset"
+    with pytest.raises(InvalidInputError, match="viscosity_factor needs a constant"):
+        diagnose(ds, ["viscosity"], holdout=0.0)

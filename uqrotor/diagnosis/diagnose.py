@@ -39,7 +39,7 @@ from scipy.optimize import least_squares
 
 from uqrotor.diagnosis.effects import EFFECTS, Effect, Parameter, effects_for, get_effect
 from uqrotor.diagnosis.model import BASELINE, MeasurementModel
-from uqrotor.errors import InvalidInputError, UqrotorError
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.validation import check_finite, check_range
 
 __all__ = [
@@ -323,7 +323,7 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     def fun(u):
         try:
             pred = model.predict(adjust(u))
-        except UqrotorError:
+        except (ConvergenceError, ContactError):  # no solution here: a large residual
             return np.full(int(rows.sum()) * (2 if model.kind == "static_locus" else 4),
                            _FAILED_RESIDUAL)
         return normalized_residuals(meas[rows], pred[rows], sigma[rows]).ravel()
@@ -373,6 +373,9 @@ class Diagnosis:
         Held-out speeds.
     significance : float
         delta-BIC threshold.
+    skipped : dict
+        Effects of the kind that do not apply to this model (name -> reason), e.g. a
+        viscosity factor on a bearing whose oil is a catalogue lubricant.
     """
 
     measurement: xr.Dataset
@@ -384,6 +387,7 @@ class Diagnosis:
     candidates: list[CandidateFit]
     holdout: np.ndarray
     significance: float
+    skipped: dict[str, str] = field(default_factory=dict)
 
     @property
     def n_residuals(self) -> int:
@@ -516,9 +520,15 @@ def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
     hold = holdout_mask(meas.shape[0], holdout)
     chi0_hold = float(np.sum(r0[hold] ** 2))
     indicators, hints = residual_indicators(measurement, base)
-    fits = []
+    fits, skipped = [], {}
     for eff in chosen:
-        fit = fit_effect(mdl, measurement, eff)
+        try:
+            fit = fit_effect(mdl, measurement, eff)
+        except InvalidInputError as exc:
+            if effects is not None:   # asked for by name: say why it cannot be fitted
+                raise
+            skipped[eff.name] = str(exc)   # e.g. a viscosity factor on a catalogue oil
+            continue
         if hold.any():
             train = fit_effect(mdl, measurement, eff, mask=~hold)
             fit.holdout_chi2 = float(np.sum(
@@ -534,4 +544,4 @@ def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
         fits.remove(simplest)
         fits.insert(0, simplest)
     return Diagnosis(measurement, base, chi0, chi0_hold, indicators, hints, fits, hold,
-                     significance)
+                     significance, skipped)

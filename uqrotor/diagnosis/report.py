@@ -74,6 +74,8 @@ def diagnosis_table(d: Diagnosis) -> str:
         flag += "" if c.success else " [fit not converged]"
         lines.append(f"{i:>4}  {c.effect:<13}{c.chi2:9.1f}{d.delta_bic(c):9.1f}"
                      f"{d.rms(c.chi2):7.2f}{hold:14.2f}  {c.describe()}{flag}")
+    for name, why in d.skipped.items():
+        lines.append(f"   -  {name:<13}not fitted: {why}")
     lines += ["", "verdict: " + d.verdict]
     return "\n".join(lines)
 
