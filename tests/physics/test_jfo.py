@@ -304,8 +304,10 @@ def test_two_axial_groove_loaded_pad_identical_unloaded_pad_unfed():
 
 def test_starved_bearing_paper001():
     """Paper 001's poorly lubricated bearing (5 mm hole at 180 deg, gauge supply 25 kPa,
-    cavitation -2 kPa; 120x21, the paper's 121x21 made even), 800 N at 140 Hz. Under JFO only the band of
-    the circumference downstream of the hole is full; elsewhere the film reaching the
+    cavitation -2 kPa; 120x21: the paper's 121x21 made even, because the Reynolds solver
+    used for the comparison stalls on odd n_theta at light load), 800 N at 140 Hz. Under
+    JFO only the band of the circumference downstream of the hole is full; elsewhere the
+    film reaching the
     converging zone is the partly filled content of the cavitated zone, so it reforms late
     (theta < 1 at the start of the converging zone off the hole's band) and the pressure
     zone is shorter. Measured: eps 0.446 vs 0.370 (Reynolds), attitude 39.7 vs 60.7 deg,
@@ -418,3 +420,23 @@ def test_bad_input():
     with pytest.raises(InvalidInputError, match="film_fraction must be None"):
         ReynoldsProblem(g, Grid(120, 21), MU001).solve(0.0, -1e-5, 0.0, 0.0, OMEGA001,
                                                        film_fraction=np.ones((120, 21)))
+
+
+def test_reversed_rotation_mirrors_the_film():
+    """Mirror symmetry about the y axis: a groove at 90 deg maps onto itself, x -> -x and
+    omega -> -omega (the upwind side and the sweep direction reverse). The mirrored solve
+    must give (-Fx, Fy) and the mirrored film fraction to solver tolerance (1e-5)."""
+    g = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                        layout="two-axial-groove", groove_angles_deg=(90.0,),
+                        groove_width_deg=20.0)
+    prob = ReynoldsProblem(g, Grid(72, 17), 0.02, cavitation="jfo")
+    a = prob.solve(30e-6, -20e-6, 0.0, 0.0, 300.0, warm_start=False)
+    b = prob.solve(-30e-6, -20e-6, 0.0, 0.0, -300.0, warm_start=False)
+    np.testing.assert_allclose(b.force, [-a.force[0], a.force[1]],
+                               rtol=1e-5 * np.linalg.norm(a.force) / abs(a.force[0]))
+    # node i at phi_i = phi0 + i dphi mirrors onto pi - phi_i
+    phi = prob.theta
+    k = [int(np.argmin(np.abs((np.pi - f - phi + np.pi) % (2 * np.pi) - np.pi))) for f in phi]
+    assert np.allclose(np.cos(phi[k]), -np.cos(phi), atol=1e-12)
+    assert np.max(np.abs(b.film_fraction[k] - a.film_fraction)) < 1e-3
+    assert a.film_fraction.min() < 0.9

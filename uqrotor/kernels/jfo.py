@@ -51,9 +51,9 @@ reaches 1 solves for pressure from the next sweep on.
 Stopping rule (``tol``): the estimated errors ``||dp|| / (1 - rho)`` relative to ``||p||``
 and ``||dtheta|| / (1 - rho)`` relative to ``||theta||`` (rho measured from successive
 updates), then the force change, then the mass residual (below) <= ``tol``; all in 2-norms
-over the free nodes. Mass residual: ``||r|| / ||b||``, ``r`` the discrete net flux of each
-control volume (the equation's imbalance), relative to its Couette inflow ``b`` (the
-squeeze term when the speed is zero): a conservation statement, not an update size.
+over the free nodes. Mass residual: ``||r|| / ||(a, b)||``, ``r`` the discrete net flux of
+each control volume (the equation's imbalance), relative to its transport coefficients
+(Couette in- and outflow, squeeze): a conservation statement, not an update size.
 """
 
 from __future__ import annotations
@@ -237,8 +237,9 @@ def jfo_residual(p, theta, coef, fixed, omega):
 
     ``r = sum g (p_nb - p) - a theta + b theta_up`` in flux per unit area [m/s]; multiplied by
     the cell area ``R dphi dz`` it is the net volumetric outflow [m^3/s] with the sign
-    reversed (inflow positive). The scale is the Couette inflow ``b`` (plus the squeeze rate
-    ``|a - k h_out|`` so a speed-free squeeze problem has a scale).
+    reversed (inflow positive). The scale is ``sqrt(sum a^2 + b^2)``, the transport
+    coefficients (Couette in- and outflow plus squeeze, so a speed-free squeeze problem has
+    a scale).
     """
     m, n = p.shape
     ge = coef[0]
