@@ -229,3 +229,23 @@ def test_thermal_config_table(capsys, tmp_path):
                                            'lubricant = "ISO-VG-32"\nviscosity = 0.02'))
     code, _, err = run_cli(capsys, ["bearing", "--config", str(bad)])
     assert code == 2 and str(bad) in err and "bearing.viscosity" in err and "not both" in err
+
+
+def test_cavitation_option_reaches_the_bearing(capsys):
+    """--cavitation jfo gives the API's JFO equilibrium; an unfed full bush is refused (exit 2,
+    one line naming the option), and an unknown model name is refused by argparse."""
+    args = BASE + ["--speed-rpm", "3000", "--layout", "two-axial-groove", "--json"]
+    code, out, err = run_cli(capsys, args + ["--cavitation", "jfo"])
+    assert code == 0, err
+    row = json.loads(out)
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                           layout="two-axial-groove")
+    op = JournalBearing(geom, 0.02, cavitation="jfo").equilibrium(1373.0, 3000 * math.pi / 30)
+    assert row["eccentricity_ratio"] == pytest.approx(op.eccentricity_ratio, rel=1e-6)
+    code, out, err = run_cli(capsys, BASE + ["--speed-rpm", "3000", "--cavitation", "jfo"])
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "--cavitation" in err and "supply" in err
+    with pytest.raises(SystemExit) as exc:
+        main(BASE + ["--speed-rpm", "3000", "--cavitation", "elrod"])
+    assert exc.value.code == 2
+    assert "elrod" in capsys.readouterr().err

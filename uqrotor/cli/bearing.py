@@ -16,6 +16,7 @@ from uqrotor.physics.bearing.config import bearing_from_config, read_toml
 from uqrotor.physics.bearing.geometry import LAYOUTS
 from uqrotor.physics.bearing.journal_bearing import MODELS, threshold_crossing
 from uqrotor.physics.bearing.lubricant import CATALOGUE, KELVIN
+from uqrotor.physics.bearing.reynolds import CAVITATION_MODELS
 from uqrotor.physics.bearing.thermal import THERMAL_MODELS
 
 HELP = """\
@@ -36,6 +37,11 @@ null = stable at all speeds), converged, iterations, residual; max_temperature_C
 outlet_temperature_C, power_loss_W, effective_viscosity_Pa_s, thermal_iterations (null when
 isothermal) and, with --tilt-rad, tilt_rad and moment_N_m (film moment Mx, My on the journal).
 
+Cavitation (--cavitation, finite model): reynolds (default; Swift-Stieber condition, p >= p_cav
+by projection), none (full Sommerfeld, negative pressures kept), jfo (mass-conserving
+Jakobsson-Floberg-Olsson / Elrod-Adams: film rupture and reformation conserve mass; needed for
+starved bearings fed through small holes, papers 001/003; isothermal only).
+
 Thermal models (--thermal): isothermal (default), effective (one film temperature from the
 global heat balance), thd (2-D energy equation, adiabatic walls). The oil: --lubricant NAME
 (catalogue, Walther law through the data sheet) or --viscosity with --viscosity-beta (an
@@ -54,7 +60,8 @@ examples:
 OPTION_NAMES = {"diameter": "--diameter", "length": "--length",
                 "radial_clearance": "--clearance", "viscosity": "--viscosity",
                 "groove_width_deg": "--groove-width-deg", "layout": "--layout",
-                "model": "--model", "grid": "--grid", "load": "--load", "speed": "--speed-rpm",
+                "model": "--model", "grid": "--grid", "cavitation": "--cavitation",
+                "load": "--load", "speed": "--speed-rpm",
                 "thermal": "--thermal", "lubricant": "--lubricant", "beta": "--viscosity-beta",
                 "supply_temperature": "--supply-temperature", "tilt": "--tilt-rad"}
 
@@ -106,6 +113,8 @@ def register(subparsers) -> None:
     n = p.add_argument_group("model and numerics")
     n.add_argument("--model", choices=MODELS,
                    help="finite: Reynolds by SOR (default); short: Ocvirk closed form")
+    n.add_argument("--cavitation", choices=tuple(CAVITATION_MODELS),
+                   help="film cavitation model (finite model; default reynolds)")
     n.add_argument("--grid", type=grid_text, metavar="MxN",
                    help="Reynolds grid, angle x axial nodes (default: layout-aware, 64x17 / "
                         "72x17 with nodes on the groove edges)")
@@ -195,7 +204,8 @@ def run(args) -> int:
                  "radial_clearance": args.clearance, "viscosity": args.viscosity,
                  "layout": args.layout, "groove_width_deg": args.groove_width_deg,
                  "supply_pressure": args.supply_pressure, "model": args.model,
-                 "grid": args.grid, "thermal": args.thermal, "lubricant": args.lubricant,
+                 "grid": args.grid, "cavitation": args.cavitation, "thermal": args.thermal,
+                 "lubricant": args.lubricant,
                  "supply_temperature_C": args.supply_temperature,
                  "viscosity_beta": args.viscosity_beta}
     needed = ["diameter", "length", "radial_clearance"]

@@ -14,7 +14,7 @@ A ``[bearing]`` table (also used inside rotor rig files)::
     supply_holes = [{diameter = 5e-3, angle_deg = 180.0, axial_position = 0.0}]
     model = "finite"          # or "short"
     grid = "72x17"            # optional, default layout-aware
-    cavitation = "reynolds"   # or "none"
+    cavitation = "reynolds"   # or "none", "jfo" (mass-conserving)
     tolerance = 1e-5
     thermal = "thd"           # or "isothermal" (default), "effective"
     lubricant = "ISO-VG-32"   # catalogue oil (then no viscosity key), optional
@@ -53,7 +53,7 @@ BEARING_KEYS = {
     "supply_holes": "list of {diameter [m], angle_deg [deg], axial_position [m]}",
     "model": "'finite' or 'short'",
     "grid": "Reynolds grid 'N_THETAxN_AXIAL'",
-    "cavitation": "'reynolds' or 'none'",
+    "cavitation": "'reynolds', 'none' or 'jfo' (mass-conserving)",
     "tolerance": "relative SOR tolerance",
     "max_iterations": "SOR sweep limit",
     "thermal": "'isothermal', 'effective' or 'thd'",
