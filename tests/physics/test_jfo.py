@@ -336,6 +336,11 @@ def test_starved_bearing_paper001():
     sol_r = JournalBearing(g, MU001, **kw).solve(opj.x, opj.y, 0.0, 0.0, OMEGA001)
     assert sol_r.pressure[i_after, 3] > 1e5
     assert opj.pressure[i_after, 3] == pytest.approx(g.cavitation_pressure)
+    # JSON summary: the film fraction and supply flow appear for the JFO film only
+    d = opj.to_dict()
+    assert d["min_film_fraction"] == pytest.approx(float(th.min()))
+    assert d["inlet_flow_m3_s"] == pytest.approx(opj.side_flow, rel=0.02)
+    assert "min_film_fraction" not in opr.to_dict()
 
 
 def test_grid_convergence_of_jfo_load():

@@ -254,6 +254,10 @@ class OperatingPoint:
             "thermal_iterations": (None if self.thermal_iterations is None
                                    else int(self.thermal_iterations)),
         })
+        if self.film_fraction is not None:
+            # mass-conserving film (cavitation='jfo'): how full the gap gets, and the supply
+            out["min_film_fraction"] = num(np.min(self.film_fraction))
+            out["inlet_flow_m3_s"] = num(self.inlet_flow)
         if np.any(self.tilt != 0.0) or self.stiffness_tilt is not None:
             out["tilt_rad"] = [num(v) for v in self.tilt]
             out["moment_N_m"] = [num(v) for v in self.moment]
