@@ -168,3 +168,19 @@ def test_effects_that_do_not_apply_are_skipped_with_the_reason(tmp_path):
     assert d.best is not None and d.best.effect == "probe_offset"
     with pytest.raises(InvalidInputError, match="viscosity_factor needs a constant"):
         diagnose(ds, ["viscosity"], holdout=0.0)
+
+
+def test_two_hidden_effects_are_found_together():
+    """A seal force and a vertical probe offset: no single effect reaches the noise, so the
+    best one is refitted jointly with each other effect; the right pair wins and both sizes
+    are within 2 sigma."""
+    truth = {"force_x": -90.0, "offset_y": 2e-6}
+    d = diagnose(_locus(truth, seed=51), holdout=0.0)
+    assert d.best is not None and set(d.best.effect.split("+")) == {"seal_force",
+                                                                   "probe_offset"}, d.verdict
+    assert d.adequate
+    for name, value in truth.items():
+        est, se = _estimate(d.best, name)
+        assert abs(est - value) <= 2 * se, (name, est, se, value)
+    est, se = _estimate(d.best, "offset_x")   # not hidden: zero within 2 sigma
+    assert abs(est) <= 2 * se

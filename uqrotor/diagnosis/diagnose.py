@@ -286,7 +286,9 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     ----------
     model : MeasurementModel
     measurement : xarray.Dataset
-    effect : Effect or str
+    effect : Effect or str, or a sequence of them
+        One effect, or several fitted jointly (their parameters must differ); the fit is
+        then called ``"a+b"``.
     mask : (n,) bool ndarray, optional
         Speeds to fit (default all); chi2 and the prediction are still reported on all.
     diff_step : float
@@ -305,15 +307,23 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     CandidateFit
         (``holdout_chi2`` NaN; :func:`diagnose` fills it.)
     """
-    eff = get_effect(effect) if isinstance(effect, str) else effect
-    if model.kind not in eff.kinds:
-        raise InvalidInputError(f"effect must be one of {[e.name for e in effects_for(model.kind)]}"
-                                f" for kind {model.kind!r}, got {eff.name!r}")
+    parts = [effect] if isinstance(effect, (str, Effect)) else list(effect)
+    parts = [get_effect(e) if isinstance(e, str) else e for e in parts]
+    allowed = [e.name for e in effects_for(model.kind)]
+    for eff in parts:
+        if model.kind not in eff.kinds:
+            raise InvalidInputError(f"effect must be one of {allowed} for kind "
+                                    f"{model.kind!r}, got {eff.name!r}")
     meas = measured_values(measurement)
     sigma = measurement["sigma"].values
     rows = np.ones(meas.shape[0], dtype=bool) if mask is None else np.asarray(mask, bool)
     amp_scale = float(np.max(np.abs(meas))) if model.kind != "static_locus" else 0.0
-    params = eff.parameters(model, amp_scale)
+    params = [p for eff in parts for p in eff.parameters(model, amp_scale)]
+    names = [p.name for p in params]
+    if len(set(names)) != len(names):
+        raise InvalidInputError(f"effects must not share parameters, got "
+                                f"{[e.name for e in parts]} (parameters {names})")
+    name = "+".join(e.name for e in parts)
     lo = np.array([_to_u(p, p.lower) for p in params])
     hi = np.array([_to_u(p, p.upper) for p in params])
 
@@ -350,7 +360,7 @@ def fit_effect(model: MeasurementModel, measurement: xr.Dataset, effect: Effect 
     pred = model.predict(adjust(sol.x))
     chi2 = float(np.sum(normalized_residuals(meas, pred, sigma) ** 2))
     n_res = meas.shape[0] * (2 if model.kind == "static_locus" else 4)
-    return CandidateFit(eff.name, params, est, se, chi2, n_res, math.nan, pred, at_bound,
+    return CandidateFit(name, params, est, se, chi2, n_res, math.nan, pred, at_bound,
                         int(sol.status), str(sol.message),
                         int(sol.nfev + len(starts) + 2 * len(params) + 1))
 
@@ -463,14 +473,29 @@ class Diagnosis:
             bound += (f"; it leaves residuals above the noise (chi2/dof {b.chi2 / dof:.2f}, "
                       f"p {self.goodness_of_fit(b.chi2, b.n_parameters):.1e}): another "
                       "effect or a model-form error remains")
-        return (f"{b.effect} ({EFFECTS[b.effect].description}): {b.describe()}; RMS residual "
+        what = " and ".join(EFFECTS[n].description for n in b.effect.split("+"))
+        return (f"{b.effect} ({what}): {b.describe()}; RMS residual "
                 f"{self.rms(self.baseline_chi2):.2f} -> {self.rms(b.chi2):.2f} sigma "
                 f"(chi2 {self.baseline_chi2:.1f} -> {b.chi2:.1f}, delta BIC "
                 f"{self.delta_bic(b):.1f}){gain}{amb}{bound}")
 
 
+def _fit_with_holdout(model: MeasurementModel, measurement: xr.Dataset, effect,
+                      hold: np.ndarray) -> CandidateFit:
+    """Fit on all speeds; with held-out speeds, refit on the others and record the chi2 of
+    that refit on the held-out ones."""
+    fit = fit_effect(model, measurement, effect)
+    if hold.any():
+        train = fit_effect(model, measurement, effect, mask=~hold)
+        fit.holdout_chi2 = float(np.sum(normalized_residuals(
+            measured_values(measurement)[hold], train.prediction[hold],
+            measurement["sigma"].values[hold]) ** 2))
+    return fit
+
+
 def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
-             significance: float = 10.0, model: MeasurementModel | None = None) -> Diagnosis:
+             significance: float = 10.0, pairs: bool = True,
+             model: MeasurementModel | None = None) -> Diagnosis:
     """Compare a measurement with the model, fit candidate effects, rank them.
 
     Parameters
@@ -483,6 +508,10 @@ def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
         Fraction of the speeds held out for the gain check (0 = none), in [0, 0.8].
     significance : float
         delta-BIC a candidate needs over the baseline to count as an explanation.
+    pairs : bool
+        When the best single effect is significant but leaves residuals above the noise
+        (goodness-of-fit p < :data:`ADEQUACY_P`), also fit it jointly with each other
+        effect of different parameters (candidates ``"best+other"``, ranked with the rest).
     model : MeasurementModel, optional
         Reuse a model (default: built from the measurement).
 
@@ -523,18 +552,30 @@ def diagnose(measurement: xr.Dataset, effects=None, *, holdout: float = 0.5,
     fits, skipped = [], {}
     for eff in chosen:
         try:
-            fit = fit_effect(mdl, measurement, eff)
+            fits.append(_fit_with_holdout(mdl, measurement, eff, hold))
         except InvalidInputError as exc:
             if effects is not None:   # asked for by name: say why it cannot be fitted
                 raise
             skipped[eff.name] = str(exc)   # e.g. a viscosity factor on a catalogue oil
-            continue
-        if hold.any():
-            train = fit_effect(mdl, measurement, eff, mask=~hold)
-            fit.holdout_chi2 = float(np.sum(
-                normalized_residuals(meas[hold], train.prediction[hold], sigma[hold]) ** 2))
-        fits.append(fit)
     fits.sort(key=lambda f: f.bic)
+    if pairs and fits and len(fits) > 1:
+        top = fits[0]
+        top_dof = max(top.n_residuals - top.n_parameters, 1)
+        if (chi0 - top.bic >= significance
+                and scipy.stats.chi2.sf(top.chi2, top_dof) < ADEQUACY_P):
+            # the best single effect explains much but not all: try it together with each
+            # other effect that has different parameters
+            own = {p.name for p in top.parameters}
+            for eff in chosen:
+                if eff.name == top.effect or eff.name in skipped:
+                    continue
+                other = {p.name for p in next(f for f in fits if f.effect == eff.name)
+                         .parameters}
+                if own & other:
+                    continue
+                fits.append(_fit_with_holdout(mdl, measurement,
+                                              [get_effect(top.effect), eff], hold))
+            fits.sort(key=lambda f: f.bic)
     # parsimony: among the candidates within delta BIC < 2 of the top one (not
     # distinguishable), put the one with the fewest parameters first (e.g. a horizontal seal
     # force before the general two-component force that contains it)

@@ -62,20 +62,21 @@ def diagnosis_table(d: Diagnosis) -> str:
     ]
     for h in d.hints:
         lines.append(f"  hint: {h}")
-    head = (f"{'rank':>4}  {'effect':<13}{'chi2':>9}{'dBIC':>9}{'RMS':>7}"
+    w = max([13] + [len(c.effect) + 1 for c in d.candidates] + [len(k) + 1 for k in d.skipped])
+    head = (f"{'rank':>4}  {'effect':<{w}}{'chi2':>9}{'dBIC':>9}{'RMS':>7}"
             f"{'held-out RMS':>14}  estimate +- 1 sigma")
     lines += ["", head, "-" * len(head)]
-    lines.append(f"{'-':>4}  {'baseline':<13}{d.baseline_chi2:9.1f}{0.0:9.1f}"
+    lines.append(f"{'-':>4}  {'baseline':<{w}}{d.baseline_chi2:9.1f}{0.0:9.1f}"
                  f"{d.rms(d.baseline_chi2):7.2f}"
                  f"{(d.rms(d.baseline_holdout_chi2, n_hold) if n_hold else math.nan):14.2f}")
     for i, c in enumerate(d.candidates, start=1):
         hold = d.rms(c.holdout_chi2, n_hold) if n_hold else math.nan
         flag = " [at bound]" if c.at_bound else ""
         flag += "" if c.success else " [fit not converged]"
-        lines.append(f"{i:>4}  {c.effect:<13}{c.chi2:9.1f}{d.delta_bic(c):9.1f}"
+        lines.append(f"{i:>4}  {c.effect:<{w}}{c.chi2:9.1f}{d.delta_bic(c):9.1f}"
                      f"{d.rms(c.chi2):7.2f}{hold:14.2f}  {c.describe()}{flag}")
     for name, why in d.skipped.items():
-        lines.append(f"   -  {name:<13}not fitted: {why}")
+        lines.append(f"   -  {name:<{w}}not fitted: {why}")
     lines += ["", "verdict: " + d.verdict]
     return "\n".join(lines)
 
