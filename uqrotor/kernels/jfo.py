@@ -76,13 +76,15 @@ __all__ = [
 
 #: coefficient planes of the scratch: ge, gn, 1/D, a, b, dh/dt
 N_COEF = 6
+#: per-node pre-divided stencil of the sweep: cE, cW, cN, cS, a/D, b/D, free flag
+N_PRE = 7
 
 
 @njit(cache=True)
 def jfo_work_size(m, n):
     """Length of the flat float64 scratch of :func:`jfo_film_force` on an (m, n) grid:
     ``N_COEF`` coefficient planes plus the Reynolds kernel's scratch (cold start)."""
-    return N_COEF * m * n + kr.work_size(m, n)
+    return (N_COEF + N_PRE) * m * n + kr.work_size(m, n)
 
 
 @njit(cache=True)
@@ -158,7 +160,35 @@ def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold=-1):
 
 
 @njit(cache=True)
-def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold):
+def _predivide(coef, fold, pre):
+    """Per-node stencil ``pre`` (m, n, N_PRE) for the sweep: conductances and transport
+    coefficients divided by the diagonal, contiguous per node; ``pre[..., 6]`` is 1 at free
+    nodes."""
+    m, n = coef.shape[1], coef.shape[2]
+    ge = coef[0]
+    gn = coef[1]
+    dinv = coef[2]
+    a = coef[3]
+    b = coef[4]
+    for i in range(m):
+        im = i - 1 if i > 0 else m - 1
+        for j in range(n):
+            di = dinv[i, j]
+            if di == 0.0:
+                for q in range(N_PRE):
+                    pre[i, j, q] = 0.0
+                continue
+            pre[i, j, 0] = ge[i, j] * di
+            pre[i, j, 1] = ge[im, j] * di
+            pre[i, j, 2] = 0.0 if j == fold else gn[i, j] * di
+            pre[i, j, 3] = gn[i, j - 1] * di
+            pre[i, j, 4] = a[i, j] * di
+            pre[i, j, 5] = b[i, j] * di
+            pre[i, j, 6] = 1.0
+
+
+@njit(cache=True)
+def _sweep(p, theta, pre, p_cav, w, i0, fwd, jh):
     """One switched Gauss-Seidel sweep in the rotation sense from column ``i0`` over rows
     ``1 <= j < jh``.
 
@@ -169,11 +199,6 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold):
     updates and fields over the swept free nodes.
     """
     m, n = p.shape
-    ge = coef[0]
-    gn = coef[1]
-    dinv = coef[2]
-    a = coef[3]
-    b = coef[4]
     dp2 = 0.0
     p2 = 0.0
     dt2 = 0.0
@@ -186,17 +211,16 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold):
         ip = i + 1 if i < m - 1 else 0
         iu = im if fwd else ip
         for j in range(1, jh):
-            di = dinv[i, j]
-            if di == 0.0:
+            c = pre[i, j]
+            if c[6] == 0.0:
                 continue
-            sp = ge[i, j] * p[ip, j] + ge[im, j] * p[im, j] + gn[i, j - 1] * p[i, j - 1]
-            if j != fold:
-                sp += gn[i, j] * p[i, j + 1]
-            bt = b[i, j] * theta[iu, j]
+            sp = c[0] * p[ip, j] + c[1] * p[im, j] + c[2] * p[i, j + 1] + c[3] * p[i, j - 1]
+            bt = c[5] * theta[iu, j]
             th = theta[i, j]
             old = p[i, j]
+            aa = c[4]
             if th >= 1.0:
-                pg = (sp - a[i, j] + bt) * di
+                pg = sp - aa + bt
                 new = old + w * (pg - old)
                 if new > p_cav:
                     p[i, j] = new
@@ -213,9 +237,8 @@ def _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold):
                 dp2 += (new - old) * (new - old)
             # cavitated: p = p_cav, solve the balance for the film fraction
             p2 += p_cav * p_cav
-            aa = a[i, j]
             if aa > 0.0:
-                tn = (sp - p_cav / di + bt) / aa
+                tn = (sp - p_cav + bt) / aa
                 if tn < 0.0:
                     tn = 0.0
                 elif tn > 1.0:
@@ -355,8 +378,10 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
     """
     m, n = p.shape
     nc = N_COEF * m * n
+    npre = N_PRE * m * n
     coef = work[:nc].reshape((N_COEF, m, n))
-    rwork = work[nc:]
+    pre = work[nc:nc + npre].reshape((m, n, N_PRE))
+    rwork = work[nc + npre:]
     sym = opts[5] != 0.0
     jh = n - 1
     fold = -1
@@ -365,6 +390,7 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
         if n % 2 == 0:
             fold = jh - 1
     hmin = jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold)
+    _predivide(coef, fold, pre)
     if not hmin > 0.0:
         nan = np.nan
         return nan, nan, nan, nan, 0, nan, kr.STATUS_CONTACT, hmin
@@ -391,7 +417,7 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
     res = np.nan
     while it < max_iter:
         it += 1
-        dp2, p2, dt2, t2 = _sweep(p, theta, coef, fixed, p_cav, w, i0, fwd, jh, fold)
+        dp2, p2, dt2, t2 = _sweep(p, theta, pre, p_cav, w, i0, fwd, jh)
         dn = math.sqrt(dp2)
         tn = math.sqrt(dt2)
         rho = dn / d_old if d_old > 0.0 else 0.0
