@@ -81,3 +81,9 @@ def test_cli_rejects_bad_options(tmp_path):
     with pytest.raises(SystemExit) as info:
         _run([str(tmp_path / "x.csv"), "--effects", "oil"])
     assert info.value.code == 2
+
+
+def test_cli_effect_names_are_the_effects():
+    from uqrotor.diagnosis.effects import EFFECTS
+
+    assert tuple(EFFECTS) == cli_diagnose.EFFECT_NAMES

@@ -39,18 +39,22 @@ examples:
 """
 
 
+#: names of :data:`uqrotor.diagnosis.effects.EFFECTS` (listed here so that building the
+#: parser imports nothing heavy; a test keeps the two equal)
+EFFECT_NAMES = ("viscosity", "clearance", "seal_force", "static_force", "probe_offset",
+                "support", "unbalance", "runout")
+
+
 def register(subparsers) -> None:
     """Add ``diagnose`` to the ``uqrotor`` command line."""
-    from uqrotor.diagnosis.effects import EFFECTS
-
     p = subparsers.add_parser("diagnose", help="measured data vs the model: cause and gain",
                               description=HELP,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("data", metavar="DATA.csv", help="measured data (CSV, units in the header)")
     p.add_argument("--sidecar", metavar="FILE", help="sidecar TOML/JSON (default DATA.toml)")
-    p.add_argument("--effects", nargs="+", choices=sorted(EFFECTS), metavar="EFFECT",
+    p.add_argument("--effects", nargs="+", choices=EFFECT_NAMES, metavar="EFFECT",
                    help="candidate effects to fit (default: all for the measurement kind): "
-                        + ", ".join(EFFECTS))
+                        + ", ".join(EFFECT_NAMES))
     p.add_argument("--holdout", type=nonnegative_float, default=0.5, metavar="FRACTION",
                    help="fraction of the speeds held out of the gain check, in [0, 0.8] "
                         "(default 0.5)")
