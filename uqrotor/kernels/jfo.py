@@ -20,8 +20,9 @@ where the two meet; the finite-volume balance conserves mass across both.
 Squeeze term: quasi-steady ``d(theta h)/dt ~ theta dh/dt`` (``h dtheta/dt`` dropped, so a solve
 needs no history). Exact in the full film; in the cavitated zone it neglects the rate of
 change of the film content at a fixed point, i.e. it treats the content as adjusting
-instantly to the journal motion (limit: whirl frequency << omega times the fraction of the
-circumference the content needs to travel; see jfo.md).
+instantly to the journal motion: valid for motions at frequency ``Omega`` with
+``2 Omega Dphi / omega << 1``, ``Dphi`` the cavitated arc the content crosses at ``omega R / 2``
+(not at sub-synchronous whirl with a half-circumference cavity; see jfo.md).
 
 Discretisation, per control volume (node ``(i, j)``, area ``R dphi dz``) in the units of
 :func:`uqrotor.kernels.reynolds.assemble` (flux per unit area, conductances over the squared
@@ -46,7 +47,8 @@ node solves for the unknown its state says it has::
     theta < 1:  theta <- (sum g (p_nb - p_cav) + b theta_up) / a, clamped to [0, 1]
 
 (``w`` the SOR factor on the pressure, plain Gauss-Seidel on theta). A node whose content
-reaches 1 solves for pressure from the next sweep on.
+reaches 1 solves for pressure from the next sweep on. A mid-plane-symmetric problem sweeps
+half the rows and mirrors each update at once.
 
 Stopping rule (``tol``): the estimated errors ``||dp|| / (1 - rho)`` relative to ``||p||``
 and ``||dtheta|| / (1 - rho)`` relative to ``||theta||`` (rho measured from successive
@@ -67,6 +69,7 @@ from uqrotor.kernels import reynolds as kr
 
 __all__ = [
     "N_COEF",
+    "N_PRE",
     "jfo_work_size",
     "jfo_assemble",
     "jfo_residual",
