@@ -220,3 +220,24 @@ def test_split_layout_round_trip_and_ghosts(m):
     back = np.zeros_like(p)
     kr._unsplit(pc, back, n)
     np.testing.assert_array_equal(back, p)
+
+
+def test_odd_circumferential_count_keeps_gauss_seidel_order_at_the_seam():
+    """Regression: with odd n_theta the seam joins two nodes of one colour. Reading the stale
+    value of the first across the seam coupled the pair like Jacobi, which the over-relaxation
+    (omega 1.79 on 121x21) destabilised: the paper-001 starved bearing (5 mm hole at 180 deg,
+    supply 25 kPa, cavitation -2 kPa gauge) stalled at residual 3e-2 after 20000 sweeps. In
+    Gauss-Seidel order the odd grid needs the sweeps of its even neighbour (57 on 120x21)."""
+    from uqrotor.physics.bearing import SupplyHole
+
+    geom = BearingGeometry(diameter=0.038, length=0.02, radial_clearance=40.5e-6,
+                           supply_holes=(SupplyHole(diameter=5e-3, angle_deg=180.0),),
+                           supply_pressure=25e3, cavitation_pressure=-2e3)
+    sweeps = {}
+    for grid in (Grid(120, 21), Grid(121, 21), Grid(63, 16), Grid(64, 16)):
+        prob = ReynoldsProblem(geom, grid, 0.0283, max_iterations=2000)
+        sol = prob.solve(6.4e-6, -1.33e-6, 0.0, 0.0, 879.6, warm_start=False)
+        sweeps[grid.shape] = sol.iterations
+    # same ordering => same contraction: within 20 % (a sweep or two of stopping-rule noise)
+    assert sweeps[(121, 21)] <= 1.2 * sweeps[(120, 21)]
+    assert sweeps[(63, 16)] <= 1.2 * sweeps[(64, 16)]

@@ -451,8 +451,23 @@ def _sweep(pc, cc, c, p_floor, omega_sor, jh, m):
         cn = cc[c, 2, j]
         cs = cc[c, 3, j]
         b = cc[c, 4, j]
-        for k in range(1, nl + 1):
+        # odd m, shift 0: the run holds both seam nodes 0 and m-1, and the east neighbour of
+        # node m-1 is node 0 of this run (read through the other run's east ghost). Refresh
+        # that ghost before the last node so the seam keeps Gauss-Seidel order (a stale value
+        # there couples the pair like Jacobi, which over-relaxation destabilises).
+        seam = not even and s == 0
+        last = nl - 1 if seam else nl
+        for k in range(1, last + 1):
             pg = ce[k] * y[k + s] + cw[k] * y[k - 1 + s] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
+            old = x[k]
+            new = max(old + omega_sor * (pg - old), p_floor)
+            x[k] = new
+            d2 += (new - old) * (new - old)
+            p2 += new * new
+        if seam:
+            y[nl] = x[1]  # the other run (shift 1) has nl - 1 nodes: slot nl is its east ghost
+            k = nl
+            pg = ce[k] * y[k] + cw[k] * y[k - 1] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
             old = x[k]
             new = max(old + omega_sor * (pg - old), p_floor)
             x[k] = new
