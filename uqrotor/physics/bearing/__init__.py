@@ -4,7 +4,9 @@
 module              job
 ==================  ==========================================================================
 geometry, grid      dimensions, layout, Reynolds grid and Dirichlet mask
-reynolds            the Reynolds problem (numba kernels in ``uqrotor.kernels.reynolds``)
+reynolds            the Reynolds problem: cavitation 'reynolds' / 'none' (numba kernels in
+                    ``uqrotor.kernels.reynolds``) and mass-conserving 'jfo'
+                    (``uqrotor.kernels.jfo``)
 lubricant           viscosity-temperature laws, oil properties, ISO VG catalogue
 thermal             isothermal / effective / THD models (kernel ``uqrotor.kernels.energy``)
 journal_bearing     JournalBearing: force, equilibrium (thermal, tilt), coefficients, Lund
@@ -47,7 +49,11 @@ from uqrotor.physics.bearing.misalignment import (
     minimum_film,
     tilt_from_end_offsets,
 )
-from uqrotor.physics.bearing.reynolds import ReynoldsProblem, ReynoldsSolution
+from uqrotor.physics.bearing.reynolds import (
+    CAVITATION_MODELS,
+    ReynoldsProblem,
+    ReynoldsSolution,
+)
 from uqrotor.physics.bearing.thermal import (
     THERMAL_MODELS,
     EffectiveTemperatureModel,
@@ -61,6 +67,7 @@ from uqrotor.physics.bearing.thermal import (
 
 __all__ = [
     "CATALOGUE",
+    "CAVITATION_MODELS",
     "LAYOUTS",
     "MODELS",
     "THERMAL_MODELS",
