@@ -121,6 +121,12 @@ def test_indicators_point_at_the_cause():
     # a constant horizontal offset: a large horizontal bias, no vertical one, no trend
     # (each indicator is N(0, 1) without the effect; the bias is 3 um / 0.4 um x sqrt(16))
     assert ind["bias_z_x"] > 20 and abs(ind["bias_z_y"]) < 4 and abs(ind["trend_z_x"]) < 4
+    # a viscosity change slides the journal along the model's locus (the position depends on
+    # the Sommerfeld number only, mu Omega); a horizontal force pushes it off the locus
+    ind, hints = residual_indicators(*_with_baseline(_locus({"viscosity_factor": 0.85}, 10)))
+    assert ind["along_locus_fraction"] > 0.9 and "Sommerfeld" in hints[0]
+    ind, hints = residual_indicators(*_with_baseline(_locus({"force_x": -150.0}, 10)))
+    assert ind["along_locus_fraction"] < 0.5 and "static force" in hints[0]
 
 
 def _with_baseline(ds):

@@ -114,7 +114,8 @@ def residual_indicators(measurement: xr.Dataset, predicted: np.ndarray
     indicators : dict
         Static locus: ``bias_z_x``, ``bias_z_y`` (mean normalised residual x sqrt(n): N(0,1)
         without bias), ``trend_z_x``, ``trend_z_y`` (z-score of the slope of the residual
-        against standardised speed), ``chi2_x``, ``chi2_y``. Response, per direction d:
+        against standardised speed), ``chi2_x``, ``chi2_y``, ``along_locus_fraction`` (share
+        of chi2 along the model locus' tangent). Response, per direction d:
         ``peak_speed_shift_d`` (measured / model peak speed - 1), ``peak_amplitude_ratio_d``,
         ``low_speed_residual_z_d`` (mean |measured - model| / sigma over the slowest 20 %
         of speeds), ``chi2_d``.
@@ -135,24 +136,34 @@ def residual_indicators(measurement: xr.Dataset, predicted: np.ndarray
             stt = float(t @ t)
             out[f"trend_z_{name}"] = float((t @ r[:, d]) / math.sqrt(stt)) if stt > 0 else 0.0
             out[f"chi2_{name}"] = float(r[:, d] @ r[:, d])
+        # split the residual along / across the model's locus: a Sommerfeld-number change
+        # (viscosity: the position depends on mu Omega only) slides the journal along the
+        # curve; a force or an offset moves it off the curve
+        tangent = np.gradient(np.nan_to_num(predicted), axis=0)
+        norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+        tangent = np.divide(tangent, norm, out=np.zeros_like(tangent), where=norm > 0)
+        along = float(np.sum(np.sum(r * tangent, axis=1) ** 2))
+        total = float(np.sum(r ** 2))
+        out["along_locus_fraction"] = along / total if total > 0 else 0.0
         big = {d: abs(out[f"bias_z_{d}"]) > 5 or abs(out[f"trend_z_{d}"]) > 5 for d in "xy"}
-        if big["x"] and not big["y"]:
-            hint = ("residual in the horizontal direction only: an extra horizontal force "
-                    "on the journal (seal_force) or a horizontal probe offset "
-                    "(probe_offset)")
-            if abs(out["trend_z_x"]) > 5:
-                hint += "; it varies with speed, which a constant offset cannot do"
-            hints.append(hint)
-        elif big["y"] and not big["x"]:
-            hints.append("residual in the vertical direction only: a vertical force "
-                         "(static_force: load error) or a vertical probe offset")
-        elif big["x"] and big["y"]:
-            if abs(out["trend_z_x"]) > 5 or abs(out["trend_z_y"]) > 5:
-                hints.append("speed-dependent residual in both directions: the locus runs "
-                             "along another curve (viscosity, clearance)")
+        trend = abs(out["trend_z_x"]) > 5 or abs(out["trend_z_y"]) > 5
+        if big["x"] or big["y"]:
+            if not trend:
+                hints.append("a speed-independent residual: a probe offset (probe_offset)")
+            elif out["along_locus_fraction"] > 0.8:
+                hints.append(f"{100 * out['along_locus_fraction']:.0f} % of the residual runs "
+                             "along the model's locus: the journal sits where the model puts "
+                             "it at another Sommerfeld number (viscosity, clearance, or a "
+                             "vertical load error: static_force)")
+            elif out["chi2_x"] > 3 * out["chi2_y"]:
+                hints.append("a speed-dependent residual, mostly horizontal: an extra "
+                             "horizontal force on the journal (seal_force)")
             else:
-                hints.append("constant residual in both directions: a probe offset "
-                             "(probe_offset)")
+                hints.append(f"a speed-dependent residual off the model's locus (only "
+                             f"{100 * out['along_locus_fraction']:.0f} % along it): an extra "
+                             "static force on the journal (seal_force, static_force; a "
+                             "horizontal force also moves the journal vertically through the "
+                             "film's cross-coupling)")
         return out, hints
     low = speeds <= speeds[0] + 0.2 * (speeds[-1] - speeds[0])
     for d, name in enumerate("xy"):
