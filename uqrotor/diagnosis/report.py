@@ -213,12 +213,19 @@ def plot_diagnosis(d: Diagnosis, path=None):
                    f"1X amplitude, probe {name} [um 0-pk]")
         ax = axes[0, 2]
         for j, (name, style) in enumerate(zip("xy", ("o", "s"), strict=True)):
-            ph = lambda z: np.degrees(np.mod(-np.angle(z), 2 * np.pi))  # noqa: E731
-            ax.plot(rpm, ph(meas[:, j]), "k" + style, ms=3, mfc="none",
+            # phase lags unwrapped along the baseline; the others drawn within +-180 deg of it
+            ref = np.degrees(np.unwrap(np.mod(-np.angle(d.baseline[:, j]), 2 * np.pi)))
+
+            def near(z, ref=ref):
+                lag = np.degrees(-np.angle(z))
+                return ref + np.mod(lag - ref + 180.0, 360.0) - 180.0
+
+            ax.plot(rpm, near(meas[:, j]), "k" + style, ms=3, mfc="none",
                     label=f"measured {name}")
-            ax.plot(rpm, ph(d.baseline[:, j]), "C0-", lw=1)
+            ax.plot(rpm, ref, "C0-", lw=1)
             if ext is not None:
-                ax.plot(rpm, ph(ext[:, j]), "C3--", lw=1)
+                ax.plot(rpm, near(ext[:, j]), "C3--", lw=1)
+        ax.legend(fontsize=8)
         ax.set_xlabel("speed [rpm]")
         ax.set_ylabel("1X phase lag [deg]")
         ax.grid(alpha=0.3)
