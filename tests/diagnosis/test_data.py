@@ -124,3 +124,18 @@ def test_missing_sidecar_is_named(tmp_path):
     p.write_text("speed_rpm,x_m,y_m\n1000,0,0\n")
     with pytest.raises(MeasurementFileError, match=r"alone.csv: no sidecar found.*alone.toml"):
         load_measurement(p)
+
+
+def test_json_sidecar_and_relative_config_path(tmp_path):
+    import json
+    import shutil
+
+    shutil.copy(BEARING, tmp_path / "brg.toml")
+    (tmp_path / "m.csv").write_text("# a comment line\nspeed_rpm,x_m,y_m\n1000,1e-5,-2e-5\n")
+    (tmp_path / "m.json").write_text(json.dumps({"measurement": {
+        "kind": "static_locus", "bearing": "brg.toml", "noise_m": 5e-7,
+        "load_N": [0.0, -1000.0]}}))
+    ds = load_measurement(tmp_path / "m.csv")
+    assert Path(ds.attrs["config_file"]) == (tmp_path / "brg.toml").resolve()
+    assert json.loads(ds.attrs["load"]) == [0.0, -1000.0]
+    np.testing.assert_allclose(ds["sigma"].values, [5e-7])
