@@ -106,6 +106,9 @@ _LAZY = {
     "OnsetModel": "uqrotor.onset_model",
     "BearingModel": "uqrotor.bearing_model",
     "open_results": "uqrotor.storage.netcdf",
+    "load_measurement": "uqrotor.diagnosis",
+    "diagnose": "uqrotor.diagnosis",
+    "synthesize": "uqrotor.diagnosis",
 }
 
 __all__ = sorted(_LAZY) + ["errors", "__version__"]

@@ -13,6 +13,8 @@ class                      raised when
 ``InvalidInputError``      an argument is out of range, NaN, of the wrong kind
 ``ConfigError``            a TOML/JSON config file is malformed (names file and key)
 ``DataFileError``          a measured-data or results file is malformed
+``MeasurementFileError``   a measurement CSV or its sidecar is malformed (both of the above:
+                           names the file and the column or key)
 ``SchemaError``            a dataset does not follow :mod:`uqrotor.storage.schema`
 ``ConvergenceError``       an iterative solve (SOR, Newton, THD, ...) did not converge
 ``EquilibriumError``       no static equilibrium could be found
@@ -28,6 +30,7 @@ __all__ = [
     "InvalidInputError",
     "ConfigError",
     "DataFileError",
+    "MeasurementFileError",
     "SchemaError",
     "ConvergenceError",
     "EquilibriumError",
@@ -60,6 +63,10 @@ class ConfigError(InvalidInputError):
 
 class DataFileError(InvalidInputError):
     """A data file (measurements, results) is malformed or does not follow the schema."""
+
+
+class MeasurementFileError(ConfigError, DataFileError):
+    """A measurement CSV or its sidecar is malformed (names the file and column/key)."""
 
 
 class SchemaError(UqrotorError, ValueError):

@@ -20,7 +20,7 @@ from uqrotor.errors import InvalidInputError, UqrotorError
 __all__ = ["main", "build_parser", "OneLineParser"]
 
 #: subcommand modules, in the order ``--help`` lists them
-SUBCOMMANDS = ("bearing", "rotor", "campaign")
+SUBCOMMANDS = ("bearing", "rotor", "campaign", "diagnose")
 
 
 class OneLineParser(argparse.ArgumentParser):

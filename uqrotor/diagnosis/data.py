@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from uqrotor.errors import ConfigError, DataFileError
+from uqrotor.errors import MeasurementFileError
 
 __all__ = [
     "KINDS",
@@ -76,10 +76,6 @@ SIDECAR_KEYS = {
     "description": "free text",
     "source": "where the data come from (free text)",
 }
-
-
-class MeasurementFileError(ConfigError, DataFileError):
-    """A measurement CSV or its sidecar is malformed (names the file and column/key)."""
 
 
 def _err(msg: str, file: Path | str, key: str | None = None) -> MeasurementFileError:

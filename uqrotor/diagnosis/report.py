@@ -23,6 +23,7 @@ import xarray as xr
 from uqrotor.diagnosis.diagnose import Diagnosis, measured_values, normalized_residuals
 from uqrotor.diagnosis.model import BASELINE
 from uqrotor.storage.provenance import provenance_attrs
+from uqrotor.storage.schema import validate_dataset
 
 __all__ = ["diagnosis_table", "diagnosis_dataset", "plot_diagnosis", "SCHEMA_DIAGNOSIS"]
 
@@ -148,7 +149,9 @@ def diagnosis_dataset(d: Diagnosis) -> xr.Dataset:
                                             for p in c.parameters})}
     if "seed_entropy" in ds.attrs:
         attrs["seed_entropy"] = ds.attrs["seed_entropy"]
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    out = xr.Dataset(data, coords=coords, attrs=attrs)
+    validate_dataset(out, "diagnosis")
+    return out
 
 
 def plot_diagnosis(d: Diagnosis, path=None):

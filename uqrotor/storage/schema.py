@@ -127,6 +127,18 @@ VARIABLES: dict[str, dict[str, tuple[tuple[str, ...], str, str]]] = {
         "probe_amplitude": (("speed", "probe"), "m", "1X amplitude along the probe axis"),
         "probe_phase_lag": (("speed", "probe"), "rad", "1X phase lag along the probe axis"),
     },
+    "diagnosis": {
+        "measured": (("speed", "component"), "m", "measured value"),
+        "baseline": (("speed", "component"), "m", "baseline model"),
+        "extended": (("speed", "component"), "m", "model extended by the best effect"),
+        "residual_baseline": (("speed", "component"), "1", "baseline residual / sigma"),
+        "residual_extended": (("speed", "component"), "1",
+                              "extended-model residual / sigma"),
+        "sigma": (("speed",), "m", "1-sigma noise of each component"),
+        "delta_bic": (("effect",), "1", "baseline BIC - candidate BIC"),
+        "estimate": (("effect", "parameter"), "parameter unit", "fitted adjustment"),
+        "std_error": (("effect", "parameter"), "parameter unit", "1-sigma standard error"),
+    },
     "campaign": {
         "status": (("sample",), "1", "sample status (0 ok, 1 not converged, 2 contact, "
                                      "3 timeout, 4 other error)"),
