@@ -249,3 +249,21 @@ def test_cavitation_option_reaches_the_bearing(capsys):
         main(BASE + ["--speed-rpm", "3000", "--cavitation", "elrod"])
     assert exc.value.code == 2
     assert "elrod" in capsys.readouterr().err
+
+
+def test_paper001_bundled_config_is_starved_under_jfo(capsys):
+    """data/bearings/smolik_poorly_lubricated.toml (paper 001: one 5 mm bore in the load
+    zone) runs with its JFO film; the mass-conserving film is starved upstream of the load
+    zone, so the journal sits much lower (eps well above the Reynolds film's) and the
+    attitude angle is smaller - the direction of paper 001's 'poorly lubricated' argument."""
+    cfg = str(EXAMPLE.with_name("smolik_poorly_lubricated.toml"))
+    rows = {}
+    for cav in ("jfo", "reynolds"):
+        code, out, err = run_cli(capsys, ["bearing", "--config", cfg, "--speed-rpm", "6000",
+                                          "--cavitation", cav, "--json"])
+        assert code == 0, err
+        rows[cav] = json.loads(out)
+    assert rows["jfo"]["converged"] and rows["reynolds"]["converged"]
+    assert rows["jfo"]["eccentricity_ratio"] > 1.5 * rows["reynolds"]["eccentricity_ratio"]
+    assert rows["jfo"]["attitude_angle_deg"] < rows["reynolds"]["attitude_angle_deg"] - 20.0
+    assert 0.0 < rows["jfo"]["min_film_fraction"] < 1.0

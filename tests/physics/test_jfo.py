@@ -304,8 +304,9 @@ def test_two_axial_groove_loaded_pad_identical_unloaded_pad_unfed():
 
 def test_starved_bearing_paper001():
     """Paper 001's poorly lubricated bearing (5 mm hole at 180 deg, gauge supply 25 kPa,
-    cavitation -2 kPa; 120x21: the paper's 121x21 made even, because the Reynolds solver
-    used for the comparison stalls on odd n_theta at light load), 800 N at 140 Hz. Under
+    cavitation -2 kPa; 120x21: the paper's 121x21 made even, which put the hole on the same
+    nodes as the other tests; the Reynolds solver used for the comparison once stalled on
+    odd n_theta, fixed since, see test_reynolds_kernel), 800 N at 140 Hz. Under
     JFO only the band of the circumference downstream of the hole is full; elsewhere the
     film reaching the
     converging zone is the partly filled content of the cavitated zone, so it reforms late
