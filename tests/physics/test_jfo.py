@@ -22,7 +22,9 @@ from uqrotor.physics.bearing import BearingGeometry, Grid, JournalBearing, Suppl
 from uqrotor.physics.bearing.reynolds import ReynoldsProblem
 
 # paper 001 (Smolik, Polach, Rendl), Tab. 1: D 38 mm, L 20 mm, c 40.5 um, mu 28.3 mPa s,
-# 5 mm supply bore at 180 deg, supply 1.25 bar abs, ambient 1.00 bar, saturation 0.98 bar
+# 5 mm supply bore at 180 deg (here in uqrotor's frame: the horizontal side; the bundled
+# data/bearings/smolik_poorly_lubricated.toml reads the paper's angle from the top and puts
+# the bore at the bottom, 270 deg), supply 1.25 bar abs, ambient 1.00 bar, saturation 0.98 bar
 # -> gauge supply 25 kPa, cavitation -2 kPa; speed 140 Hz (inside the 0.9X band, 130-160 Hz)
 P001 = dict(diameter=0.038, length=0.020, radial_clearance=40.5e-6,
             supply_holes=(SupplyHole(diameter=5e-3, angle_deg=180.0),),
