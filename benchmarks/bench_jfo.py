@@ -15,23 +15,11 @@ solves; Newton uses 4 per iteration). Best of 7 repeats of a loop (see bench_bea
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
+from bench_bearing import per_call  # best-of-7 timing loop (run from the repository root)
 
 from uqrotor.physics.bearing import BearingGeometry, Grid, JournalBearing, SupplyHole
-
-
-def per_call(fn, n, repeat=7):
-    """Seconds per call: best of ``repeat`` loops of ``n`` calls."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        for _ in range(n):
-            fn()
-        times.append((time.perf_counter() - t) / n)
-    return min(times)
 
 
 def cases():
