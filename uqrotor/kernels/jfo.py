@@ -17,19 +17,34 @@ Full film: ``theta = 1`` and the equation is Reynolds'. Cavitated zone: ``p = p_
 equation transports the film content ``theta h`` by Couette flow. Rupture and reformation are
 where the two meet; the finite-volume balance conserves mass across both.
 
-Squeeze term: quasi-steady ``d(theta h)/dt ~ theta dh/dt`` (``h dtheta/dt`` dropped, so a solve
-needs no history). Exact in the full film; in the cavitated zone it neglects the rate of
-change of the film content at a fixed point, i.e. it treats the content as adjusting
-instantly to the journal motion: valid for motions at frequency ``Omega`` with
-``2 Omega Dphi / omega << 1``, ``Dphi`` the cavitated arc the content crosses at ``omega R / 2``
-(not at sub-synchronous whirl with a half-circumference cavity; see jfo.md).
+Squeeze term, quasi-steady (:func:`jfo_film_force`): ``d(theta h)/dt ~ theta dh/dt``
+(``h dtheta/dt`` dropped, so a solve needs no history). Exact in the full film; in the
+cavitated zone it neglects the rate of change of the film content at a fixed point, i.e.
+it treats the content as adjusting instantly to the journal motion: valid for motions at
+frequency ``Omega`` with ``2 Omega Dphi / omega << 1``, ``Dphi`` the cavitated arc the
+content crosses at ``omega R / 2`` (not at sub-synchronous whirl with a half-circumference
+cavity; see jfo.md).
+
+Squeeze term, transient (:func:`jfo_film_force_transient`, film-content memory): backward
+Euler over ``tau`` from the film of the last accepted time step (``theta_old``, ``h_old``)::
+
+    d(theta h)/dt ~ theta dh/dt + h_old (theta - theta_old) / tau
+
+with ``dh/dt`` the journal-velocity rate of the state vector. The split is exact: with the
+secant velocity ``(q - q_old) / tau`` (so ``tau dh/dt = h - h_old`` at every node, ``h`` being
+linear in the journal state) the sum is ``(theta h - theta_old h_old) / tau``, the
+conservative backward-Euler difference of the content (Ausas et al. 2009); with the true
+velocity it keeps the full film (``theta = theta_old = 1``) exactly the quasi-steady,
+velocity-driven squeeze. In the discrete balance it adds ``h_old / tau`` to ``a`` and the
+source ``s = h_old theta_old / tau`` to the right-hand side; ``1 / tau = 0`` is the
+quasi-steady kernel.
 
 Discretisation, per control volume (node ``(i, j)``, area ``R dphi dz``) in the units of
 :func:`uqrotor.kernels.reynolds.assemble` (flux per unit area, conductances over the squared
 spacing)::
 
     ge[i] (p[i+1]-p[i]) - ge[i-1] (p[i]-p[i-1]) + gn[j] (p[j+1]-p[j]) - gn[j-1] (p[j]-p[j-1])
-        = a[i] theta[i] - b[i] theta[up(i)]
+        = a[i] theta[i] - b[i] theta[up(i)] - s[i]
 
 with ``k = |omega| / (2 dphi)``, ``a = k h_out + dh/dt``, ``b = k h_in``: the Couette flux of
 a face carries the film fraction of its *upwind* node (first-order upwinding, the
@@ -74,13 +89,17 @@ __all__ = [
     "jfo_assemble",
     "jfo_residual",
     "jfo_film_force",
+    "jfo_film_force_transient",
+    "jfo_add_transient",
     "jfo_flows",
+    "jfo_transient_flows",
 ]
 
-#: coefficient planes of the scratch: ge, gn, 1/D, a, b, dh/dt
-N_COEF = 6
-#: per-node pre-divided stencil of the sweep: cE, cW, cN, cS, a/D, b/D, free flag
-N_PRE = 7
+#: coefficient planes of the scratch: ge, gn, 1/D, a, b, dh/dt, and the transient
+#: source s = h_old theta_old / tau and diagonal d = h_old / tau (zero when quasi-steady)
+N_COEF = 8
+#: per-node pre-divided stencil of the sweep: cE, cW, cN, cS, a/D, b/D, free flag, s/D
+N_PRE = 8
 
 
 @njit(cache=True)
@@ -95,8 +114,9 @@ def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold=-1):
     """Fill ``coef`` (N_COEF, m, n): face conductances ``ge`` (east), ``gn`` (north) over the
     squared spacing [m/(Pa s)], the inverse diagonal ``1 / D`` (0 at fixed nodes and the end
     rows), the transport coefficients ``a = |omega|/(2 dphi) h_out + dh/dt`` and
-    ``b = |omega|/(2 dphi) h_in`` [m/s] of the module docstring, and ``dh/dt`` [m/s]; return
-    the minimum nodal film thickness [m].
+    ``b = |omega|/(2 dphi) h_in`` [m/s] of the module docstring, ``dh/dt`` [m/s] and the
+    transient source ``s`` [m/s] (zero: quasi-steady; :func:`jfo_add_transient` adds the
+    film-content memory); return the minimum nodal film thickness [m].
 
     ``fold`` >= 0 names the last swept row of a mid-plane-symmetric problem with an even row
     count: its north neighbour is its own mirror image, so its north conductance drops out
@@ -116,6 +136,8 @@ def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold=-1):
     a = coef[3]
     b = coef[4]
     sqr = coef[5]
+    coef[6, :, :] = 0.0
+    coef[7, :, :] = 0.0
     hmin = 1e300
     for i in range(m):
         ip = i + 1 if i < m - 1 else 0
@@ -166,7 +188,7 @@ def jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold=-1):
 def _predivide(coef, fold, pre):
     """Per-node stencil ``pre`` (m, n, N_PRE) for the sweep: conductances and transport
     coefficients divided by the diagonal, contiguous per node; ``pre[..., 6]`` is 1 at free
-    nodes."""
+    nodes, ``pre[..., 7]`` the transient source over the diagonal."""
     m, n = coef.shape[1], coef.shape[2]
     ge = coef[0]
     gn = coef[1]
@@ -185,9 +207,10 @@ def _predivide(coef, fold, pre):
             pre[i, j, 1] = ge[im, j] * di
             pre[i, j, 2] = 0.0 if j == fold else gn[i, j] * di
             pre[i, j, 3] = gn[i, j - 1] * di
-            pre[i, j, 4] = a[i, j] * di
+            pre[i, j, 4] = (a[i, j] + coef[7, i, j]) * di
             pre[i, j, 5] = b[i, j] * di
             pre[i, j, 6] = 1.0
+            pre[i, j, 7] = coef[6, i, j] * di
 
 
 @njit(cache=True)
@@ -218,7 +241,7 @@ def _sweep(p, theta, pre, p_cav, w, i0, fwd, jh):
             if c[6] == 0.0:
                 continue
             sp = c[0] * p[ip, j] + c[1] * p[im, j] + c[2] * p[i, j + 1] + c[3] * p[i, j - 1]
-            bt = c[5] * theta[iu, j]
+            bt = c[5] * theta[iu, j] + c[7]
             th = theta[i, j]
             old = p[i, j]
             aa = c[4]
@@ -261,11 +284,12 @@ def jfo_residual(p, theta, coef, fixed, omega):
     """Net discrete flux of every control volume, ``r`` (m, n) (0 at fixed nodes), and the
     relative mass residual ``||r|| / ||b||`` over the free nodes [-].
 
-    ``r = sum g (p_nb - p) - a theta + b theta_up`` in flux per unit area [m/s]; multiplied by
-    the cell area ``R dphi dz`` it is the net volumetric outflow [m^3/s] with the sign
+    ``r = sum g (p_nb - p) - (a + d) theta + b theta_up + s`` in flux per unit area [m/s];
+    multiplied by the cell area ``R dphi dz`` it is the net volumetric outflow [m^3/s] with the sign
     reversed (inflow positive). The scale is ``sqrt(sum a^2 + b^2)``, the transport
     coefficients (Couette in- and outflow plus squeeze, so a speed-free squeeze problem has
-    a scale).
+    a scale); the transient terms ``d``, ``s`` (coefficient planes 6, 7) enter ``r`` but not
+    the scale, so the tolerance means the same for every time step.
     """
     m, n = p.shape
     ge = coef[0]
@@ -286,7 +310,8 @@ def jfo_residual(p, theta, coef, fixed, omega):
                 continue
             lp = (ge[i, j] * (p[ip, j] - p[i, j]) - ge[im, j] * (p[i, j] - p[im, j])
                   + gn[i, j] * (p[i, j + 1] - p[i, j]) - gn[i, j - 1] * (p[i, j] - p[i, j - 1]))
-            v = lp - a[i, j] * theta[i, j] + b[i, j] * theta[iu, j]
+            v = (lp - (a[i, j] + coef[7, i, j]) * theta[i, j] + b[i, j] * theta[iu, j]
+                 + coef[6, i, j])
             r[i, j] = v
             r2 += v * v
             s2 += b[i, j] * b[i, j] + a[i, j] * a[i, j]
@@ -379,6 +404,60 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
     relative mass residual (module docstring) as ``residual``; status 0 converged, 1
     max_iter reached, 2 contact (forces NaN).
     """
+    return _solve(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work,
+                  theta, theta, 0.0)
+
+
+@njit(cache=True)
+def jfo_film_force_transient(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig,
+                             work, theta_old, h_old, inv_tau):
+    """Solve the transient JFO problem (film-content memory) and integrate the film force.
+
+    The time term is ``theta dh/dt + h_old (theta - theta_old) / tau`` (module docstring):
+    backward Euler over ``tau`` [s] from the film of the last accepted time step. With the
+    secant journal velocity ``(q - q_old) / tau`` in ``state`` it is exactly the conservative
+    ``(theta h - theta_old h_old) / tau``.
+
+    Parameters
+    ----------
+    p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work
+        As :func:`jfo_film_force` (``theta`` is the warm start in, the new film fraction out).
+    theta_old : (m, n) float64
+        Film fraction of the last accepted step [-].
+    h_old : (m, n) float64
+        Nodal film thickness of the last accepted step [m] (``kernels.reynolds.film_thickness``
+        of the old state).
+    inv_tau : float
+        ``1 / tau`` [1/s], ``tau`` the time since the accepted step (>= 0; 0 is the
+        quasi-steady problem of :func:`jfo_film_force`).
+
+    Returns
+    -------
+    As :func:`jfo_film_force`; the mass residual includes the time term.
+    """
+    return _solve(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work,
+                  theta_old, h_old, inv_tau)
+
+
+@njit(cache=True)
+def jfo_add_transient(coef, theta_old, h_old, inv_tau):
+    """Add the backward-Euler content terms to assembled coefficients ``coef`` in place:
+    diagonal ``d = h_old / tau`` and source ``s = h_old theta_old / tau`` [m/s] at the free
+    nodes (``1 / D != 0``); grooves, holes and the end rows keep none."""
+    m, n = coef.shape[1], coef.shape[2]
+    for i in range(m):
+        for j in range(n):
+            if coef[2, i, j] != 0.0:
+                d = h_old[i, j] * inv_tau
+                coef[7, i, j] = d
+                coef[6, i, j] = d * theta_old[i, j]
+
+
+@njit(cache=True)
+def _solve(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, work, theta_old,
+           h_old, inv_tau):
+    """The JFO solve of :func:`jfo_film_force` (``inv_tau = 0``) and
+    :func:`jfo_film_force_transient` (``inv_tau > 0``)."""
     m, n = p.shape
     nc = N_COEF * m * n
     npre = N_PRE * m * n
@@ -393,6 +472,8 @@ def jfo_film_force(p, theta, fixed, pfix, dh, mu, mfac, geo, state, opts, trig, 
         if n % 2 == 0:
             fold = jh - 1
     hmin = jfo_assemble(geo, state, dh, mfac, trig, fixed, coef, fold)
+    if inv_tau > 0.0:
+        jfo_add_transient(coef, theta_old, h_old, inv_tau)
     _predivide(coef, fold, pre)
     if not hmin > 0.0:
         nan = np.nan
@@ -461,6 +542,27 @@ def jfo_flows(p, theta, fixed, supply, dh, mfac, geo, state, trig):
     ``supply_inflow = side_flow + squeeze + imbalance`` exactly; a converged field has
     ``imbalance`` at solver tolerance.
     """
+    return _flows(p, theta, fixed, supply, dh, mfac, geo, state, trig, theta, theta, 0.0)
+
+
+@njit(cache=True)
+def jfo_transient_flows(p, theta, fixed, supply, dh, mfac, geo, state, trig, theta_old,
+                        h_old, inv_tau):
+    """Volumetric flows of a transient (p, theta) field [m^3/s] (see
+    :func:`jfo_film_force_transient` for ``theta_old``, ``h_old``, ``inv_tau``).
+
+    Returns ``(side_flow, supply_inflow, content_rate, imbalance)`` as :func:`jfo_flows`,
+    with ``content_rate = sum (theta dh/dt + h_old (theta - theta_old) / tau) dA`` over the
+    free nodes, the rate of change of the film content in the discrete time term:
+    ``supply_inflow = side_flow + content_rate + imbalance`` exactly.
+    """
+    return _flows(p, theta, fixed, supply, dh, mfac, geo, state, trig, theta_old, h_old,
+                  inv_tau)
+
+
+@njit(cache=True)
+def _flows(p, theta, fixed, supply, dh, mfac, geo, state, trig, theta_old, h_old, inv_tau):
+    """Flows of :func:`jfo_flows` (``inv_tau = 0``) and :func:`jfo_transient_flows`."""
     m, n = p.shape
     radius, length = geo[1], geo[2]
     dphi = 2.0 * math.pi / m
@@ -468,6 +570,8 @@ def jfo_flows(p, theta, fixed, supply, dh, mfac, geo, state, trig):
     area = radius * dphi * dz
     coef = np.empty((N_COEF, m, n))
     jfo_assemble(geo, state, dh, mfac, trig, fixed, coef)
+    if inv_tau > 0.0:
+        jfo_add_transient(coef, theta_old, h_old, inv_tau)
     ge = coef[0]
     gn = coef[1]
     a = coef[3]
@@ -493,7 +597,7 @@ def jfo_flows(p, theta, fixed, supply, dh, mfac, geo, state, trig):
                 # the supply's own squeeze volume is the supply's, not the film's
                 inflow += -lp + (a[i, j] - sq[i, j]) * theta[i, j] - b[i, j] * theta[up, j]
             elif not fixed[i, j]:
-                sqz += theta[i, j] * sq[i, j]
+                sqz += theta[i, j] * sq[i, j] + coef[7, i, j] * theta[i, j] - coef[6, i, j]
     r, _ = jfo_residual(p, theta, coef, fixed, state[8])
     imb = 0.0
     for i in range(m):

@@ -11,7 +11,10 @@ closed-form short-bearing theory (``model='short'``) behind one interface:
 
 Cavitation: ``cavitation='reynolds'`` (Swift-Stieber, default), ``'none'`` (full Sommerfeld) or
 ``'jfo'`` (mass-conserving Jakobsson-Floberg-Olsson; the film fraction is on the solution and
-the operating point; ``docs/design/jfo.md``).
+the operating point; ``docs/design/jfo.md``). ``film_memory=True`` (with ``'jfo'``) gives the
+bearing the film-state protocol of :func:`uqrotor.solvers.transient.simulate_transient`
+(``film_start``, ``film_stage_force``, ``film_accept``): in a transient the film content of
+the cavitated zone is carried from step to step instead of adjusting instantly.
 
 Thermal models (``thermal='isothermal' | 'effective' | 'thd'``, with a ``lubricant`` and a
 ``supply_temperature``) and a prescribed journal tilt (``equilibrium(..., tilt=(tx, ty))``)
@@ -298,6 +301,13 @@ class JournalBearing:
         sets the isothermal viscosity.
     supply_temperature : float, optional
         Oil supply temperature [K] (default 313.15 K = 40 C when a lubricant is given).
+    film_memory : bool
+        ``cavitation='jfo'``, ``model='finite'`` only: in :func:`simulate_transient` the film
+        content is a state carried between time steps (transient JFO, backward Euler in the
+        content; :meth:`film_start`, :meth:`film_stage_force`, :meth:`film_accept`) instead
+        of the quasi-steady squeeze approximation. :meth:`force`, the equilibrium and the
+        coefficients are unchanged (quasi-steady). Default False. Docs: jfo.md, "Transient
+        film".
 
     With a thermal model, :meth:`equilibrium` iterates Reynolds and the energy balance to a
     fixed point; the coefficients are those at the converged viscosity field, frozen (the
@@ -324,7 +334,7 @@ class JournalBearing:
                  force_tolerance: float | None = None,
                  thermal: str | ThermalModel | None = None,
                  lubricant: Lubricant | str | None = None,
-                 supply_temperature: float | None = None):
+                 supply_temperature: float | None = None, film_memory: bool = False):
         if not isinstance(geometry, BearingGeometry):
             raise InvalidInputError(
                 f"geometry must be a BearingGeometry, got {type(geometry).__name__}")
@@ -390,6 +400,14 @@ class JournalBearing:
                                  force_tolerance=force_tolerance)
         self._refined = None
         self.thermal = None
+        if film_memory not in (True, False):
+            raise InvalidInputError(f"film_memory must be True or False, got {film_memory!r}")
+        if film_memory and (cavitation != "jfo" or self.model != "finite"):
+            raise InvalidInputError(
+                f"film_memory=True needs cavitation 'jfo' and model 'finite', got cavitation "
+                f"{cavitation!r} and model {self.model!r}")
+        self.film_memory = bool(film_memory)
+        self._film = None
         if lubricant is not None and self.model == "finite":
             self.thermal = ThermalSolver(self.problem, lubricant, self.thermal_model,
                                          self.supply_temperature)
@@ -483,6 +501,98 @@ class JournalBearing:
             return float(sol.force[0]), float(sol.force[1])
         prob._warm = p
         return fx, fy
+
+    # -- film-state protocol of the transient (film_memory=True) ------------------------
+    def film_start(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> tuple[float, float]:
+        """Start a transient: the film content becomes that of the quasi-steady solution at
+        this state (a steady film at a static equilibrium); returns its force (Fx, Fy) [N].
+
+        Arguments as :meth:`force` [m, m/s, rad/s]. The content of the last accepted step is
+        then ``(theta, h)`` of this solution.
+        """
+        self._check_film_memory()
+        prob = self.problem
+        sol = prob.solve(x, y, vx, vy, speed, warm_start=prob._warm is not None)
+        self._film = {
+            "state": (float(x), float(y), float(vx), float(vy), float(speed)),
+            "theta": sol.film_fraction.copy(), "h": prob.film_thickness(x, y),
+            "p": sol.pressure.copy(), "force": (float(sol.force[0]), float(sol.force[1])),
+            "work_p": sol.pressure.copy(), "work_theta": sol.film_fraction.copy(),
+            "solves": 1, "sweeps": int(sol.iterations), "max_residual": float(sol.residual)}
+        return self._film["force"]
+
+    def film_stage_force(self, x, y, vx, vy, speed, tau) -> tuple[float, float]:
+        """Film force (Fx, Fy) [N] at a stage state, the content advanced by backward Euler
+        over ``tau`` [s] (time since the last accepted step) from the accepted content.
+
+        ``tau = 0`` at the accepted state returns the accepted force (the first RK4 stage
+        of a step, no solve). Does not change the accepted content. Raises ContactError,
+        ConvergenceError as :meth:`force`.
+        """
+        film = self._film_state()
+        if tau <= 0.0:
+            if (float(x), float(y), float(vx), float(vy), float(speed)) == film["state"]:
+                return film["force"]
+            raise InvalidInputError(
+                f"tau must be > 0 s away from the accepted film state, got {tau}")
+        fx, fy, _ = self._film_solve(film, x, y, vx, vy, speed, tau)
+        return fx, fy
+
+    def film_accept(self, x, y, vx, vy, speed, tau) -> tuple[float, float]:
+        """Accept a time step of ``tau`` [s] ending at this state: solve the backward-Euler
+        film from the accepted content and make it the new accepted content (theta, h);
+        returns its force (Fx, Fy) [N]."""
+        film = self._film_state()
+        if not tau > 0.0:
+            raise InvalidInputError(f"tau must be > 0 s, got {tau}")
+        fx, fy, theta = self._film_solve(film, x, y, vx, vy, speed, tau)
+        film["state"] = (float(x), float(y), float(vx), float(vy), float(speed))
+        film["theta"] = theta.copy()
+        film["h"] = self.problem.film_thickness(x, y)
+        film["p"] = film["work_p"].copy()
+        film["force"] = (fx, fy)
+        return fx, fy
+
+    @property
+    def film_state(self) -> dict | None:
+        """The accepted transient film: ``state`` (x, y, vx, vy, speed), ``theta`` [-],
+        ``h`` [m], ``force`` [N], and the counters ``solves``, ``sweeps``,
+        ``max_residual``; None before :meth:`film_start`."""
+        return self._film
+
+    def _check_film_memory(self) -> None:
+        if not self.film_memory:
+            raise InvalidInputError(
+                "film_memory must be True for the film-state protocol, got False")
+
+    def _film_state(self) -> dict:
+        self._check_film_memory()
+        if self._film is None:
+            raise InvalidInputError("film_start must be called before the film steps, got no "
+                                    "film state")
+        return self._film
+
+    def _film_solve(self, film, x, y, vx, vy, speed, tau):
+        """Transient JFO solve, warm-started from the last film solve (fast tolerance)."""
+        self._check_position(x, y)
+        prob = self.problem
+        state = np.array([x, y, 0.0, 0.0, vx, vy, 0.0, 0.0, speed], dtype=float)
+        p, theta = film["work_p"], film["work_theta"]
+        out = prob._kernel_transient(p, theta, state, film["theta"], film["h"], 1.0 / tau,
+                                     fast=True)
+        fx, fy, _, _, it, res, status, hmin = out
+        film["solves"] += 1
+        film["sweeps"] += int(it)
+        if status != 0:
+            # retry from the accepted field; the validated path raises what went wrong
+            sol = prob.solve_transient(x, y, vx, vy, speed, film_fraction_old=film["theta"],
+                                       film_thickness_old=film["h"], tau=tau,
+                                       pressure=film["p"], film_fraction=film["theta"])
+            p[...] = sol.pressure
+            theta[...] = sol.film_fraction
+            fx, fy, res = float(sol.force[0]), float(sol.force[1]), sol.residual
+        film["max_residual"] = max(film["max_residual"], float(res))
+        return float(fx), float(fy), theta
 
     def coefficients_at(self, x, y, speed, *, vx=0.0, vy=0.0):
         """Stiffness ``K = -dF/dq`` [N/m] and damping ``C = -dF/dq'`` [N s/m] at a state.

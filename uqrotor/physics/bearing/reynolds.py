@@ -398,6 +398,145 @@ class ReynoldsProblem:
         return kr.film_force(p, b.fixed, b.pressure, self.extra_thickness, self.viscosity,
                              self._mfac, self.geo, state, opts, self.trig, self._work)
 
+    # -- transient mass-conserving film (film-content memory), cavitation 'jfo' ------------
+    def _check_transient(self, film_fraction_old, film_thickness_old, tau):
+        """Validated ``(theta_old, h_old, 1 / tau)`` of a transient JFO solve."""
+        if not self._jfo:
+            raise InvalidInputError(
+                f"cavitation must be 'jfo' for a transient (film-content) solve, got "
+                f"{self.cavitation!r}")
+        shape = self.grid.shape
+        th = np.ascontiguousarray(film_fraction_old, dtype=float)
+        if th.shape != shape or not np.all(np.isfinite(th)) or np.any(th < 0.0) or np.any(
+                th > 1.0):
+            raise InvalidInputError(
+                f"film_fraction_old must be a finite array of shape {shape} with values in "
+                f"[0, 1], got shape {th.shape}")
+        h = np.ascontiguousarray(film_thickness_old, dtype=float)
+        if h.shape != shape or not np.all(np.isfinite(h)) or not np.all(h > 0.0):
+            raise InvalidInputError(
+                f"film_thickness_old must be a finite array of shape {shape} with values > 0 "
+                f"m, got shape {h.shape}")
+        tau = float(tau)
+        if not tau > 0.0:
+            raise InvalidInputError(f"tau must be > 0 s (or inf: quasi-steady), got {tau}")
+        return th, h, (0.0 if math.isinf(tau) else 1.0 / tau)
+
+    def solve_transient(self, x, y, vx=0.0, vy=0.0, speed=0.0, *, film_fraction_old,
+                        film_thickness_old, tau, pressure=None, film_fraction=None,
+                        raise_on_failure=True) -> ReynoldsSolution:
+        """Transient mass-conserving solve: the film content remembers the last time step.
+
+        ``cavitation='jfo'`` only. The time term of the JFO equation is
+        ``theta dh/dt + h_old (theta - theta_old) / tau`` (backward Euler over ``tau`` from the
+        accepted film ``theta_old``, ``h_old``; with the secant velocity ``(q - q_old) / tau``
+        it is exactly ``(theta h - theta_old h_old) / tau``), see
+        :func:`uqrotor.kernels.jfo.jfo_film_force_transient` and docs/design/jfo.md.
+
+        Parameters
+        ----------
+        x, y, vx, vy, speed
+            Journal state (aligned journal), as :meth:`solve` [m, m/s, rad/s].
+        film_fraction_old : ndarray (n_theta, n_axial)
+            Film fraction of the last accepted step [-].
+        film_thickness_old : ndarray (n_theta, n_axial)
+            Film thickness of the last accepted step [m] (:meth:`film_thickness`).
+        tau : float
+            Time since the accepted step [s], > 0; ``inf`` gives the quasi-steady solve.
+        pressure, film_fraction : ndarray, optional
+            Warm start [Pa], [-]; default the last solution of this problem.
+        raise_on_failure : bool
+            Raise ConvergenceError if the iteration does not converge (else flag it).
+
+        Returns
+        -------
+        ReynoldsSolution
+            ``residual`` is the relative mass residual with the time term.
+        """
+        th_old, h_old, inv_tau = self._check_transient(film_fraction_old, film_thickness_old,
+                                                       tau)
+        state = self.state_vector(x, y, vx, vy, speed)
+        cold = False
+        if pressure is not None:
+            p = np.array(pressure, dtype=float, order="C")
+            if p.shape != self.grid.shape or not np.all(np.isfinite(p)):
+                raise InvalidInputError(
+                    f"pressure must be a finite array of shape {self.grid.shape}, got shape "
+                    f"{p.shape}")
+        elif self._warm is not None:
+            p = self._warm.copy()
+        else:
+            p = self.initial_pressure()
+            cold = True
+        theta = self._start_fraction(film_fraction, pressure is not None, cold)
+        out = self._kernel_transient(p, theta, state, th_old, h_old, inv_tau, cold=cold)
+        fx, fy, mx, my, it, res, status, hmin = out
+        if status == kr.STATUS_CONTACT:
+            raise ContactError(
+                f"film thickness <= 0 somewhere (minimum {hmin:.3g} m) for journal state "
+                f"x = {x:g} m, y = {y:g} m: the journal touches the bush")
+        converged = status == kr.STATUS_CONVERGED
+        if not converged and raise_on_failure:
+            raise ConvergenceError(
+                f"transient JFO Gauss-Seidel did not converge in {it} sweeps (relative mass "
+                f"residual {res:.3g}, tolerance {self.tolerance:g}) at x = {x:g} m, y = {y:g} "
+                f"m, speed = {speed:g} rad/s, tau = {tau:g} s; refine the grid or raise "
+                "max_iterations", iterations=int(it), residual=float(res))
+        if converged:
+            self._warm = p
+            self._warm_theta = theta
+        return ReynoldsSolution(
+            pressure=p, force=np.array([fx, fy]), moment=np.array([mx, my]),
+            iterations=int(it), residual=float(res), converged=converged,
+            min_film_thickness=float(hmin), max_pressure=float(p.max()),
+            film_fraction=theta.copy())
+
+    def _kernel_transient(self, p, theta, state, theta_old, h_old, inv_tau, *, cold=False,
+                          fast=False):
+        """One transient JFO kernel call (no validation; ``p``, ``theta`` in place)."""
+        opts = self._opts_fast if fast else self._opts
+        opts[4] = 1.0 if cold else 0.0
+        opts[5] = 1.0 if (self.fields_symmetric and state[2] == 0.0 and state[3] == 0.0
+                          and state[6] == 0.0 and state[7] == 0.0) else 0.0
+        b = self.boundary
+        return kj.jfo_film_force_transient(
+            p, theta, b.fixed, b.pressure, self.extra_thickness, self.viscosity, self._mfac,
+            self.geo, state, opts, self.trig, self._jwork, theta_old, h_old, inv_tau)
+
+    def transient_flows(self, solution: ReynoldsSolution, x, y, vx=0.0, vy=0.0, speed=0.0,
+                        *, film_fraction_old, film_thickness_old, tau) -> dict[str, float]:
+        """Discrete flows of a transient solution [m^3/s] (:meth:`solve_transient`).
+
+        Returns ``side_flow``, ``supply_inflow``, ``content_rate`` (the film's uptake through
+        the discrete time term, ``sum (theta dh/dt + h_old (theta - theta_old)/tau) dA``)
+        and ``imbalance``; ``supply_inflow = side_flow + content_rate + imbalance`` by
+        construction.
+        """
+        th_old, h_old, inv_tau = self._check_transient(film_fraction_old, film_thickness_old,
+                                                       tau)
+        state = self.state_vector(x, y, vx, vy, speed)
+        b = self.boundary
+        side, inflow, rate, imb = kj.jfo_transient_flows(
+            np.ascontiguousarray(solution.pressure, dtype=float),
+            np.ascontiguousarray(solution.film_fraction, dtype=float), b.fixed, b.supply,
+            self.extra_thickness, self._mfac, self.geo, state, self.trig, th_old, h_old,
+            inv_tau)
+        return {"side_flow": float(side), "supply_inflow": float(inflow),
+                "content_rate": float(rate), "imbalance": float(imb)}
+
+    def film_content(self, film_fraction, x, y) -> float:
+        """Oil volume in the film [m^3]: ``sum theta h dA`` over the free nodes (interior
+        rows, grooves and holes excluded), the quantity the transient JFO time term
+        conserves; ``film_fraction`` [-], journal centre ``(x, y)`` [m]."""
+        th = np.asarray(film_fraction, dtype=float)
+        h = self.film_thickness(x, y)
+        m, n = self.grid.shape
+        free = ~self.boundary.fixed.astype(bool)
+        free[:, 0] = False
+        free[:, -1] = False
+        area = self.geometry.radius * (2.0 * math.pi / m) * (self.geometry.length / (n - 1))
+        return float(np.sum(th[free] * h[free]) * area)
+
     def film_thickness(self, x, y, tilt=(0.0, 0.0)) -> np.ndarray:
         """Film thickness on the grid [m] for a journal centre (x, y) [m] at the mid-plane
         and axis slopes ``tilt`` = (dx/dz, dy/dz) [rad] (the kernel's formula)."""
