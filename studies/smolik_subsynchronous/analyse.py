@@ -27,6 +27,7 @@ HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 FIGURES = HERE / "figures"
 CLEARANCE = 40.5e-6
+MASS_LABEL = "10.2 kg, unbalance 1.1e-5 kg m"
 FILMS = ("transient", "quasi_steady", "reynolds")
 LABELS = {"transient": "JFO, transient (film memory)", "quasi_steady": "JFO, quasi-steady",
           "reynolds": "Reynolds (Swift-Stieber)"}
@@ -54,9 +55,11 @@ def analyse_run(summary):
             df = sq.frequency[1] - sq.frequency[0]
             near = np.abs(sq.frequency - peak.frequency) <= 2.0 * df
             quarters.append(float(sq.forward[near].max()) / CLEARANCE)
-    out = {k: summary[k] for k in ("case", "angle_deg", "frequency_hz", "film", "grid",
+    name = f"a{summary['angle_deg']:g}_f{summary['frequency_hz']:g}_{summary['film']}"
+    out = {"tag": summary["case"][len(name) + 1:]}
+    out.update({k: summary.get(k) for k in ("case", "angle_deg", "frequency_hz", "film", "grid",
                                    "steps_per_rev", "status", "wall_time_s", "n_steps",
-                                   "equilibrium_eccentricity")}
+                                   "equilibrium_eccentricity", "mass", "unbalance")})
     out.update(
         one_x_over_c=one_x / CLEARANCE,
         sub_found=bool(peak.found),
@@ -79,29 +82,55 @@ def main():
         table.append(row)
         spectra[case] = sp
     (HERE / "results.json").write_text(json.dumps(table, indent=1))
-    base = [r for r in table if r["case"].count("_") == 2]  # the main sweep (no tag)
-    for angle in sorted({r["angle_deg"] for r in base}):
-        fig, axes = plt.subplots(1, 3, figsize=(14, 5), sharey=True)
+    base = [r for r in table if r["tag"] == ""]  # the main sweep
+    # angles with all three films (250 and 290 deg are transient-only side runs)
+    for angle in sorted(a for a in {r["angle_deg"] for r in base}
+                        if {r["film"] for r in base if r["angle_deg"] == a} == set(FILMS)):
+        fig, axes = plt.subplots(1, 4, figsize=(17, 5),
+                                 gridspec_kw={"width_ratios": [1, 1, 1, 1.1]})
+        orders = np.linspace(0.0, 1.6, 321)
         for ax, film in zip(axes, FILMS):
             rows = sorted((r for r in base if r["angle_deg"] == angle and r["film"] == film),
                           key=lambda r: r["frequency_hz"])
+            image = []
             for r in rows:
                 sp = spectra[r["case"]]
-                pos = (sp.frequency > 0) & (sp.frequency < 1.6 * r["frequency_hz"])
-                order = sp.frequency[pos] / r["frequency_hz"]
-                amp = sp.forward[pos] / CLEARANCE
-                ax.plot(order, r["frequency_hz"] + 400.0 * amp, lw=0.8)
-            ax.axvline(0.9, color="0.6", ls=":", lw=0.8)
-            ax.axvline(0.5, color="0.6", ls=":", lw=0.8)
+                pos = sp.frequency > 0
+                amp = np.interp(orders, sp.frequency[pos] / r["frequency_hz"],
+                                sp.forward[pos] / CLEARANCE)
+                image.append(np.log10(np.maximum(amp, 1e-5)))
+            mesh = ax.imshow(np.array(image), aspect="auto", origin="lower", cmap="viridis",
+                             vmin=-5, vmax=0, extent=(0, 1.6, -0.5, len(rows) - 0.5),
+                             interpolation="nearest")
+            ax.set_yticks(range(len(rows)), [f"{r['frequency_hz']:g}" for r in rows])
+            for o in (0.5, 0.9):
+                ax.axvline(o, color="w", ls=":", lw=0.8)
             ax.set_title(LABELS[film], fontsize=10)
             ax.set_xlabel("frequency / running frequency [-]")
-        axes[0].set_ylabel("running frequency [Hz]  (+ 400 x forward amplitude / c)")
-        fig.suptitle(f"Journal-1 forward full spectra, bore at {angle:g} deg (uqrotor frame)")
+        axes[0].set_ylabel("running frequency [Hz]")
+        fig.colorbar(mesh, ax=axes[2], label="log10(forward amplitude / c)")
+        ax = axes[3]
+        for film, mk in zip(FILMS, ("o", "s", "^")):
+            rows = [r for r in base if r["angle_deg"] == angle and r["film"] == film
+                    and r["sub_found"] and r["sub_over_c"] > 1e-3]
+            ax.scatter([r["frequency_hz"] for r in rows],
+                       [r["sub_ratio"] for r in rows],
+                       s=[20 + 400 * r["sub_over_c"] for r in rows], marker=mk,
+                       label=LABELS[film], alpha=0.7)
+        ax.axhline(0.9, color="0.6", ls=":")
+        ax.axhline(0.5, color="0.6", ls=":")
+        ax.set_ylim(0.3, 1.0)
+        ax.set_xlabel("running frequency [Hz]")
+        ax.set_ylabel("sub-synchronous peak / running frequency")
+        ax.set_title("peaks > 1e-3 c (size ~ amplitude)", fontsize=10)
+        ax.legend(fontsize=8, loc="lower left")
+        fig.suptitle(f"Journal-1 forward full spectra (2nd half of 1.5 s records), bore at "
+                     f"{angle:g} deg (uqrotor frame), rotor {MASS_LABEL}")
         fig.tight_layout()
         fig.savefig(FIGURES / f"waterfall_bore{angle:g}.png", dpi=110)
         plt.close(fig)
         freqs = sorted({r["frequency_hz"] for r in base if r["angle_deg"] == angle})
-        for f_show in freqs:
+        for f_show in [f for f in freqs if f in (110.0, 130.0, 160.0, 190.0)]:
             fig, axes = plt.subplots(1, 3, figsize=(13, 4.5))
             for ax, film in zip(axes, FILMS):
                 case = f"a{angle:g}_f{f_show:g}_{film}"
@@ -127,7 +156,7 @@ def main():
         ratio = f"{r['sub_ratio']:.3f}" if r["sub_found"] else "-"
         qs = " / ".join(f"{v:.2e}" for v in r["sub_over_c_quarters"]) or "-"
         lines.append(
-            f"| {r['angle_deg']:g} | {r['frequency_hz']:g} | {r['case'].split('_', 2)[2]} | "
+            f"| {r['angle_deg']:g} | {r['frequency_hz']:g} | {r['film']} {r['tag']} | "
             f"{r['status']} | {r['equilibrium_eccentricity']:.3f} | {r['one_x_over_c']:.2e} | "
             f"{ratio} | {r['sub_over_c']:.2e} | {qs} | {r['orbit_pp_x_over_c']:.3f} | "
             f"{r['wall_time_s']:.1f} |")

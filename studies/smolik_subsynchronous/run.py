@@ -106,7 +106,6 @@ def main(argv=None):
     args = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
     log = RESULTS / "runs.json"
-    done = json.loads(log.read_text()) if log.exists() else {}
     for angle in args.angles:
         for freq in args.speeds:
             for film in args.films:
@@ -116,6 +115,8 @@ def main(argv=None):
                 if args.tag:
                     summary["case"] += f"_{args.tag}"
                 np.savez_compressed(RESULTS / f"{summary['case']}.npz", **arrays)
+                # read-merge-write: several run.py processes may share the log
+                done = json.loads(log.read_text()) if log.exists() else {}
                 done[summary["case"]] = summary
                 log.write_text(json.dumps(done, indent=1))
                 print(f"{summary['case']}: status {summary['status']}, "
