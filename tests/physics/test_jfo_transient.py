@@ -225,6 +225,28 @@ def test_rotor_at_equilibrium_stays_with_film_memory():
     assert np.max(np.abs(r.displacement - q0)) < 1e-4 * C
 
 
+def test_stage_at_zero_tau_and_a_speed_ramp():
+    b = JournalBearing(GEOM, MU, cavitation="jfo", grid="60x11", film_memory=True,
+                       force_tolerance=1e-8, tolerance=1e-9)
+    f0 = b.film_start(0.0, -1e-5, 0.0, 0.0, OMEGA)
+    n0 = b.film_state["solves"]
+    # the accepted state: the stored force, no solve
+    assert b.film_stage_force(0.0, -1e-5, 0.0, 0.0, OMEGA, 0.0) == f0
+    assert b.film_state["solves"] == n0
+    # another speed at the same instant: the frozen-content solve (content cannot move)
+    f1 = b.film_stage_force(0.0, -1e-5, 0.0, 0.0, 1.01 * OMEGA, 0.0)
+    assert b.film_state["solves"] == n0 + 1 and np.all(np.isfinite(f1)) and f1 != f0
+    # a ramp whose end is inside a step: the step after it holds the final speed, its
+    # first stage meets the accepted film at the ramp's extrapolated speed (the case above)
+    from uqrotor.physics.loads import SpeedProfile
+
+    model = rigid_rotor(10.2, film_bearings(True))
+    prof = SpeedProfile.from_duration(2 * math.pi * 110, 2 * math.pi * 130, 0.0101)
+    r = simulate_transient(model, prof, 0.02, 1 / 110 / 100)
+    assert r.success and r.n_steps == 220
+    assert r.speed[-1] == pytest.approx(2 * math.pi * 130)
+
+
 def test_bad_input():
     g = GEOM
     with pytest.raises(InvalidInputError, match="film_memory=True needs cavitation 'jfo'"):
@@ -235,8 +257,8 @@ def test_bad_input():
     with pytest.raises(InvalidInputError, match="film_start must be called"):
         b.film_accept(0.0, -1e-5, 0.0, 0.0, OMEGA, 1e-4)
     b.film_start(0.0, -1e-5, 0.0, 0.0, OMEGA)
-    with pytest.raises(InvalidInputError, match="tau must be > 0 s away"):
-        b.film_stage_force(0.0, -2e-5, 0.0, 0.0, OMEGA, 0.0)
+    with pytest.raises(InvalidInputError, match="tau must be > 0 s"):
+        b.film_accept(0.0, -1e-5, 0.0, 0.0, OMEGA, 0.0)
     prob = problem()
     with pytest.raises(InvalidInputError, match="tau must be > 0 s"):
         prob.solve_transient(0.0, -1e-5, 0, 0, OMEGA, film_fraction_old=np.ones((60, 11)),

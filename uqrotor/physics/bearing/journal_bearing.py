@@ -525,16 +525,25 @@ class JournalBearing:
         """Film force (Fx, Fy) [N] at a stage state, the content advanced by backward Euler
         over ``tau`` [s] (time since the last accepted step) from the accepted content.
 
-        ``tau = 0`` at the accepted state returns the accepted force (the first RK4 stage
-        of a step, no solve). Does not change the accepted content. Raises ContactError,
+        ``tau = 0`` at the accepted state (speed to 1e-9 relative) returns the accepted
+        force (the first RK4 stage of a step, no solve); ``tau = 0`` at another state
+        (a speed jump at a step boundary) solves the frozen-content limit (``tau`` = 1e-6
+        of a revolution). Does not change the accepted content. Raises ContactError,
         ConvergenceError as :meth:`force`.
         """
         film = self._film_state()
         if tau <= 0.0:
-            if (float(x), float(y), float(vx), float(vy), float(speed)) == film["state"]:
+            # the accepted state; the speed may differ by rounding (a speed profile's
+            # pieces evaluated at the step boundary from either side)
+            acc = film["state"]
+            if (float(x), float(y), float(vx), float(vy)) == acc[:4] and abs(
+                    float(speed) - acc[4]) <= 1e-9 * max(abs(acc[4]), 1.0):
                 return film["force"]
-            raise InvalidInputError(
-                f"tau must be > 0 s away from the accepted film state, got {tau}")
+            # another state at the same instant (e.g. the speed jumps where a step holds
+            # the next piece of a speed profile): the content cannot change in zero time,
+            # the frozen-content limit tau -> 0 (1e-6 of a revolution: h/tau is 2e6/m times
+            # the Couette coefficient on m columns, rounding ~1e-11 of the balance)
+            tau = 1e-6 * 2.0 * math.pi / max(abs(float(speed)), 1.0)
         fx, fy, _ = self._film_solve(film, x, y, vx, vy, speed, tau)
         return fx, fy
 
