@@ -47,17 +47,17 @@ FILMS = {"transient": ("jfo", True), "quasi_steady": ("jfo", False),
          "reynolds": ("reynolds", False)}
 
 
-def bearing_geometry(angle_deg: float) -> BearingGeometry:
+def bearing_geometry(angle_deg: float, supply_pressure: float = 25e3) -> BearingGeometry:
     return BearingGeometry(diameter=0.038, length=0.020, radial_clearance=CLEARANCE,
                            supply_holes=(SupplyHole(diameter=5e-3, angle_deg=angle_deg),),
-                           supply_pressure=25e3, cavitation_pressure=-2e3)
+                           supply_pressure=supply_pressure, cavitation_pressure=-2e3)
 
 
 def run_case(angle_deg, freq, film, *, duration, steps_per_rev, grid, save_per_rev=20,
-             mass=MASS, unbalance=UNBALANCE):
+             mass=MASS, unbalance=UNBALANCE, supply_pressure=25e3):
     """One constant-speed transient; returns (summary dict, arrays dict)."""
     cav, memory = FILMS[film]
-    g = bearing_geometry(angle_deg)
+    g = bearing_geometry(angle_deg, supply_pressure)
     bearings = tuple(JournalBearing(g, VISCOSITY, cavitation=cav, grid=grid,
                                     film_memory=memory, force_tolerance=1e-4)
                      for _ in range(2))
@@ -77,7 +77,7 @@ def run_case(angle_deg, freq, film, *, duration, steps_per_rev, grid, save_per_r
         "case": f"a{angle_deg:g}_f{freq:g}_{film}", "angle_deg": angle_deg,
         "frequency_hz": freq, "film": film, "grid": grid, "dt": dt,
         "steps_per_rev": steps_per_rev, "duration": duration, "mass": mass,
-        "unbalance": unbalance, "status": res.status,
+        "unbalance": unbalance, "supply_pressure": supply_pressure, "status": res.status,
         "message": res.message, "n_steps": res.n_steps, "wall_time_s": round(wall, 2),
         "equilibrium_x": float(eq.displacement[0]), "equilibrium_y": float(eq.displacement[1]),
         "equilibrium_eccentricity": float(math.hypot(*eq.displacement[:2]) / CLEARANCE),
@@ -102,6 +102,7 @@ def main(argv=None):
     ap.add_argument("--grid", default="60x11")
     ap.add_argument("--mass", type=float, default=MASS, help="rotor mass, kg")
     ap.add_argument("--unbalance", type=float, default=UNBALANCE, help="kg m, in all")
+    ap.add_argument("--supply-pressure", type=float, default=25e3, help="Pa gauge")
     ap.add_argument("--tag", default="", help="suffix of the case names (variants)")
     args = ap.parse_args(argv)
     RESULTS.mkdir(exist_ok=True)
@@ -111,7 +112,8 @@ def main(argv=None):
             for film in args.films:
                 summary, arrays = run_case(angle, freq, film, duration=args.duration,
                                            steps_per_rev=args.steps_per_rev, grid=args.grid,
-                                           mass=args.mass, unbalance=args.unbalance)
+                                           mass=args.mass, unbalance=args.unbalance,
+                                           supply_pressure=args.supply_pressure)
                 if args.tag:
                     summary["case"] += f"_{args.tag}"
                 np.savez_compressed(RESULTS / f"{summary['case']}.npz", **arrays)
