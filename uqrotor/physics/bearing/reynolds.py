@@ -314,18 +314,7 @@ class ReynoldsProblem:
         ReynoldsSolution
         """
         state = self.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
-        cold = False
-        if pressure is not None:
-            p = np.array(pressure, dtype=float, order="C")
-            if p.shape != self.grid.shape or not np.all(np.isfinite(p)):
-                raise InvalidInputError(
-                    f"pressure must be a finite array of shape {self.grid.shape}, got shape "
-                    f"{p.shape}")
-        elif warm_start and self._warm is not None:
-            p = self._warm.copy()
-        else:
-            p = self.initial_pressure()
-            cold = True
+        p, cold = self._start_pressure(pressure, warm_start)
         theta = None
         if self._jfo:
             theta = self._start_fraction(film_fraction, pressure is not None, cold)
@@ -356,6 +345,20 @@ class ReynoldsProblem:
             iterations=int(it), residual=float(res), converged=converged,
             min_film_thickness=float(hmin), max_pressure=float(p.max()),
             film_fraction=None if theta is None else theta.copy())
+
+    def _start_pressure(self, pressure, warm_start) -> tuple[np.ndarray, bool]:
+        """Validated start field of a solve (a fresh array) and whether it is a cold start:
+        ``pressure`` if given, else the last converged field (``warm_start``), else cold."""
+        if pressure is not None:
+            p = np.array(pressure, dtype=float, order="C")
+            if p.shape != self.grid.shape or not np.all(np.isfinite(p)):
+                raise InvalidInputError(
+                    f"pressure must be a finite array of shape {self.grid.shape}, got shape "
+                    f"{p.shape}")
+            return p, False
+        if warm_start and self._warm is not None:
+            return self._warm.copy(), False
+        return self.initial_pressure(), True
 
     def _start_fraction(self, film_fraction, pressure_given, cold) -> np.ndarray:
         """Validated warm-start film fraction of a JFO solve (a fresh array)."""
@@ -456,18 +459,7 @@ class ReynoldsProblem:
         th_old, h_old, inv_tau = self._check_transient(film_fraction_old, film_thickness_old,
                                                        tau)
         state = self.state_vector(x, y, vx, vy, speed)
-        cold = False
-        if pressure is not None:
-            p = np.array(pressure, dtype=float, order="C")
-            if p.shape != self.grid.shape or not np.all(np.isfinite(p)):
-                raise InvalidInputError(
-                    f"pressure must be a finite array of shape {self.grid.shape}, got shape "
-                    f"{p.shape}")
-        elif self._warm is not None:
-            p = self._warm.copy()
-        else:
-            p = self.initial_pressure()
-            cold = True
+        p, cold = self._start_pressure(pressure, True)
         theta = self._start_fraction(film_fraction, pressure is not None, cold)
         out = self._kernel_transient(p, theta, state, th_old, h_old, inv_tau, cold=cold)
         fx, fy, mx, my, it, res, status, hmin = out
