@@ -430,15 +430,56 @@ def _sweep(pc, cc, c, p_floor, omega_sor, jh, m):
     slot k of the other colour's runs of rows j +- 1 (same shift): contiguous inner loops.
     The projection is ``max(p, p_floor)`` (``p_floor = -inf`` without cavitation), so the loop
     has no branch. With even ``m`` the ghosts of a run are copies of its own end nodes,
-    refreshed as the run is finished; with odd ``m`` the seam joins nodes of one colour and all
-    ghosts are refreshed after the half sweep. Returns ``(sum update^2, sum p^2)``: sums, not
-    maxima, because sum reductions vectorise and max chains do not (a 2x faster sweep).
+    refreshed as the run is finished; odd ``m``: :func:`_sweep_odd`. Returns
+    ``(sum update^2, sum p^2)``: sums, not maxima, because sum reductions vectorise and max
+    chains do not (a 2x faster sweep).
+    """
+    if m % 2 == 1:
+        return _sweep_odd(pc, cc, c, p_floor, omega_sor, jh, m)
+    n = pc.shape[1]
+    o = 1 - c
+    d2 = 0.0
+    p2 = 0.0
+    nl = m // 2
+    for j in range(1, min(jh, n - 1)):
+        s = (c + j) % 2
+        x = pc[c, j]
+        y = pc[o, j]
+        yn = pc[o, j + 1]
+        ys = pc[o, j - 1]
+        ce = cc[c, 0, j]
+        cw = cc[c, 1, j]
+        cn = cc[c, 2, j]
+        cs = cc[c, 3, j]
+        b = cc[c, 4, j]
+        for k in range(1, nl + 1):
+            pg = ce[k] * y[k + s] + cw[k] * y[k - 1 + s] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
+            old = x[k]
+            new = max(old + omega_sor * (pg - old), p_floor)
+            x[k] = new
+            d2 += (new - old) * (new - old)
+            p2 += new * new
+        x[0] = x[nl]
+        x[nl + 1] = x[1]
+    return d2, p2
+
+
+@njit(cache=True, fastmath=True)
+def _sweep_odd(pc, cc, c, p_floor, omega_sor, jh, m):
+    """:func:`_sweep` for odd ``m``: the seam joins two nodes of one colour.
+
+    The run of shift 0 holds both seam nodes 0 and m-1, and the east neighbour of node m-1 is
+    node 0 of the same run, read through the other run's east ghost: node 0 is updated first
+    and its new value written to that ghost before the rest of the run, so the seam keeps
+    Gauss-Seidel order (a stale value there couples the pair like Jacobi, which the over-relaxation
+    destabilised: the paper-001 starved bearing stalled on 121x21). All ghosts are refreshed
+    after the half sweep. Kept apart from the even-m loop; code after the inner loop (an
+    end-of-run seam update) made both loops 2-4x slower, code before it does not.
     """
     n = pc.shape[1]
     o = 1 - c
     d2 = 0.0
     p2 = 0.0
-    even = m % 2 == 0
     for j in range(1, min(jh, n - 1)):
         s = (c + j) % 2
         nl = (m - s + 1) // 2
@@ -451,33 +492,26 @@ def _sweep(pc, cc, c, p_floor, omega_sor, jh, m):
         cn = cc[c, 2, j]
         cs = cc[c, 3, j]
         b = cc[c, 4, j]
-        # odd m, shift 0: the run holds both seam nodes 0 and m-1, and the east neighbour of
-        # node m-1 is node 0 of this run (read through the other run's east ghost). Refresh
-        # that ghost before the last node so the seam keeps Gauss-Seidel order (a stale value
-        # there couples the pair like Jacobi, which over-relaxation destabilises).
-        seam = not even and s == 0
-        last = nl - 1 if seam else nl
-        for k in range(1, last + 1):
+        k0 = 1
+        if s == 0:
+            # node 0 first, then its new value into the other run's east ghost (slot nl),
+            # which is where node m-1 (slot nl of this run) reads its east neighbour
+            pg = ce[1] * y[1] + cw[1] * y[0] + cn[1] * yn[1] + cs[1] * ys[1] - b[1]
+            old = x[1]
+            new = max(old + omega_sor * (pg - old), p_floor)
+            x[1] = new
+            d2 += (new - old) * (new - old)
+            p2 += new * new
+            y[nl] = new
+            k0 = 2
+        for k in range(k0, nl + 1):
             pg = ce[k] * y[k + s] + cw[k] * y[k - 1 + s] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
             old = x[k]
             new = max(old + omega_sor * (pg - old), p_floor)
             x[k] = new
             d2 += (new - old) * (new - old)
             p2 += new * new
-        if seam:
-            y[nl] = x[1]  # the other run (shift 1) has nl - 1 nodes: slot nl is its east ghost
-            k = nl
-            pg = ce[k] * y[k] + cw[k] * y[k - 1] + cn[k] * yn[k] + cs[k] * ys[k] - b[k]
-            old = x[k]
-            new = max(old + omega_sor * (pg - old), p_floor)
-            x[k] = new
-            d2 += (new - old) * (new - old)
-            p2 += new * new
-        if even:
-            x[0] = x[nl]
-            x[nl + 1] = x[1]
-    if not even:
-        _refresh_ghosts(pc, m)
+    _refresh_ghosts(pc, m)
     return d2, p2
 
 
