@@ -323,20 +323,26 @@ class ReynoldsProblem:
                 f"film_fraction must be None for cavitation {self.cavitation!r} (only 'jfo' "
                 "has a film fraction), got an array")
         out = self._kernel(p, state, cold, theta=theta)
+        what = ("JFO (mass-conserving) Gauss-Seidel" if self._jfo else "Reynolds SOR")
+        return self._solution(out, p, theta, raise_on_failure, what,
+                              f"x = {x:g} m, y = {y:g} m, tilt = {tuple(tilt)} rad",
+                              f"x = {x:g} m, y = {y:g} m, speed = {speed:g} rad/s")
+
+    def _solution(self, out, p, theta, raise_on_failure, solver, contact_state, state_text):
+        """ReynoldsSolution of a kernel result ``out``; raise on contact (always) and on
+        non-convergence (``raise_on_failure``); keep a converged field as the warm start."""
         fx, fy, mx, my, it, res, status, hmin = out
         if status == kr.STATUS_CONTACT:
             raise ContactError(
                 f"film thickness <= 0 somewhere (minimum {hmin:.3g} m) for journal state "
-                f"x = {x:g} m, y = {y:g} m, tilt = {tuple(tilt)} rad: the journal touches the bush")
+                f"{contact_state}: the journal touches the bush")
         converged = status == kr.STATUS_CONVERGED
         if not converged and raise_on_failure:
-            what = ("JFO (mass-conserving) Gauss-Seidel" if self._jfo else "Reynolds SOR")
             kind = "mass residual" if self._jfo else "residual"
             raise ConvergenceError(
-                f"{what} did not converge in {it} sweeps (relative {kind} {res:.3g}, "
-                f"tolerance {self.tolerance:g}) at x = {x:g} m, y = {y:g} m, speed = {speed:g} "
-                "rad/s; refine the grid or raise max_iterations",
-                iterations=int(it), residual=float(res))
+                f"{solver} did not converge in {it} sweeps (relative {kind} {res:.3g}, "
+                f"tolerance {self.tolerance:g}) at {state_text}; refine the grid or raise "
+                "max_iterations", iterations=int(it), residual=float(res))
         if converged:
             self._warm = p
             self._warm_theta = theta
@@ -462,26 +468,10 @@ class ReynoldsProblem:
         p, cold = self._start_pressure(pressure, True)
         theta = self._start_fraction(film_fraction, pressure is not None, cold)
         out = self._kernel_transient(p, theta, state, th_old, h_old, inv_tau, cold=cold)
-        fx, fy, mx, my, it, res, status, hmin = out
-        if status == kr.STATUS_CONTACT:
-            raise ContactError(
-                f"film thickness <= 0 somewhere (minimum {hmin:.3g} m) for journal state "
-                f"x = {x:g} m, y = {y:g} m: the journal touches the bush")
-        converged = status == kr.STATUS_CONVERGED
-        if not converged and raise_on_failure:
-            raise ConvergenceError(
-                f"transient JFO Gauss-Seidel did not converge in {it} sweeps (relative mass "
-                f"residual {res:.3g}, tolerance {self.tolerance:g}) at x = {x:g} m, y = {y:g} "
-                f"m, speed = {speed:g} rad/s, tau = {tau:g} s; refine the grid or raise "
-                "max_iterations", iterations=int(it), residual=float(res))
-        if converged:
-            self._warm = p
-            self._warm_theta = theta
-        return ReynoldsSolution(
-            pressure=p, force=np.array([fx, fy]), moment=np.array([mx, my]),
-            iterations=int(it), residual=float(res), converged=converged,
-            min_film_thickness=float(hmin), max_pressure=float(p.max()),
-            film_fraction=theta.copy())
+        return self._solution(out, p, theta, raise_on_failure, "transient JFO Gauss-Seidel",
+                              f"x = {x:g} m, y = {y:g} m",
+                              f"x = {x:g} m, y = {y:g} m, speed = {speed:g} rad/s, "
+                              f"tau = {tau:g} s")
 
     def _kernel_transient(self, p, theta, state, theta_old, h_old, inv_tau, *, cold=False,
                           fast=False):
