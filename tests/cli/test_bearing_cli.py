@@ -267,3 +267,17 @@ def test_paper001_bundled_config_is_starved_under_jfo(capsys):
     assert rows["jfo"]["eccentricity_ratio"] > 1.5 * rows["reynolds"]["eccentricity_ratio"]
     assert rows["jfo"]["attitude_angle_deg"] < rows["reynolds"]["attitude_angle_deg"] - 20.0
     assert 0.0 < rows["jfo"]["min_film_fraction"] < 1.0
+
+
+def test_film_memory_config_key(tmp_path):
+    """[bearing] film_memory = true builds the transient-film JFO bearing (the time stepper's
+    film-state path); a non-boolean value is a config error naming the key."""
+    from uqrotor.errors import ConfigError
+    from uqrotor.physics.bearing.config import bearing_from_config, read_toml
+
+    table = read_toml(EXAMPLE.with_name("smolik_poorly_lubricated.toml"))["bearing"]
+    b = bearing_from_config({**table, "grid": "60x11", "film_memory": True})
+    assert b.film_memory is True and b.problem.cavitation == "jfo"
+    assert bearing_from_config({**table, "grid": "60x11"}).film_memory is False
+    with pytest.raises(ConfigError, match=r"\[bearing.film_memory\].*True or False"):
+        bearing_from_config({**table, "film_memory": "yes"}, file="b.toml")

@@ -15,6 +15,7 @@ A ``[bearing]`` table (also used inside rotor rig files)::
     model = "finite"          # or "short"
     grid = "72x17"            # optional, default layout-aware
     cavitation = "reynolds"   # or "none", "jfo" (mass-conserving)
+    film_memory = false       # true (with "jfo"): transient film in time stepping
     tolerance = 1e-5
     thermal = "thd"           # or "isothermal" (default), "effective"
     lubricant = "ISO-VG-32"   # catalogue oil (then no viscosity key), optional
@@ -54,6 +55,7 @@ BEARING_KEYS = {
     "model": "'finite' or 'short'",
     "grid": "Reynolds grid 'N_THETAxN_AXIAL'",
     "cavitation": "'reynolds', 'none' or 'jfo' (mass-conserving)",
+    "film_memory": "true: transient JFO film (film-content memory) in time stepping",
     "tolerance": "relative SOR tolerance",
     "max_iterations": "SOR sweep limit",
     "thermal": "'isothermal', 'effective' or 'thd'",
@@ -122,7 +124,8 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         key = prefix
         geometry = BearingGeometry(supply_holes=tuple(holes), **geo_args)
         kwargs = {k: data[k] for k in ("model", "grid", "cavitation", "tolerance",
-                                       "max_iterations", "thermal") if k in data}
+                                       "max_iterations", "thermal", "film_memory")
+                  if k in data}
         key = prefix
         viscosity, lubricant = _oil(data)
         if lubricant is not None:
