@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uqrotor.analysis.orbits import location_signal
 from uqrotor.analysis.spectra import (
     _check_same_length,
     _check_signal,
@@ -336,16 +337,7 @@ def detect_onset_in_dataset(ds, location=None, *, window_duration: float | None 
     if "speed" not in ds or "time" not in ds.dims:
         raise InvalidInputError("ds must be a transient/1 dataset with time and speed, got "
                                 f"variables {list(ds.data_vars)}")
-    bearings = list(ds["bearing"].values) if "bearing" in ds.coords else []
-    nodes = list(ds["node"].values) if "node" in ds.coords else []
-    if location is None:
-        location = bearings[0] if bearings else (nodes[0] if nodes else None)
-    if location in bearings:
-        da = ds["journal_position"].sel(bearing=location)
-    elif location in nodes:
-        da = ds["displacement"].sel(node=location)
-    else:
-        raise InvalidInputError(f"location must be one of {bearings + nodes}, got {location!r}")
+    da, _ = location_signal(ds, location)
     t = ds["time"].values
     speed = ds["speed"].values
     if window_duration is None:

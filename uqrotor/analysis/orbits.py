@@ -17,8 +17,30 @@ from uqrotor.analysis.spectra import (
     _window_starts,
     sampling_rate_from_time,
 )
+from uqrotor.errors import InvalidInputError
 
-__all__ = ["OrbitSizeTrack", "compute_orbit_size", "track_orbit_size"]
+__all__ = ["OrbitSizeTrack", "compute_orbit_size", "track_orbit_size", "location_signal"]
+
+
+def location_signal(ds, location=None):
+    """``(displacement, label)`` of a journal or node of a ``transient/1`` dataset.
+
+    ``location``: a bearing name (``journal_position``, relative to its bush) or a node
+    (``displacement``); default the first bearing, else the first node. ``displacement`` is
+    a DataArray over ``(time, direction)`` [m]; ``label`` e.g. ``"journal bearing1"``.
+    """
+    if "time" not in ds.dims:
+        raise InvalidInputError("ds must be a transient/1 dataset with a time dimension, got "
+                                f"dims {tuple(ds.dims)}")
+    bearings = list(ds["bearing"].values) if "bearing" in ds.coords else []
+    nodes = list(ds["node"].values) if "node" in ds.coords else []
+    if location is None:
+        location = bearings[0] if bearings else (nodes[0] if nodes else None)
+    if location in bearings:
+        return ds["journal_position"].sel(bearing=location), f"journal {location}"
+    if location in nodes:
+        return ds["displacement"].sel(node=location), f"node {location}"
+    raise InvalidInputError(f"location must be one of {bearings + nodes}, got {location!r}")
 
 _TWO_PI = 2.0 * np.pi
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uqrotor.analysis.orbits import track_orbit_size
+from uqrotor.analysis.orbits import location_signal, track_orbit_size
 from uqrotor.analysis.spectra import (
     compute_amplitude_spectrum,
     compute_full_spectrum,
@@ -51,21 +51,7 @@ def _axes(ax, projection=None):
 
 def _signals(ds, location: str | None, time_range=None):
     """``(time, x, y, label)`` of a node (``displacement``) or bearing (``journal_position``)."""
-    if "time" not in ds.dims:
-        raise InvalidInputError("ds must be a transient/1 dataset with a time dimension, got "
-                                f"dims {tuple(ds.dims)}")
-    nodes = list(ds["node"].values) if "node" in ds.coords else []
-    bearings = list(ds["bearing"].values) if "bearing" in ds.coords else []
-    if location is None:
-        location = bearings[0] if bearings else (nodes[0] if nodes else None)
-    if location in bearings:
-        da = ds["journal_position"].sel(bearing=location)
-        label = f"journal {location}"
-    elif location in nodes:
-        da = ds["displacement"].sel(node=location)
-        label = f"node {location}"
-    else:
-        raise InvalidInputError(f"location must be one of {bearings + nodes}, got {location!r}")
+    da, label = location_signal(ds, location)
     if time_range is not None:
         t0, t1 = time_range
         da = da.sel(time=slice(t0, t1))
