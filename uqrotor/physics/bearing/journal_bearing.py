@@ -853,31 +853,17 @@ class JournalBearing:
 
     def _thermal_equilibrium(self, w_vec, omega, q, s_num, max_iterations, tilt):
         """Fixed point: Newton at the current viscosity field, temperature, relaxed update."""
-        ts = self.thermal
-        mdl = self.thermal_model
-        t_prev = cav_prev = None
-        change = math.inf
-        newton_total = 0
-        ts.start_iteration()
-        for k in range(1, mdl.max_iterations + 1):
-            q, sol, it, rnorm = self._newton(w_vec, omega, q, s_num, max_iterations, tilt)
-            newton_total += it
-            tsol = ts.temperature(sol.pressure, q[0], q[1], omega, tilt)
-            cav = ts.film_state(sol.pressure)
-            change, n_flip = ts.change(tsol.temperature, t_prev, cav, cav_prev)
-            t_prev, cav_prev = tsol.temperature, cav
-            tsol.iterations = k
-            tsol.residual = change
-            tsol.flipped_nodes = n_flip
-            if change <= mdl.tolerance:
-                ts.check_converged(tsol)
-                return q, sol, newton_total, rnorm, tsol
-            ts.update_viscosity(tsol, change)
-        raise ConvergenceError(
-            f"{mdl.name} thermal iteration did not converge in {mdl.max_iterations} iterations "
-            f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K) at "
-            f"speed {omega:g} rad/s; lower the relaxation or raise max_iterations",
-            iterations=mdl.max_iterations, residual=change)
+        state = {"q": q, "newton": 0, "rnorm": math.nan}
+
+        def solve():
+            q_new, sol, it, rnorm = self._newton(w_vec, omega, state["q"], s_num,
+                                                 max_iterations, tilt)
+            state.update(q=q_new, newton=state["newton"] + it, rnorm=rnorm)
+            return sol, q_new[0], q_new[1]
+
+        sol, tsol = self.thermal.fixed_point(solve, omega, tilt,
+                                             where=f" at speed {omega:g} rad/s")
+        return state["q"], sol, state["newton"], state["rnorm"], tsol
 
     def _tilt_coefficients(self, sol, q, omega, tilt):
         """4x4 stiffness and damping over (x, y, tilt_x, tilt_y), generalised forces

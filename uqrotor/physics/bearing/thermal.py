@@ -543,11 +543,24 @@ class ThermalSolver:
         if not self.model.active:
             sol = prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt)
             return sol, self.isothermal_solution(sol.pressure, x, y, speed, tilt)
+        return self.fixed_point(lambda: (prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt), x, y),
+                                speed, tilt)
+
+    def fixed_point(self, solve, speed, tilt=(0.0, 0.0), where: str = ""):
+        """Thermal fixed point around a Reynolds solve.
+
+        ``solve()`` returns ``(ReynoldsSolution, x, y)`` at the current viscosity field (a
+        solve at a fixed position, or a Newton equilibrium); then the temperature, the film
+        state and a relaxed viscosity update, until the temperature change is <= the model's
+        tolerance. Returns ``(ReynoldsSolution, ThermalSolution)``; raises ConvergenceError
+        after ``max_iterations`` (``where`` is added to its message).
+        """
         t_prev = cav_prev = None
+        change = math.inf
         mdl = self.model
         self.start_iteration()
         for it in range(1, mdl.max_iterations + 1):
-            sol = prob.solve(x, y, 0.0, 0.0, speed, tilt=tilt)
+            sol, x, y = solve()
             tsol = self.temperature(sol.pressure, x, y, speed, tilt)
             cav = self.film_state(sol.pressure)
             change, n_flip = self.change(tsol.temperature, t_prev, cav, cav_prev)
@@ -561,8 +574,8 @@ class ThermalSolver:
             self.update_viscosity(tsol, change)
         raise ConvergenceError(
             f"{mdl.name} thermal iteration did not converge in {mdl.max_iterations} iterations "
-            f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K); lower "
-            "the relaxation or raise max_iterations", iterations=mdl.max_iterations,
+            f"(last temperature change {change:.3g} K, tolerance {mdl.tolerance:g} K){where}; "
+            "lower the relaxation or raise max_iterations", iterations=mdl.max_iterations,
             residual=change)
 
     def isothermal_solution(self, pressure, x, y, speed, tilt=(0.0, 0.0)) -> ThermalSolution:
