@@ -40,6 +40,7 @@ from uqrotor.uq.benchmark_functions import (  # noqa: E402
     ishigami_indices,
     sobol_g,
     sobol_g_indices,
+    uniform_ratio_indices,
 )
 from uqrotor.uq.designs import create_design  # noqa: E402
 from uqrotor.uq.parameters import parse_parameter_space  # noqa: E402
@@ -54,15 +55,9 @@ def _sommerfeld_case():
     r, l, c, omega = 0.05, 0.03, 1e-4, 314.159
     k = omega / (2 * PI) * l * 2 * r * (r / c) ** 2
     a, b, p, q = 0.02, 0.04, 1500.0, 2500.0
-    e_mu, e_mu2 = (a + b) / 2, (a * a + a * b + b * b) / 3
-    e_iw, e_iw2 = math.log(q / p) / (q - p), 1 / (p * q)
-    var = e_mu2 * e_iw2 - e_mu**2 * e_iw**2
-    s_mu = (e_mu2 - e_mu**2) * e_iw**2 / var
-    s_w = e_mu**2 * (e_iw2 - e_iw**2) / var
     space = parse_parameter_space({"viscosity": {"distribution": "uniform", "low": a, "high": b},
                                    "load": {"distribution": "uniform", "low": p, "high": q}})
-    exact = {"mean": k * e_mu * e_iw, "first": np.array([s_mu, s_w]),
-             "total": np.array([1 - s_w, 1 - s_mu])}
+    exact = uniform_ratio_indices(k, a, b, p, q)
     return space, (lambda x: k * x[0] / x[1]), exact
 
 

@@ -20,7 +20,11 @@ from uqrotor.campaign import (
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.storage.netcdf import ChunkStore, open_results
 from uqrotor.storage.schema import validate_dataset
-from uqrotor.uq.benchmark_functions import ishigami_indices, sobol_g_indices
+from uqrotor.uq.benchmark_functions import (
+    ishigami_indices,
+    sobol_g_indices,
+    uniform_ratio_indices,
+)
 
 PI = math.pi
 
@@ -133,20 +137,14 @@ def test_short_bearing_closed_forms_through_the_runner(tmp_path):
     # Sommerfeld number S = k mu / W with mu ~ U(a, b), W ~ U(p, q) independent: exact
     # moments and Sobol indices; a degree <= 8 PCE of mu/W is accurate to ~1e-6.
     k = omega / (2 * PI) * l * 2 * r * (r / c) ** 2
-    a, b, p, q = 0.02, 0.04, 1500.0, 2500.0
-    e_mu, e_mu2 = (a + b) / 2, (a * a + a * b + b * b) / 3
-    e_iw, e_iw2 = math.log(q / p) / (q - p), 1 / (p * q)
-    var = e_mu2 * e_iw2 - e_mu**2 * e_iw**2
-    s_mu = (e_mu2 - e_mu**2) * e_iw**2 / var
-    s_w = e_mu**2 * (e_iw2 - e_iw**2) / var
+    ex = uniform_ratio_indices(k, 0.02, 0.04, 1500.0, 2500.0)
     sel = {"qoi": "sommerfeld_number"}
-    assert float(ds["pce_mean"].sel(sel)) == pytest.approx(k * e_mu * e_iw, rel=1e-6)
-    assert float(ds["pce_std"].sel(sel)) == pytest.approx(k * math.sqrt(var), rel=1e-4)
-    np.testing.assert_allclose(ds["sensitivity_first"].sel(sel).values, [s_mu, s_w], atol=1e-4)
-    np.testing.assert_allclose(ds["sensitivity_total"].sel(sel).values, [1 - s_w, 1 - s_mu],
-                               atol=1e-4)
+    assert float(ds["pce_mean"].sel(sel)) == pytest.approx(ex["mean"], rel=1e-6)
+    assert float(ds["pce_std"].sel(sel)) == pytest.approx(math.sqrt(ex["variance"]), rel=1e-4)
+    np.testing.assert_allclose(ds["sensitivity_first"].sel(sel).values, ex["first"], atol=1e-4)
+    np.testing.assert_allclose(ds["sensitivity_total"].sel(sel).values, ex["total"], atol=1e-4)
     # the sample mean of 64 scrambled-Sobol points is within 1 % of the exact mean
-    assert float(ds["mean"].sel(sel)) == pytest.approx(k * e_mu * e_iw, rel=0.01)
+    assert float(ds["mean"].sel(sel)) == pytest.approx(ex["mean"], rel=0.01)
     # onset speed: the running speed meets Lund's threshold there
     assert np.all(ds["stability_margin"].values > 1)
     assert ChunkStore(tmp_path / "sb.nc.chunks").completed_chunks() == [0, 16, 32, 48]

@@ -7,6 +7,8 @@ function              inputs, closed forms
                       (Ishigami & Homma 1990; Sudret 2008) in :func:`ishigami_indices`
 :func:`sobol_g`       ``x_i ~ U(0, 1)``, ``prod (|4 x_i - 2| + a_i) / (1 + a_i)``; mean 1,
                       ``V_i = 1 / (3 (1 + a_i)^2)`` (Saltelli & Sobol' 1995)
+ratio                 ``k mu / W``, ``mu ~ U(a, b)``, ``W ~ U(p, q)`` independent (a
+                      Sommerfeld number): :func:`uniform_ratio_indices`
 ====================  ======================================================================
 
 They are plain NumPy (vectorised over the last axis); :class:`IshigamiModel` and
@@ -22,8 +24,8 @@ import numpy as np
 from uqrotor.uq.config_paths import apply_overrides
 from uqrotor.uq.runner import OutputSpec
 
-__all__ = ["ishigami", "ishigami_indices", "sobol_g", "sobol_g_indices", "SOBOL_G_A",
-           "IshigamiModel", "SobolGModel"]
+__all__ = ["ishigami", "ishigami_indices", "sobol_g", "sobol_g_indices",
+           "uniform_ratio_indices", "SOBOL_G_A", "IshigamiModel", "SobolGModel"]
 
 #: coefficients of the 6-input Sobol' G function used in the studies (interactions included)
 SOBOL_G_A = (0.0, 0.5, 3.0, 9.0, 99.0, 99.0)
@@ -59,6 +61,24 @@ def sobol_g_indices(a=SOBOL_G_A) -> dict[str, np.ndarray | float]:
     v = float(np.prod(1 + vi) - 1)
     total = np.array([vi[i] * np.prod(np.delete(1 + vi, i)) for i in range(a.size)]) / v
     return {"mean": 1.0, "variance": v, "first": vi / v, "total": total}
+
+
+def uniform_ratio_indices(k: float, a: float, b: float, p: float, q: float
+                          ) -> dict[str, np.ndarray | float]:
+    """Exact mean, variance, first and total Sobol indices of ``k mu / W`` with independent
+    ``mu ~ U(a, b)`` and ``W ~ U(p, q)``, ``0 < p < q`` (inputs ordered ``mu, W``).
+
+    ``E[1/W] = ln(q/p) / (q - p)``, ``E[1/W^2] = 1 / (p q)``; the product of independent
+    factors has ``V = E[mu^2] E[W^-2] - E[mu]^2 E[W^-1]^2`` and no additive decomposition
+    beyond ``V_mu = Var(mu) E[1/W]^2``, ``V_W = E[mu]^2 Var(1/W)``.
+    """
+    e_mu, e_mu2 = (a + b) / 2, (a * a + a * b + b * b) / 3
+    e_iw, e_iw2 = np.log(q / p) / (q - p), 1 / (p * q)
+    var = e_mu2 * e_iw2 - e_mu**2 * e_iw**2
+    s_mu = (e_mu2 - e_mu**2) * e_iw**2 / var
+    s_w = e_mu**2 * (e_iw2 - e_iw**2) / var
+    return {"mean": k * e_mu * e_iw, "variance": k * k * var, "first": np.array([s_mu, s_w]),
+            "total": np.array([1 - s_w, 1 - s_mu])}
 
 
 class IshigamiModel:
