@@ -42,10 +42,7 @@ SEED = 2017
 
 def _save(ds, name: str) -> None:
     RESULTS.mkdir(exist_ok=True)
-    path = RESULTS / name
-    if path.exists():
-        path.unlink()
-    write_dataset(ds, path)
+    path = write_dataset(ds, RESULTS / name)  # atomic: replaces an older file
     print(f"  wrote {path.relative_to(ROOT)}")
 
 
