@@ -17,7 +17,7 @@ jobs; speed-ups are only meaningful when it is quiet):
    clearance U(80, 100) um and viscosity lognormal 10 %, short-bearing forces) through
    ``run_campaign`` with 1 and 2 loky workers (target <= 30 s; 2 workers >= 1.8x);
 4. the same Monte Carlo with ``linear_method = "tabulated"`` (bearing coefficients from
-   Sommerfeld-number tables, :class:`uqrotor.rotor_model.BearingTables`; exact scaling for
+   Sommerfeld-number tables, :class:`uqrotor.campaign.models.rotor.BearingTables`; exact scaling for
    this statically determinate, isothermal two-bearing rig) and the 14-point speed grid of
    ``data/campaigns/threshold_mc.toml``, with short films (target <= 30 s) and finite-length
    Reynolds films (target <= 2 min), after checking tabulated against full thresholds on
@@ -95,7 +95,7 @@ def _samples(n: int, seed: int = 11) -> tuple[np.ndarray, np.ndarray]:
 
 def bench_identity(n: int) -> None:
     import uqrotor.solvers.modal as new
-    from uqrotor.rotor_model import RotorModel
+    from uqrotor.campaign.models.rotor import RotorModel
 
     old = _old_modal()
     model = RotorModel({"bearing_model": "short"})
@@ -123,7 +123,7 @@ def bench_identity(n: int) -> None:
 
 
 def bench_profile(n: int) -> None:
-    from uqrotor.rotor_model import RotorModel
+    from uqrotor.campaign.models.rotor import RotorModel
 
     model = RotorModel({"bearing_model": "short"})
     c, mu = _samples(n, 3)
@@ -164,7 +164,7 @@ def _rotor_campaign(n: int, film: str, out: str, tabulated: bool = False) -> dic
 
 
 def bench_mc(n: int, film: str = "short", tabulated: bool = False) -> None:
-    import uqrotor.rotor_model  # noqa: F401
+    import uqrotor.campaign.models.rotor  # noqa: F401
     from uqrotor.campaign import load_campaign, run_campaign
 
     tag = "[4]" if tabulated else "[3]"
@@ -189,11 +189,11 @@ def bench_mc(n: int, film: str = "short", tabulated: bool = False) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# tabulated bearings (Sommerfeld-number tables, uqrotor.rotor_model.BearingTables)
+# tabulated bearings (Sommerfeld-number tables, uqrotor.campaign.models.rotor.BearingTables)
 # --------------------------------------------------------------------------------------------
 def bench_tabulated_accuracy(film: str, n: int) -> None:
     """Tabulated minus full threshold on ``n`` samples, and the full model's cost."""
-    from uqrotor.rotor_model import RotorModel
+    from uqrotor.campaign.models.rotor import RotorModel
 
     full = RotorModel({"bearing_model": film})
     tab = RotorModel({"bearing_model": film, "linear_method": "tabulated"})

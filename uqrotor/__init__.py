@@ -34,9 +34,9 @@ detect_instability_onset, detect_onset_in_dataset
 run_campaign, load_campaign, register_model
                               uqrotor.campaign
 compare_ensembles             uqrotor.uq.statistics
-RotorModel, BearingTables     uqrotor.rotor_model (campaign model "rotor")
-OnsetModel                    uqrotor.onset_model (campaign model "onset": run-up onsets)
-BearingModel                  uqrotor.bearing_model (campaign model "bearing")
+RotorModel, BearingTables     uqrotor.campaign.models.rotor (campaign model "rotor")
+OnsetModel                    uqrotor.campaign.models.onset (campaign model "onset": run-up onsets)
+BearingModel                  uqrotor.campaign.models.bearing (campaign model "bearing")
 open_results                  uqrotor.storage.netcdf
 ============================  ==========================================================
 """
@@ -101,10 +101,10 @@ _LAZY = {
     "load_campaign": "uqrotor.campaign",
     "register_model": "uqrotor.campaign",
     "compare_ensembles": "uqrotor.uq.statistics",
-    "RotorModel": "uqrotor.rotor_model",
-    "BearingTables": "uqrotor.rotor_model",
-    "OnsetModel": "uqrotor.onset_model",
-    "BearingModel": "uqrotor.bearing_model",
+    "RotorModel": "uqrotor.campaign.models.rotor",
+    "BearingTables": "uqrotor.campaign.models.rotor",
+    "OnsetModel": "uqrotor.campaign.models.onset",
+    "BearingModel": "uqrotor.campaign.models.bearing",
     "open_results": "uqrotor.storage.netcdf",
     "load_measurement": "uqrotor.diagnosis",
     "diagnose": "uqrotor.diagnosis",

@@ -38,7 +38,7 @@ from uqrotor.analysis.spectra import (
     sampling_rate_from_time,
 )
 from uqrotor.physics.rotor.rig import Rig, load_rig, parse_rig
-from uqrotor.rotor_model import linear_threshold, simulate_rig
+from uqrotor.solvers.rig_runs import linear_threshold, simulate_rig
 from uqrotor.storage.netcdf import write_dataset
 
 HERE = Path(__file__).resolve().parent

@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from uqrotor.campaign.models.rotor import RotorModel  # noqa: E402
 from uqrotor.cli.main import main as cli  # noqa: E402
-from uqrotor.rotor_model import RotorModel  # noqa: E402
 from uqrotor.storage.netcdf import open_results  # noqa: E402
 from uqrotor.uq.statistics import compare_ensembles  # noqa: E402
 

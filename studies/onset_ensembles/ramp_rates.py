@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from joblib import Parallel, delayed
 
-from uqrotor.onset_model import OnsetModel
+from uqrotor.campaign.models.onset import OnsetModel
 
 HERE = Path(__file__).resolve().parent
 SPAN = (6800.0 - 3500.0) * math.pi / 30.0  # rad/s

@@ -3,7 +3,7 @@
 Three campaigns of run-ups 3500 -> 6800 rpm in 6.6 s (52 rad/s^2) of the paper-004 rig with
 closed-form short bearings (the finite-length film costs ~80 s per second of run-up on one
 core, far too slow for ensembles of run-ups on 2 cores), model ``"onset"``
-(:mod:`uqrotor.onset_model`), plus the single deterministic nominal run:
+(:mod:`uqrotor.campaign.models.onset`), plus the single deterministic nominal run:
 
 * ``k1_seeds.toml``: nominal rig, k-1 load, 24 independent random-load realisations;
 * ``det_inputs.toml``: clearance U(87, 93) um and viscosity lognormal (median 0.02 Pa s,
@@ -24,9 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-import uqrotor.onset_model  # noqa: F401  (registers the "onset" campaign model)
+import uqrotor.campaign.models.onset  # noqa: F401  (registers the "onset" campaign model)
 from uqrotor.campaign import run_campaign
-from uqrotor.onset_model import OnsetModel
+from uqrotor.campaign.models.onset import OnsetModel
 
 HERE = Path(__file__).resolve().parent
 CAMPAIGNS = ("k1_seeds", "det_inputs", "k1_inputs")

@@ -32,7 +32,7 @@ from uqrotor.analysis.orbits import track_orbit_size  # noqa: E402
 from uqrotor.physics.rotor.rig import load_rig  # noqa: E402
 from uqrotor.plotting.response import plot_orbit, plot_spectrum, plot_waterfall  # noqa: E402
 from uqrotor.plotting.rotor import plot_campbell  # noqa: E402
-from uqrotor.rotor_model import onset_summary, rigid_support_frequency  # noqa: E402
+from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

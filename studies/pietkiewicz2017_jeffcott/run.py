@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from uqrotor.physics.rotor.rig import load_rig
-from uqrotor.rotor_model import linear_threshold, simulate_rig, with_bearing_model
+from uqrotor.solvers.rig_runs import linear_threshold, simulate_rig, with_bearing_model
 from uqrotor.storage.netcdf import write_dataset
 
 HERE = Path(__file__).resolve().parent
@@ -74,7 +74,7 @@ def run_runup(label: str, rig, *, k1: bool, start: float, stop: float, duration:
 def run_seed_spread(rig, n: int, duration: float) -> None:
     """Onset of the k-1 run-up over ``n`` seeds (one realisation is one draw): how much of
     the deterministic/random difference is the particular sequence."""
-    from uqrotor.rotor_model import onset_summary, rigid_support_frequency
+    from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency
 
     f_n = rigid_support_frequency(rig)
     rows = []

@@ -4,7 +4,7 @@ clearance, viscosity, unbalance and misalignment (issue 5 sec. 8).
 * ``pce_threshold.toml``: ``"rotor"`` model (linear threshold, whirl frequency, first critical
   speed, eccentricity), sparse PCE (LARS) on 128 Sobol' points, indices from the coefficients;
 * ``saltelli_threshold.toml``: the same by Saltelli sampling (768 runs), the independent check;
-* ``pce_onset.toml``: ``"onset"`` model (:mod:`uqrotor.onset_model`), k-1 run-ups
+* ``pce_onset.toml``: ``"onset"`` model (:mod:`uqrotor.campaign.models.onset`), k-1 run-ups
   3800 -> 6000 rpm, sparse PCE on 32 Sobol' points (``--no-onset`` skips it, ~3 min).
 
 Short-bearing film throughout (the finite film is ~2x slower for the
@@ -22,7 +22,7 @@ import json
 import time
 from pathlib import Path
 
-import uqrotor.onset_model  # noqa: F401  (registers the "onset" campaign model)
+import uqrotor.campaign.models.onset  # noqa: F401  (registers the "onset" campaign model)
 from uqrotor.campaign import run_campaign
 from uqrotor.cli.main import main as cli
 

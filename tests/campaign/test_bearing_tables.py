@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uqrotor.campaign.models.rotor import BearingTables, RotorModel
 from uqrotor.errors import InvalidInputError
-from uqrotor.rotor_model import BearingTables, RotorModel
 
 
 @pytest.mark.parametrize("film, tol_rpm", [("short", 0.05), ("finite", 2.0)])

@@ -338,7 +338,7 @@ def test_quadrature_and_morris_campaigns(tmp_path):
 def test_shipped_rotor_example_runs_end_to_end(tmp_path):
     import tomllib
 
-    pytest.importorskip("uqrotor.rotor_model")
+    pytest.importorskip("uqrotor.campaign.models.rotor")
     example = Path(__file__).resolve().parents[2] / "data/campaigns/rotor_sensitivity.toml"
     cfg = tomllib.loads(example.read_text())
     cfg["design"]["samples"] = 10  # 2 (d + 1) = 10 is the least the sparse PCE accepts

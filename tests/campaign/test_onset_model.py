@@ -1,5 +1,5 @@
-"""The ``"onset"`` campaign model (uqrotor.onset_model): QoIs on a synthetic orbit with known
-components, and run-ups of the paper-004 rig (short bearings) through the model."""
+"""The ``"onset"`` campaign model (uqrotor.campaign.models.onset): QoIs on a synthetic orbit with
+known components, and run-ups of the paper-004 rig (short bearings) through the model."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ import xarray as xr
 
 from uqrotor.analysis.onset import detect_onset_in_dataset
 from uqrotor.campaign import MODELS, load_campaign
+from uqrotor.campaign.models.onset import ONSET_DEFAULTS, OnsetModel, onset_qois
+from uqrotor.campaign.models.rotor import RotorModel
 from uqrotor.errors import ConfigError, InvalidInputError
-from uqrotor.onset_model import ONSET_DEFAULTS, OnsetModel, onset_qois
-from uqrotor.rotor_model import RotorModel
 
 RPM = math.pi / 30.0
 

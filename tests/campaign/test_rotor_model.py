@@ -1,5 +1,5 @@
-"""The ``"rotor"`` campaign model (uqrotor.rotor_model.RotorModel) through the real runner,
-on the paper 004 Jeffcott rig with short (Ocvirk) bearings."""
+"""The ``"rotor"`` campaign model (uqrotor.campaign.models.rotor.RotorModel) through the real
+runner, on the paper 004 Jeffcott rig with short (Ocvirk) bearings."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from uqrotor.campaign import MODELS, load_campaign, run_campaign
+from uqrotor.campaign.models.rotor import ROTOR_DEFAULTS, RotorModel
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.kernels.short_bearing import short_bearing_equilibrium
-from uqrotor.rotor_model import ROTOR_DEFAULTS, RotorModel
 
 G = 9.80665  # m/s^2, the rig parser's standard gravity
 

@@ -13,7 +13,7 @@ import xarray as xr
 
 from uqrotor.cli.main import main
 from uqrotor.physics.rotor.rig import load_rig
-from uqrotor.rotor_model import rigid_support_frequency, simulate_rig, with_bearing_model
+from uqrotor.solvers.rig_runs import rigid_support_frequency, simulate_rig, with_bearing_model
 
 ROOT = Path(__file__).resolve().parents[2]
 JEFFCOTT = ROOT / "data" / "rigs" / "pietkiewicz2017_jeffcott.toml"

@@ -113,10 +113,10 @@ def _unbalance(rig: Rig, args):
 
 
 # --------------------------------------------------------------------------------------------
-# nonlinear transient and run-up (uqrotor.rotor_model does the work)
+# nonlinear transient and run-up (uqrotor.solvers.rig_runs does the work)
 # --------------------------------------------------------------------------------------------
 def _transient_rig(rig: Rig, args) -> Rig:
-    from uqrotor.rotor_model import with_bearing_model
+    from uqrotor.solvers.rig_runs import with_bearing_model
 
     return with_bearing_model(rig, args.bearing_model)
 
@@ -137,7 +137,7 @@ def _progress(args, label: str):
 
 
 def _simulate(rig: Rig, args, w0: float, w1: float, duration: float, label: str):
-    from uqrotor.rotor_model import simulate_rig
+    from uqrotor.solvers.rig_runs import simulate_rig
 
     update, close = _progress(args, label)
     try:
@@ -167,7 +167,7 @@ def _run_summary(rig: Rig, out, args) -> dict:
 
 def _whip_frequency(rig: Rig, args, lo: float, hi: float):
     """(frequency whip locks near, Hz; linear StabilityResult over the run or None)."""
-    from uqrotor.rotor_model import linear_threshold, rigid_support_frequency
+    from uqrotor.solvers.rig_runs import linear_threshold, rigid_support_frequency
 
     f_n = (args.natural_frequency_hz if args.natural_frequency_hz is not None
            else rigid_support_frequency(rig))
@@ -177,7 +177,7 @@ def _whip_frequency(rig: Rig, args, lo: float, hi: float):
 
 
 def _onset(ds, args, f_n: float) -> dict:
-    from uqrotor.rotor_model import onset_summary
+    from uqrotor.solvers.rig_runs import onset_summary
 
     loc = args.location
     if loc is not None and loc.isdigit():

@@ -99,9 +99,9 @@ def _equilibrium(system: RotorSystem, speed: float, initial=None):
     """Kinetostatic equilibrium at ``speed``, or the system's own linearised bearings.
 
     A system object may provide ``linearized_bearings(speed) -> (stiffness list, damping
-    list)`` (e.g. :class:`uqrotor.rotor_model.BearingTables`: coefficients interpolated from
-    Sommerfeld-number tables); the modal analyses then use those instead of solving the
-    equilibrium with the nonlinear bearings.
+    list)`` (e.g. :class:`uqrotor.campaign.models.rotor.BearingTables`: coefficients
+    interpolated from Sommerfeld-number tables); the modal analyses then use those instead of
+    solving the equilibrium with the nonlinear bearings.
     """
     if not system.bearings:
         return None

@@ -1,7 +1,7 @@
 """Campaign model ``"onset"``: one sample -> a run-up of the rig -> nonlinear onset QoIs.
 
-The ``"rotor"`` model (:mod:`uqrotor.rotor_model`) gives the *linear* threshold; this model
-integrates a run-up (deterministic unbalance force, or the k-1 randomised force of paper 004
+The ``"rotor"`` model (:mod:`uqrotor.campaign.models.rotor`) gives the *linear* threshold; this
+model integrates a run-up (deterministic unbalance force, or the k-1 randomised force of paper 004
 drawn from the sample's own generator, so every sample is one independent random-load
 realisation and the campaign is reproducible whatever the number of workers) and returns the
 nonlinear onset and the amplitudes around it:
@@ -40,14 +40,9 @@ from typing import Any
 
 import numpy as np
 
+from uqrotor.campaign.models.rotor import ROTOR_DEFAULTS, RotorModel
 from uqrotor.errors import ConfigError
-from uqrotor.rotor_model import (
-    ROTOR_DEFAULTS,
-    RotorModel,
-    onset_summary,
-    rigid_support_frequency,
-    simulate_rig,
-)
+from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
 from uqrotor.validation import check_positive, check_range
 
 __all__ = ["OnsetModel", "ONSET_DEFAULTS", "onset_qois"]
