@@ -1,0 +1,673 @@
+"""Nuisance parameters of a run-level diagnosis, profiled out in closed form.
+
+Three nuisances are in every model of a rig's runs (``measurement/2`` datasets,
+docs/design/measurement.md) and are never a cause (docs/design/diagnosis_runs.md sec. 2):
+
+=====================  ====================================================================
+nuisance               model
+=====================  ====================================================================
+slow roll ``s``        per run and probe a constant complex 1X vector (mechanical and
+                       electrical runout, the slow-roll part of a bow), in the 1X reading
+                       at every speed. ``slow_roll="estimate"`` (default): the vector is the
+                       mean reading over the run's slow-roll speeds (``slow_roll_max_rpm``,
+                       default the lowest three), subtracted from the other speeds; the
+                       subtraction error is common to all speeds, so the transformed
+                       readings carry the covariance ``sigma^2 I + sigma^2 / n_sr 1 1^T``
+                       (not independent sigmas). ``slow_roll="fit"``: a free (flat-prior)
+                       linear nuisance fitted with everything else, all speeds kept.
+residual unbalance     per unbalance plane of the rig (its ``[[unbalances]]``) a complex
+``u``                  ``mass_radius exp(i angle)`` [kg m], with a Gaussian prior about the
+                       stated value whose radial / tangential standard deviations come from
+                       the stated magnitude / angle range (a uniform range of half-width
+                       ``a`` -> ``sigma = a / sqrt(3)``, the variance of the uniform). A
+                       run's known trial weight is *added* to it (``u + u_added[r]``).
+dc reference ``d``     per run and probe an unknown constant of the gap reading (gap
+                       voltages are relative): a flat-prior linear nuisance.
+=====================  ====================================================================
+
+Everything is linear in the nuisances: the prediction of the observation vector is
+``f(theta) + A(theta) beta`` with ``beta = (u, s, d)``, so for given cause parameters
+``theta`` the nuisances are the generalised-least-squares solution with their Gaussian
+priors (variable projection, Golub & Pereyra 1973): :func:`profile_nuisances`. The profiled
+chi2 of a linear Gaussian model with ``q`` flat nuisances follows ``chi2(N - q)``.
+
+Observation rows (:class:`Observations`): the in-phase and quadrature part of every 1X
+reading (``X = amp exp(-i phase)``, m), every dc gap reading (m), per run the onset speed
+(rad/s) and the whirl frequency at the onset (Hz); NaN readings are simply absent.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import xarray as xr
+
+from uqrotor.errors import InvalidInputError
+from uqrotor.validation import check_choice, check_nonnegative
+
+__all__ = [
+    "KIND_1X_RE", "KIND_1X_IM", "KIND_DC", "KIND_ONSET", "KIND_WHIRL", "KIND_NAMES",
+    "SLOW_ROLL_MODES", "UnbalanceRange", "Observations", "NuisanceLayout",
+    "ProfileResult", "slow_roll_mask", "added_unbalance", "collect_observations",
+    "nuisance_layout", "design", "profile_nuisances", "whiten",
+]
+
+KIND_1X_RE, KIND_1X_IM, KIND_DC, KIND_ONSET, KIND_WHIRL = range(5)
+#: row kind -> name (reports, datasets)
+KIND_NAMES = ("1x_real", "1x_imag", "dc_gap", "onset_speed", "whirl_frequency")
+SLOW_ROLL_MODES = ("estimate", "fit")
+#: speeds taken as slow roll when a run does not say (``slow_roll_max_rpm``)
+DEFAULT_SLOW_ROLL_SPEEDS = 3
+#: whirl-frequency datum: the median sub-synchronous frequency over the speeds up to this
+#: factor above the measured onset (the linear threshold's frequency is that of the onset)
+WHIRL_WINDOW = 1.1
+
+
+@dataclass(frozen=True)
+class UnbalanceRange:
+    """Stated range of the actual residual unbalance about the rig's ``[[unbalances]]``.
+
+    Attributes
+    ----------
+    magnitude : float
+        Relative half-width of the magnitude range (0.1 = +-10 %).
+    angle : float
+        Half-width of the angle range [rad].
+
+    Each half-width ``a`` of a uniform range becomes a Gaussian prior of the same variance,
+    ``sigma = a / sqrt(3)``, radial (magnitude) and tangential (angle x magnitude).
+    """
+
+    magnitude: float = 0.5
+    angle: float = math.radians(30.0)
+
+    def __post_init__(self) -> None:
+        check_nonnegative("unbalance magnitude range", self.magnitude)
+        check_nonnegative("unbalance angle range", self.angle, "rad")
+
+
+def slow_roll_mask(run: xr.Dataset) -> np.ndarray:
+    """Boolean mask over the run's speeds: the slow-roll speeds.
+
+    ``attrs["slow_roll_max_rpm"]`` when given (speeds at or below it), otherwise the lowest
+    :data:`DEFAULT_SLOW_ROLL_SPEEDS` speeds.
+    """
+    rpm = np.asarray(run["speed"].values, dtype=float) * 60.0 / (2.0 * math.pi)
+    limit = run.attrs.get("slow_roll_max_rpm")
+    if limit is not None and not (isinstance(limit, float) and math.isnan(limit)):
+        return rpm <= float(limit) * (1.0 + 1e-9)
+    mask = np.zeros(rpm.size, dtype=bool)
+    mask[:min(DEFAULT_SLOW_ROLL_SPEEDS, rpm.size)] = True
+    return mask
+
+
+def added_unbalance(run: xr.Dataset) -> list[tuple[float, complex]]:
+    """The run's known added unbalances as ``(axial position [m], complex [kg m])``."""
+    text = run.attrs.get("added_unbalances", "[]")
+    items = json.loads(text) if isinstance(text, str) else list(text)
+    out = []
+    for i, it in enumerate(items):
+        try:
+            mr = float(it["mass_radius"])
+            ang = math.radians(float(it.get("angle_deg", 0.0)))
+            z = float(it["position"])
+        except (KeyError, TypeError, ValueError):
+            raise InvalidInputError(
+                f"run {run.attrs.get('run', '?')!r}: added_unbalances[{i}] must have "
+                f"mass_radius [kg m], angle_deg and position [m], got {it!r}") from None
+        out.append((z, mr * complex(math.cos(ang), math.sin(ang))))
+    return out
+
+
+def _noise_1x(run: xr.Dataset) -> np.ndarray:
+    n_probe = run.sizes["probe"]
+    if "noise_1x" in run.variables:
+        v = np.asarray(run["noise_1x"].values, dtype=float).reshape(-1)
+        v = np.broadcast_to(v, (n_probe,)).copy()
+    elif "noise_1x" in run.attrs:
+        v = np.full(n_probe, float(run.attrs["noise_1x"]))
+    else:
+        raise InvalidInputError(f"run {run.attrs.get('run', '?')!r}: noise_1x must be given "
+                                "(attribute or variable over probe, m 0-pk), got none")
+    if not np.all(np.isfinite(v) & (v > 0)):
+        raise InvalidInputError(f"run {run.attrs.get('run', '?')!r}: noise_1x must be > 0 m, "
+                                f"got {v.tolist()}")
+    return v
+
+
+def _scalar_noise(run: xr.Dataset, key: str, unit: str) -> float:
+    v = run.attrs.get(key)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise InvalidInputError(f"run {run.attrs.get('run', '?')!r}: {key} must be a number "
+                                f"> 0 {unit} when the reading is present, got "
+                                f"{run.attrs.get(key)!r}")
+    return v
+
+
+@dataclass
+class Observations:
+    """Every reading of every run as one vector of raw observation rows, plus the linear
+    slow-roll transform into the rows the likelihood uses.
+
+    Attributes
+    ----------
+    y, sigma : (n_raw,) ndarray
+        Reading and its 1-sigma noise (m for 1X parts and dc, rad/s onset, Hz whirl).
+    run, speed_index, probe, kind : (n_raw,) int ndarray
+        Where each row comes from (``probe``/``speed_index`` -1 for per-run scalars).
+    slow_roll : (n_raw,) bool ndarray
+        1X rows at a slow-roll speed.
+    transform : scipy.sparse.csr_matrix
+        ``(n_rows, n_raw)``: the likelihood's rows are ``transform @ raw`` (estimate mode:
+        the slow-roll mean subtracted per run, probe and part, slow-roll rows dropped).
+    rows : dict of (n_rows,) ndarray
+        ``run``, ``speed_index``, ``probe``, ``kind`` of each transformed row.
+    covariance : (n_rows, n_rows) ndarray
+        Noise covariance of the transformed rows, ``T diag(sigma^2) T^T``.
+    fitted_slow_roll : list of (run, probe)
+        Probes whose slow roll is a fitted nuisance (``slow_roll="fit"``, or a probe
+        without a reading at the slow-roll speeds).
+    onset_measured : list of float
+        Per run the measured onset [rad/s] (NaN: none in the speed range, None: no reading).
+    top_speed : list of float
+        Per run the highest speed [rad/s].
+    used_speeds : list of (n_speed,) bool ndarray
+        Per run the speeds whose 1X / dc readings are used (not above a measured onset).
+    run_names, probe_names : list
+        Per run its name and its probe names.
+    notes : list of str
+        What the assembly decided (readings above the onset dropped, probes whose slow
+        roll had to be fitted).
+    """
+
+    y: np.ndarray
+    sigma: np.ndarray
+    run: np.ndarray
+    speed_index: np.ndarray
+    probe: np.ndarray
+    kind: np.ndarray
+    slow_roll: np.ndarray
+    transform: sp.csr_matrix
+    rows: dict[str, np.ndarray]
+    covariance: np.ndarray
+    slow_roll_mode: str
+    fitted_slow_roll: list[tuple[int, int]]
+    slow_roll_masks: list[np.ndarray]
+    onset_measured: list[float | None]
+    top_speed: list[float]
+    used_speeds: list[np.ndarray]
+    run_names: list[str]
+    probe_names: list[list[str]]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def n_raw(self) -> int:
+        return int(self.y.size)
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.transform.shape[0])
+
+    @property
+    def y_rows(self) -> np.ndarray:
+        """The transformed observation vector."""
+        return self.transform @ self.y
+
+
+def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
+                         use_above_onset: bool = False) -> Observations:
+    """Observation rows of ``runs`` (measurement/2 datasets, in the model's run order).
+
+    Parameters
+    ----------
+    runs : list of xarray.Dataset
+    slow_roll : {"estimate", "fit"}
+        See the module docstring.
+    use_above_onset : bool
+        Keep 1X and dc readings at speeds above a run's measured onset (default False: the
+        rotor whirls there in a limit cycle that the linear forced response does not
+        describe).
+    """
+    check_choice("slow_roll", slow_roll, SLOW_ROLL_MODES)
+    y, sig, run_i, spd, prb, knd, sr = [], [], [], [], [], [], []
+    masks, onsets, tops, used, notes = [], [], [], [], []
+
+    def add(value, sigma, r, k, p, kind, slow=False):
+        y.append(value)
+        sig.append(sigma)
+        run_i.append(r)
+        spd.append(k)
+        prb.append(p)
+        knd.append(kind)
+        sr.append(slow)
+
+    for r, run in enumerate(runs):
+        name = run.attrs.get("run", f"run{r}")
+        speeds = np.asarray(run["speed"].values, dtype=float)
+        tops.append(float(speeds.max()))
+        mask_sr = slow_roll_mask(run)
+        masks.append(mask_sr)
+        onset = None
+        if "onset_speed" in run.variables:
+            onset = float(run["onset_speed"].values)
+        onsets.append(onset)
+        keep = np.ones(speeds.size, dtype=bool)
+        if onset is not None and math.isfinite(onset) and not use_above_onset:
+            keep = speeds <= onset * (1.0 + 1e-9)
+            if (~keep).any():
+                notes.append(f"{name}: 1X and dc readings above the measured onset "
+                             f"{onset * 30 / math.pi:.0f} rpm not used ({int((~keep).sum())} "
+                             "speeds)")
+        used.append(keep)
+        x = np.asarray(run["amp_1x"].values, dtype=float) * np.exp(
+            -1j * np.asarray(run["phase_1x"].values, dtype=float))
+        noise = _noise_1x(run)
+        for k in range(speeds.size):
+            if not keep[k]:
+                continue
+            for p in range(x.shape[1]):
+                if np.isfinite(x[k, p]):
+                    add(x[k, p].real, noise[p], r, k, p, KIND_1X_RE, bool(mask_sr[k]))
+                    add(x[k, p].imag, noise[p], r, k, p, KIND_1X_IM, bool(mask_sr[k]))
+        if "dc_gap" in run.variables:
+            dc = np.asarray(run["dc_gap"].values, dtype=float)
+            if np.isfinite(dc).any():
+                s_dc = _scalar_noise(run, "noise_dc_gap", "m")
+                for k in range(speeds.size):
+                    for p in range(dc.shape[1]):
+                        if keep[k] and np.isfinite(dc[k, p]):
+                            add(dc[k, p], s_dc, r, k, p, KIND_DC)
+        if onset is not None:
+            s_on = _scalar_noise(run, "noise_onset_speed", "rad/s")
+            # a NaN onset is a censored reading: no instability up to the top speed
+            add(onset if math.isfinite(onset) else tops[-1], s_on, r, -1, -1, KIND_ONSET)
+            if math.isfinite(onset) and "subsync_freq" in run.variables:
+                f = np.asarray(run["subsync_freq"].values, dtype=float)
+                window = (speeds >= onset * (1 - 1e-9)) & (speeds <= WHIRL_WINDOW * onset)
+                vals = f[window & np.isfinite(f)]
+                if vals.size == 0:   # the first readings after the onset
+                    after = np.flatnonzero((speeds >= onset * (1 - 1e-9)) & np.isfinite(f))
+                    vals = f[after[:3]]
+                if vals.size:
+                    add(float(np.median(vals)),
+                        _scalar_noise(run, "noise_subsync_freq", "Hz") / math.sqrt(vals.size),
+                        r, -1, -1, KIND_WHIRL)
+    obs_y = np.array(y, dtype=float)
+    obs = dict(run=np.array(run_i, int), speed_index=np.array(spd, int),
+               probe=np.array(prb, int), kind=np.array(knd, int))
+    sig_a = np.array(sig, dtype=float)
+    slow = np.array(sr, dtype=bool)
+    n_raw = obs_y.size
+    # --- the slow-roll transform -----------------------------------------------------------
+    t_rows, t_cols, t_vals, keep_rows = [], [], [], []
+    fitted = []
+    is1x = np.isin(obs["kind"], (KIND_1X_RE, KIND_1X_IM))
+    drop = np.zeros(n_raw, dtype=bool)
+    groups: dict[tuple[int, int, int], np.ndarray] = {}
+    if slow_roll == "estimate":
+        for r in range(len(runs)):
+            for p in np.unique(obs["probe"][(obs["run"] == r) & is1x]):
+                sel = (obs["run"] == r) & (obs["probe"] == p)
+                if not (sel & slow & is1x).any():
+                    fitted.append((r, int(p)))
+                    notes.append(f"{runs[r].attrs.get('run', f'run{r}')}: probe "
+                                 f"{runs[r]['probe'].values[p]} has no reading at the "
+                                 "slow-roll speeds; its slow roll is fitted")
+                    continue
+                for kind in (KIND_1X_RE, KIND_1X_IM):
+                    groups[(r, int(p), kind)] = np.flatnonzero(sel & slow
+                                                               & (obs["kind"] == kind))
+                drop |= sel & slow & is1x
+    else:
+        for r in range(len(runs)):
+            for p in np.unique(obs["probe"][(obs["run"] == r) & is1x]):
+                fitted.append((r, int(p)))
+    out = 0
+    for i in range(n_raw):
+        if drop[i]:
+            continue
+        t_rows.append(out)
+        t_cols.append(i)
+        t_vals.append(1.0)
+        key = (int(obs["run"][i]), int(obs["probe"][i]), int(obs["kind"][i]))
+        if key in groups:
+            g = groups[key]
+            t_rows.extend([out] * g.size)
+            t_cols.extend(g.tolist())
+            t_vals.extend([-1.0 / g.size] * g.size)
+        keep_rows.append(i)
+        out += 1
+    transform = sp.csr_matrix((t_vals, (t_rows, t_cols)), shape=(out, n_raw))
+    keep_rows = np.array(keep_rows, dtype=int)
+    rows = {k: v[keep_rows] for k, v in obs.items()}
+    cov = (transform @ sp.diags(sig_a ** 2) @ transform.T).toarray()
+    return Observations(obs_y, sig_a, obs["run"], obs["speed_index"], obs["probe"],
+                        obs["kind"], slow, transform, rows, cov, slow_roll, fitted, masks,
+                        onsets, tops, used,
+                        [str(run.attrs.get("run", f"run{r}")) for r, run in enumerate(runs)],
+                        [[str(v) for v in run["probe"].values] for run in runs], notes)
+
+
+@dataclass
+class NuisanceLayout:
+    """Columns of the nuisance vector ``beta`` and their Gaussian priors.
+
+    Attributes
+    ----------
+    names : list of str
+        e.g. ``u[0.7]_real``, ``u[0.7]_imag`` (residual unbalance at the plane z = 0.7 m,
+        kg m), ``s[run1,probe_a]_real`` (slow roll, m), ``d[run1,probe_a]`` (dc reference,
+        m).
+    kind : list of str
+        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``.
+    run_of, probe_of, plane_of : (m,) int ndarray
+        Run, probe and model plane of each column (-1 where it does not apply).
+    part : (m,) int ndarray
+        0 real part, 1 imaginary part (unbalance, slow roll), -1 (dc reference).
+    prior_mean : (m,) ndarray
+        The stated residual unbalance for ``u`` columns, 0 otherwise.
+    prior_sqrt_precision : (q, m) ndarray
+        Rows ``R`` with ``R (beta - prior_mean)`` standard normal; flat nuisances have none.
+    flat : (m,) bool ndarray
+        No prior (free).
+    residual_planes : list of int
+        Model planes carrying a residual-unbalance nuisance (index into ``model.planes``).
+    stated : (n_res,) complex ndarray
+        The rig's stated unbalance at those planes [kg m].
+    added : list of (n_plane,) complex ndarray
+        Per run the known added unbalance at every model plane [kg m].
+    """
+
+    names: list[str]
+    kind: list[str]
+    run_of: np.ndarray
+    probe_of: np.ndarray
+    plane_of: np.ndarray
+    part: np.ndarray
+    prior_mean: np.ndarray
+    prior_sqrt_precision: np.ndarray
+    flat: np.ndarray
+    residual_planes: list[int]
+    stated: np.ndarray
+    added: list[np.ndarray]
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+    @property
+    def n_flat(self) -> int:
+        return int(self.flat.sum())
+
+    def columns(self, kind: str) -> np.ndarray:
+        """Indices of the columns of one kind."""
+        return np.array([j for j, k in enumerate(self.kind) if k == kind], dtype=int)
+
+
+def _plane_index(planes: np.ndarray, z: float, what: str) -> int:
+    d = np.abs(np.asarray(planes, dtype=float) - z)
+    if d.size == 0 or d.min() > 1e-6:
+        raise InvalidInputError(f"{what} position must be one of the model's unbalance planes "
+                                f"{np.asarray(planes).tolist()} m, got {z} m")
+    return int(np.argmin(d))
+
+
+def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Observations,
+                    unbalance_range: UnbalanceRange | None = None) -> NuisanceLayout:
+    """The nuisance columns and priors for a rig, its model planes and its runs.
+
+    Parameters
+    ----------
+    rig_document : dict
+        The rig TOML document (its ``[[unbalances]]`` are the stated residual unbalance).
+    planes : sequence of float
+        Axial positions [m] of the model's unbalance planes (``RigEvidenceModel.planes``).
+    runs : list of xarray.Dataset
+    obs : Observations
+    unbalance_range : UnbalanceRange, optional
+        Stated range of the residual unbalance (default :class:`UnbalanceRange()`); a plane
+        whose stated unbalance is zero, or a zero range, gives a flat prior.
+    """
+    rng = unbalance_range or UnbalanceRange()
+    planes = np.asarray(planes, dtype=float)
+    stated: dict[int, complex] = {}
+    for i, t in enumerate(rig_document.get("unbalances", [])):
+        j = _plane_index(planes, float(t["position"]), f"unbalances[{i}]")
+        ang = math.radians(float(t.get("phase_deg", 0.0)))
+        stated[j] = stated.get(j, 0j) + float(t["mass_radius"]) * complex(math.cos(ang),
+                                                                          math.sin(ang))
+    added = []
+    for r, run in enumerate(runs):
+        a = np.zeros(planes.size, dtype=complex)
+        for z, val in added_unbalance(run):
+            a[_plane_index(planes, z, f"run {run.attrs.get('run', r)} added unbalance")] += val
+        added.append(a)
+    names, kinds, mean, flat, run_of, probe_of, plane_of, part = ([] for _ in range(8))
+    prec_blocks = []
+    res_planes = sorted(stated)
+
+    def add(name, kind, mu, is_flat, r=-1, p=-1, j=-1, q=-1):
+        names.append(name)
+        kinds.append(kind)
+        mean.append(mu)
+        flat.append(is_flat)
+        run_of.append(r)
+        probe_of.append(p)
+        plane_of.append(j)
+        part.append(q)
+
+    for j in res_planes:
+        u0 = stated[j]
+        mag = abs(u0)
+        sr, st = rng.magnitude * mag / math.sqrt(3), rng.angle * mag / math.sqrt(3)
+        free = mag == 0 or sr <= 0 or st <= 0
+        if not free:
+            c, s = u0.real / mag, u0.imag / mag
+            rot = np.array([[c, -s], [s, c]])   # columns: radial, tangential directions
+            # R (beta - mean) ~ N(0, I) with R = diag(1/sr, 1/st) rot^T
+            prec_blocks.append((len(names), np.diag([1 / sr, 1 / st]) @ rot.T))
+        add(f"u[{planes[j]:g}]_real", "unbalance", u0.real, free, j=j, q=0)
+        add(f"u[{planes[j]:g}]_imag", "unbalance", u0.imag, free, j=j, q=1)
+    for r, p in obs.fitted_slow_roll:
+        label = f"{obs.run_names[r]},{obs.probe_names[r][p]}"
+        add(f"s[{label}]_real", "slow_roll", 0.0, True, r, p, q=0)
+        add(f"s[{label}]_imag", "slow_roll", 0.0, True, r, p, q=1)
+    dc = obs.rows["kind"] == KIND_DC
+    for r in range(len(runs)):
+        for p in np.unique(obs.rows["probe"][dc & (obs.rows["run"] == r)]):
+            add(f"d[{obs.run_names[r]},{obs.probe_names[r][p]}]", "dc_reference", 0.0, True,
+                r, int(p))
+    m = len(names)
+    rows = []
+    for start, block in prec_blocks:
+        full = np.zeros((2, m))
+        full[:, start:start + 2] = block
+        rows.append(full)
+    prec = np.vstack(rows) if rows else np.zeros((0, m))
+    return NuisanceLayout(names, kinds, np.array(run_of, int), np.array(probe_of, int),
+                          np.array(plane_of, int), np.array(part, int),
+                          np.array(mean, float), prec, np.array(flat, bool), res_planes,
+                          np.array([stated[j] for j in res_planes], complex), added)
+
+
+def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
+    return np.where(kind == KIND_1X_RE, np.real(z), np.imag(z))
+
+
+def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
+           linear_responses: list | None = None
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Raw prediction ``f`` and nuisance design ``A`` (raw rows) of one model prediction.
+
+    The prediction of the raw observations is ``f + A beta (+ L b)``.
+
+    Parameters
+    ----------
+    obs : Observations
+    layout : NuisanceLayout
+    pred : object
+        A forward-model prediction (docs/design/diagnosis_runs.md sec. 1): per run
+        ``fixed_response``, ``unbalance_response``, ``dc``; ``onset_speed`` [rad/s],
+        ``whirl_frequency`` [Hz].
+    onset_cap : float
+        Speed [rad/s] standing for "stable over the model's range" (``onset_speed`` inf).
+    linear_responses : list, optional
+        Per linear cause amplitude a list over runs of (n_speed, n_probe) complex responses
+        per unit complex amplitude (``bow_response``): two columns of ``L`` each (real,
+        imaginary part of the amplitude).
+
+    Returns
+    -------
+    f : (n_raw,) ndarray
+        Prediction with the run's added unbalance only (no residual unbalance, zero slow
+        roll and dc reference).
+    A : (n_raw, m) ndarray
+        Derivative with respect to the nuisances.
+    L : (n_raw, 2 n_linear) ndarray
+    """
+    n = obs.n_raw
+    f = np.zeros(n)
+    a = np.zeros((n, layout.size))
+    n_lin = len(linear_responses) if linear_responses else 0
+    lin = np.zeros((n, 2 * n_lin))
+    kind = obs.kind
+    is1x = np.isin(kind, (KIND_1X_RE, KIND_1X_IM))
+    u_cols = layout.columns("unbalance")
+    for r in range(len(layout.added)):
+        rows = np.flatnonzero(is1x & (obs.run == r))
+        if rows.size:
+            k, p, kd = obs.speed_index[rows], obs.probe[rows], kind[rows]
+            h = np.asarray(pred.unbalance_response[r])[k, p, :]          # (rows, n_plane)
+            z = np.asarray(pred.fixed_response[r])[k, p] + h @ layout.added[r]
+            f[rows] = _parts(z, kd)
+            for j in u_cols:   # d reading / d Re(u) = h, / d Im(u) = i h
+                hj = h[:, layout.plane_of[j]]
+                a[rows, j] = _parts(hj if layout.part[j] == 0 else 1j * hj, kd)
+            for li in range(n_lin):
+                b = np.asarray(linear_responses[li][r])[k, p]
+                lin[rows, 2 * li] = _parts(b, kd)
+                lin[rows, 2 * li + 1] = _parts(1j * b, kd)
+        rows = np.flatnonzero((kind == KIND_DC) & (obs.run == r))
+        if rows.size:
+            f[rows] = np.asarray(pred.dc[r])[obs.speed_index[rows], obs.probe[rows]]
+    for j in layout.columns("slow_roll"):
+        part = KIND_1X_RE if layout.part[j] == 0 else KIND_1X_IM
+        a[(kind == part) & (obs.run == layout.run_of[j]) & (obs.probe == layout.probe_of[j]),
+          j] = 1.0
+    for j in layout.columns("dc_reference"):
+        a[(kind == KIND_DC) & (obs.run == layout.run_of[j])
+          & (obs.probe == layout.probe_of[j]), j] = 1.0
+    onset = float(pred.onset_speed)
+    whirl = float(pred.whirl_frequency)
+    for i in np.flatnonzero(kind == KIND_ONSET):
+        r = obs.run[i]
+        meas = obs.onset_measured[r]
+        model = onset if math.isfinite(onset) else max(onset_cap, obs.y[i])
+        if meas is not None and not math.isfinite(meas):
+            # censored: no onset up to the run's top speed (the row's reading); the model
+            # is penalised only when it predicts one below it
+            model = min(model, obs.top_speed[r])
+        f[i] = model
+    for i in np.flatnonzero(kind == KIND_WHIRL):
+        f[i] = whirl if math.isfinite(whirl) else obs.y[i]
+    return f, a, lin
+
+
+def whiten(covariance: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factor ``L`` of a covariance (``L L^T = C``); rows are whitened by
+    ``solve_triangular(L, x, lower=True)``."""
+    c = np.asarray(covariance, dtype=float)
+    jitter = 0.0
+    for _ in range(6):
+        try:
+            return scipy.linalg.cholesky(c + jitter * np.eye(c.shape[0]), lower=True)
+        except np.linalg.LinAlgError:
+            jitter = max(jitter * 100, 1e-12 * float(np.max(np.diag(c))))
+    raise InvalidInputError("the observation covariance is not positive definite")
+
+
+@dataclass
+class ProfileResult:
+    """Nuisances profiled out for one prediction.
+
+    Attributes
+    ----------
+    beta : (m_free,) ndarray
+        GLS estimate of the free nuisances (and linear cause amplitudes).
+    covariance : (m_free, m_free) ndarray
+    residual : (n + q,) ndarray
+        Whitened data residuals followed by the prior residuals; its squared norm is the
+        profiled chi2.
+    n_data : int
+        Number of data rows (the first entries of ``residual``).
+    """
+
+    beta: np.ndarray
+    covariance: np.ndarray
+    residual: np.ndarray
+    n_data: int
+
+    @property
+    def chi2(self) -> float:
+        return float(self.residual @ self.residual)
+
+    @property
+    def data_residual(self) -> np.ndarray:
+        return self.residual[:self.n_data]
+
+
+def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndarray,
+                      prior_mean: np.ndarray | None = None,
+                      prior_sqrt_precision: np.ndarray | None = None) -> ProfileResult:
+    """Generalised least squares for the linear nuisances ``beta`` with Gaussian priors.
+
+    Minimises ``|L^-1 (y - f - A beta)|^2 + |R (beta - beta0)|^2`` in closed form (the
+    augmented system solved by ``lstsq``), where ``L`` is the Cholesky factor of the noise
+    (+ tolerance band) covariance and ``R`` the prior's square-root precision (rows; flat
+    nuisances have none).
+
+    Parameters
+    ----------
+    y, f : (n,) ndarray
+        Observations and the prediction without the nuisances.
+    a : (n, m) ndarray
+        Design of the nuisances.
+    chol : (n, n) ndarray
+        Lower Cholesky factor of the covariance of ``y``.
+    prior_mean : (m,) ndarray, optional
+    prior_sqrt_precision : (q, m) ndarray, optional
+
+    Returns
+    -------
+    ProfileResult
+    """
+    n, m = a.shape
+    r0 = scipy.linalg.solve_triangular(chol, y - f, lower=True, check_finite=False)
+    if m == 0:
+        return ProfileResult(np.zeros(0), np.zeros((0, 0)), r0, n)
+    aw = scipy.linalg.solve_triangular(chol, a, lower=True, check_finite=False)
+    if prior_sqrt_precision is not None and prior_sqrt_precision.shape[0]:
+        rp = prior_sqrt_precision
+        b0 = rp @ (prior_mean if prior_mean is not None else np.zeros(m))
+        mat = np.vstack([aw, rp])
+        rhs = np.concatenate([r0, b0])
+    else:
+        mat, rhs = aw, r0
+    # column scaling: unbalance [kg m] and displacements [m] differ by decades
+    scale = np.linalg.norm(mat, axis=0)
+    scale[scale == 0] = 1.0
+    coef, *_ = np.linalg.lstsq(mat / scale, rhs, rcond=None)
+    beta = coef / scale
+    res = rhs - mat @ beta
+    cov_s = np.linalg.pinv((mat / scale).T @ (mat / scale))
+    cov = cov_s / np.outer(scale, scale)
+    return ProfileResult(beta, cov, res, n)
