@@ -1,0 +1,118 @@
+"""The cause library: names, bounds, applicability with reasons, rig-document edits."""
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from uqrotor.diagnosis.causes import (
+    CAUSES,
+    apply_parameters,
+    causes_for,
+    split_name,
+)
+from uqrotor.errors import InvalidInputError
+from uqrotor.physics.rotor.rig import parse_rig
+
+ROOT = Path(__file__).resolve().parents[2]
+LAVAL = ROOT / "data/rigs/decastro2008_laval.toml"
+JEFFCOTT = ROOT / "data/rigs/pietkiewicz2017_jeffcott.toml"
+
+
+def _doc(path):
+    return tomllib.loads(path.read_text())
+
+
+def _by_name(causes):
+    return {c.name: c for c in causes}
+
+
+def test_library_names_and_parameter_counts():
+    causes = _by_name(causes_for(_doc(JEFFCOTT), file=str(JEFFCOTT)))
+    for name in ("viscosity", "thermal", "clearance", "support", "seal", "misalignment",
+                 "bow", "probe_angle[disc_x]"):
+        assert name in causes
+    for c in causes.values():
+        assert c.kind in CAUSES
+        if c.applicable:
+            assert 1 <= len(c.parameters) <= 4, c.name
+            for p in c.parameters:
+                assert p.lower < p.upper
+                assert p.lower <= p.start <= p.upper
+        else:
+            assert c.reason and not c.parameters
+    assert causes["bow"].linear == ("bow_amplitude", "bow_angle")
+    assert [p.name for p in causes["clearance"].parameters] == [
+        "radial_clearance[bearing1]", "radial_clearance[bearing2]"]
+    # the soft-pedestal prior reaches 1e4 N/m (the measured-data issue: 1e6 did not)
+    sup = {p.name: p for p in causes["support"].parameters}
+    assert sup["pedestal_stiffness_x"].lower == 1e4 and sup["pedestal_stiffness_y"].upper == 1e10
+    assert sup["pedestal_stiffness_x"].transform == "log"
+
+
+def test_misalignment_needs_a_statically_indeterminate_rig():
+    c = _by_name(causes_for(_doc(JEFFCOTT)))["misalignment"]
+    assert not c.applicable and "statically determinate" in c.reason
+    doc = _doc(JEFFCOTT)
+    # a third (middle) bearing makes the rig indeterminate: the middle bush is the cause
+    mid = copy.deepcopy(doc["bearings"][0])
+    mid.update(name="middle", position=0.7)
+    doc["bearings"].insert(1, mid)
+    doc["disks"][0]["position"] = 0.56
+    c = _by_name(causes_for(doc))["misalignment"]
+    assert c.applicable and c.options["bearing"] == "middle"
+    assert [p.name for p in c.parameters] == ["offset_x[middle]", "offset_y[middle]"]
+
+
+def test_thermal_does_not_apply_to_short_films_and_says_why():
+    c = _by_name(causes_for(_doc(LAVAL)))["thermal"]
+    assert not c.applicable and "'short'" in c.reason and "finite" in c.reason
+    c = _by_name(causes_for(_doc(LAVAL), bearing_model="finite"))["thermal"]
+    assert c.applicable
+
+
+def test_clearance_bound_breaking_the_c_over_r_check_is_clipped_and_said_so():
+    doc = _doc(JEFFCOTT)
+    for b in doc["bearings"]:
+        b["radial_clearance"] = 0.7e-3  # c/R = 0.014: 2c breaks c/R <= 0.02
+    c = _by_name(causes_for(doc))["clearance"]
+    p = c.parameters[0]
+    assert p.upper == pytest.approx(0.02 * 0.05)
+    assert "clipped" in p.clipped and "c/R" in p.clipped
+    assert len(c.notes) == 2
+    # the clipped bound is a valid rig
+    apply_parameters(doc, {"radial_clearance[bearing1]": p.upper})
+    parse_rig(apply_parameters(doc, {"radial_clearance[bearing1]": p.upper}))
+
+
+def test_apply_parameters_writes_ordinary_rig_keys():
+    doc = _doc(JEFFCOTT)
+    before = copy.deepcopy(doc)
+    out = apply_parameters(doc, {
+        "viscosity_factor": 0.5, "viscosity_beta": 0.03,
+        "radial_clearance[bearing2]": 1e-4, "pedestal_mass": 20.0,
+        "pedestal_stiffness_x": 1e7, "pedestal_stiffness_y": 2e7,
+        "pedestal_damping_ratio": 0.1, "angle_offset[disc_y]": math.radians(3.0)})
+    assert doc == before  # not modified in place
+    b1, b2 = out["bearings"]
+    assert b1["viscosity"] == pytest.approx(0.01) and b1["thermal"] == "effective"
+    assert b1["viscosity_beta"] == 0.03 and b2["radial_clearance"] == 1e-4
+    assert b1["pedestal"] == "bearing1_housing"
+    ped = out["pedestals"][0]
+    assert ped["stiffness"] == [1e7, 2e7]
+    assert ped["damping"][0] == pytest.approx(2 * 0.1 * math.sqrt(1e7 * 20.0))
+    assert out["probes"][1]["angle_deg"] == pytest.approx(93.0)
+
+
+def test_bad_parameter_names_and_values_are_errors():
+    doc = _doc(JEFFCOTT)
+    with pytest.raises(InvalidInputError, match="radial_clearance\\[nope\\]"):
+        apply_parameters(doc, {"radial_clearance[nope]": 1e-4})
+    with pytest.raises(InvalidInputError, match="viscosity_factor must be > 0"):
+        apply_parameters(doc, {"viscosity_factor": -1.0})
+    with pytest.raises(InvalidInputError, match="new pedestal needs all"):
+        apply_parameters(doc, {"pedestal_stiffness_x": 1e6})
+    with pytest.raises(InvalidInputError, match="quantity\\[entity\\]"):
+        split_name("a[b")
