@@ -75,7 +75,7 @@ def test_known_nuisances_are_recovered_with_the_stated_covariance():
     for _ in range(400):
         prior_draw = beta_true.copy()
         prior_draw[2] = 0.5 + 0.4 * rng.standard_normal()   # the truth drawn from its prior
-        y = a @ prior_draw + chol @ rng.standard_normal(n)
+        y = a @ prior_draw + chol.chol @ rng.standard_normal(n)
         res = N.profile_nuisances(y, np.zeros(n), a, chol, beta0, r)
         z.append((res.beta - prior_draw) / np.sqrt(np.diag(res.covariance)))
         chi2.append(res.chi2)
@@ -115,8 +115,16 @@ def test_slow_roll_subtraction_carries_a_common_error():
     assert np.all(obs.covariance[np.ix_(sel, other)] == 0)
     layout = N.nuisance_layout(S.RIG_DOCUMENT, model.planes, runs, obs)
     f, a, _ = N.design(obs, layout, model.predict({}), onset_cap=1e4)
-    chol = N.whiten(obs.covariance)
-    chol_diag = np.diag(np.full(obs.n_rows, 0.5e-6))
+    chol = obs.whitener()
+    # the block whitener is Sigma^-1/2 of the dense covariance: |W x|^2 = x^T Sigma^-1 x
+    x = np.random.default_rng(2).standard_normal(obs.n_rows) * 1e-6
+    assert np.sum(chol.apply(x) ** 2) == pytest.approx(
+        x @ np.linalg.solve(obs.covariance, x), rel=1e-9)
+    sub = np.flatnonzero(obs.rows["speed_index"] % 2 == 0)      # a view's subset of rows
+    xs = x[sub]
+    assert np.sum(obs.whitener(sub).apply(xs) ** 2) == pytest.approx(
+        xs @ np.linalg.solve(obs.covariance[np.ix_(sub, sub)], xs), rel=1e-9)
+    chol_diag = N.whiten(np.diag(np.full(obs.n_rows, 0.5e-6 ** 2)))
     beta = np.array([U_TRUE.real, U_TRUE.imag])
     full, diag = [], []
     for seed in range(300):
@@ -151,7 +159,7 @@ def test_trial_weight_is_added_to_the_residual_unbalance_not_scaled():
     ref = (obs.run == 0) & (obs.kind == N.KIND_1X_RE)
     assert np.all(f[ref] == 0)                          # the reference run adds nothing
     res = N.profile_nuisances(obs.y_rows, obs.transform @ f, obs.transform @ a,
-                              N.whiten(obs.covariance), layout.prior_mean,
+                              obs.whitener(), layout.prior_mean,
                               layout.prior_sqrt_precision)
     u = complex(res.beta[ucols[0]], res.beta[ucols[1]])
     se = math.sqrt(res.covariance[ucols[0], ucols[0]])
@@ -173,7 +181,7 @@ def test_unbalance_prior_is_radial_and_tangential():
     layout = N.nuisance_layout(S.RIG_DOCUMENT, model.planes, runs, obs, rng)
     u0 = 2e-4 * np.exp(1j * math.radians(30.0))
     np.testing.assert_allclose(layout.prior_mean, [u0.real, u0.imag])
-    res = N.profile_nuisances(np.zeros(3), np.zeros(3), np.zeros((3, 2)), np.eye(3),
+    res = N.profile_nuisances(np.zeros(3), np.zeros(3), np.zeros((3, 2)), N.whiten(np.eye(3)),
                               layout.prior_mean, layout.prior_sqrt_precision)
     np.testing.assert_allclose(res.beta, [u0.real, u0.imag], rtol=1e-10)
     c, s = math.cos(math.radians(30)), math.sin(math.radians(30))

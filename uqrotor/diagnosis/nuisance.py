@@ -54,7 +54,8 @@ __all__ = [
     "KIND_1X_RE", "KIND_1X_IM", "KIND_DC", "KIND_ONSET", "KIND_WHIRL", "KIND_NAMES",
     "SLOW_ROLL_MODES", "UnbalanceRange", "Observations", "NuisanceLayout",
     "ProfileResult", "slow_roll_mask", "added_unbalance", "collect_observations",
-    "nuisance_layout", "design", "profile_nuisances", "whiten",
+    "nuisance_layout", "design", "profile_nuisances", "whiten", "BlockWhitener",
+    "DenseWhitener",
 ]
 
 KIND_1X_RE, KIND_1X_IM, KIND_DC, KIND_ONSET, KIND_WHIRL = range(5)
@@ -170,9 +171,11 @@ class Observations:
         ``(n_rows, n_raw)``: the likelihood's rows are ``transform @ raw`` (estimate mode:
         the slow-roll mean subtracted per run, probe and part, slow-roll rows dropped).
     rows : dict of (n_rows,) ndarray
-        ``run``, ``speed_index``, ``probe``, ``kind`` of each transformed row.
-    covariance : (n_rows, n_rows) ndarray
-        Noise covariance of the transformed rows, ``T diag(sigma^2) T^T``.
+        ``run``, ``speed_index``, ``probe``, ``kind`` of each transformed row, its reading's
+        noise ``sigma`` and its slow-roll ``group`` (-1 for none).
+    group_c : (n_groups,) ndarray
+        ``1 / n_sr`` of each slow-roll group (run, probe, part): the transformed rows of a
+        group have the covariance ``sigma^2 (I + group_c 1 1^T)``.
     fitted_slow_roll : list of (run, probe)
         Probes whose slow roll is a fitted nuisance (``slow_roll="fit"``, or a probe
         without a reading at the slow-roll speeds).
@@ -198,7 +201,7 @@ class Observations:
     slow_roll: np.ndarray
     transform: sp.csr_matrix
     rows: dict[str, np.ndarray]
-    covariance: np.ndarray
+    group_c: np.ndarray
     slow_roll_mode: str
     fitted_slow_roll: list[tuple[int, int]]
     slow_roll_masks: list[np.ndarray]
@@ -221,6 +224,23 @@ class Observations:
     def y_rows(self) -> np.ndarray:
         """The transformed observation vector."""
         return self.transform @ self.y
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """Dense noise covariance of the transformed rows, ``T diag(sigma^2) T^T``."""
+        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray()
+
+    @property
+    def row_variance(self) -> np.ndarray:
+        """Noise variance of each transformed row."""
+        g = self.rows["group"]
+        c = np.where(g >= 0, self.group_c[np.maximum(g, 0)], 0.0)
+        return self.rows["sigma"] ** 2 * (1.0 + c)
+
+    def whitener(self, rows=None) -> BlockWhitener:
+        """Whitening operator of the transformed rows ``rows`` (default all)."""
+        idx = np.arange(self.n_rows) if rows is None else np.asarray(rows, dtype=int)
+        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c)
 
 
 def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
@@ -332,6 +352,8 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
             for p in np.unique(obs["probe"][(obs["run"] == r) & is1x]):
                 fitted.append((r, int(p)))
     out = 0
+    group_of: dict[tuple[int, int, int], int] = {}
+    row_group = []
     for i in range(n_raw):
         if drop[i]:
             continue
@@ -344,14 +366,23 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
             t_rows.extend([out] * g.size)
             t_cols.extend(g.tolist())
             t_vals.extend([-1.0 / g.size] * g.size)
+            if np.any(sig_a[g] != sig_a[i]):   # pragma: no cover - noise is per probe
+                raise InvalidInputError("noise_1x must be the same at every speed of a probe")
+            row_group.append(group_of.setdefault(key, len(group_of)))
+        else:
+            row_group.append(-1)
         keep_rows.append(i)
         out += 1
     transform = sp.csr_matrix((t_vals, (t_rows, t_cols)), shape=(out, n_raw))
     keep_rows = np.array(keep_rows, dtype=int)
     rows = {k: v[keep_rows] for k, v in obs.items()}
-    cov = (transform @ sp.diags(sig_a ** 2) @ transform.T).toarray()
+    rows["sigma"] = sig_a[keep_rows]
+    rows["group"] = np.array(row_group, dtype=int)
+    group_c = np.zeros(len(group_of))
+    for key, g in group_of.items():
+        group_c[g] = 1.0 / groups[key].size
     return Observations(obs_y, sig_a, obs["run"], obs["speed_index"], obs["probe"],
-                        obs["kind"], slow, transform, rows, cov, slow_roll, fitted, masks,
+                        obs["kind"], slow, transform, rows, group_c, slow_roll, fitted, masks,
                         onsets, tops, used,
                         [str(run.attrs.get("run", f"run{r}")) for r, run in enumerate(runs)],
                         [[str(v) for v in run["probe"].values] for run in runs], notes)
@@ -582,17 +613,63 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
     return f, a, lin
 
 
-def whiten(covariance: np.ndarray) -> np.ndarray:
-    """Lower Cholesky factor ``L`` of a covariance (``L L^T = C``); rows are whitened by
-    ``solve_triangular(L, x, lower=True)``."""
-    c = np.asarray(covariance, dtype=float)
-    jitter = 0.0
-    for _ in range(6):
-        try:
-            return scipy.linalg.cholesky(c + jitter * np.eye(c.shape[0]), lower=True)
-        except np.linalg.LinAlgError:
-            jitter = max(jitter * 100, 1e-12 * float(np.max(np.diag(c))))
-    raise InvalidInputError("the observation covariance is not positive definite")
+class BlockWhitener:
+    """``Sigma^-1/2`` of rows whose covariance is ``sigma_i^2`` on the diagonal plus, within
+    each slow-roll group, ``sigma^2 c 1 1^T`` (the subtraction's common error).
+
+    Within a group of ``n`` rows, ``(I + c 1 1^T)^-1/2 = I - (1 - 1 / sqrt(1 + c n)) P``
+    with ``P = 1 1^T / n``: O(n), exact.
+    """
+
+    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray):
+        self.sigma = np.asarray(sigma, dtype=float)
+        g = np.asarray(group, dtype=int)
+        sel = np.flatnonzero(g >= 0)
+        self.n = self.sigma.size
+        if sel.size:
+            labels, inv = np.unique(g[sel], return_inverse=True)
+            counts = np.bincount(inv).astype(float)
+            alpha = 1.0 - 1.0 / np.sqrt(1.0 + group_c[labels] * counts)
+            # x -> x - M diag(alpha / n_g) M^T x, M the (row, group) indicator
+            m = sp.csr_matrix((np.ones(sel.size), (sel, inv)), shape=(self.n, labels.size))
+            self._m = m
+            self._w = alpha / counts
+        else:
+            self._m = None
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        """Whitened ``x`` ((n,) or (n, k))."""
+        x = np.asarray(x, dtype=float)
+        z = x / (self.sigma if x.ndim == 1 else self.sigma[:, None])
+        if self._m is not None:
+            mean = self._m.T @ z
+            z = z - self._m @ (mean * (self._w if z.ndim == 1 else self._w[:, None]))
+        return z
+
+
+class DenseWhitener:
+    """``Sigma^-1/2`` by the lower Cholesky factor of a dense covariance."""
+
+    def __init__(self, covariance: np.ndarray):
+        c = np.asarray(covariance, dtype=float)
+        jitter = 0.0
+        for _ in range(6):
+            try:
+                self.chol = scipy.linalg.cholesky(c + jitter * np.eye(c.shape[0]), lower=True)
+                break
+            except np.linalg.LinAlgError:
+                jitter = max(jitter * 100, 1e-12 * float(np.max(np.diag(c))))
+        else:
+            raise InvalidInputError("the observation covariance is not positive definite")
+        self.n = c.shape[0]
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        return scipy.linalg.solve_triangular(self.chol, x, lower=True, check_finite=False)
+
+
+def whiten(covariance: np.ndarray) -> DenseWhitener:
+    """A whitening operator for a dense covariance (:class:`DenseWhitener`)."""
+    return DenseWhitener(covariance)
 
 
 @dataclass
@@ -625,15 +702,14 @@ class ProfileResult:
         return self.residual[:self.n_data]
 
 
-def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndarray,
+def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, whitener,
                       prior_mean: np.ndarray | None = None,
                       prior_sqrt_precision: np.ndarray | None = None) -> ProfileResult:
     """Generalised least squares for the linear nuisances ``beta`` with Gaussian priors.
 
-    Minimises ``|L^-1 (y - f - A beta)|^2 + |R (beta - beta0)|^2`` in closed form (the
-    augmented system solved by ``lstsq``), where ``L`` is the Cholesky factor of the noise
-    (+ tolerance band) covariance and ``R`` the prior's square-root precision (rows; flat
-    nuisances have none).
+    Minimises ``|W (y - f - A beta)|^2 + |R (beta - beta0)|^2`` in closed form (the
+    augmented system solved by ``lstsq``), where ``W = Sigma^-1/2`` whitens the noise and
+    ``R`` is the prior's square-root precision (rows; flat nuisances have none).
 
     Parameters
     ----------
@@ -641,8 +717,9 @@ def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndar
         Observations and the prediction without the nuisances.
     a : (n, m) ndarray
         Design of the nuisances.
-    chol : (n, n) ndarray
-        Lower Cholesky factor of the covariance of ``y``.
+    whitener : BlockWhitener or DenseWhitener
+        ``Sigma^-1/2`` of the covariance of ``y`` (:meth:`Observations.whitener`,
+        :func:`whiten`).
     prior_mean : (m,) ndarray, optional
     prior_sqrt_precision : (q, m) ndarray, optional
 
@@ -651,10 +728,10 @@ def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndar
     ProfileResult
     """
     n, m = a.shape
-    r0 = scipy.linalg.solve_triangular(chol, y - f, lower=True, check_finite=False)
+    r0 = whitener.apply(y - f)
     if m == 0:
         return ProfileResult(np.zeros(0), np.zeros((0, 0)), r0, n)
-    aw = scipy.linalg.solve_triangular(chol, a, lower=True, check_finite=False)
+    aw = whitener.apply(a)
     if prior_sqrt_precision is not None and prior_sqrt_precision.shape[0]:
         rp = prior_sqrt_precision
         b0 = rp @ (prior_mean if prior_mean is not None else np.zeros(m))

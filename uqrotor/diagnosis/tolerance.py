@@ -122,8 +122,9 @@ class ToleranceBand:
         Prediction at the nominal parameters.
     mean : (n,) ndarray
         PCE mean of the prediction over the tolerances.
-    covariance : (n, n) ndarray
-        Second moment of ``prediction - nominal`` (the band added to the noise).
+    factor : (n, r) ndarray
+        ``F`` with ``F F^T`` the second moment of ``prediction - nominal`` (the band added
+        to the noise): the PCE's non-constant coefficients and the mean's offset.
     order : int
         Total degree of the PCE.
     n_evaluations, n_failed : int
@@ -138,17 +139,36 @@ class ToleranceBand:
     tolerances: tuple[Tolerance, ...]
     nominal: np.ndarray
     mean: np.ndarray
-    covariance: np.ndarray
+    factor: np.ndarray
     order: int = 0
     n_evaluations: int = 0
     n_failed: int = 0
     loo_error: float = math.nan
     sobol_first: dict[str, float] = field(default_factory=dict)
+    coefficients: np.ndarray | None = None
+    multi_indices: np.ndarray | None = None
+    germ: object = None
+
+    def surrogate(self, values: np.ndarray) -> np.ndarray:
+        """PCE surrogate of the outputs at tolerance-parameter points ``values`` ``(d, k)``
+        (physical units, the order of :attr:`tolerances`): ``(k, n)``."""
+        from uqrotor.uq.polynomial_chaos import evaluate_basis
+
+        if self.coefficients is None:
+            return np.broadcast_to(self.nominal, (np.asarray(values).shape[-1],
+                                                  self.nominal.size)).copy()
+        z = np.asarray(values, dtype=float).reshape(len(self.tolerances), -1)
+        return evaluate_basis(self.germ, self.multi_indices, z) @ self.coefficients
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """``F F^T`` (dense)."""
+        return self.factor @ self.factor.T
 
     @property
     def std(self) -> np.ndarray:
         """Root-mean-square deviation from the nominal prediction per output."""
-        return np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
+        return np.sqrt(np.sum(self.factor ** 2, axis=1))
 
     def summary(self) -> dict:
         return {"tolerances": [t.to_dict() for t in self.tolerances], "order": self.order,
@@ -158,12 +178,12 @@ class ToleranceBand:
 
 
 def _design(tolerances: Sequence[Tolerance], n: int) -> np.ndarray:
-    """``(d, n)`` deterministic space-filling points of the tolerance distributions (Sobol'
+    """``(d, n)`` deterministic space-filling points of the tolerance distributions (Halton
     sequence, first point skipped, mapped through the inverse CDFs)."""
     from scipy.stats import qmc
 
     d = len(tolerances)
-    u = qmc.Sobol(d, scramble=False).random(n + 1)[1:]
+    u = qmc.Halton(d, scramble=False).random(n + 1)[1:]
     u = np.clip(u, 1e-6, 1 - 1e-6)
     z = np.empty((d, n))
     for i, t in enumerate(tolerances):
@@ -172,8 +192,8 @@ def _design(tolerances: Sequence[Tolerance], n: int) -> np.ndarray:
 
 
 def tolerance_band(evaluate: Callable[[list[dict[str, float]]], list[np.ndarray | None]],
-                   tolerances: Sequence[Tolerance], nominal: np.ndarray, *, order: int = 2,
-                   oversampling: float = 2.0) -> ToleranceBand:
+                   tolerances: Sequence[Tolerance], nominal: np.ndarray, *,
+                   order: int | None = None, oversampling: float = 2.0) -> ToleranceBand:
     """Predictive band of a model's outputs over the stated tolerances (PCE).
 
     Parameters
@@ -185,8 +205,9 @@ def tolerance_band(evaluate: Callable[[list[dict[str, float]]], list[np.ndarray 
     tolerances : sequence of Tolerance
     nominal : (n,) ndarray
         Output at the nominal parameters.
-    order : int
-        Total degree of the PCE (2 by default; lowered to 1 when too few runs succeed).
+    order : int, optional
+        Total degree of the PCE (default 2 for up to 3 tolerances, else 1; lowered when too
+        few runs succeed).
     oversampling : float
         Design size over the basis size (least squares needs > 1; 2 is the usual choice).
 
@@ -206,7 +227,9 @@ def tolerance_band(evaluate: Callable[[list[dict[str, float]]], list[np.ndarray 
     n_out = nominal.size
     tol = tuple(tolerances)
     if not tol:
-        return ToleranceBand(tol, nominal, nominal.copy(), np.zeros((n_out, n_out)))
+        return ToleranceBand(tol, nominal, nominal.copy(), np.zeros((n_out, 0)))
+    if order is None:
+        order = 2 if len(tol) <= 3 else 1
     check_int("order", order, minimum=1)
     names = [t.name for t in tol]
     if len(set(names)) != len(names):
@@ -235,7 +258,7 @@ def tolerance_band(evaluate: Callable[[list[dict[str, float]]], list[np.ndarray 
     c0 = coef[const].sum(axis=0)
     rest = coef[~const]
     bias = c0 - nominal
-    cov = rest.T @ rest + np.outer(bias, bias)
+    factor = np.column_stack([rest.T, bias])
     # leave-one-out error of the shared-basis least squares (hat matrix)
     q, _ = np.linalg.qr(a)
     h = np.sum(q * q, axis=1)
@@ -251,4 +274,5 @@ def tolerance_band(evaluate: Callable[[list[dict[str, float]]], list[np.ndarray 
     per_term = np.sum(rest ** 2, axis=1)
     sobol = {nm: (float(np.sum(per_term[only[:, i]]) / total) if total > 0 else 0.0)
              for i, nm in enumerate(names)}
-    return ToleranceBand(tol, nominal, c0, cov, order, n, failed, loo_rel, sobol)
+    return ToleranceBand(tol, nominal, c0, factor, order, n, failed, loo_rel, sobol, coef, mi,
+                         germ)

@@ -1,0 +1,617 @@
+"""One likelihood over all the evidence of a rig's runs, and the fit of a cause to it.
+
+:class:`RunLikelihood` joins a forward model (``predict(params)``, docs/design/
+diagnosis_runs.md sec. 1), the runs (``measurement/2``) and the nuisances
+(:mod:`uqrotor.diagnosis.nuisance`) into one Gaussian likelihood over
+
+* the in-phase and quadrature part of the 1X reading of every probe at every speed of every
+  run (slow roll subtracted with its common error, or fitted),
+* every dc gap reading (an unknown reference per run and probe),
+* per run the onset speed (linear stability of the model; a run without an onset is a
+  censored reading: only a model onset below its top speed is penalised) and the whirl
+  frequency at the onset (the median sub-synchronous frequency just above it),
+
+each with its own stated noise, plus the tolerance band (:mod:`uqrotor.diagnosis.tolerance`)
+as a covariance added to the noise. Missing readings are simply absent.
+
+For given cause parameters ``theta`` every nuisance is profiled out in closed form
+(:func:`~uqrotor.diagnosis.nuisance.profile_nuisances`), so a fit searches the cause's 1-4
+parameters only (:func:`fit_cause`: bounded ``least_squares`` on the parameters mapped to
+[0, 1] - linearly, or in log for a ``log`` parameter - with multi-start, because a resonance
+or a housing mode gives local minima). A cause whose parameters enter linearly (``bow``:
+:attr:`Cause.linear`) has them profiled with the nuisances (flat prior).
+
+A :class:`View` selects rows: the fitted run's, the tested run's (the residual unbalance
+fixed at the fitted run's estimate, the tested run's own dc references and fitted slow
+rolls profiled again), or all. Standard errors come from a central-difference Jacobian of
+the profiled residuals at a step of :data:`SE_STEP` of each parameter's range: the model is
+an iterative solve with ~1e-4 relative round-off and a tiny step turns that into a wrong,
+overconfident slope (docs/design/diagnosis.md).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections import OrderedDict
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.stats
+from scipy.optimize import least_squares
+from scipy.stats import qmc
+
+from uqrotor.diagnosis.nuisance import (
+    KIND_1X_IM,
+    KIND_1X_RE,
+    KIND_NAMES,
+    ProfileResult,
+    UnbalanceRange,
+    collect_observations,
+    design,
+    nuisance_layout,
+    profile_nuisances,
+)
+from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
+
+__all__ = ["FAILED_RESIDUAL", "SE_STEP", "View", "Evaluation", "RunLikelihood", "FitResult",
+           "fit_cause", "to_unit", "from_unit"]
+
+#: a failed prediction counts as a residual of this many sigma in every row
+FAILED_RESIDUAL = 1e3
+#: central-difference step of the standard-error Jacobian, in units of the parameter range
+#: (log range for log parameters): 0.005 is 1.4 % of a viscosity factor on [0.25, 4], 3 %
+#: of a pedestal stiffness on [1e4, 1e10], 0.75 % of c for a clearance on [0.5 c, 2 c]
+SE_STEP = 0.005
+#: finite-difference step of the optimiser's Jacobian, same units
+FIT_STEP = 2e-3
+#: predictions kept in the cache of a likelihood
+CACHE_SIZE = 256
+
+
+def to_unit(p, value: float) -> float:
+    """A parameter value mapped to [0, 1] over its prior bounds (log for ``log``)."""
+    if p.transform == "log":
+        return (math.log(value) - math.log(p.lower)) / (math.log(p.upper) - math.log(p.lower))
+    return (value - p.lower) / (p.upper - p.lower)
+
+
+def from_unit(p, x: float) -> float:
+    """Inverse of :func:`to_unit`."""
+    x = min(max(float(x), 0.0), 1.0)
+    if p.transform == "log":
+        return float(math.exp(math.log(p.lower) + x * (math.log(p.upper) - math.log(p.lower))))
+    return float(p.lower + x * (p.upper - p.lower))
+
+
+@dataclass
+class View:
+    """Rows of the likelihood that one fit or test uses.
+
+    Attributes
+    ----------
+    name : str
+    rows : ndarray of int
+        Indices into the transformed observation rows.
+    free, fixed : ndarray of int
+        Nuisance columns profiled here, and those held at values given to
+        :meth:`RunLikelihood.evaluate` (estimated on another view).
+    whitener : BlockWhitener
+        ``Sigma^-1/2`` of the noise of these rows (the tolerance band enters as nuisance
+        columns with a unit Gaussian prior: the same likelihood as its covariance added).
+    prior : ndarray
+        Prior square-root-precision rows restricted to the free columns.
+    """
+
+    name: str
+    rows: np.ndarray
+    free: np.ndarray
+    fixed: np.ndarray
+    whitener: object
+    prior: np.ndarray
+    prior_mean: np.ndarray
+    groups: np.ndarray
+
+    @property
+    def n_data(self) -> int:
+        return int(self.rows.size)
+
+    band_columns: int = 0
+
+    @property
+    def n_residuals(self) -> int:
+        return int(self.rows.size + self.prior.shape[0] + self.band_columns)
+
+
+@dataclass
+class Evaluation:
+    """The profiled likelihood at one parameter set.
+
+    Attributes
+    ----------
+    chi2 : float
+        Profiled chi2 (data rows + prior rows).
+    residual : (n_residuals,) ndarray
+        Whitened data residuals, then prior residuals.
+    beta : (m,) ndarray
+        Every nuisance: profiled (free), given (fixed), NaN where the view has no data.
+    covariance : ndarray
+        GLS covariance of the free nuisances, the tolerance-band amplitudes and the linear
+        cause amplitudes (in this order).
+    linear : (2 n_linear,) ndarray
+        Linear cause amplitudes (real, imaginary part of each).
+    status : int
+        0 ok; 1 the prediction failed (``message``).
+    prediction : object
+        The forward model's prediction.
+    raw_residual : (n_data,) ndarray
+        ``y - model`` of the view's rows, unwhitened (units of each row).
+    """
+
+    chi2: float
+    residual: np.ndarray
+    beta: np.ndarray
+    covariance: np.ndarray
+    linear: np.ndarray
+    status: int
+    message: str
+    prediction: object = None
+    raw_residual: np.ndarray | None = None
+    n_data: int = 0
+
+
+class RunLikelihood:
+    """The likelihood of a rig's runs under a forward model (see the module docstring).
+
+    Parameters
+    ----------
+    model : object
+        Forward model: ``planes`` (axial positions of its unbalance planes [m]) and
+        ``predict(params)`` returning the prediction of the contract.
+    runs : list of xarray.Dataset
+        ``measurement/2`` runs in the model's run order.
+    rig_document : dict
+        The nominal rig document (its ``[[unbalances]]`` are the stated residual unbalance).
+    slow_roll : {"estimate", "fit"}
+    unbalance_range : UnbalanceRange, optional
+    use_above_onset : bool
+    """
+
+    def __init__(self, model, runs, rig_document: dict, *, slow_roll: str = "estimate",
+                 unbalance_range: UnbalanceRange | None = None,
+                 use_above_onset: bool = False):
+        self.model = model
+        self.runs = list(runs)
+        self.obs = collect_observations(self.runs, slow_roll=slow_roll,
+                                        use_above_onset=use_above_onset)
+        if self.obs.n_rows == 0:
+            raise InvalidInputError("runs must hold at least one reading, got none")
+        self.layout = nuisance_layout(rig_document, model.planes, self.runs, self.obs,
+                                      unbalance_range)
+        self.y = self.obs.y_rows
+        self.band = np.zeros((self.obs.n_rows, 0))
+        rng = getattr(model, "speed_range", None)
+        top = max(self.obs.top_speed)
+        self.onset_cap = max(float(rng[1]), top) if rng is not None else 1.5 * top
+        self._cache: OrderedDict = OrderedDict()
+        self.evaluations = 0
+        nominal = self.predict({})
+        if int(getattr(nominal, "status", 0)) != 0:
+            raise ConvergenceError(f"the nominal model failed: {nominal.message}")
+        f, a, _ = self._rows(nominal, 0)
+        self._support = np.abs(a) > 0          # (n_rows, m): which rows a nuisance touches
+        self._nominal_design = a
+
+    # ------------------------------------------------------------------------------------
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["_cache"] = OrderedDict()        # predictions are not shipped to workers
+        return state
+
+    def predict(self, params: dict[str, float]):
+        """The forward model's prediction (cached; a raised solver error becomes a failed
+        prediction with its message)."""
+        key = tuple(sorted((k, float(v)) for k, v in params.items()))
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        self.evaluations += 1
+        try:
+            pred = self.model.predict(dict(params))
+        except (ConvergenceError, ContactError) as exc:
+            pred = _Failed(f"{type(exc).__name__}: {exc}")
+        self._cache[key] = pred
+        if len(self._cache) > CACHE_SIZE:
+            self._cache.popitem(last=False)
+        return pred
+
+    def _rows(self, pred, n_linear: int, linear=None):
+        f, a, lin = design(self.obs, self.layout, pred, onset_cap=self.onset_cap,
+                           linear_responses=linear if n_linear else None)
+        t = self.obs.transform
+        return t @ f, np.asarray(t @ a), np.asarray(t @ lin)
+
+    def _pred_rows(self, pred, n_linear: int, linear=None):
+        """:meth:`_rows`, cached on the prediction object (a fit evaluates each prediction
+        on several views)."""
+        key = ("_rows_cache", n_linear)
+        store = getattr(pred, "__dict__", None)
+        if store is not None and key in store:
+            return store[key]
+        out = self._rows(pred, n_linear, linear)
+        if store is not None:
+            store[key] = out
+        return out
+
+    def nominal_rows(self, params: dict[str, float]) -> np.ndarray | None:
+        """Transformed prediction at the stated nuisances (tolerance band samples); None if
+        the prediction failed."""
+        pred = self.predict(params)
+        if int(getattr(pred, "status", 0)) != 0:
+            return None
+        f, a, _ = self._rows(pred, 0)
+        return f + a @ self.layout.prior_mean
+
+    def set_band(self, factor: np.ndarray) -> None:
+        """Add a tolerance band ``B = F F^T`` (``factor`` F: (n_rows, r)) to the noise; set
+        it before making views."""
+        f = np.asarray(factor, dtype=float)
+        if f.ndim != 2 or f.shape[0] != self.obs.n_rows:
+            raise InvalidInputError(f"band factor must have {self.obs.n_rows} rows, got shape "
+                                    f"{f.shape}")
+        self.band = f
+
+    @property
+    def row_sd(self) -> np.ndarray:
+        """Noise standard deviation of each transformed row."""
+        return np.sqrt(self.obs.row_variance)
+
+    def surrogate_chi2(self, view: View, rows_prediction: np.ndarray) -> float:
+        """Profiled chi2 of a given transformed prediction at the stated nuisances (a
+        surrogate's), with the nuisances' nominal design (a cheap screen, not a fit)."""
+        a = self._nominal_design
+        rows = view.rows
+        y = self.y[rows]
+        f = rows_prediction[rows] - a[np.ix_(rows, view.free)] @ view.prior_mean
+        if view.fixed.size:
+            raise InvalidInputError("surrogate_chi2 needs a view without fixed nuisances")
+        prof = profile_nuisances(y, f, a[np.ix_(rows, view.free)], view.whitener,
+                                 view.prior_mean, view.prior)
+        return prof.chi2
+
+    # ------------------------------------------------------------------------------------
+    def view(self, name: str, rows: np.ndarray, fixed_from: View | None = None, *,
+             band: bool = False) -> View:
+        """A view over ``rows`` (bool mask or indices of transformed rows).
+
+        Nuisances touching these rows are free, except those with data in ``fixed_from``
+        (a view fitted before), which are held at that fit's values. ``band``: include the
+        tolerance band (:meth:`set_band`) as unit-prior columns.
+        """
+        idx = np.flatnonzero(rows) if np.asarray(rows).dtype == bool else np.asarray(rows)
+        idx = np.asarray(idx, dtype=int)
+        touched = np.flatnonzero(self._support[idx].any(axis=0))
+        fixed = np.array([], dtype=int)
+        if fixed_from is not None:
+            before = set(fixed_from.free.tolist()) | set(fixed_from.fixed.tolist())
+            fixed = np.array([j for j in touched if j in before], dtype=int)
+        free = np.array([j for j in touched if j not in set(fixed.tolist())], dtype=int)
+        r = self.layout.prior_sqrt_precision
+        keep = [i for i in range(r.shape[0])
+                if np.all(np.isin(np.flatnonzero(r[i]), free))]
+        prior = r[np.ix_(keep, free)] if keep and free.size else np.zeros((0, free.size))
+        rr = self.obs.rows
+        groups = rr["run"][idx] * 100_000 + np.where(rr["speed_index"][idx] >= 0,
+                                                     rr["speed_index"][idx],
+                                                     90_000 + rr["kind"][idx])
+        return View(name, idx, free, fixed, self.obs.whitener(idx), prior,
+                    self.layout.prior_mean[free], groups,
+                    self.band.shape[1] if band else 0)
+
+    def evaluate(self, view: View, params: dict[str, float], *,
+                 linear: tuple[str, ...] = (), fixed_beta: np.ndarray | None = None,
+                 fixed_linear: np.ndarray | None = None) -> Evaluation:
+        """Profile the nuisances (and linear cause amplitudes) for ``params`` on ``view``.
+
+        Parameters
+        ----------
+        view : View
+        params : dict
+            Forward-model parameters (missing = nominal).
+        linear : tuple of str
+            Names of the linear cause amplitudes to profile (``bow``: the forward model's
+            ``bow_response``); empty for none.
+        fixed_beta : (m,) ndarray, optional
+            Values of the view's fixed nuisances.
+        fixed_linear : (2,) ndarray, optional
+            Hold the linear cause amplitudes at these values (a test view: the amplitude
+            is a cause parameter fitted on another view) instead of profiling them.
+        """
+        pred = self.predict(params)
+        n_lin = 1 if linear else 0
+        m = self.layout.size
+        n_res = view.n_residuals
+        if int(getattr(pred, "status", 0)) != 0:
+            return Evaluation(math.inf, np.full(n_res, FAILED_RESIDUAL), np.full(m, np.nan),
+                              np.zeros((0, 0)), np.full(2 * n_lin, np.nan), 1,
+                              str(getattr(pred, "message", "prediction failed")), pred)
+        lin_resp = None
+        if n_lin:
+            lin_resp = [getattr(pred, "bow_response", None)]
+            if lin_resp[0] is None or any(b is None for b in lin_resp[0]):
+                return Evaluation(math.inf, np.full(n_res, FAILED_RESIDUAL),
+                                  np.full(m, np.nan), np.zeros((0, 0)), np.full(2, np.nan), 1,
+                                  "the forward model gave no bow_response for a linear "
+                                  "cause", pred)
+        f, a, lin = self._pred_rows(pred, n_lin, lin_resp)
+        rows = view.rows
+        y = self.y[rows]
+        fv = f[rows].copy()
+        if view.fixed.size:
+            if fixed_beta is None:
+                raise InvalidInputError(f"view {view.name!r} needs the values of its fixed "
+                                        "nuisances (fixed_beta)")
+            fv += a[np.ix_(rows, view.fixed)] @ fixed_beta[view.fixed]
+        des = a[np.ix_(rows, view.free)]
+        if n_lin and fixed_linear is not None:
+            fv += lin[rows] @ np.asarray(fixed_linear, dtype=float)
+            n_lin = 0
+        prior = view.prior
+        mean = view.prior_mean
+        nb = view.band_columns
+        if nb:   # the tolerance band: columns F with a standard normal prior
+            des = np.hstack([des, self.band[rows][:, :nb]])
+            prior = np.block([[prior, np.zeros((prior.shape[0], nb))],
+                              [np.zeros((nb, prior.shape[1])), np.eye(nb)]])
+            mean = np.concatenate([mean, np.zeros(nb)])
+        if n_lin:
+            des = np.hstack([des, lin[rows]])
+            prior = np.hstack([prior, np.zeros((prior.shape[0], 2))])
+            mean = np.concatenate([mean, np.zeros(2)])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            prof: ProfileResult = profile_nuisances(y, fv, des, view.whitener, mean, prior)
+        beta = np.full(m, np.nan)
+        beta[view.free] = prof.beta[:view.free.size]
+        if view.fixed.size:
+            beta[view.fixed] = fixed_beta[view.fixed]
+        lin_amp = prof.beta[view.free.size + nb:] if n_lin else (
+            np.asarray(fixed_linear, dtype=float) if fixed_linear is not None else np.zeros(0))
+        model_rows = fv + des @ prof.beta
+        res = prof.residual
+        if not np.all(np.isfinite(res)):
+            return Evaluation(math.inf, np.full(n_res, FAILED_RESIDUAL), beta,
+                              prof.covariance, lin_amp, 1, "non-finite prediction", pred)
+        return Evaluation(prof.chi2, res, beta, prof.covariance, lin_amp, 0, "ok", pred,
+                          y - model_rows, view.n_data)
+
+    def kind_breakdown(self, view: View, ev: Evaluation) -> dict[str, dict[str, float]]:
+        """Per evidence kind: number of rows and RMS of ``residual / sigma`` (each row's own
+        noise + band, not whitened: readable, not additive to the chi2)."""
+        out = {}
+        if ev.raw_residual is None:
+            return out
+        z = ev.raw_residual / self.row_sd[view.rows]
+        kinds = self.obs.rows["kind"][view.rows]
+        for k, name in enumerate(KIND_NAMES):
+            sel = kinds == k
+            if sel.any():
+                out[name] = {"n": int(sel.sum()), "rms_sigma": float(np.sqrt(np.mean(
+                    z[sel] ** 2)))}
+        return out
+
+    def probe_breakdown(self, view: View, ev: Evaluation) -> dict[str, float]:
+        """RMS ``residual / sigma`` of the 1X rows per ``run/probe``."""
+        if ev.raw_residual is None:
+            return {}
+        z = ev.raw_residual / self.row_sd[view.rows]
+        rr = self.obs.rows
+        out = {}
+        is1x = np.isin(rr["kind"][view.rows], (KIND_1X_RE, KIND_1X_IM))
+        for r, pnames in enumerate(self.obs.probe_names):
+            for p, pname in enumerate(pnames):
+                sel = is1x & (rr["run"][view.rows] == r) & (rr["probe"][view.rows] == p)
+                if sel.any():
+                    out[f"{self.obs.run_names[r]}/{pname}"] = float(np.sqrt(np.mean(
+                        z[sel] ** 2)))
+        return out
+
+
+class _Failed:
+    """A prediction that raised: status 1 and the message."""
+
+    def __init__(self, message: str):
+        self.status = 1
+        self.message = message
+
+
+# ------------------------------------------------------------------------------------------
+# fitting one cause
+# ------------------------------------------------------------------------------------------
+@dataclass
+class FitResult:
+    """A cause fitted on one view.
+
+    Attributes
+    ----------
+    params : dict
+        Fitted nonlinear parameters (physical units).
+    x : ndarray
+        The same mapped to [0, 1].
+    std_error_x : ndarray
+        1-sigma errors in the mapped coordinates.
+    evaluation : Evaluation
+        At the optimum.
+    nfev : int
+        Model evaluations (cache hits included).
+    status : int
+        ``least_squares`` status (> 0 converged; 0 no nonlinear parameter; < 0 failed).
+    message : str
+    penalty_chi2 : float
+        Prior penalty of the penalised parameters (tolerances) at the optimum.
+    """
+
+    params: dict[str, float]
+    x: np.ndarray
+    std_error_x: np.ndarray
+    covariance_x: np.ndarray
+    evaluation: Evaluation
+    nfev: int
+    status: int
+    message: str
+    starts: list = field(default_factory=list)
+    penalty_chi2: float = 0.0
+
+    @property
+    def chi2(self) -> float:
+        """Profiled chi2 plus the prior penalty."""
+        return self.evaluation.chi2 + self.penalty_chi2
+
+
+def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
+    """Multi-start design in [0, 1]^k: the nominal (or the prior's middle), points along
+    each axis, and for k >= 2 eight Halton points (unscrambled, deterministic)."""
+    k = len(params)
+    pts = [x0]
+    if k == 1:
+        pts += [np.array([q]) for q in (0.1, 0.3, 0.5, 0.7, 0.9)]
+    else:
+        for i in range(k):
+            for q in (0.2, 0.8):
+                p = x0.copy()
+                p[i] = q
+                pts.append(p)
+        pts += list(qmc.Halton(k, scramble=False).random(9)[1:])
+    out = []
+    for p in pts:
+        if all(np.max(np.abs(p - o)) > 1e-9 for o in out):
+            out.append(np.clip(p, 0.0, 1.0))
+    return out
+
+
+def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
+              fixed_linear=None, start: dict[str, float] | None = None,
+              multistart: bool = True, max_nfev: int | None = None,
+              penalty: dict[str, tuple[float, float]] | None = None) -> FitResult:
+    """Fit one cause's parameters on ``view`` (bounded least squares, nuisances profiled).
+
+    Parameters
+    ----------
+    lik : RunLikelihood
+    cause : uqrotor.diagnosis.causes.Cause
+        Applicable cause (parameters with bounds, transform, nominal; ``linear`` names).
+    view : View
+    fixed_beta : ndarray, optional
+        Values of the view's fixed nuisances.
+    start : dict, optional
+        Start from these parameter values (no multi-start), e.g. a fit on another view.
+    multistart : bool
+        Evaluate the start design of :func:`_starts` and run the optimiser from the best
+        two distinct points (the best one for one-parameter causes).
+    max_nfev : int, optional
+        Optimiser budget per start (default 15 (k + 1)).
+    penalty : dict, optional
+        ``{name: (mean, sd)}``: a Gaussian prior on these parameters (the stated
+        tolerances), added to the residuals as ``(value - mean) / sd``.
+
+    Returns
+    -------
+    FitResult
+    """
+    linear = tuple(getattr(cause, "linear", ()))
+    nl = [p for p in cause.parameters if p.name not in linear]
+    k = len(nl)
+    calls = [0]
+
+    pen = [(i, *penalty[p.name]) for i, p in enumerate(nl) if penalty and p.name in penalty]
+
+    def params_of(x):
+        return {p.name: from_unit(p, xi) for p, xi in zip(nl, x, strict=True)}
+
+    def prior_rows(theta: dict[str, float]) -> np.ndarray:
+        return np.array([(theta[nl[i].name] - mu) / sd for i, mu, sd in pen])
+
+    def fun(x):
+        calls[0] += 1
+        theta = params_of(x)
+        res = lik.evaluate(view, theta, linear=linear, fixed_beta=fixed_beta,
+                           fixed_linear=fixed_linear).residual
+        return np.concatenate([res, prior_rows(theta)]) if pen else res
+
+    if k == 0:
+        ev = lik.evaluate(view, {}, linear=linear, fixed_beta=fixed_beta,
+                          fixed_linear=fixed_linear)
+        return FitResult({}, np.zeros(0), np.zeros(0), np.zeros((0, 0)), ev, 1, 0,
+                         "linear cause: closed form")
+    if start is not None:
+        x_start = [np.array([to_unit(p, start[p.name]) for p in nl])]
+        multistart = False
+    else:
+        x0 = np.array([to_unit(p, p.start) for p in nl])
+        x_start = _starts(nl, x0) if multistart else [np.clip(x0, 0, 1)]
+    costs = [float(np.sum(fun(x) ** 2)) for x in x_start]
+    order = np.argsort(costs, kind="stable")
+    chosen = [x_start[int(order[0])]]
+    if multistart and k >= 2:
+        for j in order[1:]:
+            cand = x_start[int(j)]
+            if np.max(np.abs(cand - chosen[0])) > 0.15 and math.isfinite(costs[int(j)]):
+                chosen.append(cand)
+                break
+    budget = max_nfev or 15 * (k + 1)
+    best = None
+    for x in chosen:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sol = least_squares(fun, x, bounds=(np.zeros(k), np.ones(k)), method="trf",
+                                diff_step=FIT_STEP, x_scale=1.0, max_nfev=budget)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    x_hat = np.clip(best.x, 0.0, 1.0)
+    jac = _central_jacobian(fun, x_hat, SE_STEP)
+    cov, se = _covariance(jac)
+    theta = params_of(x_hat)
+    ev = lik.evaluate(view, theta, linear=linear, fixed_beta=fixed_beta,
+                      fixed_linear=fixed_linear)
+    pchi = float(np.sum(prior_rows(theta) ** 2)) if pen else 0.0
+    return FitResult(theta, x_hat, se, cov, ev, calls[0], int(best.status),
+                     str(best.message), [list(map(float, x)) for x in chosen], pchi)
+
+
+#: a direction along which the whole prior range changes chi2 by less than this is not
+#: determined by the data (its standard error is reported as infinite, never as 0)
+UNDETERMINED_CHI2 = 1e-2
+
+
+def _covariance(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(J^T J)^-1`` by SVD, with infinite variance along undetermined directions."""
+    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    small = sv ** 2 < UNDETERMINED_CHI2
+    inv = np.where(small, 0.0, 1.0 / np.where(small, 1.0, sv) ** 2)
+    cov = (vt.T * inv) @ vt
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    if small.any():
+        weight = np.abs(vt[small]).max(axis=0)
+        se = np.where(weight > 0.1, np.inf, se)
+        cov[weight > 0.1, :] = np.nan
+        cov[:, weight > 0.1] = np.nan
+    return cov, se
+
+
+def _central_jacobian(fun, x: np.ndarray, step: float) -> np.ndarray:
+    """Central differences of ``step`` in [0, 1] coordinates, one-sided at a bound."""
+    cols = []
+    for j in range(x.size):
+        up, dn = x.copy(), x.copy()
+        up[j] = min(x[j] + step, 1.0)
+        dn[j] = max(x[j] - step, 0.0)
+        cols.append((fun(up) - fun(dn)) / (up[j] - dn[j]))
+    return np.column_stack(cols)
+
+
+def adequacy_p(chi2: float, dof: int) -> float:
+    """Goodness-of-fit p-value: probability of a chi2 at least this large for ``dof``."""
+    return float(scipy.stats.chi2.sf(chi2, max(int(dof), 1)))
+
+
+__all__.append("adequacy_p")

@@ -1,0 +1,229 @@
+"""``diagnose_runs``: a rig file and its run files in, a :class:`RunDiagnosis` out.
+
+Reads and checks the inputs before any work (the rig TOML, the runs through
+:func:`uqrotor.diagnosis.measurement.load_runs`, the output path of the extended rig),
+instantiates the cause library for the rig (:func:`uqrotor.diagnosis.causes.causes_for`),
+builds the forward model (:class:`uqrotor.diagnosis.evidence.RigEvidenceModel`) and the
+likelihood, runs :func:`uqrotor.diagnosis.verdict.diagnose_likelihood` and writes the
+extended rig (:mod:`uqrotor.diagnosis.extend`).
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from pathlib import Path
+
+from uqrotor.diagnosis.inference import RunLikelihood
+from uqrotor.diagnosis.nuisance import UnbalanceRange
+from uqrotor.diagnosis.tolerance import Tolerance
+from uqrotor.diagnosis.verdict import SIGNIFICANCE, RunDiagnosis, diagnose_likelihood
+from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.validation import check_choice, check_int, check_range
+
+__all__ = ["diagnose_runs", "check_output_path"]
+
+
+def _read_rig(rig_file) -> tuple[dict, str, str]:
+    path = Path(rig_file)
+    if not path.is_file():
+        raise ConfigError("rig file does not exist", file=str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+        doc = tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise ConfigError("is not a UTF-8 text file (a rig TOML is expected)",
+                          file=str(path)) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"is not valid TOML: {exc}", file=str(path)) from None
+    return doc, text, str(path)
+
+
+def _load(runs) -> tuple[list, list[str]]:
+    import xarray as xr
+
+    items = list(runs)
+    if not items:
+        raise InvalidInputError("runs must name at least one run file or dataset, got none")
+    files = [str(r) if not isinstance(r, xr.Dataset) else str(r.attrs.get("file", ""))
+             for r in items]
+    try:
+        from uqrotor.diagnosis.measurement import load_runs
+    except ImportError:   # pragma: no cover - the loader lands with the measurement module
+        if not all(isinstance(r, xr.Dataset) for r in items):
+            raise InvalidInputError("loading run files needs uqrotor.diagnosis.measurement; "
+                                    "pass measurement/2 datasets") from None
+        return items, files
+    return load_runs(items), files
+
+
+def _probes(runs) -> list[dict]:
+    from uqrotor.diagnosis.causes import probe_spec
+
+    seen, out = set(), []
+    for run in runs:
+        for name, z, a, h in zip(run["probe"].values, run["probe_position"].values,
+                                 run["probe_angle"].values, run["probe_housing"].values,
+                                 strict=True):
+            if str(name) not in seen:
+                seen.add(str(name))
+                out.append(probe_spec(str(name), float(z), float(a), str(h)))
+    return out
+
+
+def _select_causes(all_causes, names) -> list:
+    if names is None:
+        return [c for c in all_causes if c.default]
+    chosen = []
+    allowed = sorted({c.name for c in all_causes} | {c.kind for c in all_causes})
+    for n in names:
+        match = [c for c in all_causes if c.name == n or c.kind == n]
+        if not match:
+            raise InvalidInputError(f"cause must be one of {allowed}, got {n!r}")
+        chosen += [c for c in match if c not in chosen]
+    return chosen
+
+
+def _rig_tolerances(document: dict, file: str) -> list[Tolerance]:
+    """The rig's ``[tolerances]`` as :class:`Tolerance` objects (the parser of the cause
+    library; entries with ``name``, ``nominal``, ``half_width``, ``kind``, ``units``)."""
+    if "tolerances" not in document:
+        return []
+    from uqrotor.diagnosis import causes as causes_mod
+
+    parse = getattr(causes_mod, "tolerances_for", None)
+    if parse is None:   # pragma: no cover - the rig parser of [tolerances] is diagphys's
+        raise ConfigError("[tolerances] cannot be read by this build (no tolerance parser)",
+                          file=file, key="tolerances")
+    out = []
+    for t in parse(document, file=file):
+        if isinstance(t, Tolerance):
+            out.append(t)
+        else:
+            get = t.get if isinstance(t, dict) else (lambda k, d=None, t=t: getattr(t, k, d))
+            out.append(Tolerance(str(get("name")), float(get("nominal")),
+                                 float(get("half_width")), str(get("kind", "uniform")),
+                                 str(get("units", ""))))
+    return out
+
+
+def _fit_run_index(fit_run, names: list[str]) -> int | None:
+    if fit_run is None:
+        return None
+    if isinstance(fit_run, int) and not isinstance(fit_run, bool):
+        if 0 <= fit_run < len(names):
+            return fit_run
+        raise InvalidInputError(f"fit_run must be a run name {names} or an index 0.."
+                                f"{len(names) - 1}, got {fit_run}")
+    if str(fit_run) in names:
+        return names.index(str(fit_run))
+    raise InvalidInputError(f"fit_run must be one of the runs {names}, got {fit_run!r}")
+
+
+def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float = 0.5,
+                  bearing_model: str | None = None, linear_method: str = "tabulated",
+                  slow_roll: str = "estimate", unbalance_range: UnbalanceRange | None = None,
+                  tolerances=None, workers: int = 1, significance: float = SIGNIFICANCE,
+                  extended_rig=None, model=None, use_above_onset: bool = False
+                  ) -> RunDiagnosis:
+    """Diagnose a rig from its runs: every candidate cause fitted, selected on a second run,
+    the verdict, and the extended rig written out.
+
+    Parameters
+    ----------
+    rig_file : path-like
+        The nominal rig TOML (docs/design/rotor_model.md; ``[tolerances]`` optional).
+    runs : sequence of path-like or xarray.Dataset
+        ``measurement/2`` run files (``RUN.nc`` or a CSV + TOML import) or datasets.
+    causes : sequence of str, optional
+        Cause names or kinds (``probe_angle`` = every ``probe_angle[p]``); default the
+        default library (:func:`uqrotor.diagnosis.causes.causes_for`).
+    fit_run : str or int, optional
+        The run fitted first (name or index; default the first); the others are predicted.
+    holdout : float
+        One run: fraction of its speeds held out for the gain, in [0, 0.8].
+    bearing_model : str, optional
+        Override every bearing's film model ("short", "finite", "table").
+    linear_method : str
+        Forward model's bearing coefficients: "tabulated" (fast) or "full".
+    slow_roll : {"estimate", "fit"}
+        Slow roll estimated from each run's slow-roll speeds (its error a common
+        covariance) or fitted.
+    unbalance_range : UnbalanceRange, optional
+        Stated range of the residual unbalance about the rig's ``[[unbalances]]`` (default
+        +-50 % and +-30 deg when the rig's tolerances do not state it).
+    tolerances : sequence of Tolerance, optional
+        Override the rig's ``[tolerances]``.
+    workers : int
+        Candidate fits in parallel (joblib processes); the result does not depend on it.
+    significance : float
+        delta BIC a candidate needs (default 10).
+    extended_rig : path-like, optional
+        Write the rig extended by the found cause there (verdict ``cause`` only).
+    model : object, optional
+        A forward model to use instead of :class:`uqrotor.diagnosis.evidence.
+        RigEvidenceModel` (tests, studies).
+    use_above_onset : bool
+        Keep 1X / dc readings above a measured onset.
+
+    Returns
+    -------
+    RunDiagnosis
+    """
+    check_choice("slow_roll", slow_roll, ("estimate", "fit"))
+    check_choice("linear_method", linear_method, ("tabulated", "full"))
+    holdout = check_range("holdout", holdout, 0.0, 0.8)
+    workers = check_int("workers", workers, minimum=1)
+    doc, text, file = _read_rig(rig_file)
+    datasets, files = _load(runs)
+    names = [str(r.attrs.get("run", f"run{i}")) for i, r in enumerate(datasets)]
+    f_idx = _fit_run_index(fit_run, names)
+    if extended_rig is not None:
+        check_output_path(Path(extended_rig), "extended_rig")
+    from uqrotor.diagnosis.causes import causes_for
+
+    probes = _probes(datasets)
+    library = causes_for(doc, file=file, probes=probes, bearing_model=bearing_model)
+    chosen = _select_causes(library, causes)
+    tol = list(tolerances) if tolerances is not None else _rig_tolerances(doc, file)
+    if model is None:
+        from uqrotor.diagnosis.evidence import RigEvidenceModel
+
+        model = RigEvidenceModel(doc, file, datasets, bearing_model=bearing_model,
+                                 linear_method=linear_method)
+    lik = RunLikelihood(model, datasets, doc, slow_roll=slow_roll,
+                        unbalance_range=unbalance_range, use_above_onset=use_above_onset)
+    result = diagnose_likelihood(lik, chosen, tolerances=tol, fit_run=f_idx, holdout=holdout,
+                                 workers=workers, significance=significance)
+    result.rig_file, result.run_files = file, files
+    result.notes = [*(n for c in library for n in getattr(c, "notes", ())
+                      if c in chosen), *result.notes]
+    if extended_rig is not None and result.verdict == "cause":
+        result.extended_rig = str(_write_extended(doc, file, result, Path(extended_rig),
+                                                  probes))
+    elif extended_rig is not None:
+        result.notes.append(f"no extended rig written: the verdict is {result.verdict!r}")
+    return result
+
+
+def check_output_path(path: Path, what: str) -> None:
+    """Fail before any work when ``path`` cannot be written."""
+    if path.exists() and path.is_dir():
+        raise InvalidInputError(f"{what} must be a file path, got the folder {path}")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InvalidInputError(f"{what} folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InvalidInputError(f"{what} folder {parent} is not writable")
+
+
+def _write_extended(doc: dict, file: str, result: RunDiagnosis, path: Path, probes) -> Path:
+    """The nominal rig plus the found cause as ordinary rig keys (the cause library's
+    :func:`~uqrotor.diagnosis.causes.apply_parameters`, written by ``extend.py``)."""
+    best = result.best
+    params = best.model_params if best is not None else {}
+    from uqrotor.diagnosis import extend
+
+    return Path(extend.write_extended_rig(doc, params, path, file=file, probes=probes,
+                                          cause=best.name if best else None,
+                                          summary=result.summary))
