@@ -1,13 +1,16 @@
-"""Rotor-bearing system: rotor + journal bearings + spring supports + pedestals + loads.
+"""Rotor-bearing system: rotor + journal bearings + spring supports + pedestals + seals +
+loads + residual bows.
 
 DOF layout (docs/design/rotor_model.md): the rotor DOFs ``4 * node + (0: x, 1: y, 2: rot_x,
 3: rot_y)`` first, then two DOFs (x, y) per pedestal in the order given. Equation of motion::
 
-    M q'' + (C + Omega G) q' + K q = f_gravity + f_static + f_unbalance(t) + f_bearings
+    M q'' + (C + Omega G) q' + K q = f_gravity + f_static + f_unbalance(t) + f_bow(t) + f_bearings
 
-``K`` and ``C`` hold the shaft, the spring supports and the pedestal-to-ground springs and
-dampers; the journal bearings are *not* in them (nonlinear forces, see
-:meth:`RotorSystem.bearing_force_vector` and :meth:`RotorSystem.bearing_matrices`).
+``K`` and ``C`` hold the shaft, the spring supports, the seals and the pedestal-to-ground
+springs and dampers (``f_static`` the seals' static forces, ``f_bow = K_shaft q_bow(t)`` the
+elastic force of a residual bow, :mod:`uqrotor.physics.rotor.bow`); the journal bearings
+are *not* in them (nonlinear forces, see :meth:`RotorSystem.bearing_force_vector` and
+:meth:`RotorSystem.bearing_matrices`).
 """
 
 from __future__ import annotations
@@ -18,12 +21,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uqrotor.errors import InvalidInputError
+from uqrotor.physics.rotor.bow import Bow, bow_shape
 from uqrotor.physics.rotor.rotor import DOF_PER_NODE, Rotor
 from uqrotor.physics.rotor.supports import (
     RIGID_STIFFNESS_FACTOR,
     BearingSupport,
     Pedestal,
     Probe,
+    Seal,
     SpringSupport,
     StaticLoad,
     Unbalance,
@@ -53,6 +58,10 @@ class RotorSystem:
         Gravitational acceleration (g_x, g_y), m/s^2, global frame: ``(0, -9.80665)`` for a
         horizontal rotor, ``(0, 0)`` for a vertical one.
     name : str
+    seals : sequence of Seal
+        Linear seal elements (stiffness and damping to ground, static force).
+    bows : sequence of Bow
+        Residual bows (their shapes vanish at the outermost supports).
 
     Examples
     --------
@@ -74,16 +83,18 @@ class RotorSystem:
     probes: Sequence[Probe] = field(default_factory=tuple)
     gravity: tuple[float, float] = (0.0, -STANDARD_GRAVITY)
     name: str = "rotor system"
+    seals: Sequence[Seal] = field(default_factory=tuple)
+    bows: Sequence[Bow] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
         for attr in ("bearings", "supports", "pedestals", "unbalances", "static_loads",
-                     "probes"):
+                     "probes", "seals", "bows"):
             object.__setattr__(self, attr, tuple(getattr(self, attr)))
         g = check_array_finite("gravity", self.gravity, (2,))
         object.__setattr__(self, "gravity", (float(g[0]), float(g[1])))
         n = self.rotor.n_nodes
         for item in (*self.bearings, *self.supports, *self.unbalances, *self.static_loads,
-                     *self.probes):
+                     *self.probes, *self.seals):
             if item.node >= n:
                 raise InvalidInputError(
                     f"node must be in [0, {n - 1}] (rotor nodes), got {item.node}")
@@ -167,6 +178,9 @@ class RotorSystem:
         for p in self.pedestals:
             jx, _ = self.pedestal_dofs(p.name)
             k[jx:jx + 2, jx:jx + 2] += p.stiffness
+        for sl in self.seals:
+            j = DOF_PER_NODE * sl.node
+            k[j:j + 2, j:j + 2] += sl.stiffness
         return k
 
     def damping_matrix(self) -> np.ndarray:
@@ -178,6 +192,9 @@ class RotorSystem:
         for p in self.pedestals:
             jx, _ = self.pedestal_dofs(p.name)
             c[jx:jx + 2, jx:jx + 2] += p.damping
+        for sl in self.seals:
+            j = DOF_PER_NODE * sl.node
+            c[j:j + 2, j:j + 2] += sl.damping
         return c
 
     def gyroscopic_matrix(self) -> np.ndarray:
@@ -200,8 +217,13 @@ class RotorSystem:
         return self.mass_matrix() @ a
 
     def static_force(self) -> np.ndarray:
-        """Gravity + static loads + the preload of offset spring supports ``K_s a``, N."""
+        """Gravity + static loads + seal forces + the preload of offset spring supports
+        ``K_s a``, N."""
         f = self.gravity_force()
+        for sl in self.seals:
+            j = DOF_PER_NODE * sl.node
+            f[j] += sl.force[0]
+            f[j + 1] += sl.force[1]
         for ld in self.static_loads:
             j = DOF_PER_NODE * ld.node
             f[j] += ld.force[0]
@@ -230,6 +252,45 @@ class RotorSystem:
             f[j] += a
             f[j + 1] += -1j * a
         return f
+
+    def support_positions(self) -> tuple[float, float]:
+        """Axial positions of the outermost supports (journal bearings and spring supports),
+        m: where a residual bow's shape vanishes."""
+        z = self.rotor.node_positions
+        nodes = [b.node for b in self.bearings] + [s.node for s in self.supports]
+        if len(set(nodes)) < 2:
+            raise InvalidInputError(f"a residual bow needs two supports at different nodes to "
+                                    f"vanish at, got support nodes {nodes}")
+        return float(z[min(nodes)]), float(z[max(nodes)])
+
+    def bow_shape_vector(self, shape: str = "arc", position: float | None = None
+                         ) -> np.ndarray:
+        """Complex DOF shape of a unit bow ``b = 1`` (module :mod:`uqrotor.physics.rotor.bow`
+        convention: x ``s``, y ``-i s``, rot_x ``i s'``, rot_y ``s'``), pedestal DOFs 0."""
+        s, ds = bow_shape(shape, self.rotor.node_positions, self.support_positions(),
+                          position)
+        q = np.zeros(self.n_dof, dtype=complex)
+        q[0: self.rotor.n_dof: DOF_PER_NODE] = s
+        q[1: self.rotor.n_dof: DOF_PER_NODE] = -1j * s
+        q[2: self.rotor.n_dof: DOF_PER_NODE] = 1j * ds
+        q[3: self.rotor.n_dof: DOF_PER_NODE] = ds
+        return q
+
+    def bow_displacement_shape(self) -> np.ndarray:
+        """Complex unstressed-shape vector ``Q_bow`` of all bows (m): the bowed shaft's
+        position at shaft angle ``theta`` is ``Re[Q_bow exp(i theta)]``."""
+        q = np.zeros(self.n_dof, dtype=complex)
+        for b in self.bows:
+            q += b.complex_amplitude * self.bow_shape_vector(b.shape, b.position)
+        return q
+
+    def bow_force_shape(self) -> np.ndarray:
+        """Complex bow forcing ``K_shaft Q_bow`` (N): the load ``Re[f exp(i theta)]`` that a
+        residual bow puts on the rotor (speed-independent amplitude, turning with it)."""
+        if not self.bows:
+            return np.zeros(self.n_dof, dtype=complex)
+        return self._pad(self.rotor.stiffness_matrix()).astype(complex) @ \
+            self.bow_displacement_shape()
 
     # ------------------------------------------------------------- bearings
     def bearing_relative_state(self, q: np.ndarray,

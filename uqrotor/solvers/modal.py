@@ -370,14 +370,19 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
 
 
 def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:
-    """Steady 1X response to the system's unbalances over ``speeds`` (rad/s).
+    """Steady 1X response to the system's unbalances and residual bows over ``speeds``
+    (rad/s).
 
-    Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0`` at each speed with ``f0`` from
-    :meth:`RotorSystem.unbalance_force_shape` and the bearings linearised at the
-    equilibrium of that speed.
+    Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0 + f_bow`` at each speed with
+    ``f0`` from :meth:`RotorSystem.unbalance_force_shape`, the bow forcing ``f_bow =
+    K_shaft Q_bow`` (:meth:`RotorSystem.bow_force_shape`, zero without ``bows``) and the
+    bearings linearised at the equilibrium of that speed. ``Q`` is the shaft's actual
+    (bowed) position, what the probes read.
     """
     s = _speeds(speeds)
     f0 = system.unbalance_force_shape()
+    bow = getattr(system, "bows", ())
+    fb = system.bow_force_shape() if bow else np.zeros_like(f0)
     nn = system.rotor.n_nodes
     resp = np.full((s.size, nn, 2), np.nan + 0j)
     probes = np.full((s.size, len(system.probes)), np.nan + 0j)
@@ -393,7 +398,7 @@ def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") ->
         if eq is not None:
             q0 = eq.displacement
         m, c, k = linearized_matrices(system, w, eq)
-        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0)
+        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0 + fb)
         resp[i] = q[: 4 * nn].reshape(nn, 4)[:, :2]
         probes[i] = pv @ q
     msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"

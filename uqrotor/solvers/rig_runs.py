@@ -92,7 +92,8 @@ def rig_transient_model(rig: Rig, *, k1: bool = False, k1_percent: float = 20.0,
     loads = [K1RandomLoad(RotatingLoad(u.dof_x, u.dof_y, 0.0, u.moment, u.phase),
                           max_percent=k1_percent, update_interval=k1_interval)
              for u in model.unbalances]
-    return model.with_loads(unbalances=[], rotating_loads=loads)
+    # a residual bow's rotating loads (already in the model) stay deterministic
+    return model.with_loads(unbalances=[], rotating_loads=[*model.rotating_loads, *loads])
 
 
 def default_time_step(model, max_speed: float, integrator: str = "rk4") -> float:

@@ -18,6 +18,7 @@ import numpy as np
 
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.bearing.config import BEARING_KEYS
+from uqrotor.physics.rotor.bow import BOW_SHAPES, Bow
 from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rotor import Rotor
@@ -25,10 +26,12 @@ from uqrotor.physics.rotor.supports import (
     BearingSupport,
     Pedestal,
     Probe,
+    Seal,
     SpringSupport,
     StaticLoad,
     Unbalance,
 )
+from uqrotor.physics.rotor.tolerances import ToleranceSpec, parse_tolerances
 from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
 
 __all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS"]
@@ -39,7 +42,10 @@ ORIENTATIONS = ("horizontal", "vertical")
 
 _TOP_KEYS = {"rig", "material", "materials", "shaft", "damping", "disks", "point_masses",
              "bearings", "supports", "pedestals", "unbalances", "static_loads", "probes",
-             "speed"}
+             "speed", "seals", "bows", "tolerances"}
+_SEAL_KEYS = {"name", "node", "position", "stiffness", "damping", "cross_coupled_stiffness",
+              "cross_coupled_damping", "force"}
+_BOW_KEYS = {"shape", "amplitude", "angle_deg", "position"}
 
 
 @dataclass
@@ -64,6 +70,8 @@ class Rig:
     config_text : str
         The file text (provenance).
     file : str
+    tolerances : list of ToleranceSpec
+        The ``[tolerances]`` table, validated (:mod:`uqrotor.physics.rotor.tolerances`).
     """
 
     system: RotorSystem
@@ -77,6 +85,7 @@ class Rig:
     config_text: str = ""
     file: str = "<dict>"
     bearing_sections: list[dict] = field(default_factory=list)
+    tolerances: list[ToleranceSpec] = field(default_factory=list)
 
 
 class _Reader:
@@ -352,10 +361,43 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
               for i, t in enumerate(rd.array_of_tables(data, "probes"))]
     if not bearings and not supports:
         raise rd.error("bearings", "the rig needs at least one [[bearings]] or [[supports]]")
+    seals = []
+    for i, t in enumerate(rd.array_of_tables(data, "seals")):
+        path = f"seals[{i}]"
+        extra = sorted(set(t) - _SEAL_KEYS)
+        if extra:
+            raise rd.error(f"{path}.{extra[0]}", f"is not a seal key (allowed: "
+                                                 f"{sorted(_SEAL_KEYS)})")
+        seals.append(_build(rd, path, Seal, rd.string(t, "name", path, default=f"seal{i}"),
+                            _node(rd, t, path, rotor),
+                            rd.numbers(t, "stiffness", path, default=0.0),
+                            rd.numbers(t, "damping", path, default=0.0),
+                            rd.number(t, "cross_coupled_stiffness", path, default=0.0),
+                            rd.number(t, "cross_coupled_damping", path, default=0.0),
+                            tuple(rd.numbers(t, "force", path, default=[0.0, 0.0]))))
+    bows = []
+    for i, t in enumerate(rd.array_of_tables(data, "bows")):
+        path = f"bows[{i}]"
+        extra = sorted(set(t) - _BOW_KEYS)
+        if extra:
+            raise rd.error(f"{path}.{extra[0]}", f"is not a bow key (allowed: "
+                                                 f"{sorted(_BOW_KEYS)})")
+        bows.append(_build(rd, path, Bow, rd.string(t, "shape", path, default="arc",
+                                                     choices=BOW_SHAPES),
+                           rd.number(t, "amplitude", path, nonnegative=True),
+                           math.radians(rd.number(t, "angle_deg", path, default=0.0)),
+                           rd.number(t, "position", path) if "position" in t else None))
 
     gravity = (0.0, -g) if orientation == "horizontal" else (0.0, 0.0)
     system = _build(rd, "rig", RotorSystem, rotor, bearings, supports, pedestals, unbalances,
-                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"))
+                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"),
+                    seals, bows)
+    if bows:
+        _build(rd, "bows", system.bow_displacement_shape)  # shape checks (supports, position)
+    tol = rd.table(data, "tolerances", "")
+    tolerances = parse_tolerances(
+        tol, bearings=[b.name for b in bearings], probes=[p.name for p in probes],
+        error=lambda key, msg: rd.error(f"tolerances.{key}" if key else "tolerances", msg))
     sp = rd.table(data, "speed", "")
     rpm = 2 * math.pi / 60
     rng = rd.numbers(sp, "range_rpm", "speed", default=[100.0, 10000.0])
@@ -370,7 +412,7 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
                assumed=list(assumed), orientation=orientation,
                speed_range=(rng[0] * rpm, rng[1] * rpm), n_speeds=n,
                operating_speed=op * rpm, config_text=config_text, file=file,
-               bearing_sections=sections_out)
+               bearing_sections=sections_out, tolerances=tolerances)
 
 
 def load_rig(path: str | Path) -> Rig:

@@ -7,6 +7,8 @@
 * :class:`Pedestal` - bearing housing with its own mass, stiffness and damping to ground
   (two extra DOFs x, y).
 * :class:`Unbalance`, :class:`StaticLoad` - loads at nodes.
+* :class:`Seal` - a linear seal element at a node: stiffness and damping 2x2 (direct and
+  cross-coupled) to ground and a static force (lip-seal reaction).
 * :class:`Probe` - a displacement sensor (node, sensing-axis angle from +x counter-clockwise
   viewed from the drive end), optionally relative to the bearing housing.
 """
@@ -27,6 +29,7 @@ __all__ = [
     "BearingSupport",
     "SpringSupport",
     "Pedestal",
+    "Seal",
     "Unbalance",
     "StaticLoad",
     "Probe",
@@ -156,6 +159,53 @@ class Pedestal:
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "stiffness", _matrix("stiffness", self.stiffness))
         object.__setattr__(self, "damping", _matrix("damping", self.damping))
+
+
+@dataclass(frozen=True)
+class Seal:
+    """Linear seal element at a rotor node (annular, labyrinth or lip seal).
+
+    The force on the rotor is ``F = f - K q - C q'`` with ``q`` the node's (x, y)
+    displacement. A scalar stiffness ``k`` with a cross-coupled ``kc`` gives
+    ``K = [[k, kc], [-kc, k]]``: for ``kc > 0`` the force on a journal displaced along +x
+    points to +y, i.e. along a forward whirl (the destabilising sense of a seal whose fluid
+    swirls with the rotation); damping likewise ``C = [[c, cc], [-cc, c]]``.
+
+    Parameters
+    ----------
+    name : str
+    node : int
+    stiffness : float, pair or 2x2
+        N/m (scalar: the direct stiffness ``k``; pair: diagonal; 2x2: the full matrix; the
+        cross-coupled term below is added to it).
+    damping : float, pair or 2x2
+        N s/m (as ``stiffness``).
+    cross_coupled_stiffness : float
+        ``kc`` [N/m], added as ``[[0, kc], [-kc, 0]]``.
+    cross_coupled_damping : float
+        ``cc`` [N s/m], added as ``[[0, cc], [-cc, 0]]``.
+    force : (float, float)
+        Static force (Fx, Fy) on the rotor at the seal [N], global frame.
+    """
+
+    name: str
+    node: int
+    stiffness: Any = 0.0
+    damping: Any = 0.0
+    cross_coupled_stiffness: float = 0.0
+    cross_coupled_damping: float = 0.0
+    force: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        check_int("node", self.node, 0)
+        skew = np.array([[0.0, 1.0], [-1.0, 0.0]])
+        kc = check_finite("cross_coupled_stiffness", self.cross_coupled_stiffness, "N/m")
+        cc = check_finite("cross_coupled_damping", self.cross_coupled_damping, "N s/m")
+        object.__setattr__(self, "cross_coupled_stiffness", kc)
+        object.__setattr__(self, "cross_coupled_damping", cc)
+        object.__setattr__(self, "stiffness", _matrix("stiffness", self.stiffness) + kc * skew)
+        object.__setattr__(self, "damping", _matrix("damping", self.damping) + cc * skew)
+        object.__setattr__(self, "force", _pair("force", self.force))
 
 
 @dataclass(frozen=True)

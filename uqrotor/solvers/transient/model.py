@@ -304,7 +304,8 @@ class TransientModel:
         return cls.from_matrices(
             system.mass_matrix(), system.stiffness_matrix(), system.damping_matrix(),
             system.gyroscopic_matrix(), bearings=attached, static_force=system.static_force(),
-            unbalances=unbalances, rotating_loads=rotating_loads,
+            unbalances=unbalances,
+            rotating_loads=list(rotating_loads) + bow_rotating_loads(system),
             nodes=[(i, 4 * i, 4 * i + 1) for i in range(n_nodes)])
 
     @property
@@ -545,3 +546,30 @@ def jeffcott_rotor(disk_mass: float, shaft_stiffness: float, bearings, *,
         bearings=[(pair[0], 2, 3, "bearing_1"), (pair[1], 4, 5, "bearing_2")],
         dof_names=("xd", "yd", "x1", "y1", "x2", "y2"),
         nodes=(("disk", 0, 1), ("journal_1", 2, 3), ("journal_2", 4, 5)))
+
+
+def bow_rotating_loads(system) -> list[RotatingLoad]:
+    """The elastic force of a system's residual bows as rotating loads (N, N m).
+
+    ``K_shaft Q_bow`` (:meth:`uqrotor.physics.system.RotorSystem.bow_force_shape`) turns
+    with the shaft: per node the force pair ``(x, y)`` is ``|F| (cos, sin)(theta + arg F_x)``
+    and the moment pair ``(rot_x, rot_y)`` is ``|M| (cos, sin)(theta + arg M_roty + pi/2)``
+    (``rot_x = -dy/dz``). Empty for a system without ``bows``.
+    """
+    if not getattr(system, "bows", ()):
+        return []
+    f = system.bow_force_shape()
+    scale = float(np.max(np.abs(f))) if f.size else 0.0
+    out = []
+    for n in range(int(system.rotor.n_nodes)):
+        j = 4 * n
+        fx, fy, mx, my = f[j], f[j + 1], f[j + 2], f[j + 3]
+        if abs(fy + 1j * fx) > 1e-9 * scale or abs(mx - 1j * my) > 1e-9 * scale:
+            raise InvalidInputError("the bow forcing is not a rotating load (anisotropic shaft "
+                                    f"stiffness at node {n})")
+        if abs(fx) > 1e-14 * scale:
+            out.append(RotatingLoad(j, j + 1, float(abs(fx)), 0.0, float(np.angle(fx))))
+        if abs(my) > 1e-14 * scale:
+            out.append(RotatingLoad(j + 2, j + 3, float(abs(my)), 0.0,
+                                    float(np.angle(my) + np.pi / 2)))
+    return out
