@@ -8,16 +8,19 @@ import math
 import re
 import sys
 
-import numpy as np
-
 from uqrotor.cli.options import finite_float, nonnegative_float, positive_float
 from uqrotor.errors import ConfigError, InvalidInputError
-from uqrotor.physics.bearing.config import bearing_from_config, read_toml
-from uqrotor.physics.bearing.geometry import LAYOUTS
-from uqrotor.physics.bearing.journal_bearing import MODELS, threshold_crossing
-from uqrotor.physics.bearing.lubricant import CATALOGUE, KELVIN
-from uqrotor.physics.bearing.reynolds import CAVITATION_MODELS
-from uqrotor.physics.bearing.thermal import THERMAL_MODELS
+
+# The choices of the options, listed here so that building the parser imports nothing heavy
+# (numpy, numba, scipy: issue 12 sec. 5); tests/cli/test_cli_startup.py keeps each equal to
+# its home: geometry.LAYOUTS, journal_bearing.MODELS, reynolds.CAVITATION_MODELS,
+# thermal.THERMAL_MODELS, lubricant.CATALOGUE.
+LAYOUTS = ("full", "two-axial-groove")
+MODELS = ("finite", "short")
+CAVITATION_MODELS = ("none", "reynolds", "jfo")
+THERMAL_MODELS = ("isothermal", "effective", "thd")
+LUBRICANTS = ("ISO-VG-32", "ISO-VG-46", "ISO-VG-68")
+KELVIN = 273.15
 
 HELP = """\
 Static equilibrium of a journal bearing under a static load at one or more speeds, with the
@@ -95,7 +98,7 @@ def register(subparsers) -> None:
     t.add_argument("--thermal", choices=THERMAL_MODELS,
                    help="thermal model (default isothermal)")
     t.add_argument("--lubricant", metavar="NAME",
-                   help=f"catalogue oil instead of --viscosity: {', '.join(CATALOGUE)}")
+                   help=f"catalogue oil instead of --viscosity: {', '.join(LUBRICANTS)}")
     t.add_argument("--supply-temperature", type=finite_float, metavar="C",
                    help="oil supply temperature [deg C] (default 40)")
     t.add_argument("--viscosity-beta", type=nonnegative_float, metavar="PER_K",
@@ -113,7 +116,7 @@ def register(subparsers) -> None:
     n = p.add_argument_group("model and numerics")
     n.add_argument("--model", choices=MODELS,
                    help="finite: Reynolds by SOR (default); short: Ocvirk closed form")
-    n.add_argument("--cavitation", choices=tuple(CAVITATION_MODELS),
+    n.add_argument("--cavitation", choices=CAVITATION_MODELS,
                    help="film cavitation model (finite model; default reynolds)")
     n.add_argument("--grid", type=grid_text, metavar="MxN",
                    help="Reynolds grid, angle x axial nodes (default: layout-aware, 64x17 / "
@@ -144,6 +147,8 @@ def _operating(args, config, file):
         raise InvalidInputError("--speed-rpm is required (one or more speeds [rev/min]), "
                                 "got nothing")
     if isinstance(speeds, dict):
+        import numpy as np
+
         try:
             speeds = np.linspace(float(speeds["start"]), float(speeds["stop"]),
                                  int(speeds["num"])).tolist()
@@ -174,6 +179,8 @@ def _cli_message(exc: Exception) -> str:
 
 
 def run(args) -> int:
+    from uqrotor.physics.bearing.config import bearing_from_config, read_toml
+
     config, file = {}, None
     if args.config:
         file = args.config
@@ -262,6 +269,10 @@ def run(args) -> int:
 
 
 def format_table(bearing, load, points) -> str:
+    import numpy as np
+
+    from uqrotor.physics.bearing.journal_bearing import threshold_crossing
+
     g = bearing.geometry
     lines = [f"{bearing}  load {load:g} N (downward)",
              "  speed      S      eps   phi    h_min   p_max   power  Kxx    Kxy    Kyx    "

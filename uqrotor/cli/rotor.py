@@ -28,14 +28,14 @@ import json
 import math
 import sys
 from collections.abc import Callable
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
-from uqrotor.physics.rotor.rig import Rig, load_rig
-from uqrotor.solvers.equilibrium import solve_equilibrium
-from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
+
+if TYPE_CHECKING:  # building the parser imports nothing heavy (numpy, numba, scipy, xarray):
+    # each analysis imports what it needs when it runs (issue 12 sec. 5)
+    from uqrotor.physics.rotor.rig import Rig
 
 __all__ = ["ANALYSES", "register", "run"]
 
@@ -55,7 +55,10 @@ def _single_speed(rig: Rig, args) -> float:
     return rig.operating_speed
 
 
-def _speed_grid(rig: Rig, args) -> np.ndarray:
+def _speed_grid(rig: Rig, args):
+    """The speed grid [rad/s] (numpy array) of --speed-rpm LOW HIGH or the rig's range."""
+    import numpy as np
+
     if args.speed_rpm:
         if len(args.speed_rpm) != 2 or not 0 < args.speed_rpm[0] < args.speed_rpm[1]:
             raise InvalidInputError(
@@ -71,6 +74,10 @@ def _speed_grid(rig: Rig, args) -> np.ndarray:
 
 
 def _static(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.equilibrium import solve_equilibrium
+
     eq = solve_equilibrium(rig.system, _single_speed(rig, args), config_text=rig.config_text)
     summary = {
         "speed_rpm": eq.speed / _RPM,
@@ -86,6 +93,8 @@ def _static(rig: Rig, args):
 
 
 def _modal(rig: Rig, args):
+    from uqrotor.solvers.modal import modal_analysis
+
     speed = _single_speed(rig, args)
     res = modal_analysis(rig.system, speed, args.n_modes)
     summary = {"speed_rpm": speed / _RPM,
@@ -96,12 +105,18 @@ def _modal(rig: Rig, args):
 
 
 def _stability(rig: Rig, args):
+    from uqrotor.solvers.modal import stability_threshold
+
     res = stability_threshold(rig.system, _speed_grid(rig, args), args.n_modes,
                               config_text=rig.config_text)
     return res.summary(), res.to_dataset()
 
 
 def _unbalance(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.modal import unbalance_response
+
     res = unbalance_response(rig.system, _speed_grid(rig, args), config_text=rig.config_text)
     rpm = res.speeds / _RPM
     probes = {}
@@ -167,6 +182,8 @@ def _run_summary(rig: Rig, out, args) -> dict:
 
 def _whip_frequency(rig: Rig, args, lo: float, hi: float):
     """(frequency whip locks near, Hz; linear StabilityResult over the run or None)."""
+    import numpy as np
+
     from uqrotor.solvers.rig_runs import linear_threshold, rigid_support_frequency
 
     f_n = (args.natural_frequency_hz if args.natural_frequency_hz is not None
@@ -337,6 +354,8 @@ def run(args) -> int:
     if args.analysis not in ANALYSES:
         raise InvalidInputError(
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
+    from uqrotor.physics.rotor.rig import load_rig
+
     rig = load_rig(args.config)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
