@@ -83,7 +83,7 @@ def test_vertical_orientation_has_no_gravity():
     (lambda d: d["bearings"][0].update(pedestal="p9"), "bearings[0].pedestal",
      "must be one of"),
     (lambda d: d["bearings"][0].update(colour="red"), "bearings[0].colour",
-     "is not a bearing key"),
+     r"is not a \[\[bearings\]\] key; allowed: cavitation"),
 ])
 def test_config_errors_name_file_and_key(mutate, key, text):
     d = _minimal()

@@ -37,8 +37,9 @@ from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.bearing.geometry import BearingGeometry, SupplyHole
 from uqrotor.physics.bearing.journal_bearing import JournalBearing
 from uqrotor.physics.bearing.lubricant import KELVIN, get_lubricant, user_oil
+from uqrotor.validation import check_keys, read_text_file
 
-__all__ = ["BEARING_KEYS", "bearing_from_config", "read_toml"]
+__all__ = ["BEARING_KEYS", "SUPPLY_HOLE_KEYS", "bearing_from_config", "read_toml"]
 
 #: allowed keys of a [bearing] table and their meaning (units)
 BEARING_KEYS = {
@@ -63,6 +64,9 @@ BEARING_KEYS = {
     "supply_temperature_C": "oil supply temperature [deg C]",
     "viscosity_beta": "viscosity-temperature coefficient [1/K]",
 }
+#: keys of one ``supply_holes`` entry
+SUPPLY_HOLE_KEYS = {"diameter": "hole diameter [m]", "angle_deg": "hole centre angle [deg]",
+                    "axial_position": "from the bearing centre [m]"}
 _REQUIRED = ("diameter", "length", "radial_clearance")
 _GEOMETRY = ("diameter", "length", "radial_clearance", "layout", "groove_width_deg",
              "groove_angles_deg", "supply_pressure", "cavitation_pressure")
@@ -71,10 +75,7 @@ _GEOMETRY = ("diameter", "length", "radial_clearance", "layout", "groove_width_d
 def read_toml(path) -> dict[str, Any]:
     """Parse a TOML file; ConfigError naming the file on any problem."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read config: {exc.strerror}", file=str(p)) from None
+    text = read_text_file(p, "config file")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -94,11 +95,7 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         raise ConfigError(f"must be a table, got {type(table).__name__}", file=file, key=prefix)
     data = dict(table)
     data.update({k: v for k, v in overrides.items() if v is not None})
-    for key in data:
-        if key not in BEARING_KEYS:
-            raise ConfigError(
-                f"unknown key; allowed: {', '.join(BEARING_KEYS)}", file=file,
-                key=f"{prefix}.{key}")
+    check_keys(data, BEARING_KEYS, file=file, path=prefix, what="bearing key")
     for key in _REQUIRED:
         if key not in data:
             raise ConfigError(f"missing ({BEARING_KEYS[key]})", file=file,
@@ -117,9 +114,10 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         holes = []
         for k, h in enumerate(data.get("supply_holes", [])):
             key = f"{prefix}.supply_holes[{k}]"
-            if not isinstance(h, dict) or set(h) - {"diameter", "angle_deg", "axial_position"}:
+            if not isinstance(h, dict):
                 raise ConfigError("must be a table with diameter, angle_deg, axial_position",
                                   file=file, key=key)
+            check_keys(h, SUPPLY_HOLE_KEYS, file=file, path=key, what="supply-hole key")
             holes.append(SupplyHole(**h))
         key = prefix
         geometry = BearingGeometry(supply_holes=tuple(holes), **geo_args)

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from uqrotor.errors import ConfigError, InvalidInputError
-from uqrotor.physics.bearing.config import BEARING_KEYS
+from uqrotor.physics.bearing.config import BEARING_KEYS, SUPPLY_HOLE_KEYS
 from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rotor import Rotor
@@ -30,16 +30,57 @@ from uqrotor.physics.rotor.supports import (
     Unbalance,
 )
 from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
+from uqrotor.validation import check_schema, read_text_file
 
-__all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS"]
+__all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS",
+           "RIG_KEYS"]
 
 BEARING_MODELS = ("finite", "short")
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
-_TOP_KEYS = {"rig", "material", "materials", "shaft", "damping", "disks", "point_masses",
-             "bearings", "supports", "pedestals", "unbalances", "static_loads", "probes",
-             "speed"}
+_MATERIAL_KEYS = {"youngs_modulus": "Pa", "density": "kg/m3", "poisson_ratio": "1",
+                  "shear_modulus": "Pa", "name": "material name"}
+_AT_NODE = {"node": "node index", "position": "axial position z [m], at a node"}
+
+#: Every key of every rig table: ``{table path: {key: meaning (units)}}``; ``""`` is the file
+#: itself, ``"shaft.sections"`` the ``[[shaft.sections]]`` tables. :func:`parse_rig` refuses any
+#: other key (naming the closest valid one) before it reads a value. Adding a key (or a table)
+#: to the rig format is one line here, plus the code that reads it (docs/design/rotor_model.md).
+RIG_KEYS: dict[str, dict[str, str]] = {
+    "": {"rig": "table", "material": "table", "materials": "array of tables",
+         "shaft": "table", "damping": "table", "disks": "array of tables",
+         "point_masses": "array of tables", "bearings": "array of tables",
+         "supports": "array of tables", "pedestals": "array of tables",
+         "unbalances": "array of tables", "static_loads": "array of tables",
+         "probes": "array of tables", "speed": "table"},
+    "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
+            "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
+    "material": _MATERIAL_KEYS,
+    "materials": _MATERIAL_KEYS,
+    "shaft": {"shear": "true/false", "rotary_inertia": "true/false",
+              "gyroscopic": "true/false", "sections": "array of tables"},
+    "shaft.sections": {"length": "m", "outer_diameter": "m", "inner_diameter": "m",
+                       "n_elements": "integer >= 1", "material": "a [[materials]] name"},
+    "damping": {"rayleigh_alpha": "1/s", "rayleigh_beta": "s"},
+    "disks": {**_AT_NODE, "name": "disk name", "mass": "kg", "polar_inertia": "kg m2",
+              "diametral_inertia": "kg m2", "diameter": "m", "thickness": "m", "bore": "m",
+              "material": "a material name"},
+    "point_masses": {**_AT_NODE, "name": "mass name", "mass": "kg"},
+    "pedestals": {"name": "pedestal name", "mass": "kg", "stiffness": "N/m",
+                  "damping": "N s/m"},
+    "bearings": {**_AT_NODE, "name": "bearing name", "pedestal": "a [[pedestals]] name",
+                 "offset": "[a_x, a_y] bush offset [m]", **BEARING_KEYS},
+    "bearings.supply_holes": SUPPLY_HOLE_KEYS,
+    "supports": {**_AT_NODE, "name": "support name", "stiffness": "N/m",
+                 "damping": "N s/m", "rigid": "true/false", "offset": "[a_x, a_y] [m]"},
+    "unbalances": {**_AT_NODE, "mass_radius": "kg m", "phase_deg": "deg"},
+    "static_loads": {**_AT_NODE, "force": "[F_x, F_y] [N]"},
+    "probes": {**_AT_NODE, "name": "probe name", "angle_deg": "deg from +x",
+               "relative_to_housing": "true/false"},
+    "speed": {"range_rpm": "[low, high] [rpm]", "n_points": "integer >= 2",
+              "operating_rpm": "rpm"},
+}
 
 
 @dataclass
@@ -220,9 +261,7 @@ def _build(rd: _Reader, what: str, fn, *args, **kwargs):
 def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig:
     """Build a :class:`Rig` from a parsed TOML document (see docs/design/rotor_model.md)."""
     rd = _Reader(file)
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise rd.error(unknown[0], f"is not a rig table (allowed: {sorted(_TOP_KEYS)})")
+    check_schema(data, RIG_KEYS, file=file, top="rig table")
     meta = rd.table(data, "rig", "")
     orientation = rd.string(meta, "orientation", "rig", default="horizontal",
                             choices=ORIENTATIONS)
@@ -310,11 +349,6 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     bearings, sections_out = [], []
     for i, t in enumerate(rd.array_of_tables(data, "bearings")):
         path = f"bearings[{i}]"
-        known = {"name", "node", "position", "pedestal", "offset"} | set(BEARING_KEYS)
-        extra = sorted(set(t) - known)
-        if extra:
-            raise rd.error(f"{path}.{extra[0]}", f"is not a bearing key (allowed: "
-                           f"{sorted(known)})")
         node = _node(rd, t, path, rotor)
         ped = t.get("pedestal")
         if ped is not None and ped not in ped_names:
@@ -376,10 +410,7 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
 def load_rig(path: str | Path) -> Rig:
     """Read a rig TOML file; errors are :class:`ConfigError` naming the file and the key."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read the rig file: {exc.strerror}", file=str(p)) from None
+    text = read_text_file(p, "rig file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
