@@ -238,10 +238,6 @@ def check_schema(doc: Mapping, schema: Mapping[str, Mapping[str, str]], *,
     walk(doc, root, root, False)
 
 
-#: image formats matplotlib writes without extra packages (``savefig`` by suffix)
-FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff")
-
-
 def check_output_path(name: str, path: str | os.PathLike,
                       suffixes: Iterable[str] | None = None) -> Path:
     """Check an output file before any work: suffix, existing writable folder, not a folder.

@@ -8,8 +8,8 @@ import math
 import re
 import sys
 
-from uqrotor.cli.options import finite_float, nonnegative_float, positive_float
-from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.cli.options import FIGURE_SUFFIXES, finite_float, nonnegative_float, positive_float
+from uqrotor.errors import ConfigError, ConvergenceError, InvalidInputError
 
 # The choices of the options, listed here so that building the parser imports nothing heavy
 # (numpy, numba, scipy: issue 12 sec. 5); tests/cli/test_cli_startup.py keeps each equal to
@@ -108,8 +108,9 @@ def register(subparsers) -> None:
     o = p.add_argument_group("operating point")
     o.add_argument("--load", type=positive_float, metavar="N",
                    help="static load on the journal [N], acting downward")
-    o.add_argument("--speed-rpm", type=positive_float, nargs="+", metavar="RPM",
-                   help="one or more spin speeds [rev/min]")
+    o.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
+                   metavar="RPM", help="one or more spin speeds [rev/min] (repeating the "
+                                       "option adds speeds)")
     o.add_argument("--tilt-rad", type=finite_float, nargs=2, metavar=("AX", "AY"),
                    help="prescribed journal tilt dx/dz, dy/dz [rad] (misalignment); "
                         "|tilt| < c / (L/2)")
@@ -124,7 +125,8 @@ def register(subparsers) -> None:
     out = p.add_argument_group("output")
     out.add_argument("--json", action="store_true", help="one JSON object per speed and line")
     out.add_argument("--figure", metavar="FILE.png",
-                     help="write the journal locus and the coefficients against speed")
+                     help="write the journal locus and the coefficients against speed ("
+                          + ", ".join(FIGURE_SUFFIXES) + ")")
     # argparse takes '-1e-3' for an option (its negative-number pattern has no exponent):
     # widen the pattern of this subparser so --tilt-rad 0 -1e-3 works as written
     p._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
@@ -132,13 +134,12 @@ def register(subparsers) -> None:
 
 
 def _operating(args, config, file):
+    from uqrotor.validation import check_keys
+
     op = config.get("operating", {})
     if not isinstance(op, dict):
         raise ConfigError("must be a table", file=file, key="operating")
-    unknown = set(op) - {"load", "speeds_rpm"}
-    if unknown:
-        raise ConfigError("unknown key; allowed: load, speeds_rpm", file=file,
-                          key=f"operating.{sorted(unknown)[0]}")
+    check_keys(op, OPERATING_KEYS, file=file, path="operating", what="[operating] key")
     load = args.load if args.load is not None else op.get("load")
     speeds = args.speed_rpm if args.speed_rpm is not None else op.get("speeds_rpm")
     if load is None:
@@ -146,27 +147,41 @@ def _operating(args, config, file):
     if speeds is None:
         raise InvalidInputError("--speed-rpm is required (one or more speeds [rev/min]), "
                                 "got nothing")
+    key = "operating.speeds_rpm"
     if isinstance(speeds, dict):
         import numpy as np
 
+        check_keys(speeds, SPEED_RANGE_KEYS, file=file, path=key, what="speed-range key")
+        num = speeds.get("num")
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise ConfigError(f"must be an integer >= 1 (number of speeds), got {num!r}",
+                              file=file, key=f"{key}.num")
         try:
-            speeds = np.linspace(float(speeds["start"]), float(speeds["stop"]),
-                                 int(speeds["num"])).tolist()
+            speeds = np.linspace(float(speeds["start"]), float(speeds["stop"]), num).tolist()
         except (KeyError, TypeError, ValueError):
             raise ConfigError("must be a list of speeds or {start, stop, num} [rev/min]",
-                              file=file, key="operating.speeds_rpm") from None
+                              file=file, key=key) from None
     try:
         speeds = [float(s) for s in speeds]
         load = float(load)
     except (TypeError, ValueError):
         raise ConfigError("load must be a number [N] and speeds_rpm numbers [rev/min]",
                           file=file, key="operating") from None
+    if not speeds:
+        raise ConfigError("must hold at least one speed [rev/min] (a list, or {start, stop, "
+                          "num} with num >= 1), got []", file=file, key=key)
     for s in speeds:
         if not (math.isfinite(s) and s > 0):
             raise InvalidInputError(f"--speed-rpm must be > 0 rev/min, got {s}")
     if not (math.isfinite(load) and load > 0):
         raise InvalidInputError(f"--load must be > 0 N, got {load}")
     return load, speeds
+
+
+#: keys of the [operating] table and of its speeds_rpm = {start, stop, num} form
+OPERATING_KEYS = {"load": "static load [N], downward", "speeds_rpm": "list of speeds [rev/min] "
+                  "or {start, stop, num}"}
+SPEED_RANGE_KEYS = {"start": "rev/min", "stop": "rev/min", "num": "number of speeds"}
 
 
 def _cli_message(exc: Exception) -> str:
@@ -179,16 +194,21 @@ def _cli_message(exc: Exception) -> str:
 
 
 def run(args) -> int:
-    from uqrotor.physics.bearing.config import bearing_from_config, read_toml
+    from uqrotor.physics.bearing.config import BEARING_KEYS, bearing_from_config, read_toml
+    from uqrotor.validation import check_keys, check_output_path
 
+    if args.figure:  # before any work
+        check_output_path("--figure", args.figure, FIGURE_SUFFIXES)
     config, file = {}, None
     if args.config:
         file = args.config
         config = read_toml(file)
-        unknown = set(config) - {"bearing", "operating"}
-        if unknown:
-            raise ConfigError("unknown table; allowed: bearing, operating", file=file,
-                              key=sorted(unknown)[0])
+        check_keys(config, {"bearing": "table", "operating": "table"}, file=file,
+                   what="table of a bearing config")
+        if not isinstance(config.get("bearing", {}), dict):
+            raise ConfigError("must be a table", file=file, key="bearing")
+        check_keys(config.get("bearing", {}), BEARING_KEYS, file=file, path="bearing",
+                   what="bearing key")
     table = dict(config.get("bearing", {}))
     if args.supply_temperature is not None and not args.supply_temperature > -KELVIN:
         raise InvalidInputError(f"--supply-temperature must be > -273.15 C, got "
@@ -249,8 +269,15 @@ def run(args) -> int:
                         disable=None)
     for rpm in speeds_rpm:
         guess = points[-1].position if points else None
-        op = bearing.equilibrium(load, rpm * 2 * math.pi / 60.0, initial_position=guess,
-                                 tilt=tilt)
+        try:
+            op = bearing.equilibrium(load, rpm * 2 * math.pi / 60.0, initial_position=guess,
+                                     tilt=tilt)
+        except ArithmeticError as exc:  # a film model pushed past what floats represent
+            raise ConvergenceError(
+                f"equilibrium at {rpm:g} rpm broke down numerically ({type(exc).__name__}: "
+                f"{exc}) at the Sommerfeld number S = {_sommerfeld(bearing, load, rpm):.3g}: "
+                "--viscosity, --load and --speed-rpm are outside what the film model "
+                "represents") from None
         points.append(op)
         if args.json:
             print(json.dumps(op.to_dict()), flush=True)
@@ -260,12 +287,32 @@ def run(args) -> int:
         progress.close()
     if not args.json:
         print(format_table(bearing, load, points))
+    failed = [op for op in points if not op.converged]
+    if failed:  # the table shows the rows; non-convergence is an error (errors.py)
+        op = failed[0]
+        raise ConvergenceError(
+            f"equilibrium did not converge at {len(failed)} of {len(points)} speeds, first at "
+            f"{op.speed_rpm:g} rpm (Newton iterations {op.iterations}, residual "
+            f"{op.residual:.3g}, Sommerfeld number S = {op.sommerfeld_number:.3g}); no figure "
+            "written", iterations=op.iterations, residual=op.residual)
     if args.figure:
         from uqrotor.plotting.bearing import plot_bearing_sweep
         plot_bearing_sweep(points, bearing, args.figure)
         if not args.json:
             print(f"figure written to {args.figure}")
     return 0
+
+
+def _sommerfeld(bearing, load: float, rpm: float) -> float:
+    """S = mu N L D (R/c)^2 / W at the supply viscosity (N in rev/s)."""
+    from uqrotor.physics.bearing.journal_bearing import sommerfeld_number
+
+    g = bearing.geometry
+    try:
+        return float(sommerfeld_number(bearing.viscosity, rpm * 2 * math.pi / 60.0, g.length,
+                                       g.diameter, g.radial_clearance, load))
+    except Exception:  # noqa: BLE001 - only for the message
+        return float("nan")
 
 
 def format_table(bearing, load, points) -> str:

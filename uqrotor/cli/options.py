@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 
+#: image formats matplotlib writes by suffix without extra packages (a test checks them
+#: against matplotlib's list)
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff")
+
 
 def _number(text: str) -> float:
     try:

@@ -294,9 +294,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("config", metavar="CONFIG.toml", help="rig file (docs/design/rotor_model.md)")
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
-    p.add_argument("--speed-rpm", type=float, nargs="+", default=None,
-                   help="one speed (static, modal, transient) or LOW HIGH (stability, "
-                        "unbalance), rpm")
+    p.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
+                   default=None, help="one speed (static, modal, transient) or LOW HIGH "
+                                      "(stability, unbalance), rpm")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
     g = p.add_argument_group("transient and runup")
@@ -356,6 +356,10 @@ def run(args) -> int:
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
     from uqrotor.physics.rotor.rig import load_rig
 
+    if args.out:  # before any work (the dataset is written at the end)
+        from uqrotor.validation import check_output_path
+
+        check_output_path("--out", args.out, (".nc",))
     rig = load_rig(args.config)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
