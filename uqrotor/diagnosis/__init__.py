@@ -13,6 +13,20 @@ module                                    job, in the order a diagnosis runs
 :mod:`uqrotor.diagnosis.synthetic`        measured-like data with a hidden effect + noise
 :mod:`uqrotor.diagnosis.report`           text table, figure, netCDF with provenance
 ========================================  ===================================================
+
+Run level (issue 9, docs/design/diagnosis_runs.md): ``measurement/2`` runs of a rig, every
+probe and every kind of evidence at once:
+
+========================================  ===================================================
+:mod:`uqrotor.diagnosis.causes`           the cause library (diagphys)
+:mod:`uqrotor.diagnosis.nuisance`         slow roll, residual unbalance, dc references:
+                                          profiled in closed form
+:mod:`uqrotor.diagnosis.tolerance`        stated tolerances -> PCE predictive band
+:mod:`uqrotor.diagnosis.inference`        one likelihood over all evidence, cause fits
+:mod:`uqrotor.diagnosis.selection`        baseline and candidate fits, gain, status
+:mod:`uqrotor.diagnosis.verdict`          selection across runs, the verdict, the result
+:mod:`uqrotor.diagnosis.run_diagnosis`    :func:`diagnose_runs` (files in, result out)
+========================================  ===================================================
 """
 
 from uqrotor.diagnosis.data import MeasurementFileError, load_measurement, write_measurement
@@ -20,6 +34,18 @@ from uqrotor.diagnosis.diagnose import CandidateFit, Diagnosis, diagnose, fit_ef
 from uqrotor.diagnosis.effects import EFFECTS, Effect, Parameter, effects_for
 from uqrotor.diagnosis.model import BASELINE, MeasurementModel
 from uqrotor.diagnosis.synthetic import synthesize
+
+
+def __getattr__(name):   # the run-level API, imported on first use
+    lazy = {"diagnose_runs": "run_diagnosis", "RunDiagnosis": "verdict",
+            "CandidateResult": "selection", "RunLikelihood": "inference",
+            "Tolerance": "tolerance", "tolerance_band": "tolerance",
+            "UnbalanceRange": "nuisance", "fit_cause": "inference"}
+    if name in lazy:
+        import importlib
+
+        return getattr(importlib.import_module(f"uqrotor.diagnosis.{lazy[name]}"), name)
+    raise AttributeError(f"module 'uqrotor.diagnosis' has no attribute {name!r}")
 
 __all__ = [
     "load_measurement",
@@ -36,4 +62,12 @@ __all__ = [
     "CandidateFit",
     "Diagnosis",
     "MeasurementFileError",
+    "diagnose_runs",
+    "RunDiagnosis",
+    "CandidateResult",
+    "RunLikelihood",
+    "Tolerance",
+    "tolerance_band",
+    "UnbalanceRange",
+    "fit_cause",
 ]

@@ -76,20 +76,39 @@ class UnbalanceRange:
     Attributes
     ----------
     magnitude : float
-        Relative half-width of the magnitude range (0.1 = +-10 %).
+        Relative half-width of the magnitude range (0.1 = +-10 %), or its relative standard
+        deviation when ``magnitude_distribution`` is ``"normal"``.
     angle : float
-        Half-width of the angle range [rad].
+        Half-width of the angle range [rad] (or its standard deviation).
+    magnitude_distribution, angle_distribution : str
+        ``"uniform"`` (default) or ``"normal"``.
 
     Each half-width ``a`` of a uniform range becomes a Gaussian prior of the same variance,
-    ``sigma = a / sqrt(3)``, radial (magnitude) and tangential (angle x magnitude).
+    ``sigma = a / sqrt(3)``, radial (magnitude) and tangential (angle x magnitude). The
+    default, when the rig's ``[tolerances]`` do not state it (``unbalance_mass_radius``,
+    ``unbalance_phase_deg``), is +-50 % and +-30 deg: a residual unbalance is rarely known
+    better.
     """
 
     magnitude: float = 0.5
     angle: float = math.radians(30.0)
+    magnitude_distribution: str = "uniform"
+    angle_distribution: str = "uniform"
 
     def __post_init__(self) -> None:
         check_nonnegative("unbalance magnitude range", self.magnitude)
         check_nonnegative("unbalance angle range", self.angle, "rad")
+        check_choice("unbalance magnitude distribution", self.magnitude_distribution,
+                     ("uniform", "normal"))
+        check_choice("unbalance angle distribution", self.angle_distribution,
+                     ("uniform", "normal"))
+
+    @property
+    def sd(self) -> tuple[float, float]:
+        """Relative radial and angular standard deviations of the prior."""
+        r = self.magnitude / (math.sqrt(3) if self.magnitude_distribution == "uniform" else 1)
+        t = self.angle / (math.sqrt(3) if self.angle_distribution == "uniform" else 1)
+        return r, t
 
 
 def slow_roll_mask(run: xr.Dataset) -> np.ndarray:
@@ -499,7 +518,7 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
     for j in res_planes:
         u0 = stated[j]
         mag = abs(u0)
-        sr, st = rng.magnitude * mag / math.sqrt(3), rng.angle * mag / math.sqrt(3)
+        sr, st = rng.sd[0] * mag, rng.sd[1] * mag
         free = mag == 0 or sr <= 0 or st <= 0
         if not free:
             c, s = u0.real / mag, u0.imag / mag

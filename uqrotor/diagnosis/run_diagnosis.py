@@ -84,27 +84,52 @@ def _select_causes(all_causes, names) -> list:
     return chosen
 
 
-def _rig_tolerances(document: dict, file: str) -> list[Tolerance]:
-    """The rig's ``[tolerances]`` as :class:`Tolerance` objects (the parser of the cause
-    library; entries with ``name``, ``nominal``, ``half_width``, ``kind``, ``units``)."""
+def _rig_tolerances(document: dict, file: str, probes: list[dict]
+                    ) -> tuple[list[Tolerance], UnbalanceRange | None]:
+    """The rig's ``[tolerances]`` (:mod:`uqrotor.physics.rotor.tolerances`) as tolerances on
+    the forward model's parameters, and the stated residual-unbalance range (a nuisance
+    prior, not propagated)."""
     if "tolerances" not in document:
-        return []
-    from uqrotor.diagnosis import causes as causes_mod
+        return [], None
+    import math
 
-    parse = getattr(causes_mod, "tolerances_for", None)
-    if parse is None:   # pragma: no cover - the rig parser of [tolerances] is diagphys's
-        raise ConfigError("[tolerances] cannot be read by this build (no tolerance parser)",
-                          file=file, key="tolerances")
-    out = []
-    for t in parse(document, file=file):
-        if isinstance(t, Tolerance):
-            out.append(t)
+    from uqrotor.physics.rotor.rig import parse_rig
+    from uqrotor.physics.rotor.tolerances import expand_tolerances
+
+    rig = parse_rig(document, file=file)
+    bearings = document.get("bearings", [])
+    names = [str(t.get("name", f"bearing{i}")) for i, t in enumerate(bearings)]
+    clear = {n: float(t["radial_clearance"]) for n, t in zip(names, bearings, strict=True)}
+    visc = [float(t["viscosity"]) for t in bearings if "viscosity" in t]
+    offsets = {n: tuple(float(v) for v in t.get("offset", (0.0, 0.0)))
+               for n, t in zip(names, bearings, strict=True)}
+    u = [float(t.get("mass_radius", 0.0)) for t in document.get("unbalances", [])]
+    spec_keys = {s.quantity for s in rig.tolerances}
+    if "viscosity" in spec_keys and not visc:
+        raise ConfigError("a viscosity tolerance needs a constant 'viscosity' in the bearings",
+                          file=file, key="tolerances.viscosity")
+    expanded = expand_tolerances(rig.tolerances, clearances=clear,
+                                 viscosity=visc[0] if visc else math.nan, offsets=offsets,
+                                 probes=[p["name"] for p in probes],
+                                 unbalance_mass_radius=max(u) if u else math.nan)
+    out, mag, ang = [], None, None
+    for t in expanded:
+        if t.parameter == "unbalance_mass_radius":
+            mag = t
+        elif t.parameter == "unbalance_phase":
+            ang = t
         else:
-            get = t.get if isinstance(t, dict) else (lambda k, d=None, t=t: getattr(t, k, d))
-            out.append(Tolerance(str(get("name")), float(get("nominal")),
-                                 float(get("half_width")), str(get("kind", "uniform")),
-                                 str(get("units", ""))))
-    return out
+            out.append(Tolerance(t.parameter, t.nominal, t.width, t.distribution, t.units))
+    rng = None
+    if mag is not None or ang is not None:
+        default = UnbalanceRange()
+        u_max = max(u) if u else math.nan
+        rel = (mag.width / u_max if mag is not None and u_max > 0 else default.magnitude)
+        rng = UnbalanceRange(
+            magnitude=rel, angle=ang.width if ang is not None else default.angle,
+            magnitude_distribution=mag.distribution if mag is not None else "uniform",
+            angle_distribution=ang.distribution if ang is not None else "uniform")
+    return out, rng
 
 
 def _fit_run_index(fit_run, names: list[str]) -> int | None:
@@ -185,7 +210,11 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
     probes = _probes(datasets)
     library = causes_for(doc, file=file, probes=probes, bearing_model=bearing_model)
     chosen = _select_causes(library, causes)
-    tol = list(tolerances) if tolerances is not None else _rig_tolerances(doc, file)
+    tol, stated_range = _rig_tolerances(doc, file, probes)
+    if tolerances is not None:
+        tol = list(tolerances)
+    if unbalance_range is None:
+        unbalance_range = stated_range
     if model is None:
         from uqrotor.diagnosis.evidence import RigEvidenceModel
 

@@ -24,7 +24,8 @@ from uqrotor.diagnosis.nuisance import KIND_1X_IM, KIND_1X_RE, design, slow_roll
 from uqrotor.diagnosis.tolerance import Tolerance, ToleranceBand
 from uqrotor.errors import ConfigError, InvalidInputError
 
-__all__ = ["CandidateResult", "N_BOOTSTRAP", "N_SURROGATE"]
+__all__ = ["CandidateResult", "N_BOOTSTRAP", "N_SURROGATE", "predicted_readings",
+           "slow_roll_vectors"]
 
 #: bootstrap resamples of the gain interval (fixed seed: deterministic)
 N_BOOTSTRAP = 2000
@@ -485,9 +486,70 @@ def _baseline_result(lik, views, base: _Baseline, tolerances) -> CandidateResult
     return res
 
 
+def slow_roll_vectors(lik: RunLikelihood, params: dict[str, float], beta: np.ndarray
+                      ) -> dict[tuple[int, int], tuple[complex, str]]:
+    """Per (run, probe) the slow-roll vector [m] under a fit and how it was obtained: the mean
+    over the run's slow-roll speeds of reading minus model (estimate mode), or the fitted
+    nuisance."""
+    lay, obs = lik.layout, lik.obs
+    pred = lik.predict(params)
+    f, a, _ = design(obs, lay, pred, onset_cap=lik.onset_cap)
+    model = f + a @ np.nan_to_num(np.asarray(beta, dtype=float))
+    fitted = set(obs.fitted_slow_roll)
+    out = {}
+    for r, pnames in enumerate(obs.probe_names):
+        for p in range(len(pnames)):
+            if (r, p) in fitted:
+                cols = [c for c in lay.columns("slow_roll") if lay.run_of[c] == r
+                        and lay.probe_of[c] == p]
+                out[(r, p)] = (complex(beta[cols[0]], beta[cols[1]]), "fitted")
+                continue
+            sel = obs.slow_roll & (obs.run == r) & (obs.probe == p)
+            re_, im_ = sel & (obs.kind == KIND_1X_RE), sel & (obs.kind == KIND_1X_IM)
+            if re_.any():
+                out[(r, p)] = (complex(np.mean(obs.y[re_] - model[re_]),
+                                       np.mean(obs.y[im_] - model[im_])), "slow-roll speeds")
+    return out
+
+
+def predicted_readings(lik: RunLikelihood, cand: CandidateResult) -> list[dict]:
+    """A fit's prediction of every reading of every run (for reports and datasets).
+
+    Returns, per run, ``x1`` (n_speed, n_probe) complex 1X [m] with the slow roll,
+    ``dc`` (n_speed, n_probe) [m] with the fitted dc reference (NaN where the probe has no
+    gap readings), ``onset`` [rad/s] (inf: stable) and ``whirl`` [Hz].
+    """
+    lay = lik.layout
+    pred = lik.predict(cand.params)
+    if int(getattr(pred, "status", 0)) != 0:
+        raise InvalidInputError(f"the forward model failed for {cand.name}: {pred.message}")
+    beta = np.asarray(cand.beta, dtype=float)
+    sr = slow_roll_vectors(lik, cand.params, beta)
+    out = []
+    for r in range(len(lik.runs)):
+        u = lay.added[r].astype(complex).copy()
+        for jj, j in enumerate(lay.residual_planes):
+            cols = [k for k in lay.columns("unbalance") if lay.plane_of[k] == j]
+            v = beta[cols]
+            u[j] += complex(*v) if np.all(np.isfinite(v)) else lay.stated[jj]
+        x = np.asarray(pred.fixed_response[r]) + np.asarray(pred.unbalance_response[r]) @ u
+        if len(cand.linear) == 2 and getattr(pred, "bow_response", None) is not None:
+            x = x + np.asarray(pred.bow_response[r]) * complex(*cand.linear)
+        for p in range(x.shape[1]):
+            x[:, p] += sr.get((r, p), (0j, ""))[0]
+        dc = np.full(x.shape, np.nan)
+        for c in lay.columns("dc_reference"):
+            if lay.run_of[c] == r and np.isfinite(beta[c]):
+                p = lay.probe_of[c]
+                dc[:, p] = np.asarray(pred.dc[r])[:, p] + beta[c]
+        out.append({"x1": x, "dc": dc, "onset": float(pred.onset_speed),
+                    "whirl": float(pred.whirl_frequency)})
+    return out
+
+
 def _nuisances(lik: RunLikelihood, params: dict[str, float], beta: np.ndarray) -> dict:
     """Residual unbalance per plane, slow roll per run and probe, dc references."""
-    lay = lik.layout
+    lay, obs = lik.layout, lik.obs
     out = {"residual_unbalance": [], "slow_roll": [], "dc_reference": []}
     planes = np.asarray(lik.model.planes, dtype=float)
     for jj, j in enumerate(lay.residual_planes):
@@ -499,34 +561,13 @@ def _nuisances(lik: RunLikelihood, params: dict[str, float], beta: np.ndarray) -
             "angle_deg": math.degrees(math.atan2(u.imag, u.real)),
             "stated_mass_radius": abs(s), "stated_angle_deg": math.degrees(
                 math.atan2(s.imag, s.real)), "units": "kg m"})
-    obs = lik.obs
-    pred = lik.predict(params)
-    f, a, _ = design(obs, lay, pred, onset_cap=lik.onset_cap)
-    b = np.nan_to_num(beta)
-    model = f + a @ b
-    fitted = set(obs.fitted_slow_roll)
-    for r, pnames in enumerate(obs.probe_names):
-        for p, pname in enumerate(pnames):
-            if (r, p) in fitted:
-                cols = [c for c in lay.columns("slow_roll") if lay.run_of[c] == r
-                        and lay.probe_of[c] == p]
-                s = complex(beta[cols[0]], beta[cols[1]])
-                how = "fitted"
-            else:
-                sel = obs.slow_roll & (obs.run == r) & (obs.probe == p)
-                re = sel & (obs.kind == KIND_1X_RE)
-                im = sel & (obs.kind == KIND_1X_IM)
-                if not re.any():
-                    continue
-                s = complex(np.mean(obs.y[re] - model[re]), np.mean(obs.y[im] - model[im]))
-                how = "slow-roll speeds"
-            out["slow_roll"].append({
-                "run": obs.run_names[r], "probe": pname, "amplitude": abs(s),
-                "phase_lag_deg": math.degrees(-math.atan2(s.imag, s.real)), "units": "m",
-                "from": how, "slow_roll_speeds_rpm": [
-                    float(v) for v in np.asarray(lik.runs[r]["speed"].values)[
-                        slow_roll_mask(lik.runs[r])] * 30 / math.pi] if how != "fitted"
-                else []})
+    for (r, p), (s, how) in slow_roll_vectors(lik, params, beta).items():
+        speeds = np.asarray(lik.runs[r]["speed"].values)[slow_roll_mask(lik.runs[r])]
+        out["slow_roll"].append({
+            "run": obs.run_names[r], "probe": obs.probe_names[r][p], "amplitude": abs(s),
+            "phase_lag_deg": math.degrees(-math.atan2(s.imag, s.real)), "units": "m",
+            "from": how, "slow_roll_speeds_rpm": [] if how == "fitted" else
+            [float(v) * 30 / math.pi for v in speeds]})
     for c in lay.columns("dc_reference"):
         out["dc_reference"].append({"run": obs.run_names[lay.run_of[c]],
                                     "probe": obs.probe_names[lay.run_of[c]][lay.probe_of[c]],

@@ -58,7 +58,8 @@ from uqrotor.diagnosis.tolerance import ToleranceBand, tolerance_band
 from uqrotor.validation import check_int, check_range
 
 __all__ = ["SIGNIFICANCE", "AMBIGUITY", "ADEQUACY_P", "EXPLAINED_FRACTION", "VERDICTS",
-           "CandidateResult", "RunDiagnosis", "diagnose_likelihood", "separating_measurement"]
+           "CandidateResult", "RunDiagnosis", "diagnose_likelihood", "separating_measurement",
+           "json_safe"]
 
 SIGNIFICANCE = 10.0
 AMBIGUITY = 2.0
@@ -126,10 +127,27 @@ class RunDiagnosis:
             cands.append(d)
         cause = self.cause if self.verdict == "cause" else (
             list(self.ambiguous_with) if self.verdict == "ambiguous" else None)
-        return {"verdict": self.verdict, "cause": cause,
-                "parameters": [_json_param(p) for p in self.parameters],
-                "nuisances": self.nuisances, "gain": _json_gain(self.gain),
-                "candidates": cands, "extended_rig": self.extended_rig}
+        return json_safe({"verdict": self.verdict, "cause": cause,
+                          "parameters": [_json_param(p) for p in self.parameters],
+                          "nuisances": self.nuisances, "gain": _json_gain(self.gain),
+                          "candidates": cands, "extended_rig": self.extended_rig})
+
+
+def json_safe(obj):
+    """``obj`` with NaN / inf floats as None and numpy scalars as Python numbers (strict
+    JSON)."""
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
 
 
 # ------------------------------------------------------------------------------------------
@@ -276,9 +294,10 @@ class _CandidateJob:
 
 
 def _fmt_param(p: dict) -> str:
-    v, (lo, hi) = p["value"], p["interval"]
+    from uqrotor.diagnosis.report import fmt_interval
+
     u = "" if p["units"] in ("1", "") else f" {p['units']}"
-    return f"{p['name']} = {v:.4g}{u} [{lo:.4g}, {hi:.4g}]"
+    return f"{p['name']} = {fmt_interval(p['value'], *p['interval'])}{u}"
 
 
 def _kind_text(c: CandidateResult) -> str:
