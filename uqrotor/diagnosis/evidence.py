@@ -398,7 +398,6 @@ class RigEvidenceModel:
 
     def _predict_full(self, p: dict) -> Prediction:
         from uqrotor.physics.rotor.rig import parse_rig
-        from uqrotor.solvers.equilibrium import solve_equilibrium
         from uqrotor.solvers.modal import linearized_matrices
 
         no_probe = {k: v for k, v in p.items() if not k.startswith("angle_offset[")}
@@ -432,7 +431,7 @@ class RigEvidenceModel:
         dc = np.zeros((s_all.size, npr))
         q0, its = None, 0
         for i, w in enumerate(s_all):
-            eq = solve_equilibrium(sysm, float(w), initial=None if thermal else q0)
+            eq = _polished_equilibrium(sysm, float(w), None if thermal else q0)
             q0, its = eq.displacement, its + eq.iterations
             dc[i] = rows @ eq.displacement
             m, c, k = linearized_matrices(sysm, float(w), eq)
@@ -450,16 +449,25 @@ class RigEvidenceModel:
         return self._split(unb, fixed, bow, dc, p, onset, whirl, msg, its)
 
 
+def _polished_equilibrium(system, speed: float, initial):
+    """:func:`solve_equilibrium`, then one more Newton step from its solution: its stopping
+    rule allows ``10 x bearing.tolerance`` (1e-4 for the films' default SOR tolerance, even
+    for the closed-form short film), the extra step brings a closed-form film to round-off."""
+    from uqrotor.solvers.equilibrium import solve_equilibrium
+
+    eq = solve_equilibrium(system, speed, initial=initial)
+    return solve_equilibrium(system, speed, initial=eq.displacement)
+
+
 def _full_onset(system, scan, thermal: bool):
     """Onset with the project's equilibrium and the full eigenproblem (reference path)."""
-    from uqrotor.solvers.equilibrium import solve_equilibrium
     from uqrotor.solvers.modal import linearized_matrices
 
     memo = {}
 
     def max_real(w, q0=None):
         if w not in memo:
-            eq = solve_equilibrium(system, float(w), initial=None if thermal else q0)
+            eq = _polished_equilibrium(system, float(w), None if thermal else q0)
             m, c, k = linearized_matrices(system, float(w), eq)
             nn = m.shape[0]
             a = np.zeros((2 * nn, 2 * nn))

@@ -129,7 +129,10 @@ class Film:
         self.bearing = bearing
         self.c0 = float(bearing.radial_clearance)
         self.mu0 = float(getattr(bearing, "viscosity", math.nan))
-        self.tolerance = float(getattr(bearing, "tolerance", 0.0))
+        # relative accuracy of the film force: the SOR tolerance of an iterative film; the
+        # closed-form short film (which carries the SOR default too) is exact
+        self.tolerance = 0.0 if getattr(bearing, "model", "") == "short" else float(
+            getattr(bearing, "tolerance", 0.0))
         self._heat = None
 
     def state(self, r, speed: float, f: float, c: float):
@@ -402,7 +405,7 @@ class RigLinearModel:
         g, k0 = pre["G"], pre["k0"]
         off = st.offsets.ravel()
         cvec = np.repeat(st.clearance, 2)
-        tol = max([1e-9] + [10.0 * fl.tolerance for fl in self.films])
+        tol = max([1e-10] + [fl.tolerance for fl in self.films])  # in units of c
         base = pre["rf"] + g @ (k0 * off) - off
 
         def resid(rv):
