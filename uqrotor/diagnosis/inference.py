@@ -63,8 +63,14 @@ FAILED_RESIDUAL = 1e3
 #: (log range for log parameters): 0.005 is 1.4 % of a viscosity factor on [0.25, 4], 3 %
 #: of a pedestal stiffness on [1e4, 1e10], 0.75 % of c for a clearance on [0.5 c, 2 c]
 SE_STEP = 0.005
-#: finite-difference step of the optimiser's Jacobian, same units
-FIT_STEP = 2e-3
+#: finite-difference step of the optimiser's Jacobian, same units (its last Jacobian gives
+#: the standard errors)
+FIT_STEP = SE_STEP
+#: iterations of a refit from a nearby optimum (all runs after the fitted run): the cost
+#: changes by < 1 % after two in the tests
+REFIT_ITERATIONS = 2
+#: a model onset "inf" (stable over its scan) counts as this factor x the top measured speed
+ONSET_CAP_FACTOR = 1.25
 #: predictions kept in the cache of a likelihood
 CACHE_SIZE = 256
 
@@ -192,7 +198,10 @@ class RunLikelihood:
         self.band = np.zeros((self.obs.n_rows, 0))
         rng = getattr(model, "speed_range", None)
         top = max(self.obs.top_speed)
-        self.onset_cap = max(float(rng[1]), top) if rng is not None else 1.5 * top
+        # "stable" (onset inf) stands for "stable up to the model's scan": 1.25 x the top
+        # measured speed for RigEvidenceModel (evidence.ONSET_RANGE_FACTOR)
+        self.onset_cap = (max(float(rng[1]), top) if rng is not None
+                          else ONSET_CAP_FACTOR * top)
         self._cache: OrderedDict = OrderedDict()
         self.evaluations = 0
         nominal = self.predict({})
@@ -210,8 +219,48 @@ class RunLikelihood:
 
     def predict(self, params: dict[str, float]):
         """The forward model's prediction (cached; a raised solver error becomes a failed
-        prediction with its message)."""
+        prediction with its message).
+
+        Sensing-angle offsets (``angle_offset[p]``) on top of an already computed parameter
+        set are applied exactly by projection, ``r(a + d) = cos d r(a) + sin d r(a + pi/2)``
+        (:func:`_rotated`): a probe-angle fit costs two forward solves, not one per step.
+        """
         key = tuple(sorted((k, float(v)) for k, v in params.items()))
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        angles = {k: float(v) for k, v in params.items() if k.startswith("angle_offset[")}
+        if angles:
+            others = {k: v for k, v in params.items() if k not in angles}
+            okey = tuple(sorted((k, float(v)) for k, v in others.items()))
+            if okey in self._cache:
+                base = self._cache[okey]
+                quarter = {**others, **{f"angle_offset[{n}]": math.pi / 2
+                                        for n in self.probe_union}}
+                perp = self.predict_direct(quarter)
+                pred = (_rotated(base, perp, angles, self.obs.probe_names)
+                        if int(getattr(base, "status", 0)) == 0
+                        and int(getattr(perp, "status", 0)) == 0 else base)
+                self._store(key, pred)
+                return pred
+        return self.predict_direct(params, key)
+
+    @property
+    def probe_union(self) -> list[str]:
+        """Every probe name of the runs, in order of appearance."""
+        out = []
+        for names in self.obs.probe_names:
+            out += [n for n in names if n not in out]
+        return out
+
+    def _store(self, key, pred) -> None:
+        self._cache[key] = pred
+        if len(self._cache) > CACHE_SIZE:
+            self._cache.popitem(last=False)
+
+    def predict_direct(self, params: dict[str, float], key=None):
+        """One forward solve (cached), no projection shortcut."""
+        key = key or tuple(sorted((k, float(v)) for k, v in params.items()))
         if key in self._cache:
             self._cache.move_to_end(key)
             return self._cache[key]
@@ -220,9 +269,7 @@ class RunLikelihood:
             pred = self.model.predict(dict(params))
         except (ConvergenceError, ContactError) as exc:
             pred = _Failed(f"{type(exc).__name__}: {exc}")
-        self._cache[key] = pred
-        if len(self._cache) > CACHE_SIZE:
-            self._cache.popitem(last=False)
+        self._store(key, pred)
         return pred
 
     def _rows(self, pred, n_linear: int, linear=None):
@@ -417,6 +464,34 @@ class RunLikelihood:
         return out
 
 
+def _rotated(base, perp, angles: dict[str, float], probe_names: list[list[str]]):
+    """``base`` with each probe's sensing axis turned by ``angles[angle_offset[p]]``: every
+    per-probe array ``r`` becomes ``cos d r + sin d r_perp`` (``perp``: the same prediction
+    with every axis turned by +90 deg). Exact: a probe reads the projection of the shaft
+    (or shaft-minus-housing) motion on its axis, for the 1X and the dc reading alike."""
+    import copy
+
+    out = copy.copy(base)
+    out.__dict__.pop(("_rows_cache", 0), None)
+    out.__dict__.pop(("_rows_cache", 1), None)
+    for attr in ("unbalance_response", "fixed_response", "bow_response", "dc"):
+        b, q = getattr(base, attr, None), getattr(perp, attr, None)
+        if b is None or q is None:
+            continue
+        new = []
+        for r, (br, qr) in enumerate(zip(b, q, strict=True)):
+            if br is None or qr is None:
+                new.append(br)
+                continue
+            br, qr = np.asarray(br), np.asarray(qr)
+            d = np.array([angles.get(f"angle_offset[{n}]", 0.0) for n in probe_names[r]])
+            shape = (1, d.size) + (1,) * (br.ndim - 2)
+            c, s = np.cos(d).reshape(shape), np.sin(d).reshape(shape)
+            new.append(c * br + s * qr)
+        setattr(out, attr, new)
+    return out
+
+
 class _Failed:
     """A prediction that raised: status 1 and the message."""
 
@@ -470,7 +545,7 @@ class FitResult:
 
 def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
     """Multi-start design in [0, 1]^k: the nominal (or the prior's middle), points along
-    each axis, and for k >= 2 eight Halton points (unscrambled, deterministic)."""
+    each axis, and for k >= 2 four Halton points (unscrambled, deterministic)."""
     k = len(params)
     pts = [x0]
     if k == 1:
@@ -481,7 +556,7 @@ def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
                 p = x0.copy()
                 p[i] = q
                 pts.append(p)
-        pts += list(qmc.Halton(k, scramble=False).random(9)[1:])
+        pts += list(qmc.Halton(k, scramble=False).random(5)[1:])
     out = []
     for p in pts:
         if all(np.max(np.abs(p - o)) > 1e-9 for o in out):
@@ -492,7 +567,8 @@ def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
 def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
               fixed_linear=None, start: dict[str, float] | None = None,
               multistart: bool = True, max_nfev: int | None = None,
-              penalty: dict[str, tuple[float, float]] | None = None) -> FitResult:
+              penalty: dict[str, tuple[float, float]] | None = None,
+              standard_errors: bool = True) -> FitResult:
     """Fit one cause's parameters on ``view`` (bounded least squares, nuisances profiled).
 
     Parameters
@@ -507,12 +583,17 @@ def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
         Start from these parameter values (no multi-start), e.g. a fit on another view.
     multistart : bool
         Evaluate the start design of :func:`_starts` and run the optimiser from the best
-        two distinct points (the best one for one-parameter causes).
+        point.
     max_nfev : int, optional
-        Optimiser budget per start (default 15 (k + 1)).
+        Optimiser iterations (each costs k + 1 predictions; default 4 + 2 k, or
+        :data:`REFIT_ITERATIONS` from a given ``start``).
     penalty : dict, optional
         ``{name: (mean, sd)}``: a Gaussian prior on these parameters (the stated
         tolerances), added to the residuals as ``(value - mean) / sd``.
+    standard_errors : bool
+        Compute them (from the optimiser's last Jacobian; its forward-difference step is
+        :data:`SE_STEP`). A fit whose errors are not reported (the fitted-run fit, whose
+        estimate only predicts the tested run) skips it.
 
     Returns
     -------
@@ -551,14 +632,10 @@ def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
         x_start = _starts(nl, x0) if multistart else [np.clip(x0, 0, 1)]
     costs = [float(np.sum(fun(x) ** 2)) for x in x_start]
     order = np.argsort(costs, kind="stable")
+    # one local fit from the best start (a second start from the next-best basin converged
+    # to the same point in the tests that tried it, at twice the cost)
     chosen = [x_start[int(order[0])]]
-    if multistart and k >= 2:
-        for j in order[1:]:
-            cand = x_start[int(j)]
-            if np.max(np.abs(cand - chosen[0])) > 0.15 and math.isfinite(costs[int(j)]):
-                chosen.append(cand)
-                break
-    budget = max_nfev or 15 * (k + 1)
+    budget = max_nfev or (REFIT_ITERATIONS if start is not None else 4 + 2 * k)
     best = None
     for x in chosen:
         with warnings.catch_warnings():
@@ -568,8 +645,13 @@ def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
         if best is None or sol.cost < best.cost:
             best = sol
     x_hat = np.clip(best.x, 0.0, 1.0)
-    jac = _central_jacobian(fun, x_hat, SE_STEP)
-    cov, se = _covariance(jac)
+    if standard_errors:
+        jac = np.asarray(best.jac)
+        if jac.shape != (best.fun.size, k) or not np.all(np.isfinite(jac)):
+            jac = _central_jacobian(fun, x_hat, SE_STEP)
+        cov, se = _covariance(jac)
+    else:
+        cov, se = np.full((k, k), np.nan), np.full(k, np.nan)
     theta = params_of(x_hat)
     ev = lik.evaluate(view, theta, linear=linear, fixed_beta=fixed_beta,
                       fixed_linear=fixed_linear)

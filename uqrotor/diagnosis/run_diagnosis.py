@@ -253,6 +253,6 @@ def _write_extended(doc: dict, file: str, result: RunDiagnosis, path: Path, prob
     params = best.model_params if best is not None else {}
     from uqrotor.diagnosis import extend
 
-    return Path(extend.write_extended_rig(doc, params, path, file=file, probes=probes,
-                                          cause=best.name if best else None,
-                                          summary=result.summary))
+    note = "runs " + ", ".join(result.run_names)
+    return Path(extend.write_extended_rig(path, doc, params, cause=best.name if best else None,
+                                          file=file, probes=probes, note=note))

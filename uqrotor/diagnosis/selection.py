@@ -387,7 +387,7 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
                           notes=list(getattr(cause, "notes", ())))
     k = len(cause.parameters)
     try:
-        f_train = fit_cause(lik, cause, train)
+        f_train = fit_cause(lik, cause, train, standard_errors=allv is train)
         nfev = f_train.nfev
         ev_test = None
         if test is not None and f_train.evaluation.status == 0:
