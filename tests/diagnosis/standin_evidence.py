@@ -16,6 +16,11 @@ vertical stiffness ``k (1 -+ a)`` times ``stiffness_factor``, damping ``c`` time
 plus ``static_force_x``. Onset of a cross-coupling ``q0 w + seal_cross_stiffness``:
 ``(c w_n - q_s) / q0``, whirl at ``w_n / 2 pi``. Bow ``b``: ``X = k_x b / D_x`` (and the probe
 reads the bowed shaft: ``b`` at slow roll).
+
+Two parameters exist for tests of the verdict logic: ``dynamic_stiffness_factor`` scales
+the stiffness of the 1X response but not the static sag (a designed confound of
+``stiffness_factor`` that the dc readings separate), and ``extra_force`` adds a rotating
+force of constant magnitude [N] at the disc (no cause models it: ``unknown``).
 """
 
 from __future__ import annotations
@@ -70,10 +75,13 @@ class StandinEvidenceModel:
         self.calls += 1
         sf = p.get("stiffness_factor", 1.0)
         df = p.get("damping_factor", 1.0)
+        dyn = p.get("dynamic_stiffness_factor", 1.0)
+        extra = p.get("extra_force", 0.0)
         if self.fail_above is not None and sf > self.fail_above:
             return Prediction([], [], [], [], math.nan, math.nan, 1, "stand-in failure")
         kx = self.k * (1 - self.a) * sf
         ky = self.k * (1 + self.a) * sf
+        kx_d, ky_d = kx * dyn, ky * dyn
         c = self.c * df
         ub, fx, bw, dc = [], [], [], []
         for run in self.runs:
@@ -82,29 +90,37 @@ class StandinEvidenceModel:
             ang = np.asarray(run["probe_angle"].values, dtype=float) + np.array(
                 [p.get(f"angle_offset[{n}]", 0.0) for n in names])
             gz = self.g(run["probe_position"].values)[None, :]
-            dx = kx - self.m * w ** 2 + 1j * w * c
-            dy = ky - self.m * w ** 2 + 1j * w * c
+            dx = kx_d - self.m * w ** 2 + 1j * w * c
+            dy = ky_d - self.m * w ** 2 + 1j * w * c
             proj_x, proj_y = np.cos(ang)[None, :], np.sin(ang)[None, :]
             unit = gz * (w ** 2 / dx * proj_x - 1j * w ** 2 / dy * proj_y)   # (n_s, n_p)
             ub.append(unit[:, :, None] * self.g(self.planes)[None, None, :])
-            fx.append(np.zeros(unit.shape, dtype=complex))
-            bw.append(gz * (kx / dx * proj_x - 1j * ky / dy * proj_y))
+            fx.append(extra * self.g(0.3) * gz * (1 / dx * proj_x - 1j / dy * proj_y)
+                      + np.zeros(unit.shape, dtype=complex))
+            bw.append(gz * (kx_d / dx * proj_x - 1j * ky_d / dy * proj_y))
             y_static = -self.m * G / ky
             x_static = p.get("static_force_x", 0.0) / kx
             # the journal rises in the film with speed: a speed-dependent centreline
             y_static = y_static * (1.0 / (1.0 + (w / 300.0) ** 2))
             dc.append(gz * (x_static * proj_x + y_static * proj_y))
-        wn = math.sqrt(0.5 * (kx + ky) / self.m)
+        wn = math.sqrt(0.5 * (kx_d + ky_d) / self.m)
         onset = (c * wn - p.get("seal_cross_stiffness", 0.0)) / self.q0
         if onset <= 0:
             onset = 0.0
         return Prediction(ub, fx, bw, dc, onset, wn / (2 * math.pi))
 
 
-def standin_causes():
-    """Stand-in causes in the cause library's classes (uqrotor.diagnosis.causes)."""
+def standin_causes(confound=False):
+    """Stand-in causes in the cause library's classes (uqrotor.diagnosis.causes);
+    ``confound`` adds ``dynamic_stiffness`` (and a cause the rig cannot have, skipped)."""
     deg = math.pi / 180
-    return [
+    extra = [
+        Cause("dynamic_stiffness", "dynamic_stiffness", "dynamic stiffness factor", (
+            Parameter("dynamic_stiffness_factor", "1", 0.25, 4.0, "log", 1.0, ""),)),
+        Cause("misalignment", "misalignment", "bush offset", (), False,
+              "the rig is statically determinate"),
+    ] if confound else []
+    return extra + [
         Cause("stiffness", "stiffness", "support stiffness factor", (
             Parameter("stiffness_factor", "1", 0.25, 4.0, "log", 1.0, "stiffness factor"),)),
         Cause("damping", "damping", "damping factor", (
@@ -172,8 +188,8 @@ def synthesize(model, runs, params, *, unbalance, slow_roll, dc_reference=None, 
             added[j] += it["mass_radius"] * np.exp(1j * math.radians(it["angle_deg"]))
         u = added.copy()
         u[0] += unbalance
-        x = pred.unbalance_response[r] @ u + np.asarray(slow_roll)[None, :] \
-            + pred.bow_response[r] * bow
+        x = pred.fixed_response[r] + pred.unbalance_response[r] @ u \
+            + np.asarray(slow_roll)[None, :] + pred.bow_response[r] * bow
         x = x + noise * (rng.standard_normal(x.shape) + 1j * rng.standard_normal(x.shape))
         ds = run.copy(deep=True)
         ds["amp_1x"].values[:] = np.abs(x)

@@ -1,0 +1,227 @@
+"""The run-level inference and verdict (uqrotor.diagnosis.inference, selection, verdict) on
+an analytic stand-in forward model: closed-form checks of the fits and of every verdict.
+
+The stand-in (tests/diagnosis/standin_evidence.py) follows the forward-model contract at
+microsecond cost; the statistical acceptance tests on data our model did not make are
+diagdata's (tests/diagnosis/test_virtual_rig*.py).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uqrotor.diagnosis.inference import RunLikelihood, fit_cause, from_unit, to_unit
+from uqrotor.diagnosis.tolerance import Tolerance
+from uqrotor.diagnosis.verdict import diagnose_likelihood
+
+HERE = Path(__file__).parent
+
+
+def _standin():
+    if "standin_evidence" not in sys.modules:
+        spec = importlib.util.spec_from_file_location("standin_evidence",
+                                                      HERE / "standin_evidence.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules["standin_evidence"] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules["standin_evidence"]
+
+
+S = _standin()
+U_TRUE = 2.1e-4 * np.exp(1j * math.radians(33.0))      # residual unbalance, 5 % / 3 deg off
+SLOW = np.array([3e-6 + 1e-6j, -2e-6j, 1e-6, 4e-6 + 2e-6j])
+
+
+def _case(truth, *, seed=1, runs=2, onset=None, dc=True, bow=0j, slow=SLOW, rig_runs=None,
+          **kw):
+    """Synthesised runs of the stand-in (reference run + trial-weight run) and a
+    likelihood over them."""
+    base = [S.empty_run("ref", onset=onset, dc=dc),
+            S.empty_run("trial", added=[(1.0e-4, 90.0, 0.3)], onset=onset, dc=dc)][:runs]
+    model = S.StandinEvidenceModel(base)
+    data = S.synthesize(model, base, truth, unbalance=U_TRUE, slow_roll=slow,
+                        dc_reference=[1e-4, 2e-4, 0.0, -1e-4] if dc else None, seed=seed,
+                        bow=bow)
+    if rig_runs is not None:          # per-run truths (a rig that changed between runs)
+        data = [S.synthesize(model, base, t, unbalance=U_TRUE, slow_roll=slow,
+                             dc_reference=[1e-4, 2e-4, 0.0, -1e-4], seed=seed + i)[i]
+                for i, t in enumerate(rig_runs)]
+    model = S.StandinEvidenceModel(data)
+    return RunLikelihood(model, data, S.RIG_DOCUMENT, **kw)
+
+
+def _causes(names=None, confound=False):
+    c = S.standin_causes(confound)
+    return c if names is None else [x for x in c if x.name in names]
+
+
+def test_nominal_rig_with_slow_roll_and_scattered_unbalance_is_none():
+    """Every probe has its own 2-4.5 um runout and the residual unbalance is 5 % / 3 deg off
+    the stated one: nuisances, never a cause. Six noise draws: ``none`` each time, no
+    candidate supported (the bow, whose slow-roll signature is a runout, included)."""
+    for seed in range(6):
+        d = diagnose_likelihood(_case({}, seed=seed), _causes())
+        assert d.verdict == "none", (seed, d.summary)
+        assert not any(c.supported for c in d.candidates)
+        assert d.baseline.adequacy_p > 1e-3
+
+
+def test_a_cause_is_named_with_honest_intervals():
+    """stiffness x 1.08: named every time; its 95 % interval covers the truth in at least 6
+    of 8 draws (P(<= 5 of 8 | 95 %) = 0.6 %), the interval is narrow (< 1 % wide), the
+    residual unbalance is recovered and the gain on the trial run is > 90 %."""
+    covered = 0
+    for seed in range(8):
+        d = diagnose_likelihood(_case({"stiffness_factor": 1.08}, seed=seed), _causes())
+        assert d.verdict == "cause" and d.cause == "stiffness", d.summary
+        p = d.parameters[0]
+        lo, hi = p["interval"]
+        covered += lo <= 1.08 <= hi
+        assert hi - lo < 0.01
+        assert d.gain["fraction"] > 0.9 and d.gain["tested_run"] == "trial"
+        u = d.nuisances["residual_unbalance"][0]
+        assert u["mass_radius"] == pytest.approx(abs(U_TRUE), rel=0.01)
+        assert u["angle_deg"] == pytest.approx(33.0, abs=1.0)
+    assert covered >= 6
+
+
+def test_one_run_uses_held_out_speeds():
+    d = diagnose_likelihood(_case({"stiffness_factor": 1.08}, runs=1), _causes(),
+                            holdout=0.5)
+    assert d.verdict == "cause" and d.cause == "stiffness"
+    assert "held-out" in d.gain["tested_run"] and d.gain["fraction"] > 0.9
+
+
+def test_a_cause_contradicted_by_the_second_run_is_not_named():
+    """The rig changed between runs (stiffness x 1.08 in the reference run only): the fit on
+    the reference run predicts the trial run worse than the nominal model: contradicted,
+    not the cause; nothing explains both runs: ``unknown``."""
+    lik = _case({}, rig_runs=[{"stiffness_factor": 1.08}, {}])
+    d = diagnose_likelihood(lik, _causes())
+    stiff = next(c for c in d.candidates if c.name == "stiffness")
+    assert not stiff.supported and ("contradicted" in stiff.reason
+                                    or "not confirmed" in stiff.reason)
+    assert stiff.gain["fraction"] < 0
+    assert d.verdict == "unknown" and d.cause is None
+
+
+def test_an_effect_seen_only_in_the_onset_is_found_through_it():
+    """Cross-coupled seal stiffness changes nothing but the onset speed (stand-in): found
+    through the onset reading, with the cross-coupling within its interval."""
+    d = diagnose_likelihood(_case({"seal_cross_stiffness": 1500.0}, onset=100.0), _causes())
+    assert d.verdict == "cause" and d.cause == "seal", d.summary
+    p = {q["name"]: q for q in d.parameters}
+    lo, hi = p["seal_cross_stiffness"]["interval"]
+    assert lo <= 1500.0 <= hi
+    # the static force of the seal is not seen by these data: undetermined, not a bound
+    assert p["static_force_x"].get("undetermined") and not p["static_force_x"]["at_bound"]
+    assert math.isinf(p["static_force_x"]["std_error"])
+
+
+def test_designed_confound_is_ambiguous_until_the_separating_measurement_is_added():
+    """Without gap readings a static+dynamic stiffness change and a dynamic-only one give the
+    same 1X: ``ambiguous``, both named, and the separating measurement is the dc gap; with
+    the gap readings the same truth is resolved."""
+    causes = _causes(["stiffness", "dynamic_stiffness", "damping"], confound=True)
+    d = diagnose_likelihood(_case({"stiffness_factor": 1.08}, dc=False), causes)
+    assert d.verdict == "ambiguous", d.summary
+    assert set(d.ambiguous_with) == {"stiffness", "dynamic_stiffness"}
+    assert "dc gap" in d.separating_measurement
+    j = d.to_json()
+    assert sorted(j["cause"]) == ["dynamic_stiffness", "stiffness"]
+    assert any(c.get("separating_measurement") for c in j["candidates"])
+    d2 = diagnose_likelihood(_case({"stiffness_factor": 1.08}, dc=True), causes)
+    assert d2.verdict == "cause" and d2.cause == "stiffness", d2.summary
+
+
+def test_a_force_outside_the_library_is_unknown_with_the_residual_shown():
+    """A rotating force of constant magnitude at the disc (no cause has it; its low-speed
+    part looks like slow roll, its dynamic part partly like a bow): ``unknown``, with the
+    remaining residual per evidence kind in the summary."""
+    d = diagnose_likelihood(_case({"extra_force": 3.0}), _causes())
+    assert d.verdict == "unknown", d.summary
+    assert d.cause is None and not d.parameters
+    assert "1x_real" in d.summary and "nothing in the library" in d.summary
+    assert d.baseline.chi2 / d.baseline.dof > 1.3 and d.baseline.adequacy_p < 1e-6
+
+
+def test_a_parameter_inside_its_tolerance_is_not_a_finding():
+    """stiffness x 1.03 inside a +-5 % tolerance: ``none`` (the nominal rig with its
+    stiffness fitted inside the tolerance is adequate; the stiffness cause is flagged);
+    x 1.10 outside it: the cause."""
+    tol = [Tolerance("stiffness_factor", 1.0, 0.05)]
+    d = diagnose_likelihood(_case({"stiffness_factor": 1.03}), _causes(), tolerances=tol)
+    assert d.verdict == "none", d.summary
+    stiff = next(c for c in d.candidates if c.name == "stiffness")
+    assert "within its stated tolerance" in stiff.reason
+    assert d.baseline.parameters[0]["value"] == pytest.approx(1.03, abs=0.002)
+    d2 = diagnose_likelihood(_case({"stiffness_factor": 1.10}), _causes(), tolerances=tol)
+    assert d2.verdict == "cause" and d2.cause == "stiffness"
+    assert d2.band.tolerances == tuple(tol) and d2.baseline.band_check is not None
+
+
+def test_probe_angle_offsets_by_projection_equal_the_direct_prediction():
+    lik = _case({})
+    lik.predict({})                                   # the base is cached: projection path
+    params = {"angle_offset[p0]": 0.07, "angle_offset[p2]": -0.03}
+    rot = lik.predict(params)
+    direct = lik.model.predict(params)
+    for attr in ("unbalance_response", "bow_response", "dc"):
+        for a, b in zip(getattr(rot, attr), getattr(direct, attr), strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-18)
+    d = diagnose_likelihood(_case({"angle_offset[p0]": math.radians(4.0)}), _causes())
+    assert d.verdict == "cause" and d.cause == "probe_angle[p0]"
+    lo, hi = d.parameters[0]["interval"]
+    assert lo <= math.radians(4.0) <= hi
+
+
+def test_fit_maps_and_failures():
+    p = S.standin_causes()[0].parameters[0]                   # log on [0.25, 4]
+    assert to_unit(p, 1.0) == pytest.approx(0.5)
+    assert from_unit(p, to_unit(p, 1.7)) == pytest.approx(1.7)
+    lik = _case({"stiffness_factor": 1.08})
+    lik.model.fail_above = 2.0                                 # the model fails above x2
+    view = lik.view("all", np.ones(lik.obs.n_rows, dtype=bool))
+    fit = fit_cause(lik, S.standin_causes()[0], view)
+    assert fit.params["stiffness_factor"] == pytest.approx(1.08, rel=1e-3)
+    failed = lik.evaluate(view, {"stiffness_factor": 3.0})
+    assert failed.status == 1 and "stand-in failure" in failed.message
+    assert np.all(failed.residual == 1e3)
+
+
+def test_result_json_and_skipped_candidates():
+    d = diagnose_likelihood(_case({"stiffness_factor": 1.08}), _causes(confound=True))
+    j = d.to_json()
+    assert list(j) == ["verdict", "cause", "parameters", "nuisances", "gain", "candidates",
+                       "extended_rig"]
+    json.dumps(j, allow_nan=False)                            # strict JSON
+    assert j["verdict"] == "cause" and j["cause"] == "stiffness"
+    assert set(j["parameters"][0]) >= {"name", "value", "interval", "units"}
+    assert set(j["gain"]) == {"fitted_run", "tested_run", "chi2_before", "chi2_after",
+                              "fraction", "interval"}
+    cands = {c["name"]: c for c in j["candidates"]}
+    assert cands["nominal"]["status"] == "baseline"
+    assert cands["misalignment"]["status"] == "skipped"
+    assert "statically determinate" in cands["misalignment"]["reason"]
+    assert {"residual_unbalance", "slow_roll", "dc_reference"} <= set(j["nuisances"])
+    assert all(c["status"] in ("baseline", "fitted", "skipped", "failed")
+               for c in j["candidates"])
+
+
+def test_result_does_not_depend_on_the_worker_count():
+    sys.path.insert(0, str(HERE))          # the loky workers import the stand-in by name
+    try:
+        causes = _causes(["damping", "stiffness", "probe_angle[p0]"])
+        one = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=1)
+        two = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=2)
+    finally:
+        sys.path.remove(str(HERE))
+    assert one.to_json() == two.to_json()
+    assert one.verdict == "cause" and one.cause == "damping"
