@@ -90,6 +90,10 @@ class TrackedBins:
         Dominant sub-synchronous frequency [Hz], NaN where none.
     subsync_amp : ndarray (n_bin, n_probe)
         Its zero-to-peak amplitude per probe, NaN where none.
+    subsync_phasor : ndarray (n_bin, n_probe) complex
+        Its complex amplitude ``A exp(i p)`` per probe (``A cos(2 pi f (t - t_c) + p)``,
+        ``t_c`` the span's mid time), NaN where none: linear in the signal, so readings
+        along other sensing angles follow by projection.
     speed_change : ndarray (n_bin,)
         Speed change across each 1X window [rad/s] (the ramp-error scale).
     revolutions : int
@@ -102,6 +106,7 @@ class TrackedBins:
     dc: np.ndarray
     subsync_freq: np.ndarray
     subsync_amp: np.ndarray
+    subsync_phasor: np.ndarray
     speed_change: np.ndarray
     revolutions: int
 
@@ -168,10 +173,8 @@ def _check_inputs(time, signals, shaft_angle, speed):
     if t.ndim != 1 or n < 16:
         raise InvalidInputError(f"time must be 1-D with at least 16 samples, got shape "
                                 f"{t.shape}")
-    dt = np.diff(t)
-    if np.any(dt <= 0) or np.max(np.abs(dt - dt.mean())) > 1e-3 * dt.mean():
-        raise InvalidInputError("time must be uniformly sampled and increasing (relative "
-                                "spread of the steps <= 1e-3)")
+    if np.any(np.diff(t) <= 0):
+        raise InvalidInputError("time must be strictly increasing")
     for name, arr, shape in (("signals", x, (n, x.shape[1] if x.ndim == 2 else 0)),
                              ("shaft_angle", th, (n,)), ("speed", w, (n,))):
         if arr.shape != shape or not np.all(np.isfinite(arr)):
@@ -222,7 +225,8 @@ def track_bins(time, signals, shaft_angle, speed, speed_bins, *, revolutions: in
     Parameters
     ----------
     time : (n_t,) array_like
-        Uniform sample times [s].
+        Sample times [s], increasing (uniform in time or, e.g., in shaft angle: the
+        sub-synchronous spectrum interpolates onto a uniform time grid of its span).
     signals : (n_t, n_probe) array_like
         Probe signals [m or any unit].
     shaft_angle : (n_t,) array_like
@@ -262,10 +266,10 @@ def track_bins(time, signals, shaft_angle, speed, speed_bins, *, revolutions: in
     bins = np.atleast_1d(np.asarray(speed_bins, dtype=float))
     if bins.ndim != 1 or not np.all(np.isfinite(bins)) or np.any(bins <= 0):
         raise InvalidInputError(f"speed_bins must be finite speeds > 0 rad/s, got {bins!r}")
-    fs = 1.0 / float(np.mean(np.diff(t)))
     n_b, n_p = bins.size, x.shape[1]
     out = {k: np.full((n_b, n_p), np.nan) for k in ("dc", "amp")}
     x1 = np.full((n_b, n_p), np.nan + 0j)
+    zsub = np.full((n_b, n_p), np.nan + 0j)
     freq = np.full(n_b, np.nan)
     t_c, dw = np.empty(n_b), np.empty(n_b)
     for k, target in enumerate(bins):
@@ -276,7 +280,7 @@ def track_bins(time, signals, shaft_angle, speed, speed_bins, *, revolutions: in
         i = int(c)
         f = c - i
         theta_c = th[i] + f * (th[min(i + 1, th.size - 1)] - th[i])
-        t_c[k] = t[i] + f / fs
+        t_c[k] = t[i] + f * (t[min(i + 1, t.size - 1)] - t[i])
         half = math.pi * n_rev
         lo, hi = theta_c - half, theta_c + half
         half_s = math.pi * n_sub
@@ -298,8 +302,13 @@ def track_bins(time, signals, shaft_angle, speed, speed_bins, *, revolutions: in
         ss = np.nonzero((th >= theta_c - half_s) & (th <= theta_c + half_s))[0]
         if ss.size < 16:
             continue
-        resid = (x[ss] - out["dc"][k][None, :]
-                 - np.real(x1[k][None, :] * np.exp(1j * th[ss])[:, None]))
+        # on a uniform time grid of the span (samples may be uniform in angle instead)
+        tu = np.linspace(t[ss[0]], t[ss[-1]], ss.size)
+        fs = (ss.size - 1) / (t[ss[-1]] - t[ss[0]])
+        thu = np.interp(tu, t[ss], th[ss])
+        xu = np.column_stack([np.interp(tu, t[ss], x[ss, j]) for j in range(n_p)])
+        resid = (xu - out["dc"][k][None, :]
+                 - np.real(x1[k][None, :] * np.exp(1j * thu)[:, None]))
         spectra = [compute_amplitude_spectrum(resid[:, j], fs, window="hann",
                                               detrend="linear") for j in range(n_p)]
         rss = np.sqrt(sum(s.amplitude ** 2 for s in spectra))
@@ -311,17 +320,19 @@ def track_bins(time, signals, shaft_angle, speed, speed_bins, *, revolutions: in
         # its complex amplitude per probe (Hann-weighted demodulation in time over the span),
         # then the 1X and dc again without it: removes the window's sidelobe leak of a
         # large whirl into the 1X (1/(pi d (d^2 - 1)) at d bins, 0.4 % at 8 revolutions)
-        tt = t[ss] - t[ss].mean()
+        tt = tu - tu.mean()
         hw = np.sin(math.pi * np.arange(ss.size) / (ss.size - 1)) ** 2
         ez = np.exp(-2j * math.pi * peak.frequency * tt)
         z = 2.0 * (hw[:, None] * resid * ez[:, None]).sum(axis=0) / hw.sum()
         out["amp"][k] = np.abs(z)
-        tw = t[sl] - t[ss].mean()
+        zsub[k] = z
+        tw = t[sl] - tu.mean()
         clean = seg - np.real(z[None, :] * np.exp(2j * math.pi * peak.frequency * tw)[:, None])
         x1[k] = 2.0 * (qw[:, None] * clean * e[:, None]).sum(axis=0) / norm
         out["dc"][k] = (qw[:, None] * clean).sum(axis=0) / norm
     return TrackedBins(speed=bins.copy(), time=t_c, response_1x=x1, dc=out["dc"],
-                       subsync_freq=freq, subsync_amp=out["amp"], speed_change=dw,
+                       subsync_freq=freq, subsync_amp=out["amp"], subsync_phasor=zsub,
+                       speed_change=dw,
                        revolutions=n_rev)
 
 
