@@ -89,6 +89,10 @@ def register(subparsers) -> None:
     p.add_argument("--slow-roll", choices=("estimate", "fit"), default="estimate",
                    help="run level: slow roll from each run's slow-roll speeds, its error a "
                         "common covariance (default), or fitted with the rest")
+    p.add_argument("--model-speed-sd", type=nonnegative_float, default=0.5, metavar="PCT",
+                   help="run level: relative standard deviation of the model's speed scale "
+                        "(natural frequencies and onset), percent (default 0.5; 0: off): a "
+                        "nuisance, so a model-form error of that size is not a finding")
     p.add_argument("--figure", metavar="FILE",
                    help="run level: the figure file (.png, .pdf, .svg; default "
                         "DIR/diagnosis.png with --out)")
@@ -211,7 +215,7 @@ def _run_rig(args) -> int:
                            bearing_model=args.bearing_model,
                            linear_method=args.linear_method, slow_roll=args.slow_roll,
                            workers=args.workers, significance=args.significance,
-                           extended_rig=ext)
+                           extended_rig=ext, model_speed_sd=args.model_speed_sd / 100.0)
     from uqrotor.diagnosis.report import run_table
 
     text = run_table(result)

@@ -51,11 +51,13 @@ from uqrotor.diagnosis.nuisance import (
     design,
     nuisance_layout,
     profile_nuisances,
+    speed_scale_column,
 )
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 
-__all__ = ["FAILED_RESIDUAL", "SE_STEP", "View", "Evaluation", "RunLikelihood", "FitResult",
-           "fit_cause", "to_unit", "from_unit"]
+__all__ = ["FAILED_RESIDUAL", "SE_STEP", "SPEED_SHIFT", "MODEL_SPEED_SD", "View", "Evaluation",
+           "RunLikelihood", "FitResult", "fit_cause", "to_unit", "from_unit",
+           "check_standard_errors"]
 
 #: a failed prediction counts as a residual of this many sigma in every row
 FAILED_RESIDUAL = 1e3
@@ -71,6 +73,11 @@ FIT_STEP = SE_STEP
 REFIT_ITERATIONS = 2
 #: a model onset "inf" (stable over its scan) counts as this factor x the top measured speed
 ONSET_CAP_FACTOR = 1.25
+#: relative speed shift of the second forward model that gives the speed-scale column
+SPEED_SHIFT = 2e-3
+#: default relative standard deviation of the model's speed scale: the issue quotes 0.1-0.7 %
+#: between uqrotor's nominal model and an independent simulator of the same rig
+MODEL_SPEED_SD = 5e-3
 #: predictions kept in the cache of a likelihood
 CACHE_SIZE = 256
 
@@ -181,19 +188,34 @@ class RunLikelihood:
     slow_roll : {"estimate", "fit"}
     unbalance_range : UnbalanceRange, optional
     use_above_onset : bool
+    angle_tolerances : dict, optional
+        ``{probe: sd [rad]}``: sensing-angle tolerances as linear nuisances (exact to second
+        order in the angle: a projection), their derivative from one forward solve with
+        every axis turned by 90 deg.
+    model_speed_sd : float, optional
+        Relative standard deviation of the model's speed scale, a linear nuisance
+        (:func:`~uqrotor.diagnosis.nuisance.speed_scale_column`; needs ``shifted_model``).
+    shifted_model : object, optional
+        The forward model of the same runs at speeds times ``1 + speed_shift``.
     """
 
     def __init__(self, model, runs, rig_document: dict, *, slow_roll: str = "estimate",
                  unbalance_range: UnbalanceRange | None = None,
-                 use_above_onset: bool = False):
+                 use_above_onset: bool = False,
+                 angle_tolerances: dict[str, float] | None = None,
+                 model_speed_sd: float | None = None, shifted_model=None,
+                 speed_shift: float = SPEED_SHIFT):
         self.model = model
         self.runs = list(runs)
         self.obs = collect_observations(self.runs, slow_roll=slow_roll,
                                         use_above_onset=use_above_onset)
         if self.obs.n_rows == 0:
             raise InvalidInputError("runs must hold at least one reading, got none")
+        if model_speed_sd and shifted_model is None:
+            raise InvalidInputError("model_speed_sd needs shifted_model (the forward model "
+                                    "at the runs' speeds times 1 + speed_shift)")
         self.layout = nuisance_layout(rig_document, model.planes, self.runs, self.obs,
-                                      unbalance_range)
+                                      unbalance_range, angle_tolerances, model_speed_sd)
         self.y = self.obs.y_rows
         self.band = np.zeros((self.obs.n_rows, 0))
         rng = getattr(model, "speed_range", None)
@@ -204,9 +226,26 @@ class RunLikelihood:
                           else ONSET_CAP_FACTOR * top)
         self._cache: OrderedDict = OrderedDict()
         self.evaluations = 0
+        self._perp = None
+        if self.layout.angle_probes:
+            self._perp = self.predict_direct({f"angle_offset[{n}]": math.pi / 2
+                                              for n in self.probe_union})
+            if int(getattr(self._perp, "status", 0)) != 0:
+                raise ConvergenceError(f"the nominal model with turned probes failed: "
+                                       f"{self._perp.message}")
+        self._scale = None
+        self._shifted = None
         nominal = self.predict({})
         if int(getattr(nominal, "status", 0)) != 0:
             raise ConvergenceError(f"the nominal model failed: {nominal.message}")
+        if model_speed_sd:
+            shifted = shifted_model.predict({})
+            if int(getattr(shifted, "status", 0)) != 0:
+                raise ConvergenceError(f"the speed-shifted nominal model failed: "
+                                       f"{shifted.message}")
+            self._scale = speed_scale_column(self.obs, self.layout, nominal, shifted,
+                                             speed_shift, onset_cap=self.onset_cap)
+            self._shifted = (nominal, shifted, speed_shift)
         f, a, _ = self._rows(nominal, 0)
         self._support = np.abs(a) > 0          # (n_rows, m): which rows a nuisance touches
         self._nominal_design = a
@@ -274,7 +313,8 @@ class RunLikelihood:
 
     def _rows(self, pred, n_linear: int, linear=None):
         f, a, lin = design(self.obs, self.layout, pred, onset_cap=self.onset_cap,
-                           linear_responses=linear if n_linear else None)
+                           linear_responses=linear if n_linear else None, perp=self._perp,
+                           scale=self._scale)
         t = self.obs.transform
         return t @ f, np.asarray(t @ a), np.asarray(t @ lin)
 
@@ -678,6 +718,57 @@ def _covariance(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         cov[weight > 0.1, :] = np.nan
         cov[:, weight > 0.1] = np.nan
     return cov, se
+
+
+#: a standard error is widened until moving the parameter by it (others held) raises chi2
+#: by at least this much (the profile rises faster than the conditional never: a widening
+#: only corrects an overconfident slope, e.g. across a kink of an iterative solve)
+SE_CHECK_CHI2 = 0.5
+
+
+def check_standard_errors(lik: RunLikelihood, cause, view: View, fit: FitResult,
+                          max_doublings: int = 6) -> list[str]:
+    """Widen overconfident standard errors of ``fit`` in place; returns notes.
+
+    For each nonlinear parameter, chi2 is evaluated at ``x +- se`` (mapped coordinates,
+    the other parameters held): a rise below :data:`SE_CHECK_CHI2` means the Jacobian's
+    slope was too steep (a kink or round-off of the iterative forward model), so ``se`` is
+    doubled until the rise reaches 1 (at most ``max_doublings`` times, then infinite).
+    """
+    linear = tuple(getattr(cause, "linear", ()))
+    nl = [p for p in cause.parameters if p.name not in linear]
+    base = fit.evaluation.chi2
+    notes = []
+    for i, p in enumerate(nl):
+        se = float(fit.std_error_x[i])
+        if not (math.isfinite(se) and se > 0):
+            continue
+
+        def rise(h, i=i):
+            out = []
+            for sgn in (-1.0, 1.0):
+                x = fit.x.copy()
+                x[i] = min(max(x[i] + sgn * h, 0.0), 1.0)
+                if x[i] == fit.x[i]:
+                    continue
+                theta = {q.name: from_unit(q, xi) for q, xi in zip(nl, x, strict=True)}
+                ev = lik.evaluate(view, theta, linear=linear)
+                out.append(ev.chi2 - base if ev.status == 0 else math.inf)
+            return min(out) if out else math.inf
+
+        if rise(se) >= SE_CHECK_CHI2:
+            continue
+        h = se
+        for _ in range(max_doublings):
+            h *= 2.0
+            if rise(h) >= 1.0:
+                break
+        else:
+            h = math.inf
+        notes.append(f"{p.name}: the Jacobian's error {se:.3g} (range units) was "
+                     f"overconfident; widened to {h:.3g} by the chi2 profile")
+        fit.std_error_x[i] = h
+    return notes
 
 
 def _central_jacobian(fun, x: np.ndarray, step: float) -> np.ndarray:

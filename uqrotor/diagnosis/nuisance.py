@@ -54,7 +54,8 @@ __all__ = [
     "KIND_1X_RE", "KIND_1X_IM", "KIND_DC", "KIND_ONSET", "KIND_WHIRL", "KIND_NAMES",
     "SLOW_ROLL_MODES", "UnbalanceRange", "Observations", "NuisanceLayout",
     "ProfileResult", "slow_roll_mask", "added_unbalance", "collect_observations",
-    "nuisance_layout", "design", "profile_nuisances", "whiten", "BlockWhitener",
+    "nuisance_layout", "design", "speed_scale_column", "profile_nuisances", "whiten",
+    "BlockWhitener",
     "DenseWhitener",
 ]
 
@@ -418,7 +419,7 @@ class NuisanceLayout:
         kg m), ``s[run1,probe_a]_real`` (slow roll, m), ``d[run1,probe_a]`` (dc reference,
         m).
     kind : list of str
-        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``.
+        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``, ``"probe_angle"``.
     run_of, probe_of, plane_of : (m,) int ndarray
         Run, probe and model plane of each column (-1 where it does not apply).
     part : (m,) int ndarray
@@ -435,6 +436,8 @@ class NuisanceLayout:
         The rig's stated unbalance at those planes [kg m].
     added : list of (n_plane,) complex ndarray
         Per run the known added unbalance at every model plane [kg m].
+    angle_probes : list of str
+        Probes whose sensing-angle tolerance is a linear nuisance (kind ``"probe_angle"``).
     """
 
     names: list[str]
@@ -449,6 +452,7 @@ class NuisanceLayout:
     residual_planes: list[int]
     stated: np.ndarray
     added: list[np.ndarray]
+    angle_probes: list[str] = field(default_factory=list)
 
     @property
     def size(self) -> int:
@@ -472,7 +476,9 @@ def _plane_index(planes: np.ndarray, z: float, what: str) -> int:
 
 
 def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Observations,
-                    unbalance_range: UnbalanceRange | None = None) -> NuisanceLayout:
+                    unbalance_range: UnbalanceRange | None = None,
+                    angle_tolerances: dict[str, float] | None = None,
+                    model_speed_sd: float | None = None) -> NuisanceLayout:
     """The nuisance columns and priors for a rig, its model planes and its runs.
 
     Parameters
@@ -486,6 +492,14 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
     unbalance_range : UnbalanceRange, optional
         Stated range of the residual unbalance (default :class:`UnbalanceRange()`); a plane
         whose stated unbalance is zero, or a zero range, gives a flat prior.
+    angle_tolerances : dict, optional
+        ``{probe name: sd [rad]}``: the probe's sensing angle is a linear nuisance
+        ``angle_offset[p]`` with this Gaussian prior (a reading turns with its axis as
+        ``cos d r + sin d r_perp ~ r + d r_perp``, the ``r_perp`` of :func:`design`).
+    model_speed_sd : float, optional
+        Relative standard deviation of the model's speed scale (its natural frequencies and
+        onset known only to this accuracy): a linear nuisance ``model_speed_scale`` with
+        this Gaussian prior, column :func:`design`'s ``scale``.
     """
     rng = unbalance_range or UnbalanceRange()
     planes = np.asarray(planes, dtype=float)
@@ -536,17 +550,28 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
         for p in np.unique(obs.rows["probe"][dc & (obs.rows["run"] == r)]):
             add(f"d[{obs.run_names[r]},{obs.probe_names[r][p]}]", "dc_reference", 0.0, True,
                 r, int(p))
+    if model_speed_sd:
+        prec_blocks.append((len(names), np.array([[1.0 / model_speed_sd]])))
+        add("model_speed_scale", "model_scale", 0.0, False)
+    angle_probes = []
+    for name, sd in (angle_tolerances or {}).items():
+        if not any(name in pn for pn in obs.probe_names):
+            continue
+        prec_blocks.append((len(names), np.array([[1.0 / sd]])))
+        add(f"angle_offset[{name}]", "probe_angle", 0.0, False)
+        angle_probes.append(name)
     m = len(names)
     rows = []
     for start, block in prec_blocks:
-        full = np.zeros((2, m))
-        full[:, start:start + 2] = block
+        full = np.zeros((block.shape[0], m))
+        full[:, start:start + block.shape[1]] = block
         rows.append(full)
     prec = np.vstack(rows) if rows else np.zeros((0, m))
     return NuisanceLayout(names, kinds, np.array(run_of, int), np.array(probe_of, int),
                           np.array(plane_of, int), np.array(part, int),
                           np.array(mean, float), prec, np.array(flat, bool), res_planes,
-                          np.array([stated[j] for j in res_planes], complex), added)
+                          np.array([stated[j] for j in res_planes], complex), added,
+                          angle_probes)
 
 
 def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
@@ -554,7 +579,7 @@ def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
 
 
 def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
-           linear_responses: list | None = None
+           linear_responses: list | None = None, perp=None, scale=None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Raw prediction ``f`` and nuisance design ``A`` (raw rows) of one model prediction.
 
@@ -574,6 +599,12 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
         Per linear cause amplitude a list over runs of (n_speed, n_probe) complex responses
         per unit complex amplitude (``bow_response``): two columns of ``L`` each (real,
         imaginary part of the amplitude).
+    perp : object, optional
+        The prediction with every sensing axis turned by +90 deg (at the nominal rig): the
+        derivative of the readings with respect to a probe's angle, the columns of the
+        ``probe_angle`` nuisances (at the stated unbalance).
+    scale : (n_raw,) ndarray, optional
+        Column of the ``model_speed_scale`` nuisance (:func:`speed_scale_column`).
 
     Returns
     -------
@@ -616,6 +647,24 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
     for j in layout.columns("dc_reference"):
         a[(kind == KIND_DC) & (obs.run == layout.run_of[j])
           & (obs.probe == layout.probe_of[j]), j] = 1.0
+    if scale is not None:
+        for j in layout.columns("model_scale"):
+            a[:, j] = scale
+    if perp is not None:
+        for j in layout.columns("probe_angle"):
+            pname = layout.names[j][len("angle_offset["):-1]
+            for r, names in enumerate(obs.probe_names):
+                if pname not in names:
+                    continue
+                p = names.index(pname)
+                total = layout.added[r].astype(complex).copy()
+                total[layout.residual_planes] += layout.stated
+                z = (np.asarray(perp.fixed_response[r])[:, p]
+                     + np.asarray(perp.unbalance_response[r])[:, p, :] @ total)
+                rows = np.flatnonzero(is1x & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = _parts(z[obs.speed_index[rows]], kind[rows])
+                rows = np.flatnonzero((kind == KIND_DC) & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = np.asarray(perp.dc[r])[obs.speed_index[rows], p]
     onset = float(pred.onset_speed)
     whirl = float(pred.whirl_frequency)
     for i in np.flatnonzero(kind == KIND_ONSET):
@@ -684,6 +733,28 @@ class DenseWhitener:
 
     def apply(self, x: np.ndarray) -> np.ndarray:
         return scipy.linalg.solve_triangular(self.chol, x, lower=True, check_finite=False)
+
+
+def speed_scale_column(obs: Observations, layout: NuisanceLayout, nominal, shifted,
+                       delta: float, *, onset_cap: float) -> np.ndarray:
+    """Derivative of the raw rows with respect to a relative speed-scale error ``e`` of the
+    model (the truth's natural frequencies ``(1 + e)`` times the model's).
+
+    The truth's reading at speed ``w`` is then about the model's at ``w / (1 + e)``:
+    ``d/de = -w df/dw``, taken as ``-(f(w (1 + delta)) - f(w)) / delta`` from ``shifted``, the
+    model's prediction at the runs' speeds times ``1 + delta`` (1X at the stated unbalance,
+    dc); the onset and the whirl frequency scale with ``1 + e`` (column: their value; 0 for
+    a stable model).
+    """
+    f0, a0, _ = design(obs, layout, nominal, onset_cap=onset_cap)
+    f1, a1, _ = design(obs, layout, shifted, onset_cap=onset_cap)
+    u = np.nan_to_num(layout.prior_mean)
+    col = -((f1 + a1 @ u) - (f0 + a0 @ u)) / delta
+    onset = float(nominal.onset_speed)
+    whirl = float(nominal.whirl_frequency)
+    col[obs.kind == KIND_ONSET] = onset if math.isfinite(onset) else 0.0
+    col[obs.kind == KIND_WHIRL] = whirl if math.isfinite(whirl) else 0.0
+    return col
 
 
 def whiten(covariance: np.ndarray) -> DenseWhitener:

@@ -14,7 +14,7 @@ import os
 import tomllib
 from pathlib import Path
 
-from uqrotor.diagnosis.inference import RunLikelihood
+from uqrotor.diagnosis.inference import MODEL_SPEED_SD, SPEED_SHIFT, RunLikelihood
 from uqrotor.diagnosis.nuisance import UnbalanceRange
 from uqrotor.diagnosis.tolerance import Tolerance
 from uqrotor.diagnosis.verdict import SIGNIFICANCE, RunDiagnosis, diagnose_likelihood
@@ -149,7 +149,8 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
                   bearing_model: str | None = None, linear_method: str = "tabulated",
                   slow_roll: str = "estimate", unbalance_range: UnbalanceRange | None = None,
                   tolerances=None, workers: int = 1, significance: float = SIGNIFICANCE,
-                  extended_rig=None, model=None, use_above_onset: bool = False
+                  extended_rig=None, model=None, use_above_onset: bool = False,
+                  model_speed_sd: float = MODEL_SPEED_SD, shifted_model=None
                   ) -> RunDiagnosis:
     """Diagnose a rig from its runs: every candidate cause fitted, selected on a second run,
     the verdict, and the extended rig written out.
@@ -190,6 +191,12 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
         RigEvidenceModel` (tests, studies).
     use_above_onset : bool
         Keep 1X / dc readings above a measured onset.
+    model_speed_sd : float
+        Relative standard deviation of the model's speed scale (default 0.5 %: its
+        natural frequencies and onset are known only that well; 0 switches the nuisance
+        off). A second forward model at the runs' speeds x (1 + 0.2 %) gives its column.
+    shifted_model : object, optional
+        That second model, for a given ``model``.
 
     Returns
     -------
@@ -199,6 +206,7 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
     check_choice("linear_method", linear_method, ("tabulated", "full"))
     holdout = check_range("holdout", holdout, 0.0, 0.8)
     workers = check_int("workers", workers, minimum=1)
+    model_speed_sd = check_range("model_speed_sd", model_speed_sd, 0.0, 0.2)
     doc, text, file = _read_rig(rig_file)
     datasets, files = _load(runs)
     names = [str(r.attrs.get("run", f"run{i}")) for i, r in enumerate(datasets)]
@@ -215,15 +223,34 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
         tol = list(tolerances)
     if unbalance_range is None:
         unbalance_range = stated_range
+    shifted = None
     if model is None:
         from uqrotor.diagnosis.evidence import RigEvidenceModel
 
         model = RigEvidenceModel(doc, file, datasets, bearing_model=bearing_model,
                                  linear_method=linear_method)
+        if model_speed_sd:
+            shifted = RigEvidenceModel(doc, file, [_speed_shifted(d) for d in datasets],
+                                       bearing_model=bearing_model,
+                                       linear_method=linear_method)
+    elif model_speed_sd:
+        shifted = shifted_model
+        if shifted is None:
+            raise InvalidInputError("a given forward model needs shifted_model (the same "
+                                    "model at the runs' speeds x (1 + SPEED_SHIFT)) when "
+                                    "model_speed_sd > 0; or pass model_speed_sd=0")
+    # sensing-angle tolerances are linear nuisances (a projection); the others are fitted
+    angles = {t.name[len("angle_offset["):-1]: t.std for t in tol
+              if t.name.startswith("angle_offset[")}
+    nonlinear = [t for t in tol if not t.name.startswith("angle_offset[")]
     lik = RunLikelihood(model, datasets, doc, slow_roll=slow_roll,
-                        unbalance_range=unbalance_range, use_above_onset=use_above_onset)
-    result = diagnose_likelihood(lik, chosen, tolerances=tol, fit_run=f_idx, holdout=holdout,
-                                 workers=workers, significance=significance)
+                        unbalance_range=unbalance_range, use_above_onset=use_above_onset,
+                        angle_tolerances=angles, model_speed_sd=model_speed_sd or None,
+                        shifted_model=shifted)
+    result = diagnose_likelihood(lik, chosen, tolerances=nonlinear, fit_run=f_idx,
+                                 holdout=holdout, workers=workers, significance=significance,
+                                 angle_tolerances=[t for t in tol
+                                                   if t.name.startswith("angle_offset[")])
     result.rig_file, result.run_files = file, files
     result.notes = [*(n for c in library for n in getattr(c, "notes", ())
                       if c in chosen), *result.notes]
@@ -233,6 +260,15 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
     elif extended_rig is not None:
         result.notes.append(f"no extended rig written: the verdict is {result.verdict!r}")
     return result
+
+
+def _speed_shifted(ds):
+    """The run with its speeds times ``1 + SPEED_SHIFT`` (for the speed-scale column)."""
+    f = 1.0 + SPEED_SHIFT
+    out = ds.assign_coords(speed=ds["speed"] * f)
+    if "speed_rpm" in out.coords:
+        out = out.assign_coords(speed_rpm=out["speed_rpm"] * f)
+    return out
 
 
 def check_output_path(path: Path, what: str) -> None:

@@ -16,6 +16,7 @@ from uqrotor.diagnosis.inference import (
     RunLikelihood,
     View,
     adequacy_p,
+    check_standard_errors,
     fit_cause,
     from_unit,
     to_unit,
@@ -82,11 +83,14 @@ class CandidateResult:
     nfev: int = 0
     fit_status: int = 0
     tolerance_parameters: list[dict] = field(default_factory=list)
+    tolerance_params: dict[str, float] = field(default_factory=dict)
     band_check: dict | None = None
+    refined: bool = False
 
     @property
     def model_params(self) -> dict[str, float]:
-        """Every forward-model parameter of the fit (linear cause amplitude included)."""
+        """The cause's forward-model parameters (linear cause amplitude included): what the
+        extended rig gets."""
         out = dict(self.params)
         if len(self.linear) == 2:
             b = complex(*self.linear)
@@ -238,13 +242,24 @@ def _excess(chi2_0: float, chi2: float, dof0: int) -> float:
 
 
 @dataclass
-class _Baseline:
-    """The nominal model with its toleranced parameters fitted inside their tolerance."""
+class _Fits:
+    """A model fitted on the fitted view, evaluated on the tested view, fitted on all."""
 
-    train: object            # FitResult on the fitted view
-    test: object             # Evaluation on the tested view (or None)
-    all: object              # FitResult on all rows
-    cause: object            # the pseudo-cause of the tolerance parameters (or None)
+    train: object            # FitResult
+    test: object             # Evaluation (or None)
+    all: object              # FitResult
+
+
+@dataclass
+class _Baseline:
+    """The nominal model twice: ``screen`` with the (nonlinear) toleranced parameters at
+    their nominal values, the reference of the candidates' screening fits; ``tol`` with them
+    fitted inside their tolerance, the model the refined candidates must beat (the same as
+    ``screen`` without such tolerances)."""
+
+    screen: _Fits
+    tol: _Fits
+    cause: object            # the pseudo-cause of the toleranced parameters (or None)
 
 
 def _tolerance_cause(tolerances: list[Tolerance]):
@@ -295,26 +310,29 @@ def _surrogate_start(lik: RunLikelihood, view: View, band: ToleranceBand,
 def _fit_baseline(lik: RunLikelihood, views, tolerances: dict[str, Tolerance],
                   band: ToleranceBand | None = None) -> _Baseline:
     train, test, allv, _, _ = views
+    ftr = fit_cause(lik, _empty_cause(), train)
+    fall = ftr if allv is train else fit_cause(lik, _empty_cause(), allv)
+    ev_test = (lik.evaluate(test, {}, fixed_beta=ftr.evaluation.beta)
+               if test is not None else None)
+    screen = _Fits(ftr, ev_test, fall)
     if not tolerances:
-        ftr = fit_cause(lik, _empty_cause(), train)
-        fall = ftr if allv is train else fit_cause(lik, _empty_cause(), allv)
-        ev_test = (lik.evaluate(test, {}, fixed_beta=ftr.evaluation.beta)
-                   if test is not None else None)
-        return _Baseline(ftr, ev_test, fall, None)
+        return _Baseline(screen, screen, None)
     tc = _tolerance_cause(list(tolerances.values()))
     pen = _penalty(tolerances)
     nominal = {p.name: p.nominal for p in tc.parameters}
-    ftr = fit_cause(lik, tc, train, start=nominal, penalty=pen)
+    ftr = fit_cause(lik, tc, train, start=nominal, penalty=pen,
+                    max_nfev=4 + 2 * len(tc.parameters))
     if band is not None and band.coefficients is not None and not train.fixed.size:
         guess = _surrogate_start(lik, train, band, tolerances)
         if any(abs(guess[k] - nominal[k]) > 0 for k in guess):
-            alt = fit_cause(lik, tc, train, start=guess, penalty=pen)
+            alt = fit_cause(lik, tc, train, start=guess, penalty=pen,
+                            max_nfev=4 + 2 * len(tc.parameters))
             if alt.chi2 < ftr.chi2:
                 ftr = alt
     ev_test = (lik.evaluate(test, ftr.params, fixed_beta=ftr.evaluation.beta)
                if test is not None else None)
     fall = ftr if allv is train else fit_cause(lik, tc, allv, start=ftr.params, penalty=pen)
-    return _Baseline(ftr, ev_test, fall, tc)
+    return _Baseline(screen, _Fits(ftr, ev_test, fall), tc)
 
 
 def _empty_cause():
@@ -323,21 +341,25 @@ def _empty_cause():
     return Cause("nominal", "nominal", "the nominal rig", ())
 
 
-def _score(res: CandidateResult, fit, allv: View, base: _Baseline, k: int) -> None:
-    """chi2, BIC, delta BIC, adequacy, explained fraction of a fit on all rows."""
+def _score(res: CandidateResult, fit, allv: View, base_all, k: int) -> None:
+    """chi2, BIC, delta BIC, adequacy, explained fraction of a fit on all rows, against the
+    baseline fit ``base_all`` on all rows."""
     n = allv.n_data
     res.chi2, res.n_data, res.n_parameters = fit.chi2, n, k
     res.dof = n - allv.free.size + allv.prior.shape[0] - k
     res.bic = fit.chi2 + k * math.log(n)
-    res.delta_bic = base.all.chi2 - res.bic
+    res.delta_bic = base_all.chi2 - res.bic
     res.adequacy_p = adequacy_p(fit.chi2, res.dof)
-    res.explained_fraction = _excess(base.all.chi2, fit.chi2, res.dof + k)
+    res.explained_fraction = _excess(base_all.chi2, fit.chi2, res.dof + k)
 
 
-def _status(res: CandidateResult, significance: float) -> None:
+def _status(res: CandidateResult, significance: float, screened_only: bool = False) -> None:
     why = []
     if not res.delta_bic >= significance:
         why.append(f"delta BIC {res.delta_bic:.1f} < {significance:g}")
+    elif screened_only:
+        why.append("screened with the toleranced parameters at nominal only (not among the "
+                   "best, not refitted with them)")
     bound = [p["name"] for p in res.parameters if p["at_bound"]]
     if bound:
         why.append(f"{', '.join(bound)} at the prior bound (outside physical plausibility)")
@@ -378,9 +400,25 @@ def _undetermined(lik, cause, fit, view, rows: list[dict]) -> None:
                        at_bound=False, undetermined=True)
 
 
+def _fill(res: CandidateResult, lik, cause_names, fit, allv, base_all, k, tolerances,
+          rows) -> None:
+    ev = fit.evaluation
+    _score(res, fit, allv, base_all, k)
+    res.parameters = [r for r in rows if r["name"] in cause_names]
+    res.tolerance_parameters = [r for r in rows if r["name"] not in cause_names]
+    res.params = {n: v for n, v in fit.params.items() if n in cause_names}
+    res.tolerance_params = {n: v for n, v in fit.params.items() if n not in cause_names}
+    res.linear = [float(v) for v in ev.linear]
+    res.beta = [float(v) for v in ev.beta]
+    res.residual_by_kind = lik.kind_breakdown(allv, ev)
+    res.residual_by_probe = lik.probe_breakdown(allv, ev)
+
+
 def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
                    tolerances: dict[str, Tolerance], significance: float) -> CandidateResult:
-    """Steps 1-3 of the module docstring for one applicable cause."""
+    """Screening fit of one applicable cause (the toleranced parameters at nominal): fit on
+    the fitted view, predict the tested view, refit on all; scores against the screening
+    baseline."""
     train, test, allv, fitted, tested = views
     linear = tuple(getattr(cause, "linear", ()))
     res = CandidateResult(cause.name, cause.kind, cause.description, "fitted",
@@ -403,85 +441,100 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
     except (InvalidInputError, ConfigError) as exc:
         res.status, res.reason = "failed", f"{type(exc).__name__}: {exc}"
         return res
-    ev = f_all.evaluation
     res.nfev, res.fit_status = nfev, f_all.status
-    if ev.status != 0 or not math.isfinite(ev.chi2):
+    if f_all.evaluation.status != 0 or not math.isfinite(f_all.evaluation.chi2):
         res.status = "failed"
-        res.reason = f"the forward model failed at the fitted parameters: {ev.message}"
+        res.reason = (f"the forward model failed at the fitted parameters: "
+                      f"{f_all.evaluation.message}")
         return res
-    res.parameters = _parameter_rows(cause, f_all, tolerances)
-    _undetermined(lik, cause, f_all, allv, res.parameters)
-    ev = f_all.evaluation
-    _score(res, f_all, allv, base, k)
-    res.params = dict(f_all.params)
-    res.linear = [float(v) for v in ev.linear]
-    res.beta = [float(v) for v in ev.beta]
-    res.residual_by_kind = lik.kind_breakdown(allv, ev)
-    res.residual_by_probe = lik.probe_breakdown(allv, ev)
-    if ev_test is not None and test is not None and base.test is not None:
-        res.gain = _gain(test, base.test, ev_test, fitted, tested)
-    _status(res, significance)
+    if (base.screen.all.chi2 - f_all.evaluation.chi2 - k * math.log(allv.n_data)
+            >= significance):           # a candidate that may be named: its errors checked
+        res.notes += check_standard_errors(lik, cause, allv, f_all)
+    rows = _parameter_rows(cause, f_all, tolerances)
+    _undetermined(lik, cause, f_all, allv, rows)
+    _fill(res, lik, set(cause.parameter_names), f_all, allv, base.screen.all, k, tolerances,
+          rows)
+    if ev_test is not None and base.screen.test is not None:
+        res.gain = _gain(test, base.screen.test, ev_test, fitted, tested)
+    _status(res, significance, screened_only=base.cause is not None)
     return res
 
 
 def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Baseline,
             tolerances: dict[str, Tolerance], significance: float) -> None:
-    """Refit a supported candidate jointly with the toleranced parameters (penalised by
-    their tolerance) on all rows: the scatter within tolerance is then not charged to the
-    cause's chi2 (the band is linear, the scatter near a resonance is not)."""
+    """Refit a screened candidate jointly with the toleranced parameters (penalised by their
+    tolerance): on the fitted view (then the tested view predicted with both), and on all
+    rows; scores and gain against the tolerance-fitted baseline, so that the scatter within
+    tolerance is charged to neither (the band is linear, the scatter near a resonance is
+    not)."""
     import dataclasses
 
-    _, _, allv, _, _ = views
-    own = {p.name for p in cause.parameters}
-    extra = [p for p in _tolerance_cause(list(tolerances.values())).parameters
-             if p.name not in own]
-    if not extra:
-        return
+    train, test, allv, fitted, tested = views
+    own = set(cause.parameter_names)
+    extra = [p for p in base.cause.parameters if p.name not in own]
     joint = dataclasses.replace(cause, parameters=tuple(cause.parameters) + tuple(extra))
-    start = {**{p.name: p.nominal for p in extra}, **res.params}
     linear = tuple(getattr(cause, "linear", ()))
+    pen = {n: v for n, v in _penalty(tolerances).items() if n not in own}
+    tol_train = {n: v for n, v in base.tol.train.params.items() if n not in own}
+    tol_all = {n: v for n, v in base.tol.all.params.items() if n not in own}
+    start = {**tol_train, **res.params}
     for name in linear:
         start.pop(name, None)
-    pen = {n: v for n, v in _penalty(tolerances).items() if n not in own}
-    fit = fit_cause(lik, joint, allv, start=start, penalty=pen)
-    if fit.evaluation.status != 0 or not fit.chi2 < res.chi2 + 1e-9:
-        res.notes.append("refit with the toleranced parameters did not improve the fit")
-        return
-    rows = _parameter_rows(joint, fit, tolerances)
     k = len(cause.parameters)
-    cause_rows = [r for r in rows if r["name"] in own]
-    _score(res, fit, allv, base, k)
-    res.parameters = cause_rows
-    res.params = {n: v for n, v in fit.params.items() if n in own}
-    res.tolerance_parameters = [r for r in rows if r["name"] not in own]
-    res.linear = [float(v) for v in fit.evaluation.linear]
-    res.beta = [float(v) for v in fit.evaluation.beta]
-    res.residual_by_kind = lik.kind_breakdown(allv, fit.evaluation)
-    res.residual_by_probe = lik.probe_breakdown(allv, fit.evaluation)
+    nj = len(joint.parameters) - len(linear)
+    f_train = fit_cause(lik, joint, train, start=start, penalty=pen, max_nfev=4 + nj,
+                        standard_errors=allv is train)
+    ev_test = None
+    if test is not None and f_train.evaluation.status == 0:
+        ev_test = lik.evaluate(test, f_train.params, fixed_beta=f_train.evaluation.beta,
+                               linear=linear,
+                               fixed_linear=f_train.evaluation.linear if linear else None)
+    if allv is train:
+        f_all = f_train
+    else:
+        start_all = {**tol_all, **{n: v for n, v in f_train.params.items() if n in own}}
+        f_all = fit_cause(lik, joint, allv, start=start_all, penalty=pen)
+    res.nfev += f_train.nfev + (0 if allv is train else f_all.nfev)
+    if f_all.evaluation.status != 0 or not math.isfinite(f_all.chi2):
+        res.notes.append("the refit with the toleranced parameters failed: "
+                         f"{f_all.evaluation.message}")
+        res.supported = False
+        res.reason = "the refit with the toleranced parameters failed"
+        return
+    res.notes += check_standard_errors(lik, joint, allv, f_all)
+    rows = _parameter_rows(joint, f_all, tolerances)
+    _undetermined(lik, joint, f_all, allv, rows)
+    _fill(res, lik, own, f_all, allv, base.tol.all, k, tolerances, rows)
+    res.gain = (_gain(test, base.tol.test, ev_test, fitted, tested)
+                if ev_test is not None and base.tol.test is not None else None)
+    res.refined = True
     res.notes.append("refitted jointly with the toleranced parameters "
                      f"({', '.join(p.name for p in extra)}) inside their tolerance")
-    res.nfev += fit.nfev
     _status(res, significance)
 
 
 def _baseline_result(lik, views, base: _Baseline, tolerances) -> CandidateResult:
     train, test, allv, fitted, tested = views
-    res = CandidateResult("nominal", "nominal", "the nominal rig model, toleranced parameters "
-                          "fitted inside their tolerance (band included)", "baseline")
+    res = CandidateResult("nominal", "nominal", "the nominal rig model"
+                          + (", toleranced parameters fitted inside their tolerance"
+                             if base.cause is not None else ""), "baseline")
+    fit = base.tol.all
     n = allv.n_data
-    res.chi2, res.n_data = base.all.chi2, n
+    res.chi2, res.n_data = fit.chi2, n
     res.dof = n - allv.free.size + allv.prior.shape[0]
-    res.bic, res.delta_bic = base.all.chi2, 0.0
-    res.adequacy_p = adequacy_p(base.all.chi2, res.dof)
-    res.beta = [float(v) for v in base.all.evaluation.beta]
-    res.params = dict(base.all.params)
+    res.bic, res.delta_bic = fit.chi2, 0.0
+    res.adequacy_p = adequacy_p(fit.chi2, res.dof)
+    res.beta = [float(v) for v in fit.evaluation.beta]
+    res.params = dict(fit.params)
     if base.cause is not None:
-        res.parameters = _parameter_rows(base.cause, base.all, tolerances)
-    res.residual_by_kind = lik.kind_breakdown(allv, base.all.evaluation)
-    res.residual_by_probe = lik.probe_breakdown(allv, base.all.evaluation)
-    if test is not None and base.test is not None:
+        res.parameters = _parameter_rows(base.cause, fit, tolerances)
+        res.notes.append(f"with the toleranced parameters at nominal: chi2 "
+                         f"{base.screen.all.chi2:.1f}")
+    res.residual_by_kind = lik.kind_breakdown(allv, fit.evaluation)
+    res.residual_by_probe = lik.probe_breakdown(allv, fit.evaluation)
+    if test is not None and base.tol.test is not None:
         res.gain = {"fitted_run": fitted, "tested_run": tested,
-                    "chi2_before": base.test.chi2, "chi2_after": base.test.chi2,
+                    "chi2_before": base.tol.test.chi2, "chi2_after": base.tol.test.chi2,
                     "fraction": 0.0, "interval": [0.0, 0.0]}
     return res
 
@@ -493,7 +546,8 @@ def slow_roll_vectors(lik: RunLikelihood, params: dict[str, float], beta: np.nda
     nuisance."""
     lay, obs = lik.layout, lik.obs
     pred = lik.predict(params)
-    f, a, _ = design(obs, lay, pred, onset_cap=lik.onset_cap)
+    f, a, _ = design(obs, lay, pred, onset_cap=lik.onset_cap, perp=lik._perp,
+                     scale=lik._scale)
     model = f + a @ np.nan_to_num(np.asarray(beta, dtype=float))
     fitted = set(obs.fitted_slow_roll)
     out = {}
@@ -520,11 +574,12 @@ def predicted_readings(lik: RunLikelihood, cand: CandidateResult) -> list[dict]:
     gap readings), ``onset`` [rad/s] (inf: stable) and ``whirl`` [Hz].
     """
     lay = lik.layout
-    pred = lik.predict(cand.params)
+    params = {**cand.tolerance_params, **cand.params}
+    pred = lik.predict(params)
     if int(getattr(pred, "status", 0)) != 0:
         raise InvalidInputError(f"the forward model failed for {cand.name}: {pred.message}")
     beta = np.asarray(cand.beta, dtype=float)
-    sr = slow_roll_vectors(lik, cand.params, beta)
+    sr = slow_roll_vectors(lik, params, beta)
     out = []
     for r in range(len(lik.runs)):
         u = lay.added[r].astype(complex).copy()
@@ -542,15 +597,37 @@ def predicted_readings(lik: RunLikelihood, cand: CandidateResult) -> list[dict]:
             if lay.run_of[c] == r and np.isfinite(beta[c]):
                 p = lay.probe_of[c]
                 dc[:, p] = np.asarray(pred.dc[r])[:, p] + beta[c]
+        for c in lay.columns("model_scale"):       # the model's speed-scale nuisance
+            if lik._shifted is not None and np.isfinite(beta[c]):
+                n0, n1, dlt = lik._shifted
+                h0 = np.asarray(n0.unbalance_response[r]) @ u + np.asarray(n0.fixed_response[r])
+                h1 = np.asarray(n1.unbalance_response[r]) @ u + np.asarray(n1.fixed_response[r])
+                x += -beta[c] * (h1 - h0) / dlt
+                dc += -beta[c] * (np.asarray(n1.dc[r]) - np.asarray(n0.dc[r])) / dlt
+        for c in lay.columns("probe_angle"):       # the sensing-angle nuisances
+            name = lay.names[c][len("angle_offset["):-1]
+            if name in lik.obs.probe_names[r] and np.isfinite(beta[c]):
+                p = lik.obs.probe_names[r].index(name)
+                perp = lik._perp
+                x[:, p] += beta[c] * (np.asarray(perp.fixed_response[r])[:, p]
+                                      + np.asarray(perp.unbalance_response[r])[:, p, :] @ u)
+                dc[:, p] += beta[c] * np.asarray(perp.dc[r])[:, p]
         out.append({"x1": x, "dc": dc, "onset": float(pred.onset_speed),
                     "whirl": float(pred.whirl_frequency)})
     return out
 
 
 def _nuisances(lik: RunLikelihood, params: dict[str, float], beta: np.ndarray) -> dict:
-    """Residual unbalance per plane, slow roll per run and probe, dc references."""
+    """Residual unbalance per plane, slow roll per run and probe, dc references, probe
+    angles within their tolerance."""
     lay, obs = lik.layout, lik.obs
-    out = {"residual_unbalance": [], "slow_roll": [], "dc_reference": []}
+    out = {"residual_unbalance": [], "slow_roll": [], "dc_reference": [], "probe_angle": [],
+           "model_speed_scale": None}
+    for c in lay.columns("model_scale"):
+        out["model_speed_scale"] = float(beta[c])
+    for c in lay.columns("probe_angle"):
+        out["probe_angle"].append({"probe": lay.names[c][len("angle_offset["):-1],
+                                   "angle_offset": float(beta[c]), "units": "rad"})
     planes = np.asarray(lik.model.planes, dtype=float)
     for jj, j in enumerate(lay.residual_planes):
         cols = [c for c in lay.columns("unbalance") if lay.plane_of[c] == j]

@@ -154,7 +154,7 @@ def json_safe(obj):
 def _predicted_1x(lik: RunLikelihood, c: CandidateResult, r: int, u_extra=None):
     """(n_speed, n_probe) complex 1X of run ``r`` (no slow roll) for a candidate's fit."""
     lay = lik.layout
-    pred = lik.predict(c.params)
+    pred = lik.predict({**c.tolerance_params, **c.params})
     u = lay.added[r].astype(complex).copy()
     beta = np.asarray(c.beta, dtype=float)
     for jj, j in enumerate(lay.residual_planes):
@@ -208,7 +208,8 @@ def separating_measurement(lik: RunLikelihood, a: CandidateResult, b: CandidateR
         rows.append({"measurement": f"dc gap readings (static centreline) in "
                                     f"{obs.run_names[r]}",
                      "separation_sigma": float(np.max(np.abs(dd)) / s_dc), "measured": has_dc})
-    pa, pb = lik.predict(a.params), lik.predict(b.params)
+    pa = lik.predict({**a.tolerance_params, **a.params})
+    pb = lik.predict({**b.tolerance_params, **b.params})
     oa, ob = float(pa.onset_speed), float(pb.onset_speed)
     has_on = any(o is not None for o in obs.onset_measured)
     if math.isfinite(oa) or math.isfinite(ob):
@@ -306,8 +307,8 @@ def _kind_text(c: CandidateResult) -> str:
 
 def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: int | None = None,
                         holdout: float = 0.5, workers: int = 1,
-                        significance: float = SIGNIFICANCE, pce_order: int | None = None
-                        ) -> RunDiagnosis:
+                        significance: float = SIGNIFICANCE, pce_order: int | None = None,
+                        angle_tolerances=()) -> RunDiagnosis:
     """Fit every candidate, select across runs and give the verdict (module docstring).
 
     Parameters
@@ -316,7 +317,11 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
     causes : list of Cause
         Candidates; inapplicable ones are listed as skipped with their reason.
     tolerances : sequence of Tolerance
-        Stated tolerances (their PCE band is added to the noise).
+        Stated tolerances of nonlinear parameters (clearance, viscosity, offsets): their PCE
+        band, the tolerance-fitted baseline, the joint refinement of the best candidates.
+    angle_tolerances : sequence of Tolerance
+        Sensing-angle tolerances, already linear nuisances of ``lik``: used here only to
+        say that a probe-angle cause inside its tolerance is not a finding.
     fit_run : int, optional
         Index of the run fitted first (two or more runs; default 0).
     holdout : float
@@ -359,16 +364,18 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
     views = _views(lik, fit_run, holdout)
     train, test, allv, fitted_name, tested_name = views
     tol_map = {t.name: t for t in tol}
+    all_tol = {**tol_map, **{t.name: t for t in angle_tolerances}}
     base = _fit_baseline(lik, views, tol_map, band)
     baseline = _baseline_result(lik, views, base, tol_map)
     applicable = [c for c in causes if c.applicable]
-    job = _CandidateJob(lik, views, base, tol_map, significance)
+    job = _CandidateJob(lik, views, base, all_tol, significance)
     fitted = _parallel(job, applicable, workers)
     by_name = {r.name: r for r in fitted}
-    if tol_map:   # the best supported candidates, refitted with the toleranced parameters
-        top = sorted([r for r in fitted if r.supported], key=lambda r: r.bic)[:N_REFINE]
+    if tol_map:   # the best screened candidates, refitted with the toleranced parameters
+        top = sorted([r for r in fitted if r.status == "fitted"
+                      and r.delta_bic >= significance], key=lambda r: r.bic)[:N_REFINE]
         causes_by_name = {c.name: c for c in applicable}
-        refined = _parallel(_RefineJob(lik, views, base, tol_map, significance,
+        refined = _parallel(_RefineJob(lik, views, base, all_tol, significance,
                                        causes_by_name), top, workers)
         for r in refined:
             by_name[r.name] = r
@@ -439,7 +446,8 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
                            + "; ".join(_fmt_param(p) for p in best.parameters)
                            + f"; delta BIC {best.delta_bic:.1f}{g}{fit_txt}")
     chosen = next((r for r in results if r.name == (cause or (amb[0] if amb else None))), None)
-    nuis = _nuisances(lik, chosen.params if chosen else {},
+    nuis = _nuisances(lik, {**chosen.tolerance_params, **chosen.params} if chosen
+                      else baseline.params,
                       np.asarray(chosen.beta if chosen else baseline.beta, dtype=float))
     return RunDiagnosis(verdict, cause, params, nuis, gain, results, baseline, summary, amb,
                         sep, None, notes, band, run_names=list(lik.obs.run_names),
