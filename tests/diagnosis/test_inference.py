@@ -225,3 +225,36 @@ def test_result_does_not_depend_on_the_worker_count():
         sys.path.remove(str(HERE))
     assert one.to_json() == two.to_json()
     assert one.verdict == "cause" and one.cause == "damping"
+
+
+def _shifted(runs, f):
+    return [r.assign_coords(speed=r["speed"] * f, speed_rpm=r["speed_rpm"] * f) for r in runs]
+
+
+def test_a_model_speed_error_within_the_model_accuracy_is_not_a_finding():
+    """The truth's natural frequencies 0.2 % above the model's (stiffness x 1.004, inside
+    the 0.1-0.7 % the issue quotes between uqrotor and an independent simulator): without
+    the model-accuracy allowances that is a 'stiffness' finding (the noise is 0.3 % of the
+    peak); with the model's speed scale known to 0.5 % and its 1X to 0.5 % it is ``none``
+    (the fitted scale ~ +0.2 %); stiffness x 1.10 is still found."""
+    from uqrotor.diagnosis.inference import SPEED_SHIFT
+
+    def lik(truth, sd):
+        base = [S.empty_run("ref", dc=False),
+                S.empty_run("trial", added=[(1.0e-4, 90.0, 0.3)], dc=False)]
+        data = S.synthesize(S.StandinEvidenceModel(base), base, truth, unbalance=U_TRUE,
+                            slow_roll=SLOW, seed=5)
+        return RunLikelihood(S.StandinEvidenceModel(data), data, S.RIG_DOCUMENT,
+                             model_speed_sd=sd, model_amplitude_sd=sd,
+                             shifted_model=S.StandinEvidenceModel(
+                                 _shifted(data, 1 + SPEED_SHIFT)) if sd else None)
+
+    causes = _causes(["stiffness", "damping"])
+    off = diagnose_likelihood(lik({"stiffness_factor": 1.004}, None), causes)
+    assert off.verdict == "cause" and off.cause == "stiffness"
+    on = diagnose_likelihood(lik({"stiffness_factor": 1.004}, 0.005), causes)
+    assert on.verdict == "none", on.summary
+    assert on.nuisances["model_speed_scale"] == pytest.approx(0.002, abs=0.001)
+    big = diagnose_likelihood(lik({"stiffness_factor": 1.10}, 0.005), causes)
+    assert big.verdict == "cause" and big.cause == "stiffness"
+    assert big.parameters[0]["interval"][0] <= 1.10 <= big.parameters[0]["interval"][1]

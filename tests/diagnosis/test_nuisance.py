@@ -125,6 +125,14 @@ def test_slow_roll_subtraction_carries_a_common_error():
     assert np.sum(obs.whitener(sub).apply(xs) ** 2) == pytest.approx(
         xs @ np.linalg.solve(obs.covariance[np.ix_(sub, sub)], xs), rel=1e-9)
     chol_diag = N.whiten(np.diag(np.full(obs.n_rows, 0.5e-6 ** 2)))
+    # with a model accuracy floor (a different variance per row) it still is exact
+    floored = N.collect_observations(S.synthesize(model, runs, {}, unbalance=U_TRUE,
+                                                  slow_roll=SLOW, seed=0))
+    f_raw, a_raw, _ = N.design(floored, layout, model.predict({}), onset_cap=1e4)
+    floored.set_accuracy_floor(f_raw + a_raw @ layout.prior_mean, 0.01)
+    assert floored.extra_variance.max() > 0.5e-6 ** 2
+    assert np.sum(floored.whitener(sub).apply(xs) ** 2) == pytest.approx(
+        xs @ np.linalg.solve(floored.covariance[np.ix_(sub, sub)], xs), rel=1e-9)
     beta = np.array([U_TRUE.real, U_TRUE.imag])
     full, diag = [], []
     for seed in range(300):

@@ -93,6 +93,10 @@ def register(subparsers) -> None:
                    help="run level: relative standard deviation of the model's speed scale "
                         "(natural frequencies and onset), percent (default 0.5; 0: off): a "
                         "nuisance, so a model-form error of that size is not a finding")
+    p.add_argument("--model-amplitude-sd", type=nonnegative_float, default=0.5,
+                   metavar="PCT",
+                   help="run level: relative accuracy of the model's 1X readings, percent "
+                        "(default 0.5; 0: off), added to each reading's noise")
     p.add_argument("--figure", metavar="FILE",
                    help="run level: the figure file (.png, .pdf, .svg; default "
                         "DIR/diagnosis.png with --out)")
@@ -215,7 +219,8 @@ def _run_rig(args) -> int:
                            bearing_model=args.bearing_model,
                            linear_method=args.linear_method, slow_roll=args.slow_roll,
                            workers=args.workers, significance=args.significance,
-                           extended_rig=ext, model_speed_sd=args.model_speed_sd / 100.0)
+                           extended_rig=ext, model_speed_sd=args.model_speed_sd / 100.0,
+                           model_amplitude_sd=args.model_amplitude_sd / 100.0)
     from uqrotor.diagnosis.report import run_table
 
     text = run_table(result)

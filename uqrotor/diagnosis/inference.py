@@ -55,7 +55,8 @@ from uqrotor.diagnosis.nuisance import (
 )
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 
-__all__ = ["FAILED_RESIDUAL", "SE_STEP", "SPEED_SHIFT", "MODEL_SPEED_SD", "View", "Evaluation",
+__all__ = ["FAILED_RESIDUAL", "SE_STEP", "SPEED_SHIFT", "MODEL_SPEED_SD", "MODEL_AMPLITUDE_SD",
+           "View", "Evaluation",
            "RunLikelihood", "FitResult", "fit_cause", "to_unit", "from_unit",
            "check_standard_errors"]
 
@@ -78,6 +79,8 @@ SPEED_SHIFT = 2e-3
 #: default relative standard deviation of the model's speed scale: the issue quotes 0.1-0.7 %
 #: between uqrotor's nominal model and an independent simulator of the same rig
 MODEL_SPEED_SD = 5e-3
+#: default relative accuracy of the model's 1X readings (the issue: 0.1-0.7 % in 1X peaks)
+MODEL_AMPLITUDE_SD = 5e-3
 #: predictions kept in the cache of a likelihood
 CACHE_SIZE = 256
 
@@ -197,6 +200,9 @@ class RunLikelihood:
         (:func:`~uqrotor.diagnosis.nuisance.speed_scale_column`; needs ``shifted_model``).
     shifted_model : object, optional
         The forward model of the same runs at speeds times ``1 + speed_shift``.
+    model_amplitude_sd : float, optional
+        Relative accuracy of the model's 1X readings (an isotropic complex error of this
+        relative size added to each reading's noise, from the nominal prediction).
     """
 
     def __init__(self, model, runs, rig_document: dict, *, slow_roll: str = "estimate",
@@ -204,7 +210,8 @@ class RunLikelihood:
                  use_above_onset: bool = False,
                  angle_tolerances: dict[str, float] | None = None,
                  model_speed_sd: float | None = None, shifted_model=None,
-                 speed_shift: float = SPEED_SHIFT):
+                 speed_shift: float = SPEED_SHIFT,
+                 model_amplitude_sd: float | None = None):
         self.model = model
         self.runs = list(runs)
         self.obs = collect_observations(self.runs, slow_roll=slow_roll,
@@ -234,6 +241,7 @@ class RunLikelihood:
                 raise ConvergenceError(f"the nominal model with turned probes failed: "
                                        f"{self._perp.message}")
         self._scale = None
+        self._scale_rows = None
         self._shifted = None
         nominal = self.predict({})
         if int(getattr(nominal, "status", 0)) != 0:
@@ -243,9 +251,18 @@ class RunLikelihood:
             if int(getattr(shifted, "status", 0)) != 0:
                 raise ConvergenceError(f"the speed-shifted nominal model failed: "
                                        f"{shifted.message}")
-            self._scale = speed_scale_column(self.obs, self.layout, nominal, shifted,
-                                             speed_shift, onset_cap=self.onset_cap)
+            c0, cu = speed_scale_column(self.obs, self.layout, nominal, shifted,
+                                        speed_shift, onset_cap=self.onset_cap)
+            ucols = self.layout.columns("unbalance")
+            self._scale = c0 + cu @ self.layout.prior_mean[ucols]
+            t = self.obs.transform
+            self._scale_rows = (np.asarray(t @ c0), np.asarray(t @ cu), ucols,
+                                int(self.layout.columns("model_scale")[0]))
             self._shifted = (nominal, shifted, speed_shift)
+        if model_amplitude_sd:
+            f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
+            self.obs.set_accuracy_floor(f_raw + a_raw @ np.nan_to_num(self.layout.prior_mean),
+                                        float(model_amplitude_sd))
         f, a, _ = self._rows(nominal, 0)
         self._support = np.abs(a) > 0          # (n_rows, m): which rows a nuisance touches
         self._nominal_design = a
@@ -283,6 +300,11 @@ class RunLikelihood:
                 self._store(key, pred)
                 return pred
         return self.predict_direct(params, key)
+
+    @property
+    def has_scale(self) -> bool:
+        """The likelihood has the model's speed-scale nuisance."""
+        return self._scale_rows is not None
 
     @property
     def probe_union(self) -> list[str]:
@@ -368,16 +390,21 @@ class RunLikelihood:
 
     # ------------------------------------------------------------------------------------
     def view(self, name: str, rows: np.ndarray, fixed_from: View | None = None, *,
-             band: bool = False) -> View:
+             band: bool = False, scale: bool = True) -> View:
         """A view over ``rows`` (bool mask or indices of transformed rows).
 
         Nuisances touching these rows are free, except those with data in ``fixed_from``
         (a view fitted before), which are held at that fit's values. ``band``: include the
-        tolerance band (:meth:`set_band`) as unit-prior columns.
+        tolerance band (:meth:`set_band`) as unit-prior columns. ``scale=False``: without the
+        model's speed-scale nuisance (its column is a derivative at the nominal parameters:
+        fits run without it, their scores with it).
         """
         idx = np.flatnonzero(rows) if np.asarray(rows).dtype == bool else np.asarray(rows)
         idx = np.asarray(idx, dtype=int)
         touched = np.flatnonzero(self._support[idx].any(axis=0))
+        if not scale:
+            drop = set(self.layout.columns("model_scale").tolist())
+            touched = np.array([j for j in touched if j not in drop], dtype=int)
         fixed = np.array([], dtype=int)
         if fixed_from is not None:
             before = set(fixed_from.free.tolist()) | set(fixed_from.fixed.tolist())
@@ -458,6 +485,8 @@ class RunLikelihood:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             prof: ProfileResult = profile_nuisances(y, fv, des, view.whitener, mean, prior)
+            if self._scale_rows is not None:
+                prof, fv = self._rescale(view, rows, des, fv, prof, mean, prior, fixed_beta)
         beta = np.full(m, np.nan)
         beta[view.free] = prof.beta[:view.free.size]
         if view.fixed.size:
@@ -471,6 +500,30 @@ class RunLikelihood:
                               prof.covariance, lin_amp, 1, "non-finite prediction", pred)
         return Evaluation(prof.chi2, res, beta, prof.covariance, lin_amp, 0, "ok", pred,
                           y - model_rows, view.n_data)
+
+    def _rescale(self, view, rows, des, fv, prof, mean, prior, fixed_beta):
+        """Second closed-form pass: the speed-scale column is bilinear in the residual
+        unbalance (``c0 + cu beta_u``), first taken at the stated unbalance; here at the
+        profiled (or fixed) one."""
+        c0, cu, ucols, jscale = self._scale_rows
+        u = np.array(self.layout.prior_mean[ucols], dtype=float)
+        for i, j in enumerate(ucols):
+            where = np.flatnonzero(view.free == j)
+            if where.size:
+                u[i] = prof.beta[where[0]]
+            elif fixed_beta is not None and j in set(view.fixed.tolist()):
+                u[i] = fixed_beta[j]
+        col = c0[rows] + cu[rows] @ u
+        free_pos = np.flatnonzero(view.free == jscale)
+        if free_pos.size:
+            des = des.copy()
+            des[:, free_pos[0]] = col
+        elif view.fixed.size and jscale in set(view.fixed.tolist()):
+            old = c0[rows] + cu[rows] @ self.layout.prior_mean[ucols]
+            fv = fv + (col - old) * fixed_beta[jscale]
+        else:
+            return prof, fv
+        return profile_nuisances(self.y[rows], fv, des, view.whitener, mean, prior), fv
 
     def kind_breakdown(self, view: View, ev: Evaluation) -> dict[str, dict[str, float]]:
         """Per evidence kind: number of rows and RMS of ``residual / sigma`` (each row's own

@@ -231,6 +231,11 @@ class Observations:
     run_names: list[str]
     probe_names: list[list[str]]
     notes: list[str] = field(default_factory=list)
+    extra_variance: np.ndarray = None
+
+    def __post_init__(self) -> None:
+        if self.extra_variance is None:
+            self.extra_variance = np.zeros(self.n_rows)
 
     @property
     def n_raw(self) -> int:
@@ -247,20 +252,37 @@ class Observations:
 
     @property
     def covariance(self) -> np.ndarray:
-        """Dense noise covariance of the transformed rows, ``T diag(sigma^2) T^T``."""
-        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray()
+        """Dense covariance of the transformed rows, ``T diag(sigma^2) T^T`` plus the
+        accuracy floor on the diagonal."""
+        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray() \
+            + np.diag(self.extra_variance)
 
     @property
     def row_variance(self) -> np.ndarray:
-        """Noise variance of each transformed row."""
+        """Variance of each transformed row: noise, slow-roll subtraction, accuracy floor."""
         g = self.rows["group"]
         c = np.where(g >= 0, self.group_c[np.maximum(g, 0)], 0.0)
-        return self.rows["sigma"] ** 2 * (1.0 + c)
+        return self.rows["sigma"] ** 2 * (1.0 + c) + self.extra_variance
+
+    def set_accuracy_floor(self, raw_prediction: np.ndarray, relative_sd: float) -> None:
+        """Add ``(relative_sd |X|)^2 / 2`` to the variance of each part of every 1X row,
+        ``X`` the complex reading of ``raw_prediction`` (raw rows) at that speed and probe:
+        the model's own accuracy, isotropic in the complex plane."""
+        pred = np.asarray(raw_prediction, dtype=float)
+        mag2 = np.zeros(self.n_raw)
+        key = self.run * 10_000_000 + self.speed_index * 1000 + self.probe
+        is1x = np.isin(self.kind, (KIND_1X_RE, KIND_1X_IM))
+        labels, inv = np.unique(key[is1x], return_inverse=True)
+        sums = np.bincount(inv, weights=pred[is1x] ** 2, minlength=labels.size)
+        mag2[is1x] = sums[inv]
+        raw_var = 0.5 * relative_sd ** 2 * mag2
+        self.extra_variance = raw_var[self.rows["raw_index"]]
 
     def whitener(self, rows=None) -> BlockWhitener:
         """Whitening operator of the transformed rows ``rows`` (default all)."""
         idx = np.arange(self.n_rows) if rows is None else np.asarray(rows, dtype=int)
-        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c)
+        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c,
+                             self.extra_variance[idx])
 
 
 def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
@@ -398,6 +420,7 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
     rows = {k: v[keep_rows] for k, v in obs.items()}
     rows["sigma"] = sig_a[keep_rows]
     rows["group"] = np.array(row_group, dtype=int)
+    rows["raw_index"] = keep_rows
     group_c = np.zeros(len(group_of))
     for key, g in group_of.items():
         group_c[g] = 1.0 / groups[key].size
@@ -604,7 +627,8 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
         derivative of the readings with respect to a probe's angle, the columns of the
         ``probe_angle`` nuisances (at the stated unbalance).
     scale : (n_raw,) ndarray, optional
-        Column of the ``model_speed_scale`` nuisance (:func:`speed_scale_column`).
+        Column of the ``model_speed_scale`` nuisance (:func:`speed_scale_column` at the
+        stated unbalance).
 
     Returns
     -------
@@ -682,26 +706,32 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
 
 
 class BlockWhitener:
-    """``Sigma^-1/2`` of rows whose covariance is ``sigma_i^2`` on the diagonal plus, within
-    each slow-roll group, ``sigma^2 c 1 1^T`` (the subtraction's common error).
+    """``Sigma^-1/2`` of rows whose covariance is ``s_i^2`` on the diagonal (noise plus the
+    model's accuracy floor) plus, within each slow-roll group, ``b^2 1 1^T`` (the
+    subtraction's common error, ``b^2 = sigma^2 / n_sr``).
 
-    Within a group of ``n`` rows, ``(I + c 1 1^T)^-1/2 = I - (1 - 1 / sqrt(1 + c n)) P``
-    with ``P = 1 1^T / n``: O(n), exact.
+    With ``g = b / s`` per row: ``Sigma = S (I + g g^T) S`` and ``(I + g g^T)^-1/2 = I - (1 -
+    1 / sqrt(1 + |g|^2)) g g^T / |g|^2``: O(n), exact.
     """
 
-    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray):
-        self.sigma = np.asarray(sigma, dtype=float)
+    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray,
+                 extra_variance: np.ndarray | None = None):
+        sig = np.asarray(sigma, dtype=float)
+        ev = np.zeros_like(sig) if extra_variance is None else np.asarray(extra_variance, float)
+        self.sigma = np.sqrt(sig ** 2 + ev)
         g = np.asarray(group, dtype=int)
         sel = np.flatnonzero(g >= 0)
         self.n = self.sigma.size
         if sel.size:
             labels, inv = np.unique(g[sel], return_inverse=True)
-            counts = np.bincount(inv).astype(float)
-            alpha = 1.0 - 1.0 / np.sqrt(1.0 + group_c[labels] * counts)
-            # x -> x - M diag(alpha / n_g) M^T x, M the (row, group) indicator
-            m = sp.csr_matrix((np.ones(sel.size), (sel, inv)), shape=(self.n, labels.size))
-            self._m = m
-            self._w = alpha / counts
+            gvec = np.zeros(self.n)
+            gvec[sel] = sig[sel] * np.sqrt(group_c[labels][inv]) / self.sigma[sel]
+            norm2 = np.bincount(inv, weights=gvec[sel] ** 2)
+            beta = 1.0 - 1.0 / np.sqrt(1.0 + norm2)
+            # x -> x - ghat beta ghat^T x per group: M (rows x groups) holds ghat
+            ghat = gvec[sel] / np.sqrt(norm2[inv])
+            self._m = sp.csr_matrix((ghat, (sel, inv)), shape=(self.n, labels.size))
+            self._w = beta
         else:
             self._m = None
 
@@ -710,8 +740,8 @@ class BlockWhitener:
         x = np.asarray(x, dtype=float)
         z = x / (self.sigma if x.ndim == 1 else self.sigma[:, None])
         if self._m is not None:
-            mean = self._m.T @ z
-            z = z - self._m @ (mean * (self._w if z.ndim == 1 else self._w[:, None]))
+            proj = self._m.T @ z
+            z = z - self._m @ (proj * (self._w if z.ndim == 1 else self._w[:, None]))
         return z
 
 
@@ -736,25 +766,28 @@ class DenseWhitener:
 
 
 def speed_scale_column(obs: Observations, layout: NuisanceLayout, nominal, shifted,
-                       delta: float, *, onset_cap: float) -> np.ndarray:
+                       delta: float, *, onset_cap: float) -> tuple[np.ndarray, np.ndarray]:
     """Derivative of the raw rows with respect to a relative speed-scale error ``e`` of the
     model (the truth's natural frequencies ``(1 + e)`` times the model's).
 
     The truth's reading at speed ``w`` is then about the model's at ``w / (1 + e)``:
     ``d/de = -w df/dw``, taken as ``-(f(w (1 + delta)) - f(w)) / delta`` from ``shifted``, the
-    model's prediction at the runs' speeds times ``1 + delta`` (1X at the stated unbalance,
-    dc); the onset and the whirl frequency scale with ``1 + e`` (column: their value; 0 for
-    a stable model).
+    model's prediction at the runs' speeds times ``1 + delta``; the onset and the whirl
+    frequency scale with ``1 + e`` (their value; 0 for a stable model). The 1X part is
+    linear in the residual unbalance, so the column is returned as ``(c0, cu)``: the column
+    at unbalance ``beta_u`` is ``c0 + cu @ beta_u`` (``cu``: one column per unbalance
+    nuisance).
     """
     f0, a0, _ = design(obs, layout, nominal, onset_cap=onset_cap)
     f1, a1, _ = design(obs, layout, shifted, onset_cap=onset_cap)
-    u = np.nan_to_num(layout.prior_mean)
-    col = -((f1 + a1 @ u) - (f0 + a0 @ u)) / delta
+    ucols = layout.columns("unbalance")
+    c0 = -(f1 - f0) / delta
+    cu = -(a1[:, ucols] - a0[:, ucols]) / delta
     onset = float(nominal.onset_speed)
     whirl = float(nominal.whirl_frequency)
-    col[obs.kind == KIND_ONSET] = onset if math.isfinite(onset) else 0.0
-    col[obs.kind == KIND_WHIRL] = whirl if math.isfinite(whirl) else 0.0
-    return col
+    c0[obs.kind == KIND_ONSET] = onset if math.isfinite(onset) else 0.0
+    c0[obs.kind == KIND_WHIRL] = whirl if math.isfinite(whirl) else 0.0
+    return c0, cu
 
 
 def whiten(covariance: np.ndarray) -> DenseWhitener:

@@ -14,7 +14,12 @@ import os
 import tomllib
 from pathlib import Path
 
-from uqrotor.diagnosis.inference import MODEL_SPEED_SD, SPEED_SHIFT, RunLikelihood
+from uqrotor.diagnosis.inference import (
+    MODEL_AMPLITUDE_SD,
+    MODEL_SPEED_SD,
+    SPEED_SHIFT,
+    RunLikelihood,
+)
 from uqrotor.diagnosis.nuisance import UnbalanceRange
 from uqrotor.diagnosis.tolerance import Tolerance
 from uqrotor.diagnosis.verdict import SIGNIFICANCE, RunDiagnosis, diagnose_likelihood
@@ -150,8 +155,8 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
                   slow_roll: str = "estimate", unbalance_range: UnbalanceRange | None = None,
                   tolerances=None, workers: int = 1, significance: float = SIGNIFICANCE,
                   extended_rig=None, model=None, use_above_onset: bool = False,
-                  model_speed_sd: float = MODEL_SPEED_SD, shifted_model=None
-                  ) -> RunDiagnosis:
+                  model_speed_sd: float = MODEL_SPEED_SD, shifted_model=None,
+                  model_amplitude_sd: float = MODEL_AMPLITUDE_SD) -> RunDiagnosis:
     """Diagnose a rig from its runs: every candidate cause fitted, selected on a second run,
     the verdict, and the extended rig written out.
 
@@ -197,6 +202,9 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
         off). A second forward model at the runs' speeds x (1 + 0.2 %) gives its column.
     shifted_model : object, optional
         That second model, for a given ``model``.
+    model_amplitude_sd : float
+        Relative accuracy of the model's 1X readings (default 0.5 %; 0: off), added to
+        each reading's noise: a model-form error of that size is not a finding.
 
     Returns
     -------
@@ -207,6 +215,7 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
     holdout = check_range("holdout", holdout, 0.0, 0.8)
     workers = check_int("workers", workers, minimum=1)
     model_speed_sd = check_range("model_speed_sd", model_speed_sd, 0.0, 0.2)
+    model_amplitude_sd = check_range("model_amplitude_sd", model_amplitude_sd, 0.0, 0.5)
     doc, text, file = _read_rig(rig_file)
     datasets, files = _load(runs)
     names = [str(r.attrs.get("run", f"run{i}")) for i, r in enumerate(datasets)]
@@ -246,7 +255,8 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
     lik = RunLikelihood(model, datasets, doc, slow_roll=slow_roll,
                         unbalance_range=unbalance_range, use_above_onset=use_above_onset,
                         angle_tolerances=angles, model_speed_sd=model_speed_sd or None,
-                        shifted_model=shifted)
+                        shifted_model=shifted,
+                        model_amplitude_sd=model_amplitude_sd or None)
     result = diagnose_likelihood(lik, chosen, tolerances=nonlinear, fit_run=f_idx,
                                  holdout=holdout, workers=workers, significance=significance,
                                  angle_tolerances=[t for t in tol

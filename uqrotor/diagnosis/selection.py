@@ -137,35 +137,90 @@ def _json_gain(g: dict | None) -> dict | None:
 
 
 # ------------------------------------------------------------------------------------------
-def _views(lik: RunLikelihood, fit_run: int | None, holdout: float
-           ) -> tuple[View, View | None, View, str, str]:
+@dataclass
+class Views:
+    """The views of a diagnosis: ``train`` (fitted run, or speeds not held out), ``test``
+    (the data not fitted, or None), ``all``; fits run on these, their scores on the twins
+    ``train_s``, ``test_s``, ``all_s`` that add the model's speed-scale nuisance (the same
+    objects without it). Unpacks as ``train, test, all, fitted, tested``."""
+
+    train: View
+    test: View | None
+    all: View
+    fitted: str
+    tested: str
+    train_s: View
+    test_s: View | None
+    all_s: View
+
+    def __iter__(self):
+        return iter((self.train, self.test, self.all, self.fitted, self.tested))
+
+
+def _views(lik: RunLikelihood, fit_run: int | None, holdout: float) -> Views:
     rr = lik.obs.rows
     n_runs = len(lik.runs)
     names = lik.obs.run_names
-    all_view = lik.view("all", np.ones(lik.obs.n_rows, dtype=bool))
+    scaled = lik.has_scale
+
+    def make(train_rows, test_rows, fitted, tested):
+        out = {}
+        for tag, sc in (("", False), ("_s", True)):
+            if tag and not scaled:
+                out.update(train_s=out["train"], test_s=out["test"], all_s=out["all"])
+                break
+            all_v = lik.view("all" + tag, np.ones(lik.obs.n_rows, dtype=bool), scale=sc)
+            if train_rows is None:
+                out.update({"train" + tag: all_v, "test" + tag: None, "all" + tag: all_v})
+                continue
+            tr = lik.view("fit" + tag, train_rows, scale=sc)
+            te = lik.view("test" + tag, test_rows, fixed_from=tr, scale=sc)
+            out.update({"train" + tag: tr, "test" + tag: te, "all" + tag: all_v})
+        return Views(out["train"], out["test"], out["all"], fitted, tested, out["train_s"],
+                     out["test_s"], out["all_s"])
+
     if n_runs >= 2:
         f = 0 if fit_run is None else fit_run
-        train = lik.view("fit", rr["run"] == f)
-        test = lik.view("test", rr["run"] != f, fixed_from=train)
         others = ", ".join(n for i, n in enumerate(names) if i != f)
-        return train, test, all_view, names[f], others
+        return make(rr["run"] == f, rr["run"] != f, names[f], others)
     if holdout <= 0:
-        return all_view, None, all_view, names[0], ""
+        return make(None, None, names[0], "")
     # one run: interleaved held-out speeds among those with readings, never the first or
     # the last (the fit interpolates, it does not extrapolate)
     sp = rr["speed_index"]
     speeds = np.unique(sp[sp >= 0])
     m = min(int(round(holdout * speeds.size)), max(speeds.size - 2, 0))
     held = np.zeros(rr["run"].size, dtype=bool)
+    pick = np.zeros(0, dtype=int)
     if m > 0:
         pick = np.unique(np.round(np.linspace(1, speeds.size - 2, m)).astype(int))
         held = np.isin(sp, speeds[pick])
     if not held.any():
-        return all_view, None, all_view, names[0], ""
-    train = lik.view("fit", ~held)
-    test = lik.view("test", held, fixed_from=train)
-    return (train, test, all_view, f"{names[0]} ({int((~np.isin(speeds, speeds[pick])).sum())}"
-            " speeds)", f"{names[0]} ({int(pick.size)} held-out speeds)")
+        return make(None, None, names[0], "")
+    return make(~held, held,
+                f"{names[0]} ({int((~np.isin(speeds, speeds[pick])).sum())} speeds)",
+                f"{names[0]} ({int(pick.size)} held-out speeds)")
+
+
+def _scored(lik: RunLikelihood, views: Views, f_train, f_all, linear=()):
+    """Scores of a fit pair on the scoring views: ``(all, test)``: the fit on all rows with
+    its evaluation on ``all_s`` (penalty kept), and the tested-data evaluation of the fit on
+    the fitted view (nuisances carried from its ``train_s`` evaluation)."""
+    import dataclasses
+
+    lin = tuple(linear)
+    if views.all_s is views.all:
+        s_all = f_all
+    else:
+        s_all = dataclasses.replace(f_all, evaluation=lik.evaluate(
+            views.all_s, f_all.params, linear=lin))
+    ev_test = None
+    if views.test_s is not None and f_train.evaluation.status == 0:
+        tr = (f_train.evaluation if views.train_s is views.train else
+              lik.evaluate(views.train_s, f_train.params, linear=lin))
+        ev_test = lik.evaluate(views.test_s, f_train.params, fixed_beta=tr.beta, linear=lin,
+                               fixed_linear=tr.linear if lin else None)
+    return s_all, ev_test
 
 
 def _gain(test: View, before, after, fitted: str, tested: str) -> dict:
@@ -312,9 +367,8 @@ def _fit_baseline(lik: RunLikelihood, views, tolerances: dict[str, Tolerance],
     train, test, allv, _, _ = views
     ftr = fit_cause(lik, _empty_cause(), train)
     fall = ftr if allv is train else fit_cause(lik, _empty_cause(), allv)
-    ev_test = (lik.evaluate(test, {}, fixed_beta=ftr.evaluation.beta)
-               if test is not None else None)
-    screen = _Fits(ftr, ev_test, fall)
+    s_all, ev_test = _scored(lik, views, ftr, fall)
+    screen = _Fits(ftr, ev_test, s_all)
     if not tolerances:
         return _Baseline(screen, screen, None)
     tc = _tolerance_cause(list(tolerances.values()))
@@ -329,10 +383,9 @@ def _fit_baseline(lik: RunLikelihood, views, tolerances: dict[str, Tolerance],
                             max_nfev=4 + 2 * len(tc.parameters))
             if alt.chi2 < ftr.chi2:
                 ftr = alt
-    ev_test = (lik.evaluate(test, ftr.params, fixed_beta=ftr.evaluation.beta)
-               if test is not None else None)
     fall = ftr if allv is train else fit_cause(lik, tc, allv, start=ftr.params, penalty=pen)
-    return _Baseline(screen, _Fits(ftr, ev_test, fall), tc)
+    s_all, ev_test = _scored(lik, views, ftr, fall)
+    return _Baseline(screen, _Fits(ftr, ev_test, s_all), tc)
 
 
 def _empty_cause():
@@ -427,11 +480,6 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
     try:
         f_train = fit_cause(lik, cause, train, standard_errors=allv is train)
         nfev = f_train.nfev
-        ev_test = None
-        if test is not None and f_train.evaluation.status == 0:
-            ev_test = lik.evaluate(test, f_train.params, fixed_beta=f_train.evaluation.beta,
-                                   linear=linear,
-                                   fixed_linear=f_train.evaluation.linear if linear else None)
         if allv is train:
             f_all = f_train
         else:
@@ -452,10 +500,11 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
         res.notes += check_standard_errors(lik, cause, allv, f_all)
     rows = _parameter_rows(cause, f_all, tolerances)
     _undetermined(lik, cause, f_all, allv, rows)
-    _fill(res, lik, set(cause.parameter_names), f_all, allv, base.screen.all, k, tolerances,
-          rows)
+    s_all, ev_test = _scored(lik, views, f_train, f_all, linear)
+    _fill(res, lik, set(cause.parameter_names), s_all, views.all_s, base.screen.all, k,
+          tolerances, rows)
     if ev_test is not None and base.screen.test is not None:
-        res.gain = _gain(test, base.screen.test, ev_test, fitted, tested)
+        res.gain = _gain(views.test_s, base.screen.test, ev_test, fitted, tested)
     _status(res, significance, screened_only=base.cause is not None)
     return res
 
@@ -484,11 +533,6 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     nj = len(joint.parameters) - len(linear)
     f_train = fit_cause(lik, joint, train, start=start, penalty=pen, max_nfev=4 + nj,
                         standard_errors=allv is train)
-    ev_test = None
-    if test is not None and f_train.evaluation.status == 0:
-        ev_test = lik.evaluate(test, f_train.params, fixed_beta=f_train.evaluation.beta,
-                               linear=linear,
-                               fixed_linear=f_train.evaluation.linear if linear else None)
     if allv is train:
         f_all = f_train
     else:
@@ -504,8 +548,9 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     res.notes += check_standard_errors(lik, joint, allv, f_all)
     rows = _parameter_rows(joint, f_all, tolerances)
     _undetermined(lik, joint, f_all, allv, rows)
-    _fill(res, lik, own, f_all, allv, base.tol.all, k, tolerances, rows)
-    res.gain = (_gain(test, base.tol.test, ev_test, fitted, tested)
+    s_all, ev_test = _scored(lik, views, f_train, f_all, linear)
+    _fill(res, lik, own, s_all, views.all_s, base.tol.all, k, tolerances, rows)
+    res.gain = (_gain(views.test_s, base.tol.test, ev_test, fitted, tested)
                 if ev_test is not None and base.tol.test is not None else None)
     res.refined = True
     res.notes.append("refitted jointly with the toleranced parameters "
@@ -514,11 +559,12 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
 
 
 def _baseline_result(lik, views, base: _Baseline, tolerances) -> CandidateResult:
-    train, test, allv, fitted, tested = views
+    train, test, _, fitted, tested = views
     res = CandidateResult("nominal", "nominal", "the nominal rig model"
                           + (", toleranced parameters fitted inside their tolerance"
                              if base.cause is not None else ""), "baseline")
     fit = base.tol.all
+    allv = views.all_s
     n = allv.n_data
     res.chi2, res.n_data = fit.chi2, n
     res.dof = n - allv.free.size + allv.prior.shape[0]
