@@ -23,7 +23,15 @@ residual unbalance     per unbalance plane of the rig (its ``[[unbalances]]``) a
                        run's known trial weight is *added* to it (``u + u_added[r]``).
 dc reference ``d``     per run and probe an unknown constant of the gap reading (gap
                        voltages are relative): a flat-prior linear nuisance.
+sensing angle          per probe with a stated angle tolerance: ``angle_offset[p]``, linear
+                       (column: the readings with the axis turned by 90 deg), Gaussian prior
+model speed scale      ``model_speed_scale``: the model's natural frequencies and onset known
+                       to a relative sd (column ``-w df/dw`` from a speed-shifted
+                       prediction, :func:`speed_scale_column`), Gaussian prior
 =====================  ====================================================================
+
+The model's own 1X accuracy is a variance floor (:meth:`Observations.set_accuracy_floor`),
+whitened exactly with the slow-roll covariance by :class:`BlockWhitener`.
 
 Everything is linear in the nuisances: the prediction of the observation vector is
 ``f(theta) + A(theta) beta`` with ``beta = (u, s, d)``, so for given cause parameters
