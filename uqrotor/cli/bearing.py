@@ -112,7 +112,8 @@ def register(subparsers) -> None:
                         "|tilt| < c / (L/2)")
     n = p.add_argument_group("model and numerics")
     n.add_argument("--model", choices=MODELS,
-                   help="finite: Reynolds by SOR (default); short: Ocvirk closed form")
+                   help="finite: Reynolds by SOR (default); short: Ocvirk closed form; table: "
+                        "the finite film from a cached force table (built on first use)")
     n.add_argument("--cavitation", choices=tuple(CAVITATION_MODELS),
                    help="film cavitation model (finite model; default reynolds)")
     n.add_argument("--grid", type=grid_text, metavar="MxN",

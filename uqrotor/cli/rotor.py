@@ -17,8 +17,11 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
 
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
 ``--bearing-model short`` replaces every bearing's film model by the closed-form short
-bearing (numba path: seconds per simulated second instead of minutes). Long transient runs
-are integrated in segments behind a progress bar (stderr; ``--no-progress`` hides it).
+bearing (numba path: seconds per simulated second instead of minutes); ``--bearing-model
+table`` by the finite-length film from its cached dimensionless force table (numba path too;
+the first use builds the table, about a minute on 2 cores, ``docs/design/film_table.md``).
+Long transient runs are integrated in segments behind a progress bar (stderr;
+``--no-progress`` hides it).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ import numpy as np
 
 from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
-from uqrotor.physics.rotor.rig import Rig, load_rig
+from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, load_rig
 from uqrotor.solvers.equilibrium import solve_equilibrium
 from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
 
@@ -292,8 +295,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="stored sample interval, s (default 1e-4)")
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
-    g.add_argument("--bearing-model", choices=("finite", "short"), default=None,
-                   help="override every bearing's film model (short: numba path, fast)")
+    g.add_argument("--bearing-model", choices=BEARING_MODELS, default=None,
+                   help="override every bearing's film model (short: numba path, fast; "
+                        "table: the finite film from a cached force table, numba path, "
+                        "docs/design/film_table.md)")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",

@@ -12,8 +12,12 @@ with ``Minv = M^-1`` passed in. Unbalance forces follow de Castro et al. (2008),
 the angular-acceleration term); rotating forces have magnitude ``(P0 + me omega^2) * factor``
 where ``factor`` is a piecewise-constant k-1 sequence (one entry per update interval, measured
 from the start of the simulation, held constant within an integrator step). Bearing forces are
-the closed-form short-bearing forces of :mod:`uqrotor.kernels.short_bearing`, evaluated at
-every RK stage with the journal state relative to the bush (ground or a pedestal's DOFs).
+the closed-form short-bearing forces of :mod:`uqrotor.kernels.short_bearing` or, for a bearing
+with ``brg_table[b] >= 0``, the finite-length film of a force table
+(:mod:`uqrotor.kernels.film_table`, tables ``tab_i[k], tab_p[k]`` over the flat ``tab_f``),
+evaluated at every RK stage with the journal state relative to the bush (ground or a
+pedestal's DOFs). A stage beyond a table's range (``eps >= eps_max``, which the Python layer
+keeps at or above the contact ratio) ends the run as contact: the tables never extrapolate.
 
 Status codes returned by the loops (the campaign convention of docs/design/schema.md):
 ``0`` finished, ``1`` Newton not converged (implicit HHT only), ``2`` contact (eccentricity
@@ -28,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from uqrotor.kernels.film_table import table_force, table_force_jacobian
 from uqrotor.kernels.short_bearing import short_bearing_force
 
 __all__ = [
@@ -140,8 +145,9 @@ def _relative_state(q, v, brg_dof, brg_centre, b):
 def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
                unb_dof, unb_moment, unb_phase,
                rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-               brg_dof, brg_param, brg_centre, profile):
-    """``f = f_static + f_unbalance + f_rotating + f_bearing - K q - (C + omega G) v``."""
+               brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
+    """``f = f_static + f_unbalance + f_rotating + f_bearing - K q - (C + omega G) v``;
+    returns 0, or :data:`STATUS_CONTACT` when a table bearing is beyond its table."""
     n = q.size
     w, alpha, phi = speed_profile_branch(t, t_branch, profile)
     for i in range(n):
@@ -166,14 +172,23 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
         psi = phi + rot_phase[r]
         f[rot_dof[r, 0]] += p * math.cos(psi)
         f[rot_dof[r, 1]] += p * math.sin(psi)
+    status = STATUS_FINISHED
     for b in range(brg_dof.shape[0]):
         ix = brg_dof[b, 0]
         iy = brg_dof[b, 1]
         hx = brg_dof[b, 2]
         hy = brg_dof[b, 3]
         rx, ry, vx, vy = _relative_state(q, v, brg_dof, brg_centre, b)
-        fx, fy = short_bearing_force(rx, ry, vx, vy, w, brg_param[b, 0], brg_param[b, 1],
-                                     brg_param[b, 2], brg_param[b, 3])
+        k = brg_table[b]
+        if k < 0:
+            fx, fy = short_bearing_force(rx, ry, vx, vy, w, brg_param[b, 0], brg_param[b, 1],
+                                         brg_param[b, 2], brg_param[b, 3])
+        else:
+            fx, fy, st = table_force(tab_i[k], tab_p[k], tab_f, rx, ry, vx, vy, w,
+                                     brg_param[b, 3], brg_param[b, 0], brg_param[b, 1],
+                                     brg_param[b, 2])
+            if st != 0:
+                status = STATUS_CONTACT
         out_fb[b, 0] = fx
         out_fb[b, 1] = fy
         f[ix] += fx
@@ -181,23 +196,26 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
         if hx >= 0:
             f[hx] -= fx
             f[hy] -= fy
+    return status
 
 
 @njit(cache=True)
 def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
                   unb_dof, unb_moment, unb_phase,
                   rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                  brg_dof, brg_param, brg_centre, profile):
+                  brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
     n = q.size
     f = np.empty(n)
-    _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static, unb_dof, unb_moment,
-               unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-               brg_dof, brg_param, brg_centre, profile)
+    status = _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static, unb_dof,
+                        unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                        rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
+                        tab_f, profile)
     for i in range(n):
         s = 0.0
         for j in range(n):
             s += minv[i, j] * f[j]
         out_a[i] = s
+    return status
 
 
 @njit(cache=True)
@@ -224,8 +242,10 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
                           minv, K, C, G, f_static,
                           unb_dof, unb_moment, unb_phase,
                           rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                          rot_interval, brg_dof, brg_param, brg_centre, profile):
-    """Integrate the rotor-bearing equations with fixed-step RK4 and short-bearing forces.
+                          rot_interval, brg_dof, brg_param, brg_centre, brg_table, tab_i,
+                          tab_p, tab_f, profile):
+    """Integrate the rotor-bearing equations with fixed-step RK4 and short-bearing or
+    film-table forces.
 
     Parameters
     ----------
@@ -253,6 +273,9 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         to ground; the film force acts + on the journal, - on the housing, at the relative
         state ``q_j - q_h - centre``); ``[radius, length, clearance, viscosity]`` (m, m, m,
         Pa s); bush centre offsets (m).
+    brg_table : int64 (n_b,); tab_i : int64 (n_t, TI_SIZE); tab_p : (n_t, TP_SIZE); tab_f
+        Film table of each bearing (-1: closed-form short bearing) and the packed tables of
+        :mod:`uqrotor.kernels.film_table` (``tab_f`` shared, absolute offsets).
     profile : ndarray (4,)
         Speed profile, see :func:`speed_profile_at`.
 
@@ -290,7 +313,7 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
     _set_factors(0, dt, rot_interval, n_fac, k_fac)
     _acceleration(t0, t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
                   unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                  brg_dof, brg_param, brg_centre, profile)
+                  brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
     _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
     step = 0
@@ -298,30 +321,43 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         t = t0 + step * dt
         _set_factors(step, dt, rot_interval, n_fac, k_fac)
         # stage 1 (a1 from the previous step's end state is not reused: k_fac may change)
-        _acceleration(t, t + 0.5 * dt, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
-                      unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
-                      rot_factor, brg_dof, brg_param, brg_centre, profile)
+        st = _acceleration(t, t + 0.5 * dt, q, v, k_fac, a1, fb, minv, K, C, G, f_static,
+                           unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+                           rot_phase, rot_factor, brg_dof, brg_param, brg_centre, brg_table,
+                           tab_i, tab_p, tab_f, profile)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v[i]
             vs[i] = v[i] + 0.5 * dt * a1[i]
         v2 = vs.copy()
-        _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C, G,
-                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
-                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C,
+                            G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
+                            rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
+                            brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v2[i]
             vs[i] = v[i] + 0.5 * dt * a2[i]
         v3 = vs.copy()
-        _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C, G,
-                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
-                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C,
+                            G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
+                            rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
+                            brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         for i in range(n):
             qs[i] = q[i] + dt * v3[i]
             vs[i] = v[i] + dt * a3[i]
         v4 = vs.copy()
-        _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
-                      f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
-                      rot_phase, rot_factor, brg_dof, brg_param, brg_centre, profile)
+        st += _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
+                            f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude,
+                            rot_moment, rot_phase, rot_factor, brg_dof, brg_param, brg_centre,
+                            brg_table, tab_i, tab_p, tab_f, profile)
+        if st != 0:
+            # a stage left a film table (eps >= eps_max >= the contact ratio): contact,
+            # reported at the last accepted state (the step is not taken)
+            status = STATUS_CONTACT
+            event_time = t
+            _store(n_saved, t, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
+                   fac_out)
+            n_saved += 1
+            break
         finite = True
         for i in range(n):
             q[i] += dt * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
@@ -342,7 +378,8 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             _set_factors(step, dt, rot_interval, n_fac, k_fac)
             _acceleration(t_new, t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
                           unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
-                          rot_factor, brg_dof, brg_param, brg_centre, profile)
+                          rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
+                          tab_f, profile)
             _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
                    fac_out)
             n_saved += 1
@@ -353,15 +390,27 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
 
 
 @njit(cache=True)
-def _bearing_jacobian(q, v, w, brg_dof, brg_param, brg_centre, Kb_out, Cb_out):
-    """Short-bearing ``K_b = -dF/dr``, ``C_b = -dF/dr'`` per bearing by central differences
-    (steps 1e-7 c and 1e-7 c max(|omega|, 1); truncation ~1e-14 relative)."""
+def _bearing_jacobian(q, v, w, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f,
+                      Kb_out, Cb_out):
+    """``K_b = -dF/dr``, ``C_b = -dF/dr'`` per bearing: short bearings by central differences
+    (steps 1e-7 c and 1e-7 c max(|omega|, 1); truncation ~1e-14 relative), table bearings
+    from the analytic derivative of the interpolant."""
+    jac = np.zeros((2, 4))
     for b in range(brg_dof.shape[0]):
         rx, ry, vx, vy = _relative_state(q, v, brg_dof, brg_centre, b)
         R = brg_param[b, 0]
         L = brg_param[b, 1]
         c = brg_param[b, 2]
         mu = brg_param[b, 3]
+        k = brg_table[b]
+        if k >= 0:
+            table_force_jacobian(tab_i[k], tab_p[k], tab_f, rx, ry, vx, vy, w, mu, R, L, c,
+                                 jac)
+            for i in range(2):
+                for j in range(2):
+                    Kb_out[b, i, j] = -jac[i, j]
+                    Cb_out[b, i, j] = -jac[i, 2 + j]
+            continue
         hq = 1e-7 * c
         hv = hq * max(abs(w), 1.0)
         for j in range(2):
@@ -384,8 +433,10 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
                           newton_tolerance, max_newton, M, K, C, G, f_static,
                           unb_dof, unb_moment, unb_phase,
                           rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                          rot_interval, brg_dof, brg_param, brg_centre, profile):
-    """Implicit HHT-alpha (Newmark for ``alpha = 0``) with short-bearing forces, Newton.
+                          rot_interval, brg_dof, brg_param, brg_centre, brg_table, tab_i,
+                          tab_p, tab_f, profile):
+    """Implicit HHT-alpha (Newmark for ``alpha = 0``) with short-bearing or film-table
+    forces, Newton.
 
     ``beta = (1 - alpha)^2 / 4``, ``gamma = (1 - 2 alpha) / 2``, ``alpha`` in [-1/3, 0]
     (0: average acceleration, second order, no numerical damping; < 0 damps the highest
@@ -394,9 +445,10 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         M a_{n+1} - (1 + alpha) f(t_{n+1}, q_{n+1}, v_{n+1}) + alpha f(t_n, q_n, v_n) = 0,
 
     ``f`` the net force of the module docstring, with the exact structural Jacobian and the
-    bearings' ``K_b``, ``C_b`` (central differences) at every iteration; converged when
+    bearings' ``K_b``, ``C_b`` (:func:`_bearing_jacobian`) at every iteration; converged when
     ``max |dq| <= newton_tolerance`` (m). Arguments as :func:`rk4_short_bearing_run`, with
-    the mass matrix ``M`` instead of its inverse.
+    the mass matrix ``M`` instead of its inverse. A Newton iterate beyond a film table's
+    range ends the run as contact (status 2) at the step start.
 
     Returns
     -------
@@ -435,7 +487,7 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
     _set_factors(0, dt, rot_interval, n_fac, k_fac)
     _net_force(t0, t0, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment, unb_phase,
                rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof, brg_param,
-               brg_centre, profile)
+               brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
     a = np.linalg.solve(M, f0)
     _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
@@ -450,20 +502,24 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         _set_factors(step, dt, rot_interval, n_fac, k_fac)
         _net_force(t, tb, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment,
                    unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                   brg_dof, brg_param, brg_centre, profile)
+                   brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         w1 = speed_profile_branch(t1, tb, profile)[0]
         q1 = q + dt * v + 0.5 * dt * dt * a  # constant-acceleration predictor
         converged = False
         it = 0
         finite = True
+        out_of_table = False
         while it < max_newton:
             it += 1
             for i in range(n):
                 a1[i] = c_q * (q1[i] - q[i] - dt * v[i]) - (0.5 - beta) / beta * a[i]
                 v1[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a1[i])
-            _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static, unb_dof, unb_moment,
-                       unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
-                       brg_dof, brg_param, brg_centre, profile)
+            if _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static, unb_dof,
+                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                          rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
+                          tab_f, profile) != 0:
+                out_of_table = True
+                break
             for i in range(n):
                 s = 0.0
                 for j in range(n):
@@ -477,7 +533,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
                 for j in range(n):
                     J[i, j] = c_q * M[i, j] + (1.0 + alpha) * (
                         K[i, j] + c_v * (C[i, j] + w1 * G[i, j]))
-            _bearing_jacobian(q1, v1, w1, brg_dof, brg_param, brg_centre, Kb, Cb)
+            _bearing_jacobian(q1, v1, w1, brg_dof, brg_param, brg_centre, brg_table, tab_i,
+                              tab_p, tab_f, Kb, Cb)
             for b in range(n_b):
                 for ii in range(2):
                     for jj in range(2):
@@ -506,6 +563,13 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         newton_total += it
         if it > newton_max:
             newton_max = it
+        if out_of_table:
+            status = STATUS_CONTACT
+            event_time = t
+            _store(n_saved, t, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
+                   fac_out)
+            n_saved += 1
+            break
         step += 1
         t_new = t0 + step * dt
         if not finite:
@@ -530,7 +594,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
             _set_factors(step, dt, rot_interval, n_fac, k_fac)
             _net_force(t_new, t_new, q, v, k_fac, f1, fb, K, C, G, f_static, unb_dof,
                        unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
-                       rot_factor, brg_dof, brg_param, brg_centre, profile)
+                       rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
+                       tab_f, profile)
             _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
                    fac_out)
             n_saved += 1

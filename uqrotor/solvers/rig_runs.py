@@ -48,7 +48,8 @@ _DEFAULT_RIG = "data/rigs/pietkiewicz2017_jeffcott.toml"
 # rig helpers
 # --------------------------------------------------------------------------------------------
 def with_bearing_model(rig: Rig, model: str | None) -> Rig:
-    """The rig re-parsed with ``model`` (``"short"`` | ``"finite"``) for every bearing.
+    """The rig re-parsed with ``model`` (``"short"`` | ``"finite"`` | ``"table"``) for every
+    bearing (``"table"`` keeps each bearing's grid: the table reproduces that grid's film).
 
     ``None`` returns ``rig`` unchanged. Needs the rig's ``config_text`` (a rig from
     :func:`~uqrotor.physics.rotor.rig.load_rig` has it).

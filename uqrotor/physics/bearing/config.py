@@ -12,7 +12,7 @@ A ``[bearing]`` table (also used inside rotor rig files)::
     supply_pressure = 0.0     # Pa gauge
     cavitation_pressure = 0.0 # Pa gauge
     supply_holes = [{diameter = 5e-3, angle_deg = 180.0, axial_position = 0.0}]
-    model = "finite"          # or "short"
+    model = "finite"          # or "short", "table" (docs/design/film_table.md)
     grid = "72x17"            # optional, default layout-aware
     cavitation = "reynolds"   # or "none", "jfo" (mass-conserving)
     film_memory = false       # true (with "jfo"): transient film in time stepping
@@ -52,7 +52,7 @@ BEARING_KEYS = {
     "supply_pressure": "supply pressure [Pa gauge]",
     "cavitation_pressure": "cavitation pressure [Pa gauge]",
     "supply_holes": "list of {diameter [m], angle_deg [deg], axial_position [m]}",
-    "model": "'finite' or 'short'",
+    "model": "'finite', 'short' or 'table' (finite film from a cached force table)",
     "grid": "Reynolds grid 'N_THETAxN_AXIAL'",
     "cavitation": "'reynolds', 'none' or 'jfo' (mass-conserving)",
     "film_memory": "true: transient JFO film (film-content memory) in time stepping",

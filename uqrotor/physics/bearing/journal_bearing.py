@@ -1,7 +1,9 @@
 """The journal-bearing model: forces, equilibrium, coefficients and Lund stability.
 
-:class:`JournalBearing` puts a finite-length Reynolds solver (``model='finite'``) or the
-closed-form short-bearing theory (``model='short'``) behind one interface:
+:class:`JournalBearing` puts a finite-length Reynolds solver (``model='finite'``), the
+closed-form short-bearing theory (``model='short'``) or a dimensionless table of the
+finite-length film (``model='table'``, :mod:`uqrotor.physics.bearing.film_table`: the finite
+film at closed-form cost) behind one interface:
 
 - ``force(x, y, vx, vy, speed)``: nonlinear film force on the journal (warm-started SOR),
 - ``coefficients_at(x, y, speed)``: the 8 stiffness and damping coefficients at a position,
@@ -59,7 +61,7 @@ from uqrotor.validation import check_choice, check_finite, check_positive
 __all__ = ["MODELS", "OperatingPoint", "JournalBearing", "sommerfeld_number",
            "threshold_crossing"]
 
-MODELS = ("finite", "short")
+MODELS = ("finite", "short", "table")
 
 #: journal positions beyond this eccentricity ratio are not attempted by the equilibrium search
 MAX_EQUILIBRIUM_ECCENTRICITY = 0.995
@@ -277,9 +279,14 @@ class JournalBearing:
     viscosity : float or ndarray or None
         Dynamic viscosity [Pa s] (constant, or a nodal field on the grid for ``finite``);
         None: the lubricant's viscosity at the supply temperature.
-    model : {'finite', 'short'}
+    model : {'finite', 'short', 'table'}
         ``finite``: Reynolds equation by projected SOR on ``grid``; ``short``: Ocvirk's
-        closed form (pi-film, squeeze terms), ignores grooves and holes.
+        closed form (pi-film, squeeze terms), ignores grooves and holes; ``table``: the
+        ``finite`` film on ``grid`` from a cached dimensionless force table
+        (:mod:`uqrotor.physics.bearing.film_table`; aligned journal, constant or
+        ``effective`` viscosity, cavitation 'reynolds' or 'none', zero supply and cavitation
+        pressures; states beyond the table's ``eps_max`` and tilted journals use the direct
+        solve, counted in :attr:`table_film` ``.fallbacks``).
     grid : Grid or str, optional
         Reynolds grid, e.g. ``'64x16'``; default :func:`default_grid` (layout-aware).
     cavitation : {'reynolds', 'none', 'jfo'}
@@ -308,6 +315,14 @@ class JournalBearing:
         of the quasi-steady squeeze approximation. :meth:`force`, the equilibrium and the
         coefficients are unchanged (quasi-steady). Default False. Docs: jfo.md, "Transient
         film".
+    film_table : FilmTable, optional
+        ``model='table'``: a ready table for this bearing (default: the cached one, built
+        on first use, ``docs/design/film_table.md``).
+    table_settings : TableSettings, optional
+        ``model='table'``: what the table is built to (range, tolerance, node budget).
+    table_cache : path or False, optional
+        ``model='table'``: cache folder (default ``$UQROTOR_CACHE`` or
+        ``~/.cache/uqrotor/film_tables``); False: no disk cache.
 
     With a thermal model, :meth:`equilibrium` iterates Reynolds and the energy balance to a
     fixed point; the coefficients are those at the converged viscosity field, frozen (the
@@ -334,7 +349,8 @@ class JournalBearing:
                  force_tolerance: float | None = None,
                  thermal: str | ThermalModel | None = None,
                  lubricant: Lubricant | str | None = None,
-                 supply_temperature: float | None = None, film_memory: bool = False):
+                 supply_temperature: float | None = None, film_memory: bool = False,
+                 film_table=None, table_settings=None, table_cache=None):
         if not isinstance(geometry, BearingGeometry):
             raise InvalidInputError(
                 f"geometry must be a BearingGeometry, got {type(geometry).__name__}")
@@ -356,10 +372,12 @@ class JournalBearing:
                 raise InvalidInputError(
                     f"lubricant must be given for thermal model "
                     f"{self.thermal_model.name!r}, got None")
-            if self.model != "finite":
+            if self.model == "short" or (self.model == "table"
+                                         and self.thermal_model.name != "effective"):
                 raise InvalidInputError(
-                    f"model must be 'finite' for thermal model {self.thermal_model.name!r}, "
-                    f"got {self.model!r}")
+                    f"model must be 'finite' for thermal model {self.thermal_model.name!r} "
+                    f"('table' serves 'isothermal' and 'effective': a uniform viscosity), got "
+                    f"{self.model!r}")
         if lubricant is not None:
             t_s = 313.15 if supply_temperature is None else supply_temperature
             self.supply_temperature = check_positive("supply_temperature", t_s, "K")
@@ -388,8 +406,9 @@ class JournalBearing:
         self.problem = ReynoldsProblem(geometry, self.grid, viscosity, cavitation=cavitation,
                                        tolerance=tolerance, max_iterations=max_iterations,
                                        force_tolerance=force_tolerance)
-        if self.model == "short" and np.ndim(viscosity) != 0:
-            raise InvalidInputError("viscosity must be a constant for model 'short', got a field")
+        if self.model != "finite" and np.ndim(viscosity) != 0:
+            raise InvalidInputError(
+                f"viscosity must be a constant for model {self.model!r}, got a field")
         self.tolerance = self.problem.tolerance
         # the default grid is refined (2x in both directions) for equilibria beyond
         # REFINE_ECCENTRICITY, where the pressure peak narrows (bearing_numerics.md)
@@ -408,7 +427,17 @@ class JournalBearing:
                 f"{cavitation!r} and model {self.model!r}")
         self.film_memory = bool(film_memory)
         self._film = None
-        if lubricant is not None and self.model == "finite":
+        self.table_film = None
+        if self.model == "table":
+            from uqrotor.physics.bearing.table_film import TableFilm
+
+            self.table_film = TableFilm(geometry, self.grid, cavitation, self.tolerance,
+                                        max_iterations, table=film_table,
+                                        settings=table_settings, cache=table_cache)
+        elif film_table is not None or table_settings is not None:
+            raise InvalidInputError(
+                f"film_table and table_settings need model 'table', got model {self.model!r}")
+        if lubricant is not None and self.model != "short":
             self.thermal = ThermalSolver(self.problem, lubricant, self.thermal_model,
                                          self.supply_temperature)
 
@@ -457,8 +486,9 @@ class JournalBearing:
 
         Only for ``model='finite'``; keyword arguments go to :meth:`ReynoldsProblem.solve`.
         """
-        if self.model != "finite":
-            raise InvalidInputError(f"solve needs model 'finite', this bearing is {self.model!r}")
+        if self.model == "short":
+            raise InvalidInputError(
+                f"solve needs model 'finite' or 'table', this bearing is {self.model!r}")
         return self.problem.solve(x, y, vx, vy, speed, **kwargs)
 
     def force(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> tuple[float, float]:
@@ -474,7 +504,8 @@ class JournalBearing:
             Spin speed [rad/s].
 
         The finite model warm-starts from its last converged field and stops at the
-        problem's ``force_tolerance`` (see :class:`ReynoldsProblem`). Raises
+        problem's ``force_tolerance`` (see :class:`ReynoldsProblem`); the table model
+        interpolates its table (beyond ``eps_max``: the finite path, counted). Raises
         :class:`~uqrotor.errors.ContactError` when ``eps >= 1`` and
         :class:`~uqrotor.errors.ConvergenceError` when the SOR fails.
         """
@@ -489,6 +520,15 @@ class JournalBearing:
             mu = float(self.problem.viscosity.flat[0])
             return short_bearing_force(x, y, vx, vy, speed, g.radius, g.length,
                                        g.radial_clearance, mu)
+        if self.model == "table":
+            from uqrotor.physics.bearing.table_film import table_force
+
+            return table_force(self, x, y, vx, vy, speed)
+        return self.direct_force(x, y, vx, vy, speed)
+
+    def direct_force(self, x, y, vx=0.0, vy=0.0, speed=0.0) -> tuple[float, float]:
+        """The finite model's fast force path (warm-started SOR at ``force_tolerance``) for
+        any model; arguments as :meth:`force` (not validated here)."""
         prob = self.problem
         cold = prob._warm is None
         p = prob.initial_pressure() if cold else prob._warm
@@ -608,11 +648,16 @@ class JournalBearing:
 
         ``finite``: exact derivatives of the discrete solution (linearised Reynolds on the
         frozen active set); ``short``: central differences of the closed form (step 1e-6 c,
-        truncation error ~1e-12 relative).
+        truncation error ~1e-12 relative); ``table``: the analytic derivative of the table's
+        interpolant.
         """
         self._check_position(x, y)
         if self.model == "short":
             return self._short_coefficients(x, y, vx, vy, speed)
+        if self.model == "table":
+            from uqrotor.physics.bearing.table_film import table_coefficients
+
+            return table_coefficients(self, x, y, speed, vx, vy)
         sol = self.problem.solve(x, y, vx, vy, speed)
         return self._finite_coefficients(sol, x, y, vx, vy, speed)
 
@@ -712,6 +757,18 @@ class JournalBearing:
                 raise InvalidInputError(
                     f"initial_position must be a finite (x, y) pair [m], got {initial_position!r}")
         tilted = bool(np.any(tilt != 0.0))
+        if self.model == "table":
+            if tilted or moment_coefficients:
+                self.table_film.fallback("tilt", "a tilted journal (or moment coefficients)")
+            else:
+                from uqrotor.physics.bearing.table_film import table_equilibrium
+
+                op = table_equilibrium(self, w_vec, omega, s_num, q, max_iterations)
+                if op is not None:
+                    return op
+                self.table_film.fallback(
+                    "eccentricity", f"the equilibrium lies at or above the table's eps_max "
+                    f"{self.table_film.table.eps_max:g} (S = {s_num:.4g})")
         if tilted:
             # keep the tilted journal clear of the bush at both ends
             edge = 0.5 * g.length * float(np.hypot(*tilt))

@@ -489,6 +489,12 @@ class ThermalSolver:
 
     def _effective(self, pressure, state, cav_mode) -> ThermalSolution:
         dis, q_in, q_side = self.flows(pressure, state, cav_mode)
+        return self.effective_solution(dis, q_in, q_side)
+
+    def effective_solution(self, dis, q_in, q_side) -> ThermalSolution:
+        """The ``effective`` model's heat balance for a dissipation [W], inlet and side flow
+        [m^3/s] (from a pressure field, or from a film table: ``docs/design/film_table.md``).
+        """
         mdl = self.model
         t_s = self.supply_temperature
         if not q_in > 0:

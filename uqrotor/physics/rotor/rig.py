@@ -33,7 +33,7 @@ from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
 
 __all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS"]
 
-BEARING_MODELS = ("finite", "short")
+BEARING_MODELS = ("finite", "short", "table")
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
@@ -180,8 +180,8 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
 
     The film keys are those of a ``[bearing]`` table (:data:`uqrotor.physics.bearing.config.
     BEARING_KEYS`: ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` or
-    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short", default
-    "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
+    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short" | "table",
+    default "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
     ``uqrotor bearing --config``; the rig's own keys (``name``, ``node``/``position``,
     ``pedestal``, ``offset``) are ignored here. Returns
     :class:`uqrotor.physics.bearing.JournalBearing`.

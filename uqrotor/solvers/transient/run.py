@@ -117,7 +117,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     save_every : int, optional
         Store every ``save_every``-th step (>= 1). Default 1.
     method : {"auto", "numba", "python"}, optional
-        ``"auto"``: numba when every bearing has ``short_bearing_parameters()``.
+        ``"auto"``: numba when every bearing has ``short_bearing_parameters()`` or is a
+        film-table bearing (``JournalBearing(model="table")``) whose table reaches
+        ``contact_ratio`` (a stage beyond the table then counts as contact).
     contact_ratio : float, optional
         Eccentricity ratio that counts as contact, (0, 1]. Default 0.98.
     seed_entropy : int, optional
@@ -178,10 +180,14 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                                     f"{initial_state!r}") from None
         q0 = check_array_finite("initial_state q0", q0, shape=(n,))
         v0 = check_array_finite("initial_state v0", v0, shape=(n,))
-    short = all(_short_parameters(a.bearing) is not None for a in model.bearings)
+    short = all(_short_parameters(a.bearing) is not None
+                or _table_parameters(a.bearing, contact_ratio) is not None
+                for a in model.bearings)
     if method == "numba" and not short:
-        raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
-                                "short_bearing_parameters(), got 'numba'")
+        raise InvalidInputError(
+            "method must be 'python' or 'auto' when a bearing has no "
+            "short_bearing_parameters() and is no film-table bearing whose table reaches the "
+            f"contact ratio {contact_ratio:g}, got 'numba'")
     use_numba = method == "numba" or (method == "auto" and short)
     if integrator == "hht" and not use_numba and not all(
             callable(getattr(a.bearing, "coefficients_at", None)) for a in model.bearings):
@@ -262,27 +268,69 @@ def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
     return None
 
 
-def _bearing_arrays(model):
+def _table_parameters(bearing, contact_ratio):
+    """``(FilmTable, (radius, length, clearance, viscosity))`` of a film-table bearing whose
+    table reaches ``contact_ratio`` (so the kernels never leave it before contact), else
+    None. Builds (or loads) the table on first use."""
+    if getattr(bearing, "model", None) != "table" or getattr(bearing, "table_film", None) is None:
+        return None
+    table = bearing.table_film.table
+    if table.eps_max < contact_ratio:
+        return None
+    g = bearing.geometry
+    return table, (float(g.radius), float(g.length), float(g.radial_clearance),
+                   float(bearing.problem.viscosity.flat[0]))
+
+
+def _bearing_arrays(model, contact_ratio=0.98):
+    """Bearing DOFs, ``[radius, length, clearance, viscosity]``, bush centres and the film
+    tables (index per bearing, -1 for short bearings; packed ``tab_i, tab_p, tab_f``)."""
+    from uqrotor.kernels.film_table import TI_SIZE, TP_SIZE
+
     brg_dof = np.array([[a.dof_x, a.dof_y, a.housing_dof_x, a.housing_dof_y]
                         for a in model.bearings], dtype=np.int64).reshape(-1, 4)
-    brg_param = np.array([_short_parameters(a.bearing) for a in model.bearings],
-                         dtype=float).reshape(-1, 4)
+    params, index, tables = [], [], []
+    for a in model.bearings:
+        short = _short_parameters(a.bearing)
+        if short is not None:
+            params.append(short)
+            index.append(-1)
+            continue
+        table, par = _table_parameters(a.bearing, contact_ratio)
+        params.append(par)
+        ids = [id(t) for t in tables]
+        if id(table) not in ids:
+            tables.append(table)
+            ids.append(id(table))
+        index.append(ids.index(id(table)))
+    brg_param = np.array(params, dtype=float).reshape(-1, 4)
     brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
-    return brg_dof, brg_param, brg_centre
+    tab_i = np.zeros((max(len(tables), 1), TI_SIZE), dtype=np.int64)
+    tab_p = np.zeros((max(len(tables), 1), TP_SIZE))
+    parts, pos = [], 0
+    for k, t in enumerate(tables):
+        ti, tp, tf = t.packed
+        tab_i[k] = ti
+        tab_i[k, [4, 5, 6, 7, 11, 12, 13]] += pos  # offsets into the shared tab_f
+        tab_p[k] = tp
+        parts.append(tf)
+        pos += tf.size
+    tab_f = np.concatenate(parts) if parts else np.zeros(1)
+    return (brg_dof, brg_param, brg_centre, np.array(index, dtype=np.int64), tab_i, tab_p,
+            tab_f)
 
 
 def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed,
                    alpha, newton_tolerance, max_newton):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
-    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
+    brg = _bearing_arrays(model, contact_ratio)
     (t, q, v, fb, fac, _, status, steps, event_time, newton_max,
      newton_total) = hht_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio, alpha,
         newton_tolerance, max_newton, model.mass, model.stiffness, model.damping,
         model.gyroscopic, model.static_force, unb_dof, unb_moment, unb_phase, rot_dof,
-        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, brg_dof, brg_param,
-        brg_centre, profile.as_array())
+        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return ((t, q, v, fb, fac, status, steps, event_time),
             {"max": int(newton_max), "total": int(newton_total)})
 
@@ -290,11 +338,10 @@ def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_rati
 def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
-    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
+    brg = _bearing_arrays(model, contact_ratio)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
         model.mass_inverse, model.stiffness, model.damping, model.gyroscopic,
         model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment,
-        rot_phase, rot_factor, rot_interval, brg_dof, brg_param, brg_centre,
-        profile.as_array())
+        rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return t, q, v, fb, fac, status, steps, event_time

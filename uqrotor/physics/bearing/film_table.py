@@ -1,0 +1,772 @@
+"""Dimensionless film-force tables: the finite-length Reynolds film at closed-form cost.
+
+For a rigid, aligned, isothermal journal with a constant viscosity, Swift-Stieber (or no)
+cavitation and ambient supply and cavitation pressures, the Reynolds right-hand side is
+``(c/2) s sin(theta - phi - beta)`` with the squeeze vector ``(a, b) = (eps (omega - 2 phi'),
+2 eps') = s (cos beta, sin beta)``: the pressure is ``s`` times a field that depends on the
+state only through ``(eps, phi, beta)``. :class:`FilmTable` tabulates the dimensionless force
+``f = F / (mu s L R^3 / c^2)`` in the eccentric frame over those three variables from
+:class:`~uqrotor.physics.bearing.reynolds.ReynoldsProblem` solves, on a grid refined until an
+independent check against direct solves meets the tolerance, and interpolates it with a C2
+tensor cubic spline (:mod:`uqrotor.kernels.film_table`). Steady-film outputs (friction
+torque, side and inlet flow, dissipation, peak pressure) are tabulated over ``(eps, phi)``.
+
+Tables are keyed by a hash of everything that defines them (the clearance-, size- and
+viscosity-free geometry, the Reynolds grid, the cavitation model, the solver tolerance and
+the table settings) and cached on disk (:func:`cache_directory`). Design, the scaling
+identity, the limits and the measured accuracy: ``docs/design/film_table.md``.
+
+:func:`film_table_for` is the entry point (memoised, cached, built on demand);
+``JournalBearing(..., model="table")`` uses it through
+:class:`~uqrotor.physics.bearing.table_film.TableFilm`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from uqrotor.errors import ConvergenceError, InvalidInputError, UqrotorWarning
+from uqrotor.kernels import film_table as kt
+from uqrotor.physics.bearing.geometry import BearingGeometry
+from uqrotor.physics.bearing.grid import Grid
+from uqrotor.physics.bearing.reynolds import ReynoldsProblem
+from uqrotor.validation import check_int, check_range
+
+__all__ = [
+    "TABLE_VERSION",
+    "TableSettings",
+    "FilmTable",
+    "FilmTableFallbackWarning",
+    "cache_directory",
+    "check_tabulable",
+    "film_table_for",
+    "phi_period",
+    "reference_state",
+    "table_key",
+]
+
+#: bumped whenever the tabulated quantity, the variables or the build rule change
+TABLE_VERSION = 1
+#: the table's ``tolerance`` holds up to this eccentricity ratio, ``top_tolerance`` above
+ACCURACY_ECCENTRICITY = 0.95
+#: steady channels: friction torque, side flow, inlet flow, dissipation, peak pressure
+STEADY_CHANNELS = ("friction_torque", "side_flow", "inlet_flow", "dissipation",
+                   "max_pressure")
+_REF_VISCOSITY = 1.0  # Pa s of the reference solves (scales out)
+#: the steady outputs use this many times the force table's eps intervals
+STEADY_REFINEMENT = 4
+_memo: dict[str, FilmTable] = {}
+
+
+class FilmTableFallbackWarning(UqrotorWarning):
+    """A table bearing met a state outside its table and used the direct Reynolds solve."""
+
+
+@dataclass(frozen=True)
+class TableSettings:
+    """What a table is built to (part of its key).
+
+    Parameters
+    ----------
+    eps_max : float
+        Top of the eccentricity range, (0, 0.995]; states at or above it are not tabulated.
+    tolerance : float
+        Required largest force error at the check states with eps <= 0.95 (uniform in
+        ``u = -ln(1 - eps)``, ``phi``, ``beta``), relative to the local force magnitude but
+        never less than the steady force at the same position (:meth:`FilmTable._check`).
+    top_tolerance : float
+        The same for 0.95 < eps < ``eps_max``, where the Reynolds grid itself resolves the
+        narrow pressure peak poorly and its solution ripples with the journal angle.
+    n_eps, n_phi, n_beta : int
+        Initial node counts (``n_eps`` odd >= 7; ``n_phi`` 0: one node per grid cell of
+        the symmetry period, at least 8; ``n_beta`` even >= 8).
+    max_nodes : int
+        Node budget; the build stops refining there (the measured error is recorded and a
+        warning names it).
+    n_check : int
+        Independent random check states of the acceptance test.
+    weight_power : float
+        The spline holds ``(1 - eps^2)^p f`` (the force grows like ``(1 - eps)^-(2..2.5)``).
+    seed : int
+        Seed of the check states.
+    """
+
+    eps_max: float = 0.98
+    tolerance: float = 4e-3
+    top_tolerance: float = 3e-2
+    n_eps: int = 13
+    n_phi: int = 0
+    n_beta: int = 16
+    max_nodes: int = 1_500_000
+    n_check: int = 400
+    weight_power: float = 2.0
+    seed: int = 20240611
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "eps_max", check_range("eps_max", self.eps_max, 0.0, 0.995,
+                                          low_inclusive=False))
+        set_(self, "tolerance", check_range("tolerance", self.tolerance, 0.0, 0.1,
+                                            low_inclusive=False))
+        set_(self, "top_tolerance", check_range("top_tolerance", self.top_tolerance, 0.0,
+                                                0.5, low_inclusive=False))
+        n_eps = check_int("n_eps", self.n_eps, minimum=7)
+        if n_eps % 2 == 0:
+            raise InvalidInputError(f"n_eps must be odd (nodes halve for the error estimate), "
+                                    f"got {n_eps}")
+        set_(self, "n_eps", n_eps)
+        set_(self, "n_phi", check_int("n_phi", self.n_phi, minimum=0))
+        n_beta = check_int("n_beta", self.n_beta, minimum=8)
+        if n_beta % 2:
+            raise InvalidInputError(f"n_beta must be even, got {n_beta}")
+        set_(self, "n_beta", n_beta)
+        set_(self, "max_nodes", check_int("max_nodes", self.max_nodes, minimum=100))
+        set_(self, "n_check", check_int("n_check", self.n_check, minimum=10))
+        set_(self, "weight_power", check_range("weight_power", self.weight_power, 0.0, 4.0))
+        set_(self, "seed", check_int("seed", self.seed, minimum=0))
+
+
+# -- what can be tabulated ------------------------------------------------------------------
+def check_tabulable(geometry: BearingGeometry, cavitation: str, viscosity=None) -> None:
+    """Raise InvalidInputError unless the film scales as the table assumes.
+
+    Needs ``cavitation`` 'reynolds' or 'none', zero gauge supply and cavitation pressures
+    (a fixed pressure does not scale with ``mu s``) and, if given, a constant viscosity.
+    """
+    if cavitation not in ("reynolds", "none"):
+        raise InvalidInputError(
+            f"cavitation must be 'reynolds' or 'none' for model 'table' (the mass-conserving "
+            f"film carries the film content and its pressure does not scale with the squeeze "
+            f"vector alone), got {cavitation!r}")
+    if geometry.supply_pressure != 0.0 or geometry.cavitation_pressure != 0.0:
+        raise InvalidInputError(
+            f"supply_pressure and cavitation_pressure must be 0 Pa for model 'table' (a fixed "
+            f"boundary pressure does not scale with mu s (R/c)^2), got supply_pressure "
+            f"{geometry.supply_pressure:g} Pa, cavitation_pressure "
+            f"{geometry.cavitation_pressure:g} Pa; use model 'finite'")
+    if viscosity is not None and np.ndim(viscosity) != 0:
+        raise InvalidInputError("viscosity must be a constant for model 'table', got a field")
+
+
+def phi_period(problem: ReynoldsProblem) -> float:
+    """Smallest rotation [rad] that maps the discrete bush onto itself: ``2 pi k / m`` for
+    the smallest ``k`` with the Dirichlet mask and pressures invariant under a shift of
+    ``k`` nodes (``k = 1`` for a full bush, ``m / 2`` for two equal grooves 180 deg apart)."""
+    b = problem.boundary
+    m = b.fixed.shape[0]
+    for k in range(1, m + 1):
+        if m % k == 0 and np.array_equal(np.roll(b.fixed, k, axis=0), b.fixed) and \
+                np.array_equal(np.roll(b.pressure, k, axis=0), b.pressure):
+            return 2.0 * math.pi * k / m
+    return 2.0 * math.pi  # pragma: no cover - k = m always matches
+
+
+def table_key(geometry: BearingGeometry, grid: Grid, cavitation: str, solver_tolerance: float,
+              settings: TableSettings) -> dict:
+    """Everything that defines a table, free of clearance, size and viscosity (they scale
+    out): L/D, the layout and groove angles [deg], holes relative to D and L, the grid, the
+    cavitation model, the SOR tolerance, the settings and :data:`TABLE_VERSION`."""
+    g = geometry
+    return {
+        "version": TABLE_VERSION,
+        "length_to_diameter": round(g.length / g.diameter, 12),
+        "layout": g.layout,
+        "groove_width_deg": round(g.groove_width_deg, 12) if g.layout != "full" else None,
+        "groove_centres_deg": [round(math.degrees(a), 9) for a in g.groove_centres_rad],
+        "supply_holes": [[round(h.diameter / g.diameter, 12), round(h.angle_deg, 9),
+                          round(h.axial_position / g.length, 12)] for h in g.supply_holes],
+        "grid": [grid.n_theta, grid.n_axial],
+        "cavitation": cavitation,
+        "solver_tolerance": float(solver_tolerance),
+        "settings": asdict(settings),
+    }
+
+
+def _hash(key: dict) -> str:
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def cache_directory(path=None) -> Path:
+    """Table cache folder: ``path``, else ``$UQROTOR_CACHE``, else
+    ``~/.cache/uqrotor/film_tables``."""
+    if path is not None:
+        return Path(path)
+    env = os.environ.get("UQROTOR_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "uqrotor" / "film_tables"
+
+
+# -- reference solves -------------------------------------------------------------------------
+def reference_state(eps, phi, beta, clearance):
+    """Journal state ``(x, y, vx, vy, omega)`` [m, m/s, rad/s] with squeeze vector
+    ``s (cos beta, sin beta)``, ``s`` = 1 rad/s, at no spin (``omega = 0``: the tangential
+    part comes from ``phi' = -cos(beta) / (2 eps)``, which stays finite as eps -> 0 as the
+    velocity ``v_t = -c cos(beta) / 2``)."""
+    c = clearance
+    cp, sp = math.cos(phi), math.sin(phi)
+    vr = 0.5 * c * math.sin(beta)
+    vt = -0.5 * c * math.cos(beta)
+    return (eps * c * cp, eps * c * sp, vr * cp - vt * sp, vr * sp + vt * cp, 0.0)
+
+
+def _eccentric(force, phi):
+    cp, sp = math.cos(phi), math.sin(phi)
+    return force[0] * cp + force[1] * sp, -force[0] * sp + force[1] * cp
+
+
+_worker_problems: dict = {}
+
+
+def _problem(setup) -> ReynoldsProblem:
+    key = repr(setup)
+    prob = _worker_problems.get(key)
+    if prob is None:
+        geometry, grid, cavitation, tolerance, max_iterations = setup
+        prob = ReynoldsProblem(geometry, grid, _REF_VISCOSITY, cavitation=cavitation,
+                               tolerance=tolerance, max_iterations=max_iterations)
+        _worker_problems.clear()
+        _worker_problems[key] = prob
+    return prob
+
+
+def _solve_lines(setup, lines):
+    """Dimensionless forces along lines of beta: ``lines`` = [(eps, phi, betas)], returns
+    a list of (n_beta, 2) arrays, total SOR sweeps and the largest residual.
+
+    Calls the kernel directly (the states are valid by construction), warm-started along
+    each line; a solve that does not converge raises ConvergenceError.
+    """
+    from uqrotor.kernels.reynolds import STATUS_CONVERGED
+
+    prob = _problem(setup)
+    c = prob.geometry.radial_clearance
+    r, L = prob.geometry.radius, prob.geometry.length
+    scale = _REF_VISCOSITY * L * r**3 / c**2
+    out, sweeps, worst = [], 0, 0.0
+    state = np.zeros(9)
+    for eps, phi, betas in lines:
+        p = prob.initial_pressure()
+        cold = True
+        vals = np.empty((len(betas), 2))
+        for k, beta in enumerate(betas):
+            x, y, vx, vy, _ = reference_state(eps, phi, beta, c)
+            state[0], state[1], state[4], state[5] = x, y, vx, vy
+            fx, fy, _, _, it, res, status, _ = prob._kernel(p, state, cold)
+            if status != STATUS_CONVERGED:
+                raise ConvergenceError(
+                    f"film table: Reynolds solve at eps {eps:.6g}, phi {phi:.6g} rad, beta "
+                    f"{beta:.6g} rad did not converge in {it} sweeps (residual {res:.3g}, "
+                    f"status {status}); refine the grid or raise max_iterations",
+                    iterations=int(it), residual=float(res))
+            cold = False
+            vals[k] = _eccentric((fx, fy), phi)
+            sweeps += int(it)
+            worst = max(worst, float(res))
+        out.append(vals / scale)
+    return out, sweeps, worst
+
+
+def _steady_point(setup, eps, phi):
+    """Steady channels at (eps, phi), spin 1 rad/s, normalised (see :data:`STEADY_CHANNELS`)."""
+    from uqrotor.physics.bearing.journal_bearing import film_outputs
+    from uqrotor.physics.bearing.lubricant import get_lubricant
+    from uqrotor.physics.bearing.thermal import ThermalSolver
+
+    prob = _problem(setup)
+    g = prob.geometry
+    c, r, L = g.radial_clearance, g.radius, g.length
+    x, y = eps * c * math.cos(phi), eps * c * math.sin(phi)
+    ts = getattr(prob, "_table_flows", None)
+    if ts is None:
+        # the flows of the energy equation (dissipation, inlet flow); the lubricant is unused
+        # by them (the viscosity comes from the problem)
+        ts = prob._table_flows = ThermalSolver(prob, get_lubricant("ISO-VG-32"),
+                                               "isothermal", 313.15)
+    if eps > 0.0:
+        sol = prob.solve(x, y, 0.0, 0.0, 1.0)
+        p, sweeps = sol.pressure, sol.iterations
+    else:
+        p, sweeps = np.zeros(prob.grid.shape), 0  # concentric, no squeeze: no pressure
+    post = film_outputs(prob, p, (x, y), 1.0)
+    cav = 1 if prob.cavitation == "reynolds" else 0
+    dis, q_in, _ = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
+    mu = _REF_VISCOSITY
+    return np.array([post["friction_torque"] * c / (mu * L * r**3),
+                     post["side_flow"] / (c * r * r), q_in / (c * r * r),
+                     dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r)]), sweeps
+
+
+def _solve_steady(setup, points):
+    out, sweeps = [], 0
+    for eps, phi in points:
+        v, n = _steady_point(setup, eps, phi)
+        out.append(v)
+        sweeps += n
+    return out, sweeps
+
+
+def _run_parallel(fun, setup, chunks, n_jobs, bar, sizes):
+    """``fun(setup, chunk)`` over chunks with joblib (in this process for one job); the
+    tqdm ``bar`` advances by ``sizes[i]`` solves per chunk."""
+    bar.total = (bar.total or 0) + int(sum(sizes))
+    bar.refresh()
+    results = []
+    if n_jobs == 1 or len(chunks) == 1:
+        for ch, n in zip(chunks, sizes):
+            results.append(fun(setup, ch))
+            bar.update(n)
+    else:
+        from joblib import Parallel, delayed
+
+        par = Parallel(n_jobs=n_jobs, return_as="generator")
+        for res, n in zip(par(delayed(fun)(setup, ch) for ch in chunks), sizes):
+            results.append(res)
+            bar.update(n)
+    return results
+
+
+def _chunks(items, n_jobs, limit=64):
+    """Split a work list into chunks (a few per job, at most ``limit`` items each)."""
+    size = max(1, min(limit, len(items) // (4 * n_jobs) or 1))
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+# -- splines -----------------------------------------------------------------------------------
+def _periodic_spline(x, values, period, axis):
+    """Uniform periodic cubic interpolation along ``axis``: ``(knots, coefficients)`` in
+    scipy's layout (``n + 7`` knots, ``n + 3`` coefficients, the last 3 repeating the first).
+
+    The collocation matrix is circulant, ``y_i = (d_{i-1} + 4 d_i + d_{i+1}) / 6`` with
+    ``d_i = c_{i+1}``, so the solve is one FFT along the axis (scipy's periodic
+    ``make_interp_spline`` loops over the other axes in Python).
+    """
+    n = x.size
+    h = period / n
+    lam = (4.0 + 2.0 * np.cos(2.0 * math.pi * np.arange(n) / n)) / 6.0
+    shape = [1] * values.ndim
+    shape[axis] = n
+    d = np.fft.ifft(np.fft.fft(values, axis=axis) / lam.reshape(shape), axis=axis).real
+    c = np.take(d, np.arange(-1, n + 2) % n, axis=axis)
+    knots = x[0] + h * np.arange(-3, n + 4)
+    return knots, c
+
+
+def _spline_coefficients(axes, values, periodic_lengths):
+    """Tensor cubic interpolation coefficients: axis 0 not-a-knot, the others periodic with
+    the given periods (uniform nodes). Returns ``(knots, coefficients)``."""
+    from scipy.interpolate import make_interp_spline
+
+    knots = []
+    c = values
+    for ax, x in enumerate(axes):
+        if ax == 0:
+            sp = make_interp_spline(x, c, k=3, axis=0)
+            t, c = np.asarray(sp.t, dtype=float), np.asarray(sp.c)
+        else:
+            t, c = _periodic_spline(x, c, periodic_lengths[ax], ax)
+        knots.append(t)
+    return knots, np.ascontiguousarray(c)
+
+
+def _force_scale(g):
+    """Error scale of each node: ``max(|g(u, phi, beta)|, |g(u, phi, 0)|)``, the local force
+    magnitude but never less than the steady force at the same position and ``s``."""
+    mag = np.linalg.norm(g, axis=-1)
+    return np.maximum(mag, mag[:, :, :1])
+
+
+class FilmTable:
+    """A dimensionless film-force table of one bearing geometry, grid and cavitation model.
+
+    Build with :meth:`build` (or :func:`film_table_for`: memoised and cached); evaluate with
+    :meth:`force`, :meth:`force_jacobian`, :meth:`steady`; :attr:`packed` gives the arrays
+    of the numba kernels.
+
+    Attributes
+    ----------
+    key : dict
+        :func:`table_key` of the table; :attr:`digest` its hash.
+    u, phi, beta : ndarray
+        Nodes: ``u = -ln(1 - eps)`` (from 0 to ``-ln(1 - eps_max)``), ``phi`` relative to
+        ``phi0`` over one period [rad], ``beta`` over [0, 2 pi) [rad].
+    values : ndarray (n_u, n_phi, n_beta, 2)
+        ``f = (F_r, F_t) / (mu s L R^3 / c^2)`` at the nodes.
+    steady_u : ndarray
+        ``u`` nodes of the steady outputs (:data:`STEADY_REFINEMENT` x denser).
+    steady_values : ndarray (n_steady_u, n_phi, 5)
+        :data:`STEADY_CHANNELS` at ``beta = 0`` per unit spin: torque ``T c / (mu omega L
+        R^3)``, flows ``Q / (omega c R^2)``, dissipation ``P c / (mu omega^2 L R^3)``, peak
+        pressure ``p c^2 / (mu omega R^2)``.
+    info : dict
+        Build record: ``build_seconds``, ``n_solves``, ``sweeps``, ``max_residual``,
+        ``estimates`` (per-axis error estimates), ``check_error_max``,
+        ``check_error_p99``, ``check_error_max_eps95`` (relative to ``|F|``),
+        ``n_check``, ``phi0``, ``phi_period``, ``accepted`` (the check met the tolerance).
+    """
+
+    def __init__(self, key, u, phi, beta, values, steady_values, info, *, steady_u=None):
+        self.key = key
+        self.digest = _hash(key)
+        self.u = np.asarray(u, dtype=float)
+        self.steady_u = self.u if steady_u is None else np.asarray(steady_u, dtype=float)
+        self.phi = np.asarray(phi, dtype=float)
+        self.beta = np.asarray(beta, dtype=float)
+        self.values = np.asarray(values, dtype=float)
+        self.steady_values = np.asarray(steady_values, dtype=float)
+        self.info = dict(info)
+        self.settings = TableSettings(**key["settings"])
+        self._pack()
+
+    # -- properties ----------------------------------------------------------------------------
+    @property
+    def eps_max(self) -> float:
+        """Top of the tabulated eccentricity range."""
+        return self.settings.eps_max
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """Node counts (n_eps, n_phi, n_beta)."""
+        return self.values.shape[:3]
+
+    def __repr__(self) -> str:
+        n = self.shape
+        return (f"FilmTable({self.key['layout']}, L/D {self.key['length_to_diameter']:g}, grid "
+                f"{self.key['grid'][0]}x{self.key['grid'][1]}, {self.key['cavitation']}, nodes "
+                f"{n[0]}x{n[1]}x{n[2]}, eps < {self.eps_max:g}, check error "
+                f"{self.info.get('check_error_max', math.nan):.2e})")
+
+    def _pack(self):
+        p = self.settings.weight_power
+        w = _weight(self.u, p)
+        g = self.values * w[:, None, None, None]
+        gs = self.steady_values * _weight(self.steady_u, p)[:, None, None]
+        period = float(self.info["phi_period"])
+        # three mirror nodes at eps < 0, so the spline runs smoothly through eps = 0: the
+        # state (-eps, phi, beta) is (eps, phi + pi, beta + pi) seen from the opposite frame,
+        # f(-eps, phi, beta) = -f(eps, phi + pi, beta + pi). (Not for the steady outputs:
+        # side flow and peak pressure grow like |eps|, a cone at the centre.)
+        n_phi, n_beta = self.phi.size, self.beta.size
+        k_phi = int(round((math.pi % period) / period * n_phi)) % n_phi
+        ghost = -np.roll(np.roll(g[1:4], -k_phi, axis=1), -(n_beta // 2), axis=2)[::-1]
+        u_ghost = -np.log1p(-np.expm1(-self.u[1:4]))[::-1]  # -ln(1 + eps_k)
+        u_all = np.concatenate([u_ghost, self.u])
+        kn, cf = _spline_coefficients([u_all, self.phi, self.beta],
+                                      np.concatenate([ghost, g]), [0.0, period, 2.0 * math.pi])
+        skn, scf = _spline_coefficients([self.steady_u, self.phi], gs, [0.0, period])
+        parts, offs = [], []
+        pos = 0
+        for arr in (*kn, cf.ravel(), *skn, scf.ravel()):
+            offs.append(pos)
+            parts.append(arr.ravel())
+            pos += arr.size
+        tf = np.concatenate(parts)
+        ti = np.array([cf.shape[0], cf.shape[1], cf.shape[2], cf.shape[3], offs[0], offs[1],
+                       offs[2], offs[3], scf.shape[0], scf.shape[1], scf.shape[2], offs[4],
+                       offs[5], offs[6]], dtype=np.int64)
+        half = math.pi / self.key["grid"][0]  # dtheta / 2
+        tp = np.array([self.eps_max, p, float(self.info["phi0"]), period, math.sin(half) / half])
+        self._ti, self._tp, self._tf = ti, tp, tf
+
+    @property
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(ti, tp, tf)`` of :mod:`uqrotor.kernels.film_table`."""
+        return self._ti, self._tp, self._tf
+
+    # -- evaluation ------------------------------------------------------------------------------
+    def force(self, x, y, vx, vy, omega, viscosity, radius, length, clearance):
+        """``(Fx, Fy, status)`` [N] at a journal state (SI units; status 3: out of range)."""
+        return kt.table_force(self._ti, self._tp, self._tf, float(x), float(y), float(vx),
+                              float(vy), float(omega), float(viscosity), float(radius),
+                              float(length), float(clearance))
+
+    def force_jacobian(self, x, y, vx, vy, omega, viscosity, radius, length, clearance):
+        """``(Fx, Fy, jac, status)``: ``jac[i, k] = dF_i/dq_k``, ``q = (x, y, vx, vy)``."""
+        jac = np.zeros((2, 4))
+        fx, fy, st = kt.table_force_jacobian(
+            self._ti, self._tp, self._tf, float(x), float(y), float(vx), float(vy),
+            float(omega), float(viscosity), float(radius), float(length), float(clearance),
+            jac)
+        return fx, fy, jac, st
+
+    def dimensionless(self, eps, phi, beta) -> np.ndarray:
+        """Interpolated ``f = (f_r, f_t)`` at one ``(eps, phi [rad], beta [rad])``."""
+        f = np.empty(2)
+        df = np.empty((2, 3))
+        kt.table_dimensionless(self._ti, self._tp, self._tf, float(eps), float(phi),
+                               float(beta), f, df)
+        return f
+
+    def steady(self, eps, phi, omega, viscosity, radius, length, clearance) -> dict:
+        """Steady-film outputs at ``(eps, phi)`` [-, rad] and spin ``omega`` [rad/s]:
+        ``friction_torque`` [N m], ``friction_power`` [W], ``side_flow``, ``inlet_flow``
+        [m^3/s], ``dissipation`` [W], ``max_pressure`` [Pa]."""
+        out = np.empty(len(STEADY_CHANNELS))
+        st = kt.table_steady(self._ti, self._tp, self._tf, float(eps), float(phi), out)
+        if st != kt.STATUS_OK:
+            raise InvalidInputError(
+                f"eps must be in [0, {self.eps_max:g}) for the table's steady outputs, got "
+                f"{eps:g}")
+        mu, r, L, c, w = viscosity, radius, length, clearance, omega
+        torque = out[0] * mu * w * L * r**3 / c
+        return {"friction_torque": torque, "friction_power": torque * w,
+                "side_flow": out[1] * w * c * r * r, "inlet_flow": out[2] * w * c * r * r,
+                "dissipation": out[3] * mu * w * w * L * r**3 / c,
+                "max_pressure": out[4] * mu * w * r * r / (c * c)}
+
+    # -- persistence ---------------------------------------------------------------------------
+    def save(self, path) -> Path:
+        """Write the table (nodes, values, key, info) as ``.npz``; returns the path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+        np.savez_compressed(tmp, u=self.u, phi=self.phi, beta=self.beta, values=self.values,
+                            steady_values=self.steady_values, steady_u=self.steady_u,
+                            key=json.dumps(self.key, sort_keys=True),
+                            info=json.dumps(self.info, sort_keys=True))
+        os.replace(tmp, path)
+        return path
+
+    @classmethod
+    def load(cls, path) -> FilmTable:
+        """Read a table written by :meth:`save`."""
+        with np.load(Path(path), allow_pickle=False) as d:
+            key = json.loads(str(d["key"]))
+            info = json.loads(str(d["info"]))
+            return cls(key, d["u"], d["phi"], d["beta"], d["values"], d["steady_values"], info,
+                       steady_u=d["steady_u"])
+
+    # -- build -----------------------------------------------------------------------------------
+    @classmethod
+    def build(cls, geometry: BearingGeometry, grid: Grid, cavitation: str = "reynolds", *,
+              solver_tolerance: float = 1e-5, max_iterations: int = 20000,
+              settings: TableSettings | None = None, n_jobs: int | None = None,
+              progress: bool = True) -> FilmTable:
+        """Build a table from Reynolds solves (no cache; see :func:`film_table_for`).
+
+        Grid rule: start from ``settings``' node counts; check the spline against direct
+        solves at random states (:meth:`_check`); while an error exceeds its tolerance
+        (``tolerance`` up to eps 0.95, ``top_tolerance`` above), halve the node spacing of the
+        axis whose leave-every-other-node error estimate is largest near the failing states
+        (until the node budget: then a warning). Parallel over ``n_jobs`` joblib workers
+        (default: all cores; 1: in this process).
+        """
+        settings = TableSettings() if settings is None else settings
+        check_tabulable(geometry, cavitation)
+        t_start = time.perf_counter()
+        n_jobs = (os.cpu_count() or 1) if n_jobs is None else check_int("n_jobs", n_jobs,
+                                                                         minimum=1)
+        setup = (geometry, grid, cavitation, float(solver_tolerance), int(max_iterations))
+        prob = _problem(setup)
+        period = phi_period(prob)
+        phi0 = float(prob.boundary.theta0)
+        cells = int(round(period / (2.0 * math.pi / grid.n_theta)))
+        n_phi = settings.n_phi or max(8, cells + cells % 2)
+        u_max = -math.log1p(-settings.eps_max)
+        u = np.linspace(0.0, u_max, settings.n_eps)
+        phi = np.arange(n_phi) * (period / n_phi)
+        beta = np.arange(settings.n_beta) * (2.0 * math.pi / settings.n_beta)
+        stats = {"n_solves": 0, "sweeps": 0, "max_residual": 0.0}
+        key = table_key(geometry, grid, cavitation, solver_tolerance, settings)
+        base_info = {"phi0": phi0, "phi_period": period}
+
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=0, desc="film table (Reynolds solves)", unit="solve",
+                   disable=None if progress else True, leave=False)
+
+        def solve(u_sel, phi_sel, beta_sel):
+            eps = -np.expm1(-u_sel)
+            lines = [(float(e), float(phi0 + p), beta_sel) for e in eps for p in phi_sel]
+            chunks = _chunks(lines, n_jobs)
+            res = _run_parallel(_solve_lines, setup, chunks, n_jobs, bar,
+                                [len(ch) * beta_sel.size for ch in chunks])
+            vals = [v for r in res for v in r[0]]
+            stats["n_solves"] += len(lines) * beta_sel.size
+            stats["sweeps"] += sum(r[1] for r in res)
+            stats["max_residual"] = max([stats["max_residual"]] + [r[2] for r in res])
+            return np.array(vals).reshape(eps.size, len(phi_sel), beta_sel.size, 2)
+
+        values = solve(u, phi, beta)
+        while True:
+            zeros = np.zeros((4, phi.size, len(STEADY_CHANNELS)))
+            table = cls(key, u, phi, beta, values, zeros, base_info,
+                        steady_u=np.linspace(0.0, u_max, 4))
+            check, points = cls._check(setup, table, settings, n_jobs, bar)
+            stats["n_solves"] += check["n_check"]
+            fail = points["error"] > points["tolerance"]
+            if not fail.any():
+                break
+            g = values * _weight(u, settings.weight_power)[:, None, None, None]
+            local = {ax: _local_estimate(ax, (u, phi, beta), g, (0.0, period, 2 * math.pi),
+                                         points, fail) for ax in range(3)}
+            worst = max(local, key=local.get)
+            if values[..., 0].size * (2 if worst else 1) > settings.max_nodes:
+                break
+            # refine the worst axis: halve its spacing (solves at the new nodes only)
+            if worst == 0:
+                v_new = solve(0.5 * (u[:-1] + u[1:]), phi, beta)
+                merged = np.empty((2 * u.size - 1, *values.shape[1:]))
+                merged[0::2], merged[1::2] = values, v_new
+                u = np.linspace(0.0, u_max, 2 * u.size - 1)
+            elif worst == 1:
+                v_new = solve(u, phi + 0.5 * (period / phi.size), beta)
+                merged = np.empty((values.shape[0], 2 * phi.size, *values.shape[2:]))
+                merged[:, 0::2], merged[:, 1::2] = values, v_new
+                phi = np.arange(2 * phi.size) * (period / (2 * phi.size))
+            else:
+                v_new = solve(u, phi, beta + 0.5 * (2.0 * math.pi / beta.size))
+                merged = np.empty((*values.shape[:2], 2 * beta.size, 2))
+                merged[:, :, 0::2], merged[:, :, 1::2] = values, v_new
+                beta = np.arange(2 * beta.size) * (2.0 * math.pi / (2 * beta.size))
+            values = merged
+        # steady outputs (2-D: cheap) on 4x the eps nodes: side flow and peak pressure grow
+        # like eps from the centre, a cone the force normalisation does not have
+        u_s = np.linspace(0.0, u_max, STEADY_REFINEMENT * (u.size - 1) + 1)
+        pts = [(float(e), float(phi0 + p)) for e in -np.expm1(-u_s) for p in phi]
+        chunks = _chunks(pts, n_jobs, limit=256)
+        res = _run_parallel(_solve_steady, setup, chunks, n_jobs, bar,
+                            [len(ch) for ch in chunks])
+        bar.close()
+        steady = np.array([v for r in res for v in r[0]]).reshape(u_s.size, phi.size,
+                                                                  len(STEADY_CHANNELS))
+        stats["sweeps"] += sum(r[1] for r in res)
+        stats["n_solves"] += len(pts)
+        info = {**stats, **check, **base_info, "n_jobs": n_jobs,
+                "shape": [u.size, phi.size, beta.size],
+                "accepted": bool(not fail.any()),
+                "build_seconds": time.perf_counter() - t_start}
+        table = cls(key, u, phi, beta, values, steady, info, steady_u=u_s)
+        if not info["accepted"]:
+            warnings.warn(
+                f"film table reached its node budget ({settings.max_nodes}) with check errors "
+                f"{info['check_error_max_eps95']:.3g} (eps <= 0.95, tolerance "
+                f"{settings.tolerance:g}) and {info['check_error_max_top']:.3g} (above, "
+                f"tolerance {settings.top_tolerance:g}); raise max_nodes or the tolerances",
+                FilmTableFallbackWarning, stacklevel=2)
+        return table
+
+    @staticmethod
+    def _check(setup, table, settings, n_jobs, bar):
+        """Force errors of the table at random states against direct solves.
+
+        ``n_check`` states uniform in ``(u, phi, beta)`` and ``n_check / 4`` steady states
+        (``beta = 0``, the equilibria): error ``|f_table - f_direct|`` over
+        ``max(|f_direct|, |f(eps, phi, 0)|)`` (the local force magnitude, but never less than
+        the steady force at the same position and squeeze magnitude). Returns the summary
+        (``check_error_max``, ``_p99``, ``_max_eps95`` over eps <= 0.95, ``_max_top`` above,
+        ``_max_steady`` over the steady states, ``check_local_error_p50``: the median error
+        over the local ``|f|``) and the per-state arrays.
+        """
+        rng = np.random.default_rng(settings.seed)
+        n = settings.n_check
+        n_steady = max(n // 4, 1)
+        u_max = table.u[-1]
+        uu = rng.uniform(0.0, u_max, n + n_steady)
+        eps = -np.expm1(-uu)
+        phi0 = table.info["phi0"]
+        ph = rng.uniform(0.0, table.info["phi_period"], n + n_steady)
+        be = np.concatenate([rng.uniform(0.0, 2.0 * math.pi, n), np.zeros(n_steady)])
+        lines = [(float(e), float(phi0 + p), np.array([b])) for e, p, b in zip(eps, ph, be)]
+        chunks = _chunks(lines, n_jobs, limit=256)
+        res = _run_parallel(_solve_lines, setup, chunks, n_jobs, bar, [len(c) for c in chunks])
+        direct = np.array([v[0] for r in res for v in r[0]])
+        tab = np.array([table.dimensionless(e, phi0 + p, b) for e, p, b in zip(eps, ph, be)])
+        steady = np.array([np.linalg.norm(table.dimensionless(e, phi0 + p, 0.0))
+                           for e, p in zip(eps, ph)])
+        mag = np.linalg.norm(direct, axis=1)
+        diff = np.linalg.norm(tab - direct, axis=1)
+        err = diff / np.maximum(mag, steady)
+        low = eps <= ACCURACY_ECCENTRICITY
+        tol = np.where(low, settings.tolerance, settings.top_tolerance)
+        summary = {
+            "check_error_max": float(err.max()),
+            "check_error_p99": float(np.percentile(err, 99)),
+            "check_error_max_eps95": float(err[low].max()) if low.any() else 0.0,
+            "check_error_max_top": float(err[~low].max()) if (~low).any() else 0.0,
+            "check_error_max_steady": float(err[n:].max()),
+            "check_local_error_p50": float(np.median(diff / mag)),
+            "n_check": int(n + n_steady)}
+        return summary, {"u": uu, "phi": ph, "beta": be, "error": err, "tolerance": tol}
+
+
+def _weight(u, p):
+    """Spline weight ``(1 - eps^2)^p`` at ``u = -ln(1 - eps)``."""
+    eps = -np.expm1(-np.asarray(u, dtype=float))
+    return (1.0 - eps * eps) ** p
+
+
+def _local_estimate(axis, axes, g, periods, points, fail) -> float:
+    """Leave-every-other-node error estimate of ``axis`` near the failing check states: the
+    largest estimate (over the force scale, see :func:`_force_scale`) at the omitted nodes
+    nearest to each failing state (nearest nodes on the other axes), over all of them."""
+    from scipy.interpolate import BSpline, make_interp_spline
+
+    x = axes[axis]
+    if x.size < (7 if axis == 0 else 8):
+        return 0.0
+    keep = np.take(g, np.arange(0, x.size, 2), axis=axis)
+    left = np.take(g, np.arange(1, x.size, 2), axis=axis)
+    if axis == 0:
+        est = make_interp_spline(x[0::2], keep, k=3, axis=0)(x[1::2])
+    else:
+        t, c = _periodic_spline(x[0::2], keep, periods[axis], axis)
+        est = np.moveaxis(BSpline(t, np.moveaxis(c, axis, 0), 3,
+                                  extrapolate="periodic")(x[1::2]), 0, axis)
+    scale = np.take(_force_scale(g), np.arange(1, x.size, 2), axis=axis)
+    err = np.linalg.norm(est - left, axis=-1) / np.maximum(scale, 1e-300)
+    idx = []
+    for ax, name in enumerate(("u", "phi", "beta")):
+        xs = axes[ax] if ax != axis else axes[ax][1::2]
+        q = points[name][fail]
+        if ax == 0:
+            k = np.abs(q[:, None] - xs[None, :]).argmin(axis=1)
+        else:
+            d = (q[:, None] - xs[None, :] + 0.5 * periods[ax]) % periods[ax] - 0.5 * periods[ax]
+            k = np.abs(d).argmin(axis=1)
+        idx.append(k)
+    return float(np.max(err[idx[0], idx[1], idx[2]]))
+
+
+def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "reynolds", *,
+                   solver_tolerance: float = 1e-5, max_iterations: int = 20000,
+                   settings: TableSettings | None = None, cache=None, n_jobs=None,
+                   progress: bool = True) -> FilmTable:
+    """The table of a bearing: from memory, else the disk cache, else built and cached.
+
+    ``cache``: folder (default :func:`cache_directory`), or False for no disk cache.
+    """
+    settings = TableSettings() if settings is None else settings
+    check_tabulable(geometry, cavitation)
+    key = table_key(geometry, grid, cavitation, solver_tolerance, settings)
+    digest = _hash(key)
+    if digest in _memo:
+        return _memo[digest]
+    path = None
+    if cache is not False:
+        path = cache_directory(cache) / f"film_table_{digest}.npz"
+        if path.exists():
+            try:
+                table = FilmTable.load(path)
+            except (OSError, ValueError, KeyError):
+                table = None  # unreadable (partial, old format): rebuild below
+            if table is not None and table.key == key:
+                _memo[digest] = table
+                return table
+    table = FilmTable.build(geometry, grid, cavitation, solver_tolerance=solver_tolerance,
+                            max_iterations=max_iterations, settings=settings, n_jobs=n_jobs,
+                            progress=progress)
+    if path is not None:
+        try:
+            table.save(path)
+        except OSError:
+            pass  # a read-only cache costs a rebuild next time, not a failure
+    _memo[digest] = table
+    return table
