@@ -365,3 +365,34 @@ def test_sweep_and_threshold_crossing(bearings_2g):
     st = threshold_crossing(tab.sweep(1373.0, speeds))
     sf = threshold_crossing(fin.sweep(1373.0, speeds))
     assert math.isfinite(st) and st == pytest.approx(sf, rel=1.5e-2)
+
+
+# -- beyond isothermal: the effective-temperature film through the table -----------------------
+def test_effective_temperature_route_against_the_direct_models(bundled_film_table):
+    """``thermal="effective"`` with the table (viscosity as a scale; dissipation, inlet flow
+    and leakage from the table's steady channels) reproduces the direct effective model
+    (eccentricity to 0.1 %, effective temperature to 0.05 K, power to 0.2 %, threshold to
+    0.5 %: the coefficient difference of the isothermal table), and its model-form error
+    against the THD film at 1000 / 4000 / 7000 rpm (ISO VG 32 at 40 C, 1373 N; measured
+    eps +0.2 / +3.0 / +4.4 %, peak temperature -2.9 / -3.1 / -4.2 K, threshold -0.9 / -2.0 /
+    -1.7 %, docs/design/film_table.md) stays within 6 %, 6 K and 3 %."""
+    kw = dict(lubricant="ISO-VG-32", supply_temperature=313.15)
+    g = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=C,
+                        layout="two-axial-groove", groove_width_deg=20.0)
+    tab = JournalBearing(g, model="table", thermal="effective", film_table=bundled_film_table,
+                         **kw)
+    eff = JournalBearing(g, model="finite", thermal="effective", **kw)
+    thd = JournalBearing(g, model="finite", thermal="thd", **kw)
+    for rpm in (1000.0, 4000.0, 7000.0):
+        w = rpm * math.pi / 30
+        ot, oe, oh = (b.equilibrium(1373.0, w) for b in (tab, eff, thd))
+        assert ot.thermal_iterations >= 2 and ot.grid.endswith("(table)")
+        assert ot.eccentricity_ratio == pytest.approx(oe.eccentricity_ratio, rel=1e-3)
+        t_eff = ot.thermal.heat_balance["effective_temperature"]
+        assert t_eff == pytest.approx(oe.thermal.heat_balance["effective_temperature"],
+                                      abs=0.05)
+        assert ot.power_loss == pytest.approx(oe.power_loss, rel=2e-3)
+        assert ot.threshold_speed_rpm == pytest.approx(oe.threshold_speed_rpm, rel=5e-3)
+        assert ot.eccentricity_ratio == pytest.approx(oh.eccentricity_ratio, rel=6e-2)
+        assert abs(ot.max_temperature - oh.max_temperature) < 6.0
+        assert ot.threshold_speed_rpm == pytest.approx(oh.threshold_speed_rpm, rel=3e-2)

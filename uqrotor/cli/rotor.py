@@ -16,7 +16,7 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
   ``onset_speed_rpm`` and ``classification`` (whirl / whip / none) with the linear threshold.
 
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
-``--bearing-model short`` replaces every bearing's film model by the closed-form short
+``--bearing-model short`` replaces every bearing's film model (every analysis) by the short
 bearing (numba path: seconds per simulated second instead of minutes); ``--bearing-model
 table`` by the finite-length film from its cached dimensionless force table (numba path too;
 the first use builds the table, about a minute on 2 cores, ``docs/design/film_table.md``).
@@ -118,12 +118,6 @@ def _unbalance(rig: Rig, args):
 # --------------------------------------------------------------------------------------------
 # nonlinear transient and run-up (uqrotor.solvers.rig_runs does the work)
 # --------------------------------------------------------------------------------------------
-def _transient_rig(rig: Rig, args) -> Rig:
-    from uqrotor.solvers.rig_runs import with_bearing_model
-
-    return with_bearing_model(rig, args.bearing_model)
-
-
 def _progress(args, label: str):
     """A tqdm bar on stderr (None with --no-progress or --json); returns (callback, close)."""
     if args.no_progress or args.json:
@@ -197,7 +191,6 @@ def _onset(ds, args, f_n: float) -> dict:
 
 
 def _transient(rig: Rig, args):
-    rig = _transient_rig(rig, args)
     w = _single_speed(rig, args)
     duration = 1.0 if args.duration is None else args.duration
     out = _simulate(rig, args, w, w, duration, "transient")
@@ -210,7 +203,6 @@ def _transient(rig: Rig, args):
 
 
 def _runup(rig: Rig, args):
-    rig = _transient_rig(rig, args)
     if args.speed_rpm:
         raise InvalidInputError(f"--speed-rpm must not be given for --analysis runup (use "
                                 f"--speed-start-rpm/--speed-stop-rpm), got {args.speed_rpm}")
@@ -296,9 +288,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
     g.add_argument("--bearing-model", choices=BEARING_MODELS, default=None,
-                   help="override every bearing's film model (short: numba path, fast; "
-                        "table: the finite film from a cached force table, numba path, "
-                        "docs/design/film_table.md)")
+                   help="override every bearing's film model, every analysis (short: "
+                        "closed form, numba path; table: the finite film from a cached force "
+                        "table, numba path, docs/design/film_table.md)")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
@@ -342,7 +334,9 @@ def run(args) -> int:
     if args.analysis not in ANALYSES:
         raise InvalidInputError(
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
-    rig = load_rig(args.config)
+    from uqrotor.solvers.rig_runs import with_bearing_model
+
+    rig = with_bearing_model(load_rig(args.config), args.bearing_model)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
         from uqrotor.storage.netcdf import write_dataset

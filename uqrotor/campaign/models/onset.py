@@ -25,7 +25,8 @@ QoI                                 units   meaning
 
 Config (``[model.config]``): everything of the ``"rotor"`` model (rig tables and parameter
 paths such as ``"bearings.*.radial_clearance"``, ``bearing_model``, default ``"short"``: the
-closed-form film is the only one cheap enough for ensembles of run-ups) plus an ``onset``
+closed-form film; ``"table"``: the finite-length film from its cached force table, about
+1.5x the short film's cost per run-up, docs/design/film_table.md) plus an ``onset``
 table: ``speed_start_rpm``, ``speed_stop_rpm``, ``duration`` (s), ``time_step`` (s, 0 =
 automatic), ``k1`` (bool), ``k1_percent``, ``location`` (bearing name), ``window_duration``
 (s), ``overlap``, ``near_onset_rpm``, ``h2_speeds_rpm``.

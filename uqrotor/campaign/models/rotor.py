@@ -221,10 +221,15 @@ class RotorModel:
 
     The config (``[model.config]``, defaults :data:`ROTOR_DEFAULTS`) holds ``rig`` (rig file,
     relative to the working directory or the repository), ``bearing_model`` (``"short"``
-    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``linear_method``
+    default for speed, ``"finite"``, ``"table"`` (the finite film from its cached
+    dimensionless force table, docs/design/film_table.md; built once in the main process
+    before the samples run), or ``""`` to keep the rig's), ``linear_method``
     (``"full"``: kinetostatic equilibrium with the nonlinear bearings at every speed;
-    ``"tabulated"``: bearing coefficients from Sommerfeld-number tables,
-    :class:`BearingTables`, for statically determinate two-bearing rigs, 2-3x faster),
+    ``"tabulated"``: table bearings serve every rig as they are; otherwise bearing
+    coefficients from Sommerfeld-number tables, :class:`BearingTables`, for statically
+    determinate two-bearing rigs (2-3x faster), and for other rigs with finite bearings the
+    film table of each bearing (equilibrium and coefficients at closed-form cost, any number
+    of bearings, pedestals and supports)),
     ``eccentricity_speed_rpm``,
     ``n_modes``, a ``runup`` table (``enabled``, ``speed_start_rpm``, ``speed_stop_rpm``,
     ``duration`` s, ``time_step`` s (0: automatic), ``k1``, ``k1_percent``) and the rig tables
@@ -269,10 +274,15 @@ class RotorModel:
         from uqrotor.uq.runner import OutputSpec
 
         self.outputs = {k: OutputSpec(u, n) for k, (u, n) in specs.items()}
-        self.build({})  # fail now (ConfigError naming file and key) rather than per sample
+        rig, _ = self.build({})  # fail now (ConfigError naming file and key), not per sample
+        # build / load each film table once here, before the samples run in workers
+        self.film_tables = [b.bearing.table_film.table for b in rig.system.bearings
+                            if getattr(b.bearing, "model", None) == "table"]
 
-    def build(self, overrides: Mapping[str, float]) -> tuple[Rig, dict]:
-        """The rig of one sample (``overrides``: ``{path: value}``) and the merged config."""
+    def build(self, overrides: Mapping[str, float], bearing_model: str | None = None
+              ) -> tuple[Rig, dict]:
+        """The rig of one sample (``overrides``: ``{path: value}``) and the merged config;
+        ``bearing_model`` replaces the config's for this rig."""
         from uqrotor.campaign import apply_overrides
 
         c = apply_overrides(self.config, overrides)
@@ -280,11 +290,12 @@ class RotorModel:
         for k in RIG_TABLES:
             if k in c:
                 doc[k] = copy.deepcopy(c[k])
+        model = bearing_model or self.bearing_model
         for b in doc.get("bearings", []):
             b["offset"] = [b.pop("offset_x", 0.0), b.pop("offset_y", 0.0)]
-            if self.bearing_model is not None:
-                b["model"] = self.bearing_model
-                if self.bearing_model == "short":
+            if model is not None:
+                b["model"] = model
+                if model == "short":
                     b.pop("grid", None)
         rig = parse_rig(doc, file=str(_rig_path(self.rig_file)), config_text=self._text)
         return rig, c
@@ -299,8 +310,7 @@ class RotorModel:
         eq = solve_equilibrium(rig.system, w_e)
         analysed = rig
         if self.linear_method == "tabulated":
-            tables = BearingTables(rig.system, eq.bearing_force, self._tables)
-            analysed = dataclasses.replace(rig, system=tables)
+            analysed = self._tabulated(rig, eq, overrides)
         st = linear_threshold(analysed, np.linspace(lo, hi, rig.n_speeds), int(c["n_modes"]))
         if st is None:
             raise ConvergenceError("linear stability analysis failed (no equilibrium or no "
@@ -324,6 +334,22 @@ class RotorModel:
         if self.runup:
             out.update(self._runup(rig, c["runup"], rng))
         return out
+
+    def _tabulated(self, rig: Rig, eq, overrides) -> Rig:
+        """The rig the ``"tabulated"`` linear analysis runs on: table bearings as they are;
+        else Sommerfeld-number tables (statically determinate two-bearing rigs); else, for
+        finite bearings, the same sample with film-table bearings."""
+        models = {getattr(b.bearing, "model", None) for b in rig.system.bearings}
+        if models == {"table"}:
+            return rig
+        try:
+            tables = BearingTables(rig.system, eq.bearing_force, self._tables)
+        except InvalidInputError:
+            if models != {"finite"}:
+                raise
+            table_rig, _ = self.build(overrides, bearing_model="table")
+            return table_rig
+        return dataclasses.replace(rig, system=tables)
 
     def _runup(self, rig: Rig, r: Mapping[str, Any], rng: np.random.Generator) -> dict:
         w0 = check_positive("runup.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM

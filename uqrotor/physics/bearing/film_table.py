@@ -55,12 +55,14 @@ __all__ = [
 ]
 
 #: bumped whenever the tabulated quantity, the variables or the build rule change
-TABLE_VERSION = 1
+TABLE_VERSION = 2
 #: the table's ``tolerance`` holds up to this eccentricity ratio, ``top_tolerance`` above
 ACCURACY_ECCENTRICITY = 0.95
-#: steady channels: friction torque, side flow, inlet flow, dissipation, peak pressure
+#: steady channels: friction torque, side flow (end-row Poiseuille flow, as the operating
+#: point's), inlet flow, dissipation, peak pressure, leakage (the energy equation's end-face
+#: outflow, as the thermal heat balance's)
 STEADY_CHANNELS = ("friction_torque", "side_flow", "inlet_flow", "dissipation",
-                   "max_pressure")
+                   "max_pressure", "leakage")
 _REF_VISCOSITY = 1.0  # Pa s of the reference solves (scales out)
 #: the steady outputs use this many times the force table's eps intervals
 STEADY_REFINEMENT = 4
@@ -297,11 +299,12 @@ def _steady_point(setup, eps, phi):
         p, sweeps = np.zeros(prob.grid.shape), 0  # concentric, no squeeze: no pressure
     post = film_outputs(prob, p, (x, y), 1.0)
     cav = 1 if prob.cavitation == "reynolds" else 0
-    dis, q_in, _ = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
+    dis, q_in, q_side = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
     mu = _REF_VISCOSITY
     return np.array([post["friction_torque"] * c / (mu * L * r**3),
                      post["side_flow"] / (c * r * r), q_in / (c * r * r),
-                     dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r)]), sweeps
+                     dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r),
+                     q_side / (c * r * r)]), sweeps
 
 
 def _solve_steady(setup, points):
@@ -401,7 +404,7 @@ class FilmTable:
         ``f = (F_r, F_t) / (mu s L R^3 / c^2)`` at the nodes.
     steady_u : ndarray
         ``u`` nodes of the steady outputs (:data:`STEADY_REFINEMENT` x denser).
-    steady_values : ndarray (n_steady_u, n_phi, 5)
+    steady_values : ndarray (n_steady_u, n_phi, 6)
         :data:`STEADY_CHANNELS` at ``beta = 0`` per unit spin: torque ``T c / (mu omega L
         R^3)``, flows ``Q / (omega c R^2)``, dissipation ``P c / (mu omega^2 L R^3)``, peak
         pressure ``p c^2 / (mu omega R^2)``.
@@ -506,8 +509,9 @@ class FilmTable:
 
     def steady(self, eps, phi, omega, viscosity, radius, length, clearance) -> dict:
         """Steady-film outputs at ``(eps, phi)`` [-, rad] and spin ``omega`` [rad/s]:
-        ``friction_torque`` [N m], ``friction_power`` [W], ``side_flow``, ``inlet_flow``
-        [m^3/s], ``dissipation`` [W], ``max_pressure`` [Pa]."""
+        ``friction_torque`` [N m], ``friction_power`` [W], ``side_flow``, ``inlet_flow``,
+        ``leakage`` [m^3/s], ``dissipation`` [W], ``max_pressure`` [Pa] (see
+        :data:`STEADY_CHANNELS`)."""
         out = np.empty(len(STEADY_CHANNELS))
         st = kt.table_steady(self._ti, self._tp, self._tf, float(eps), float(phi), out)
         if st != kt.STATUS_OK:
@@ -519,7 +523,8 @@ class FilmTable:
         return {"friction_torque": torque, "friction_power": torque * w,
                 "side_flow": out[1] * w * c * r * r, "inlet_flow": out[2] * w * c * r * r,
                 "dissipation": out[3] * mu * w * w * L * r**3 / c,
-                "max_pressure": out[4] * mu * w * r * r / (c * c)}
+                "max_pressure": out[4] * mu * w * r * r / (c * c),
+                "leakage": out[5] * w * c * r * r}
 
     # -- persistence ---------------------------------------------------------------------------
     def save(self, path) -> Path:

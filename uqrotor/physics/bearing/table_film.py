@@ -235,7 +235,7 @@ def table_equilibrium(bearing, w_vec, omega, s_num, q0, max_iterations):
             q, jac, it, rnorm = out
             it_total += it
             st = _steady(bearing, q, omega)
-            tsol = th.effective_solution(st["dissipation"], st["inlet_flow"], st["side_flow"])
+            tsol = th.effective_solution(st["dissipation"], st["inlet_flow"], st["leakage"])
             change, _ = th.change(tsol.temperature, t_prev, no_cav, no_cav)
             t_prev = tsol.temperature
             tsol.iterations, tsol.residual = k, change
