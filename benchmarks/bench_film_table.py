@@ -12,7 +12,7 @@ carries over to another machine):
 3. the 5-s run-up 3000 -> 7000 rpm of the paper-004 rotor (k-1 load, seed 1, RK4 at the
    default step, one core: the numba loop is serial) with the table (target <= 15 s), the
    short film, and the direct finite film over ``--finite-seconds`` of the run-up (default
-   0.05 s) scaled to 5 s (its cost per simulated second is flat along a run-up: one warm SOR
+   0.1 s) scaled to 5 s (its cost per simulated second is flat along a run-up: one warm SOR
    solve per bearing and stage), with the onsets the table and short runs detect.
 
 Run on demand (not a test)::
@@ -155,7 +155,7 @@ def bench_runup(finite_seconds: float) -> None:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=2, help="build workers (default 2)")
-    parser.add_argument("--finite-seconds", type=float, default=0.05,
+    parser.add_argument("--finite-seconds", type=float, default=0.1,
                         help="simulated seconds of the direct finite run-up (scaled to 5 s)")
     parser.add_argument("--skip-build", action="store_true",
                         help="use the cached table instead of timing a fresh build")

@@ -18,7 +18,7 @@ def test_table_bearing_model_matches_the_finite_film(bundled_film_table):
     o = {"bearings.*.radial_clearance": 87e-6, "bearings.*.viscosity": 0.022}
     rng = np.random.default_rng(0)
     table = RotorModel({"bearing_model": "table"})
-    assert table.film_tables == [bundled_film_table] * 2
+    assert table.film_table_digests == [bundled_film_table.digest] * 2
     a = table.evaluate(o, rng)
     b = RotorModel({"bearing_model": "finite"}).evaluate(o, rng)
     assert a["threshold_speed_rpm"] == pytest.approx(b["threshold_speed_rpm"], rel=5e-3)

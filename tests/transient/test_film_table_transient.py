@@ -48,6 +48,37 @@ def test_bundled_table_accuracy(rigs):
     assert info["check_error_max_steady"] <= 3e-2  # up to eps 0.98 (the grid's own limit)
 
 
+def test_bundled_table_forces_at_new_random_states(rigs):
+    """200 states the build never saw (eps <= 0.95, centre velocities up to c omega in any
+    direction, 100-800 rad/s; another seed) against the direct solve on the same 72x17 grid:
+    within 0.5 % (the issue's criterion) of max(|F|, steady |F| at the same position and
+    squeeze magnitude), median below 0.05 %."""
+    from uqrotor.physics.bearing.reynolds import ReynoldsProblem
+
+    jb = rigs[0].system.bearings[0].bearing
+    g, table, c, mu = jb.geometry, jb.table_film.table, jb.radial_clearance, 0.02
+    prob = ReynoldsProblem(g, jb.grid, mu)
+    kappa = table.packed[1][4]
+    rng = np.random.default_rng(2024)
+    errs = []
+    for _ in range(200):
+        eps, ph = rng.uniform(0.0, 0.95), rng.uniform(0.0, 2 * math.pi)
+        w = rng.uniform(100.0, 800.0)
+        v, a = rng.uniform(0.0, 1.0) * c * w, rng.uniform(0.0, 2 * math.pi)
+        x, y, vx, vy = eps * c * math.cos(ph), eps * c * math.sin(ph), v * math.cos(a), \
+            v * math.sin(a)
+        f_dir = prob.solve(x, y, vx, vy, w).force
+        f_tab = np.array(table.force(x, y, vx, vy, w, mu, g.radius, g.length, c)[:2])
+        vr = vx * math.cos(ph) + vy * math.sin(ph)
+        vt = -vx * math.sin(ph) + vy * math.cos(ph)
+        s = math.hypot(eps * kappa * w - 2 * vt / c, 2 * vr / c)
+        steady = mu * s * g.length * g.radius**3 / c**2 * np.hypot(
+            *table.dimensionless(eps, ph, 0.0))
+        errs.append(np.hypot(*(f_tab - f_dir)) / max(np.hypot(*f_dir), steady))
+    assert max(errs) <= 5e-3, max(errs)
+    assert np.median(errs) <= 5e-4, np.median(errs)
+
+
 def test_linear_threshold_matches_the_direct_film(rigs):
     """Rotor stability threshold (kinetostatic equilibrium and bearing coefficients at every
     grid speed, then the refinement) with the table within 0.5 % of the direct finite film
@@ -100,6 +131,9 @@ def test_orbit_matches_the_direct_film(rigs):
     a = simulate_rig(table, speed_start=5000 * RPM, duration=0.5, output_step=1e-4)
     b = simulate_rig(finite, speed_start=5000 * RPM, duration=0.5, output_step=1e-4)
     assert a.status == b.status == 0 and a.method == "numba" and b.method == "python"
+    assert a.dataset.attrs["film_table_fallbacks"] == 0
+    assert a.dataset.attrs["film_tables"].split() == [
+        sup.bearing.table_film.table.digest for sup in table.system.bearings]
     c = 90e-6
     pa, pb = a.dataset["journal_position"].values, b.dataset["journal_position"].values
     assert pa.shape == pb.shape

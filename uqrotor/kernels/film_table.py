@@ -130,6 +130,27 @@ def _basis(t, i, x):
 
 
 @njit(cache=True)
+def _basis_uniform(t, i, x):
+    """:func:`_basis` for uniform knots (the periodic axes), closed form without divisions:
+    with ``tau = (x - t[i]) / h``, ``B = ((1-tau)^3, 3 tau^3 - 6 tau^2 + 4, -3 tau^3 + 3 tau^2
+    + 3 tau + 1, tau^3) / 6``."""
+    inv_h = 1.0 / (t[i + 1] - t[i])
+    tau = (x - t[i]) * inv_h
+    om = 1.0 - tau
+    t2 = tau * tau
+    t3 = t2 * tau
+    b0 = om * om * om / 6.0
+    b1 = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0
+    b2 = (-3.0 * t3 + 3.0 * t2 + 3.0 * tau + 1.0) / 6.0
+    b3 = t3 / 6.0
+    d0 = -0.5 * om * om * inv_h
+    d1 = (1.5 * t2 - 2.0 * tau) * inv_h
+    d2 = (-1.5 * t2 + tau + 0.5) * inv_h
+    d3 = 0.5 * t2 * inv_h
+    return b0, b1, b2, b3, d0, d1, d2, d3
+
+
+@njit(cache=True)
 def spline3(tf, nc0, nc1, nc2, ot0, ot1, ot2, oc, x0, x1, x2):
     """Two-channel tensor cubic spline on axes (non-periodic, periodic, periodic): the values
     and gradients ``(v0, v1, g0_0, g0_1, g0_2, g1_0, g1_1, g1_2)`` (channel, axis)."""
@@ -140,8 +161,8 @@ def spline3(tf, nc0, nc1, nc2, ot0, ot1, ot2, oc, x0, x1, x2):
     i1, x1 = _span(t1, nc1, x1, True)
     i2, x2 = _span(t2, nc2, x2, True)
     a0, a1, a2, a3, da0, da1, da2, da3 = _basis(t0, i0, x0)
-    p0, p1, p2, p3, dp0, dp1, dp2, dp3 = _basis(t1, i1, x1)
-    q0, q1, q2, q3, dq0, dq1, dq2, dq3 = _basis(t2, i2, x2)
+    p0, p1, p2, p3, dp0, dp1, dp2, dp3 = _basis_uniform(t1, i1, x1)
+    q0, q1, q2, q3, dq0, dq1, dq2, dq3 = _basis_uniform(t2, i2, x2)
     ba = (a0, a1, a2, a3)
     dba = (da0, da1, da2, da3)
     bp = (p0, p1, p2, p3)
@@ -187,7 +208,7 @@ def spline2(tf, nc0, nc1, nch, ot0, ot1, oc, x0, x1, val):
     i0, x0 = _span(t0, nc0, x0, False)
     i1, x1 = _span(t1, nc1, x1, True)
     a0, a1, a2, a3, _, _, _, _ = _basis(t0, i0, x0)
-    p0, p1, p2, p3, _, _, _, _ = _basis(t1, i1, x1)
+    p0, p1, p2, p3, _, _, _, _ = _basis_uniform(t1, i1, x1)
     ba = (a0, a1, a2, a3)
     bp = (p0, p1, p2, p3)
     for ch in range(nch):

@@ -251,6 +251,12 @@ def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = Non
     out = _concat(parts)
     out.attrs.update({"status": int(status), "message": message, "n_steps": int(steps),
                       "success": int(status == 0), "segments": len(parts)})
+    films = [b.bearing.table_film for b in rig.system.bearings
+             if getattr(b.bearing, "table_film", None) is not None]
+    if films:
+        # film-table bearings: which tables, and how many calls the direct solve served
+        out.attrs["film_tables"] = " ".join(f.table.digest for f in films)
+        out.attrs["film_table_fallbacks"] = int(sum(sum(f.fallbacks.values()) for f in films))
     return SimulationOutcome(out, int(status), message, int(steps), dt, res.integrator,
                              res.method)
 

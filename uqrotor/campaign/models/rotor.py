@@ -275,9 +275,11 @@ class RotorModel:
 
         self.outputs = {k: OutputSpec(u, n) for k, (u, n) in specs.items()}
         rig, _ = self.build({})  # fail now (ConfigError naming file and key), not per sample
-        # build / load each film table once here, before the samples run in workers
-        self.film_tables = [b.bearing.table_film.table for b in rig.system.bearings
-                            if getattr(b.bearing, "model", None) == "table"]
+        # build / load each film table once here (disk cache), before the samples run in
+        # workers; keep only the keys (the model is pickled to the workers)
+        self.film_table_digests = [b.bearing.table_film.table.digest
+                                   for b in rig.system.bearings
+                                   if getattr(b.bearing, "model", None) == "table"]
 
     def build(self, overrides: Mapping[str, float], bearing_model: str | None = None
               ) -> tuple[Rig, dict]:

@@ -749,6 +749,10 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
     ``cache``: folder (default :func:`cache_directory`), or False for no disk cache.
     """
     settings = TableSettings() if settings is None else settings
+    if not isinstance(settings, TableSettings):
+        raise InvalidInputError(f"settings must be a TableSettings, got {settings!r}")
+    if cache is not None and cache is not False and not isinstance(cache, (str, os.PathLike)):
+        raise InvalidInputError(f"cache must be a folder path, None or False, got {cache!r}")
     check_tabulable(geometry, cavitation)
     key = table_key(geometry, grid, cavitation, solver_tolerance, settings)
     digest = _hash(key)

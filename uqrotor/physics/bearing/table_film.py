@@ -177,7 +177,13 @@ def _newton(bearing, w_vec, omega, q, s_num, max_iterations):
                 f"imbalance {rnorm:.3g} of the load, eps {np.hypot(*q) / c:.4f}) at "
                 f"S = {s_num:.4g}")
         it += 1
-        step = np.linalg.solve(jac[:, :2], -r)
+        (j00, j01), (j10, j11) = jac[0, :2], jac[1, :2]
+        det = j00 * j11 - j01 * j10
+        if not det != 0.0:
+            raise EquilibriumError(
+                f"table equilibrium: singular film stiffness at eps {np.hypot(*q) / c:.4f} "
+                f"(S = {s_num:.4g})")
+        step = np.array([-(j11 * r[0] - j01 * r[1]) / det, -(-j10 * r[0] + j00 * r[1]) / det])
         alpha = 1.0
         for _ in range(40):
             trial = q + alpha * step
