@@ -95,7 +95,8 @@ def main() -> None:
         "campaign": {"seed": 3, "output": "/tmp/uqrotor_bench_sb.nc", "chunk_size": 250},
         "model": {"name": "short_bearing"},
         "parameters": {
-            "clearance": {"distribution": "uniform", "low": 9e-5, "high": 1.1e-4},
+            "clearance": {"path": "radial_clearance", "distribution": "uniform",
+                          "low": 9e-5, "high": 1.1e-4},
             "viscosity": {"distribution": "uniform", "low": 0.025, "high": 0.035}},
         "design": {"method": "mc", "samples": 1000},
     }

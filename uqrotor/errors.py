@@ -59,6 +59,13 @@ class ConfigError(InvalidInputError):
         super().__init__(prefix + message)
         self.file = file
         self.key = key
+        self.detail = message
+
+    def with_file(self, file: str | None) -> ConfigError:
+        """The same error (same class, key and message) naming ``file`` if it names none."""
+        if self.file is not None or file is None:
+            return self
+        return type(self)(self.detail, file=file, key=self.key)
 
 
 class DataFileError(InvalidInputError):

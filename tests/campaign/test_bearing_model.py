@@ -46,7 +46,9 @@ def test_unknown_bearing_key_is_a_config_error(tmp_path):
     cfg = _config(tmp_path, bearing={"diameter": 0.1, "length": 0.05,
                                      "radial_clearance": 90e-6, "viscosity": 0.02,
                                      "colour": "red"})
-    campaign = load_campaign(cfg)  # nested tables are checked by the model, built before
-    with pytest.raises(ConfigError, match=r"model.config.bearing.colour"):  # any sample runs
-        run_campaign(campaign, progress=False)
+    # the model is built once by load_campaign (issue 12): the error comes before any run
+    with pytest.raises(ConfigError, match=r"model.config.bearing.colour\] is not a bearing "
+                                          r"key; did you mean 'color'|model.config.bearing"
+                                          r".colour\] is not a bearing key"):
+        load_campaign(cfg)
     assert not (tmp_path / "b.nc").exists()

@@ -34,5 +34,5 @@ def test_tables_refuse_systems_they_cannot_represent():
     with pytest.raises(InvalidInputError, match="linear_method 'tabulated' needs two bearings"):
         BearingTables(rig.system.__class__(rig.system.rotor, bearings=rig.system.bearings[:1]),
                       np.zeros((2, 2)))
-    with pytest.raises(InvalidInputError, match="linear_method must be one of"):
+    with pytest.raises(InvalidInputError, match=r"linear_method\] must be one of .full., .tabu"):
         RotorModel({"linear_method": "magic"})

@@ -98,7 +98,7 @@ chunk_size = 16
 [model]
 name = "short_bearing"
 [model.config]
-speed = 314.159
+speed_rpm = 3000.0
 [parameters.viscosity]
 path = "viscosity"
 distribution = "uniform"
@@ -124,10 +124,10 @@ qois = ["sommerfeld_number", "eccentricity_ratio"]
 def test_short_bearing_closed_forms_through_the_runner(tmp_path):
     ds = run_campaign(_write(tmp_path, SHORT), progress=False, keep_chunks=True)
     cfg = MODELS["short_bearing"].defaults
-    r, l, c = cfg["radius"], cfg["length"], cfg["clearance"]
+    r, l, c = 0.5 * cfg["diameter"], cfg["length"], cfg["radial_clearance"]
     mu, w = ds["input_viscosity"].values, ds["input_load"].values
     eps = ds["eccentricity_ratio"].values
-    omega = 314.159
+    omega = 3000 * 2 * PI / 60
     # per sample: the Ocvirk load equation W(eps) (closed_forms.md) holds (bisection to 1e-15)
     load = (mu * omega * r * l**3 * eps / (4 * c**2 * (1 - eps**2) ** 2)
             * np.sqrt(PI**2 * (1 - eps**2) + 16 * eps**2))
@@ -247,8 +247,9 @@ def test_physical_parameter_support_must_stay_positive(tmp_path):
     bad = SHORT.replace("low = 1500.0\nhigh = 2500.0", "low = 2500.0\nhigh = 1500.0")
     with pytest.raises(ConfigError, match=r"\[parameters.load\] low must be < high"):
         load_campaign(_write(tmp_path, bad))
-    with pytest.raises(ConfigError, match=r"\[model.config.sped\] unknown key"):
-        load_campaign(_write(tmp_path, SHORT.replace("speed = 314.159", "sped = 1.0")))
+    with pytest.raises(ConfigError, match=r"\[model.config.sped_rpm\] is not a key of model "
+                                          r"'short_bearing'; did you mean 'speed_rpm'\?"):
+        load_campaign(_write(tmp_path, SHORT.replace("speed_rpm = 3000.0", "sped_rpm = 1.0")))
 
 
 def test_paths_with_wildcards_and_indices():
@@ -366,8 +367,8 @@ def test_pce_quantiles_of_the_sommerfeld_number(tmp_path):
     from scipy import integrate, optimize
 
     cfg = MODELS["short_bearing"].defaults
-    r, l, c = cfg["radius"], cfg["length"], cfg["clearance"]
-    k = 314.159 / (2 * PI) * l * 2 * r * (r / c) ** 2
+    r, l, c = 0.5 * cfg["diameter"], cfg["length"], cfg["radial_clearance"]
+    k = 3000 / 60 * l * 2 * r * (r / c) ** 2
     a, b, p, q = 0.02, 0.04, 1500.0, 2500.0
 
     def cdf(s):

@@ -85,7 +85,8 @@ def test_registered_and_config_errors(tmp_path):
     table = model.inner.config["onset"]
     assert table["duration"] == 1.0 and table["speed_stop_rpm"] == 6800.0  # merged defaults
     cfg.write_text(cfg.read_text().replace("duration = 1.0", "bogus = 1.0"))
-    with pytest.raises(ConfigError, match=r"model.config.onset.bogus\] unknown key"):
+    with pytest.raises(ConfigError,
+                       match=r"model.config.onset.bogus\] is not a key of model 'onset'"):
         load_campaign(cfg).build_model()
 
 

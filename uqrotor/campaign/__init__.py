@@ -10,15 +10,15 @@ only through ``evaluate(params, rng)``) and the physics. A campaign config looks
     chunk_size = 64                 # samples per checkpoint file
     sample_timeout = 600.0          # s per sample, overrun = status 3 (optional)
     workers = 1                     # local processes (CLI --workers overrides)
-    scheduler = ""                  # Dask scheduler address (CLI --scheduler overrides)
+    scheduler = ""                  # Dask scheduler: used only with --trust-config-scheduler
 
     [model]
     name = "short_bearing"          # a registered model (see MODELS / register_model)
-    [model.config]                  # the model's deterministic config (defaults filled in)
-    speed = 314.16
+    [model.config]                  # the model's deterministic config (defaults filled in;
+    speed_rpm = 3000.0              # the rig schema's names: diameter, radial_clearance, ...)
 
     [parameters.clearance]          # one table per input; see uqrotor.uq.parameters
-    path = "clearance"              # dotted path into [model.config]
+    path = "radial_clearance"       # dotted path into [model.config]
     distribution = "uniform"
     low = 8.0e-5
     high = 1.2e-4

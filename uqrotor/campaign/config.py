@@ -43,7 +43,8 @@ class _PathModel:
         self.outputs = getattr(inner, "outputs", None)
 
     def evaluate(self, params: Mapping[str, float], rng: np.random.Generator) -> dict:
-        return self.inner.evaluate({self.paths[k]: v for k, v in params.items()}, rng)
+        return self.inner.evaluate({self.paths[k]: v for k, v in params.items()
+                                    if k in self.paths}, rng)
 
 
 @dataclass
@@ -102,7 +103,8 @@ class Campaign:
     def build_model(self) -> _PathModel:
         """The registered model wrapped to receive parameters by name."""
         inner = MODELS[self.model_name].factory(copy.deepcopy(self.model_config))
-        return _PathModel(inner, {p.name: p.path for p in self.space.parameters})
+        return _PathModel(inner, {p.name: p.path for p in self.space.parameters
+                                  if not p.inert})
 
     def inputs(self) -> dict[str, np.ndarray]:
         """``{name: (n,) values}`` of every parameter at the design points."""
@@ -138,6 +140,16 @@ def _check_writable(output: Path, file) -> None:
     if output.exists() and (output.is_dir() or not os.access(output, os.W_OK)):
         raise _err(f"output must be a writable file path, got {str(output)!r}", file,
                    "campaign.output")
+
+
+def _model_error(exc: InvalidInputError, config: Mapping) -> tuple[str, str]:
+    """(message, key) of a model's validation error: a message that starts with a config key
+    (``"bearing_model must be ..."``, ``"onset.overlap must ..."``) points at that key."""
+    msg = str(exc)
+    name = msg.split(" ", 1)[0]
+    if " " in msg and get_path(config, name):
+        return msg.split(" ", 1)[1], f"model.config.{name}"
+    return msg, "model.config"
 
 
 def _support_low(p) -> float:
@@ -253,24 +265,33 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     user = model.get("config", {})
     if not isinstance(user, Mapping):
         raise _err("must be a table", file, "model.config")
-    model_config = copy.deepcopy(dict(entry.defaults))
-    for k, v in user.items():
-        if k not in model_config:
-            raise _err(f"unknown key for model {model_name!r}; allowed: "
-                       f"{', '.join(sorted(model_config))}", file, f"model.config.{k}")
-        model_config[k] = v
+    # every value checked, and the model built once, before any sample (README's promise)
+    model_config: dict = {}
+    try:
+        model_config = entry.config(model_name, user)
+        probe = entry.factory(copy.deepcopy(model_config))
+    except ConfigError as exc:
+        raise exc.with_file(file) from None
+    except InvalidInputError as exc:
+        raise _err(*_model_error(exc, model_config), file) from None
 
     try:
         space = parse_parameter_space(cfg["parameters"], cfg.get("correlation"))
     except ConfigError as exc:
-        raise ConfigError(str(exc), file=file) from None
+        raise exc.with_file(file) from None
     allowed_paths = numeric_paths(model_config)
     for p in space.parameters:
+        if p.inert:
+            continue
         found = get_path(model_config, p.path)
         if not found or not all(is_number(v) for v in found):
             shown = ", ".join(allowed_paths[:20]) + (", ..." if len(allowed_paths) > 20 else "")
-            raise _err(f"path must reach numbers of the {model_name!r} model config, got "
-                       f"{p.path!r}; allowed: {shown}", file, f"parameters.{p.name}.path")
+            leaf = p.path.split(".")[-1]
+            hint = (f" ({leaf!r} is the former spelling: give {entry.renamed[leaf]})"
+                    if leaf in entry.renamed else "")
+            rig = f" of rig {model_config['rig']!r}" if "rig" in model_config else ""
+            raise _err(f"path must reach numbers of the {model_name!r} model config{rig}, got "
+                       f"{p.path!r}{hint}; allowed: {shown}", file, f"parameters.{p.name}.path")
         if any(p.path == q or p.path.split(".")[-1] == q.split(".")[-1]
                for q in entry.positive):
             low = _support_low(p)
@@ -344,7 +365,6 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
             if design.size < need:
                 raise _err(f"samples must be >= {need} ({why}), got {design.size}", file,
                            "design.samples")
-        probe = MODELS[model_name].factory(copy.deepcopy(model_config))
         known = list(getattr(probe, "outputs", None) or {})
         if pce["qois"] is not None:
             if not isinstance(pce["qois"], list) or not all(isinstance(q, str)

@@ -21,6 +21,7 @@ Three spaces are used throughout :mod:`uqrotor.uq`:
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -46,7 +47,10 @@ DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
 #: accepted spellings of the distribution kinds
 ALIASES = {"truncnormal": "truncated_normal", "truncnorm": "truncated_normal",
            "log_normal": "lognormal", "constant": "fixed"}
-_OPTIONAL_KEYS = {"units", "path", "nominal", "long_name", "name", "distribution"}
+_OPTIONAL_KEYS = {"units", "path", "nominal", "long_name", "name", "distribution", "inert"}
+#: other ways to give a lognormal: ``median`` (units of the parameter) instead of ``mu_log``,
+#: ``cov`` (coefficient of variation sd/mean, dimensionless) instead of ``sigma_log``
+LOGNORMAL_ALTERNATIVES = {"median": "mu_log", "cov": "sigma_log"}
 
 
 def _finite(key: str, field_name: str, value: Any) -> float:
@@ -77,6 +81,9 @@ class Parameter:
         Units of the parameter (SI, CF style, e.g. ``"m"``, ``"N m-1"``, ``"1"``).
     nominal : float or None
         Deterministic (nominal) value used for reports; defaults to the distribution mean.
+    inert : bool
+        Sampled and stored but never passed to the model (``path`` empty): a dummy input whose
+        Sobol indices must come out ~0, the sanity check of a sensitivity analysis.
     """
 
     name: str
@@ -85,6 +92,7 @@ class Parameter:
     settings: tuple[tuple[str, float], ...]
     units: str = "1"
     nominal: float | None = None
+    inert: bool = False
 
     def __post_init__(self) -> None:
         key = f"parameters.{self.name}"
@@ -186,6 +194,8 @@ class ParameterSpace:
         for attr in ("name", "path"):
             seen: set[str] = set()
             for p in self.parameters:
+                if attr == "path" and p.inert:
+                    continue
                 v = getattr(p, attr)
                 if v in seen:
                     raise ConfigError(f"{attr} {v!r} is used by more than one parameter",
@@ -291,6 +301,26 @@ class ParameterSpace:
         return out
 
 
+def _lognormal_settings(key: str, table: dict) -> dict:
+    """``median`` -> ``mu_log = ln(median)``, ``cov`` -> ``sigma_log = sqrt(ln(1 + cov^2))``
+    (exactly one of each pair)."""
+    for alt, native in LOGNORMAL_ALTERNATIVES.items():
+        if alt in table and native in table:
+            raise ConfigError(f"give {native} or {alt}, not both (got {native} = "
+                              f"{table[native]!r}, {alt} = {table[alt]!r})", key=f"{key}.{alt}")
+        if alt not in table:
+            continue
+        v = _finite(f"{key}.{alt}", alt, table.pop(alt))
+        if not v > 0:
+            raise ConfigError(f"{alt} must be > 0, got {v:g}", key=f"{key}.{alt}")
+        table[native] = math.log(v) if alt == "median" else math.sqrt(math.log1p(v * v))
+    for native, alt in (("mu_log", "median"), ("sigma_log", "cov")):
+        if native not in table:
+            raise ConfigError(f"a lognormal distribution needs {native} or {alt}; neither is "
+                              "given", key=key)
+    return table
+
+
 def parse_parameter_space(parameters: Mapping[str, Any] | Sequence[Mapping[str, Any]],
                           correlation: Mapping[str, Any] | None = None) -> ParameterSpace:
     """Build a :class:`ParameterSpace` from the config tables.
@@ -298,8 +328,10 @@ def parse_parameter_space(parameters: Mapping[str, Any] | Sequence[Mapping[str, 
     Parameters
     ----------
     parameters : mapping or sequence of mappings
-        ``{name: {path, distribution, units, <distribution keys>, nominal}}`` (the
+        ``{name: {path, distribution, units, <distribution keys>, nominal, inert}}`` (the
         ``[parameters.<name>]`` tables) or a list of such tables each with a ``name`` key.
+        A lognormal takes ``mu_log`` or ``median`` and ``sigma_log`` or ``cov``; ``inert =
+        true`` declares an input the model never sees (no ``path``).
     correlation : mapping, optional
         ``{"parameters": [names...], "matrix": [[...], ...]}``; the names must be all the
         uncertain parameters (any order, the matrix is reordered to declaration order).
@@ -337,17 +369,29 @@ def parse_parameter_space(parameters: Mapping[str, Any] | Sequence[Mapping[str, 
             raise ConfigError(f"distribution must be one of {allowed}, got {kind!r}",
                               key=f"{key}.distribution")
         allowed_keys = set(DISTRIBUTIONS[kind]) | _OPTIONAL_KEYS
+        if kind == "lognormal":
+            allowed_keys |= set(LOGNORMAL_ALTERNATIVES)
+            table = _lognormal_settings(key, dict(table))
         for k in table:
             if k not in allowed_keys:
-                raise ConfigError(f"unknown key {k!r} for a {kind} distribution; allowed: "
+                close = difflib.get_close_matches(str(k), sorted(allowed_keys), n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ";"
+                raise ConfigError(f"unknown key {k!r} for a {kind} distribution{hint} allowed: "
                                   f"{', '.join(sorted(allowed_keys))}", key=f"{key}.{k}")
         settings = tuple((k, table[k]) for k in DISTRIBUTIONS[kind] if k in table)
         nominal = table.get("nominal")
         if nominal is not None:
             nominal = _finite(f"{key}.nominal", "nominal", nominal)
-        params.append(Parameter(name=name, path=str(table.get("path", name)),
+        inert = table.get("inert", False)
+        if not isinstance(inert, bool):
+            raise ConfigError(f"inert must be true or false, got {inert!r}", key=f"{key}.inert")
+        if inert and "path" in table:
+            raise ConfigError(f"an inert parameter reaches no model value: remove path "
+                              f"(got {table['path']!r}) or inert", key=f"{key}.inert")
+        params.append(Parameter(name=name, path="" if inert else str(table.get("path", name)),
                                 distribution=kind, settings=settings,
-                                units=str(table.get("units", "1")), nominal=nominal))
+                                units=str(table.get("units", "1")), nominal=nominal,
+                                inert=inert))
     matrix = None
     if correlation:
         names = list(correlation.get("parameters", []))

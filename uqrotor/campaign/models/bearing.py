@@ -23,6 +23,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from uqrotor.campaign.models.registry import ConfigKey
 from uqrotor.physics.bearing.config import bearing_from_config
 
 __all__ = ["BearingModel", "BEARING_MODEL_DEFAULTS"]
@@ -100,10 +101,22 @@ class BearingModel:
         return {k: float(v) for k, v in out.items()}
 
 
+#: meaning, units and check of the ``"bearing"`` model's keys
+BEARING_MODEL_KEYS = {
+    "bearing": ConfigKey("a [bearing] table (uqrotor.physics.bearing.config.BEARING_KEYS), "
+                         "replacing the default one whole", "table", merge=False),
+    "load": ConfigKey("static load on the journal, downward [N]"),
+    "speed_rpm": ConfigKey("running speed [rev/min]"),
+    "tilt_x_rad": ConfigKey("journal tilt dx/dz [rad]", "finite"),
+    "tilt_y_rad": ConfigKey("journal tilt dy/dz [rad]", "finite"),
+}
+
+
 def _register() -> None:
     from uqrotor.campaign import register_model
 
     register_model("bearing", BearingModel, defaults=BEARING_MODEL_DEFAULTS, replace=True,
+                   keys=BEARING_MODEL_KEYS,
                    positive={"bearing.diameter", "bearing.length", "bearing.radial_clearance",
                              "bearing.viscosity", "load", "speed_rpm"},
                    description="one journal bearing (finite/short, isothermal or THD): "

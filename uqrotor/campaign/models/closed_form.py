@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from uqrotor.campaign.models.registry import register_model
+from uqrotor.campaign.models.registry import ConfigKey, register_model
 from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.uq.benchmark_functions import SOBOL_G_A, IshigamiModel, SobolGModel
 from uqrotor.uq.config_paths import apply_overrides
@@ -37,8 +37,9 @@ def _short_bearing_dimensionless(eps: float) -> tuple[np.ndarray, np.ndarray]:
 class ShortBearingModel:
     """Rigid rotor of weight ``load`` on one short (Ocvirk, pi-film) bearing, closed forms.
 
-    Config (SI): ``radius``, ``length``, ``clearance`` (m), ``viscosity`` (Pa s), ``load``
-    (N, downward), ``speed`` (rad/s). QoIs at ``speed``: eccentricity ratio, attitude angle,
+    Config (the rig schema's vocabulary, :data:`SHORT_BEARING_KEYS`): ``diameter``,
+    ``length``, ``radial_clearance`` (m), ``viscosity`` (Pa s), ``load`` (N, downward),
+    ``speed_rpm`` (rev/min). QoIs at that speed: eccentricity ratio, attitude angle,
     minimum film thickness, Sommerfeld number ``S = mu N L D (R/c)^2 / W``; Lund's threshold
     ``omega_s`` of that operating point (journal mass ``W/g``), the whirl frequency ratio, and the
     onset speed where the running speed meets the threshold (``omega = omega_s(eps(omega))``,
@@ -66,7 +67,8 @@ class ShortBearingModel:
         from uqrotor.physics.bearing.coefficients import lund_stability
 
         eps, att, _, _, it, res = short_bearing_equilibrium(
-            c["load"], speed, c["radius"], c["length"], c["clearance"], c["viscosity"])
+            c["load"], speed, 0.5 * c["diameter"], c["length"], c["radial_clearance"],
+            c["viscosity"])
         if not res <= 1e-12:
             raise ConvergenceError(f"short-bearing equilibrium bisection did not converge "
                                    f"(bracket {res:g} after {it} iterations)", iterations=it,
@@ -76,17 +78,17 @@ class ShortBearingModel:
         k, b = _short_bearing_dimensionless(eps)
         coef = {f"K{n}": float(k.flat[i]) for i, n in enumerate(("xx", "xy", "yx", "yy"))}
         coef.update({f"B{n}": float(b.flat[i]) for i, n in enumerate(("xx", "xy", "yx", "yy"))})
-        return eps, att, lund_stability(coef, c["clearance"], gravity=GRAVITY)
+        return eps, att, lund_stability(coef, c["radial_clearance"], gravity=GRAVITY)
 
     def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
         """QoIs of one sample (see the class docstring)."""
         from scipy.optimize import brentq
 
         c = apply_overrides(self.config, overrides)
-        for key in ("radius", "length", "clearance", "viscosity", "load", "speed"):
+        for key, spec in SHORT_BEARING_KEYS.items():
             if not c[key] > 0:
-                raise InvalidInputError(f"{key} must be > 0, got {c[key]}")
-        speed = c["speed"]
+                raise InvalidInputError(f"{key} must be > 0 ({spec.meaning}), got {c[key]}")
+        speed = c["speed_rpm"] * 2 * math.pi / 60
         eps, att, lund = self._point(c, speed)
 
         lo, hi = speed * 1e-3, speed * 1e3
@@ -101,25 +103,45 @@ class ShortBearingModel:
         if not info.converged:
             raise ConvergenceError("onset-speed root search did not converge",
                                    iterations=info.iterations)
-        d = 2 * c["radius"]
+        d = c["diameter"]
         sommerfeld = (c["viscosity"] * speed / (2 * math.pi) * c["length"] * d
-                      * (c["radius"] / c["clearance"]) ** 2 / c["load"])
+                      * (0.5 * d / c["radial_clearance"]) ** 2 / c["load"])
         return {"eccentricity_ratio": eps, "attitude_angle": att,
-                "min_film_thickness": c["clearance"] * (1 - eps),
+                "min_film_thickness": c["radial_clearance"] * (1 - eps),
                 "sommerfeld_number": sommerfeld, "threshold_speed": lund.threshold_speed,
                 "whirl_frequency_ratio": lund.whirl_frequency_ratio, "onset_speed": onset,
                 "stability_margin": onset / speed}
 
 
+#: config keys of the ``"short_bearing"`` model (the rig schema's names and units)
+SHORT_BEARING_KEYS = {
+    "diameter": ConfigKey("journal diameter [m]"),
+    "length": ConfigKey("bearing length [m]"),
+    "radial_clearance": ConfigKey("radial clearance [m]"),
+    "viscosity": ConfigKey("dynamic viscosity [Pa s]"),
+    "load": ConfigKey("static load on the journal, downward [N]"),
+    "speed_rpm": ConfigKey("running speed [rev/min]"),
+}
+#: the short_bearing model's former spelling -> the rig schema's
+SHORT_BEARING_RENAMED = {
+    "radius": "diameter = 2 x radius [m]",
+    "clearance": "radial_clearance [m]",
+    "speed": "speed_rpm [rev/min] = speed [rad/s] x 60 / (2 pi)",
+}
+
 register_model("ishigami", IshigamiModel, defaults={"a": 7.0, "b": 0.1, "x1": 0.0, "x2": 0.0,
                                                      "x3": 0.0},
+               keys={k: ConfigKey(f"{k} [-]", "finite") for k in ("a", "b", "x1", "x2", "x3")},
                description="Ishigami function (analytic Sobol indices)")
 register_model("sobol_g", SobolGModel,
                defaults={"a": list(SOBOL_G_A), **{f"x{i + 1}": 0.5 for i in range(8)}},
+               keys={"a": ConfigKey("coefficients a_i >= 0 [-]", "list"),
+                     **{f"x{i + 1}": ConfigKey(f"input {i + 1} in [0, 1] [-]", "finite")
+                        for i in range(8)}},
                description="Sobol' G function (analytic Sobol indices)")
 register_model("short_bearing", ShortBearingModel,
-               defaults={"radius": 0.05, "length": 0.03, "clearance": 1.0e-4,
-                         "viscosity": 0.03, "load": 2000.0, "speed": 314.159},
-               positive={"radius", "length", "clearance", "viscosity", "load", "speed"},
+               defaults={"diameter": 0.1, "length": 0.03, "radial_clearance": 1.0e-4,
+                         "viscosity": 0.03, "load": 2000.0, "speed_rpm": 3000.0},
+               keys=SHORT_BEARING_KEYS, renamed=SHORT_BEARING_RENAMED,
                description="rigid rotor on a short (Ocvirk) bearing: eccentricity, Lund "
                            "threshold and onset speed in closed form")

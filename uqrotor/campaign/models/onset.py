@@ -40,8 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from uqrotor.campaign.models.rotor import ROTOR_DEFAULTS, RotorModel
-from uqrotor.errors import ConfigError
+from uqrotor.campaign.models.registry import ConfigKey
+from uqrotor.campaign.models.rotor import _BASE_DEFAULTS, ROTOR_DEFAULTS, ROTOR_KEYS, RotorModel
 from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
 from uqrotor.validation import check_positive, check_range
 
@@ -59,6 +59,23 @@ _ONSET_TABLE = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 6800.0, "duration":
 #: default ``[model.config]`` of the ``"onset"`` campaign model
 ONSET_DEFAULTS = {**copy.deepcopy(ROTOR_DEFAULTS), "bearing_model": "short",
                   "onset": copy.deepcopy(_ONSET_TABLE)}
+
+#: meaning, units and check of the ``onset`` table (the rest: :data:`ROTOR_KEYS`)
+ONSET_KEYS = {
+    **ROTOR_KEYS,
+    "onset": ConfigKey("run-up and detection table: " + ", ".join(_ONSET_TABLE), "table"),
+    "onset.speed_start_rpm": ConfigKey("run-up start speed [rev/min]"),
+    "onset.speed_stop_rpm": ConfigKey("run-up stop speed [rev/min]"),
+    "onset.duration": ConfigKey("run-up duration [s]"),
+    "onset.time_step": ConfigKey("time step [s], 0: automatic", "nonnegative"),
+    "onset.k1": ConfigKey("k-1 random load", "boolean"),
+    "onset.k1_percent": ConfigKey("k-1 range [%]"),
+    "onset.location": ConfigKey("bearing whose journal orbit is analysed", "string"),
+    "onset.window_duration": ConfigKey("detection window [s]"),
+    "onset.overlap": ConfigKey("window overlap, in [0, 1) [-]", "nonnegative"),
+    "onset.near_onset_rpm": ConfigKey("speed span above the onset [rev/min]"),
+    "onset.h2_speeds_rpm": ConfigKey("speeds of the window amplitudes [rev/min]", "list"),
+}
 
 
 def onset_qois(ds, o, near_onset_rpm: float, h2_speeds_rpm, location: str) -> dict:
@@ -121,18 +138,13 @@ class OnsetModel(RotorModel):
     it. A run-up that fails (contact, non-finite state) returns its status and NaN QoIs.
     """
 
+    NAME, KEYS = "onset", ONSET_KEYS
+    BASE_DEFAULTS = {**_BASE_DEFAULTS, "bearing_model": "short",
+                     "onset": copy.deepcopy(_ONSET_TABLE)}
+
     def __init__(self, config: dict):
-        cfg = copy.deepcopy(dict(config))
-        table = copy.deepcopy(_ONSET_TABLE)
-        user = cfg.pop("onset", {}) or {}
-        for k in user:
-            if k not in _ONSET_TABLE:
-                raise ConfigError(f"unknown key; allowed: {', '.join(sorted(_ONSET_TABLE))}",
-                                  key=f"model.config.onset.{k}")
-        table.update(user)
-        super().__init__(cfg)
-        self.config["onset"] = table
-        r = table
+        super().__init__(config)
+        r = self.config["onset"]
         self._w0 = check_positive("onset.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM
         self._w1 = check_positive("onset.speed_stop_rpm", r["speed_stop_rpm"], "rpm") * _RPM
         check_positive("onset.duration", r["duration"], "s")
@@ -212,6 +224,7 @@ def _register() -> None:
     from uqrotor.campaign import register_model
 
     register_model("onset", OnsetModel, defaults=ONSET_DEFAULTS, replace=True,
+                   keys=ONSET_KEYS, resolve=OnsetModel.resolve,
                    positive={"radial_clearance", "viscosity", "diameter", "length",
                              "outer_diameter", "youngs_modulus", "density"},
                    description="rig file -> run-up (deterministic or k-1 load, per-sample "

@@ -17,15 +17,16 @@ from typing import Any
 
 import numpy as np
 
+from uqrotor.campaign.models.registry import ConfigKey, check_config, merge_config
 from uqrotor.errors import ConfigError, ConvergenceError, InvalidInputError
-from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, parse_rig
+from uqrotor.physics.rotor.rig import BEARING_MODELS, RIG_KEYS, Rig, parse_rig
 from uqrotor.solvers.rig_runs import (
     linear_threshold,
     onset_summary,
     rigid_support_frequency,
     simulate_rig,
 )
-from uqrotor.validation import check_choice, check_positive
+from uqrotor.validation import check_choice, check_positive, read_text_file
 
 __all__ = ["RotorModel", "BearingTables", "ROTOR_DEFAULTS", "RIG_TABLES"]
 
@@ -52,41 +53,95 @@ def _rig_path(path: str) -> Path:
 def _rig_document(path: str) -> tuple[dict, str]:
     p = _rig_path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read the rig file: {exc.strerror}", file=str(p),
-                          key="model.config.rig") from None
+        text = read_text_file(p, "rig file")
+    except ConfigError as exc:
+        raise ConfigError(exc.detail, file=str(p), key="model.config.rig") from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"is not valid TOML: {exc}", file=str(p)) from None
 
 
+def _split_offsets(bearings) -> None:
+    """``offset = [a_x, a_y]`` of each bearing table -> ``offset_x``, ``offset_y`` (m), so a
+    parameter can reach one of them."""
+    for b in bearings if isinstance(bearings, list) else []:
+        if isinstance(b, dict) and "offset" in b:
+            ax, ay = b.pop("offset")
+            b["offset_x"], b["offset_y"] = float(ax), float(ay)
+        elif isinstance(b, dict):
+            b.setdefault("offset_x", 0.0)
+            b.setdefault("offset_y", 0.0)
+
+
 def _model_tables(doc: dict) -> dict:
-    """Rig tables of a rig document, each bearing with ``offset_x``/``offset_y`` (m) keys
-    (the misalignment ``offset = [a_x, a_y]`` split so a parameter can reach one of them)."""
+    """Rig tables of a rig document (every one of :data:`RIG_TABLES`: the absent arrays of
+    tables empty, the absent tables ``{}``), each bearing with ``offset_x``/``offset_y``."""
     out = {k: copy.deepcopy(doc[k]) for k in RIG_TABLES if k in doc}
-    for b in out.get("bearings", []):
-        ax, ay = b.pop("offset", [0.0, 0.0])
-        b["offset_x"], b["offset_y"] = float(ax), float(ay)
+    for k in RIG_TABLES:
+        if k not in out and RIG_KEYS[""][k] == "array of tables":
+            out[k] = []
+        elif k not in out:
+            out[k] = {}
+    _split_offsets(out.get("bearings"))
     return out
 
 
-def _defaults() -> dict:
-    base = {"rig": _DEFAULT_RIG, "bearing_model": "short", "eccentricity_speed_rpm": 3000.0,
-            "linear_method": "full",
-            "n_modes": 4,
-            "runup": {"enabled": False, "speed_start_rpm": 3000.0, "speed_stop_rpm": 7000.0,
-                      "duration": 3.0, "time_step": 0.0, "k1": True, "k1_percent": 20.0}}
-    try:
-        doc, _ = _rig_document(_DEFAULT_RIG)
-    except ConfigError:  # pragma: no cover - package installed without its data folder
-        return base
-    return {**base, **_model_tables(doc)}
+#: the rotor model's own keys (the rig tables come from the rig file the config selects)
+_BASE_DEFAULTS = {
+    "rig": _DEFAULT_RIG, "bearing_model": "short", "eccentricity_speed_rpm": 3000.0,
+    "linear_method": "full", "n_modes": 4,
+    "runup": {"enabled": False, "speed_start_rpm": 3000.0, "speed_stop_rpm": 7000.0,
+              "duration": 3.0, "time_step": 0.0, "k1": True, "k1_percent": 20.0}}
+
+#: meaning, units and check of the ``"rotor"`` model's keys (rig tables: docs/design/
+#: rotor_model.md; a bearing's ``offset`` is split into ``offset_x``, ``offset_y`` [m])
+ROTOR_KEYS = {
+    "rig": ConfigKey("rig file, relative to the working directory or the repository",
+                     "string"),
+    "bearing_model": ConfigKey("film model of every bearing, '' keeps the rig's", "choice",
+                               ("short", "finite", "")),
+    "linear_method": ConfigKey("'full' or 'tabulated' (Sommerfeld tables)", "choice",
+                               ("full", "tabulated")),
+    "eccentricity_speed_rpm": ConfigKey("speed of the eccentricity QoIs [rev/min]"),
+    "n_modes": ConfigKey("modes of the linear analyses", "integer", minimum=1),
+    "runup": ConfigKey("run-up table: enabled, speed_start_rpm, speed_stop_rpm, duration, "
+                       "time_step, k1, k1_percent", "table"),
+    "runup.enabled": ConfigKey("also integrate a run-up for the onset QoIs", "boolean"),
+    "runup.speed_start_rpm": ConfigKey("run-up start speed [rev/min]"),
+    "runup.speed_stop_rpm": ConfigKey("run-up stop speed [rev/min]"),
+    "runup.duration": ConfigKey("run-up duration [s]"),
+    "runup.time_step": ConfigKey("time step [s], 0: automatic", "nonnegative"),
+    "runup.k1": ConfigKey("k-1 random load", "boolean"),
+    "runup.k1_percent": ConfigKey("k-1 range [%]"),
+    **{k: ConfigKey(f"rig {'[[' + k + ']]' if RIG_KEYS[''][k] != 'table' else '[' + k + ']'} "
+                    "(docs/design/rotor_model.md)",
+                    "list" if RIG_KEYS[""][k] != "table" else "table") for k in RIG_TABLES},
+}
 
 
-#: default ``[model.config]`` of the ``"rotor"`` campaign model
-ROTOR_DEFAULTS = _defaults()
+def resolve_rotor_config(config: Mapping, defaults: Mapping = _BASE_DEFAULTS,
+                         keys: Mapping = ROTOR_KEYS, model: str = "rotor") -> dict:
+    """The full config of a rig-based model: ``defaults``, the tables of the rig file the
+    config selects (``rig``), then the config's own keys (tables merged key by key).
+
+    Idempotent (a full config resolves to itself), so the factory may be handed either.
+    Unknown keys are :class:`ConfigError` naming ``model.config.<key>``.
+    """
+    user = copy.deepcopy(dict(config))
+    rig = user.get("rig", defaults["rig"])
+    keys["rig"].check("model.config.rig", rig)
+    doc, _ = _rig_document(rig)
+    base = {**copy.deepcopy(dict(defaults)), **_model_tables(doc)}
+    _split_offsets(user.get("bearings"))
+    return merge_config(base, user, keys=keys, model=model)
+
+
+#: default ``[model.config]`` of the ``"rotor"`` campaign model (default rig's tables)
+try:
+    ROTOR_DEFAULTS = resolve_rotor_config({})
+except ConfigError:  # pragma: no cover - package installed without its data folder
+    ROTOR_DEFAULTS = copy.deepcopy(_BASE_DEFAULTS)
 
 _QOI_SPECS = {
     "threshold_speed": ("rad/s", "linear stability threshold speed"),
@@ -228,13 +283,12 @@ class RotorModel:
     ``eccentricity_speed_rpm``,
     ``n_modes``, a ``runup`` table (``enabled``, ``speed_start_rpm``, ``speed_stop_rpm``,
     ``duration`` s, ``time_step`` s (0: automatic), ``k1``, ``k1_percent``) and the rig tables
-    of the default rig (``bearings``, ``disks``, ``unbalances``, ``speed``, ...). Parameter
+    of the ``rig`` file (``bearings``, ``disks``, ``unbalances``, ``speed``, ...; the config's
+    own tables are merged over them, key by key, :data:`ROTOR_KEYS`). Parameter
     paths reach into those tables, e.g. ``"bearings.*.radial_clearance"``,
     ``"bearings.*.viscosity"``, ``"unbalances.0.mass_radius"`` (kg m),
-    ``"bearings.0.offset_y"`` (misalignment a_y of the first bush, m), ``"disks.0.mass"``.
-    With another ``rig`` file, the tables come from that file (table edits in the config
-    apply to the default rig only) and a path it lacks fails the sample with a message naming
-    the path.
+    ``"bearings.0.offset_y"`` (misalignment a_y of the first bush, m), ``"disks.0.mass"``;
+    :func:`uqrotor.campaign.load_campaign` refuses a path the selected rig lacks.
 
     QoIs: ``threshold_speed`` (rad/s) and ``threshold_speed_rpm``, ``whirl_frequency`` (Hz),
     ``whirl_frequency_ratio``, ``critical_speed_1``/``_2`` (rad/s), ``eccentricity_ratio``
@@ -246,17 +300,22 @@ class RotorModel:
     campaign records status 1); contact or a failed run-up returns its status.
     """
 
+    #: name, own defaults and keys (the ``"onset"`` model extends them)
+    NAME, BASE_DEFAULTS, KEYS = "rotor", _BASE_DEFAULTS, ROTOR_KEYS
+
+    @classmethod
+    def resolve(cls, config: Mapping) -> dict:
+        """Full config for a user's ``[model.config]`` (:func:`resolve_rotor_config`)."""
+        return resolve_rotor_config(config, cls.BASE_DEFAULTS, cls.KEYS, cls.NAME)
+
     def __init__(self, config: dict):
-        cfg = copy.deepcopy(dict(config))
-        merged = copy.deepcopy(ROTOR_DEFAULTS)
-        merged.update(cfg)
+        merged = self.resolve(config)
+        check_config(merged, self.KEYS)
         self.config = merged
         self.rig_file = str(merged["rig"])
         self._doc, self._text = _rig_document(self.rig_file)
-        if self.rig_file != _DEFAULT_RIG:
-            for k in RIG_TABLES:
-                merged.pop(k, None)
-            merged.update(_model_tables(self._doc))
+        #: every file the config reads -> its text (part of the resume fingerprint)
+        self.input_files = {str(_rig_path(self.rig_file).resolve()): self._text}
         bm = merged.get("bearing_model") or None
         if bm is not None:
             check_choice("bearing_model", bm, BEARING_MODELS)
@@ -278,7 +337,7 @@ class RotorModel:
         c = apply_overrides(self.config, overrides)
         doc = {"rig": copy.deepcopy(self._doc.get("rig", {}))}
         for k in RIG_TABLES:
-            if k in c:
+            if k in c and c[k] not in ({}, []):
                 doc[k] = copy.deepcopy(c[k])
         for b in doc.get("bearings", []):
             b["offset"] = [b.pop("offset_x", 0.0), b.pop("offset_y", 0.0)]
@@ -347,6 +406,7 @@ def _register() -> None:
     from uqrotor.campaign import register_model
 
     register_model("rotor", RotorModel, defaults=ROTOR_DEFAULTS, replace=True,
+                   keys=ROTOR_KEYS, resolve=RotorModel.resolve,
                    positive={"radial_clearance", "viscosity", "diameter", "length",
                              "outer_diameter", "youngs_modulus", "density",
                              "eccentricity_speed_rpm"},
