@@ -102,3 +102,59 @@ def test_output_paths_are_checked_before_any_work(tmp_path):
     with pytest.raises(InvalidInputError, match="must be a file path, got the folder"):
         check_output_path("--out", tmp_path)
     assert check_output_path("--out", tmp_path / "ok.nc", (".nc",)) == tmp_path / "ok.nc"
+
+
+# --------------------------------------------------------------------------------------------
+# the measurement/1 loader (uqrotor diagnose DATA.csv): binary files, a JSON list sidecar
+# --------------------------------------------------------------------------------------------
+def _measurement(tmp_path, csv: bytes, sidecar: bytes, ext: str = ".toml"):
+    from uqrotor.diagnosis.data import load_measurement
+
+    p = tmp_path / "m.csv"
+    p.write_bytes(csv)
+    side = tmp_path / f"m{ext}"
+    side.write_bytes(sidecar)
+    return lambda: load_measurement(p, side), p, side
+
+
+_SIDECAR = (f'[measurement]\nkind = "static_locus"\nbearing = '
+            f'"{(RIGS.parent / "bearings" / "pietkiewicz2017_two_groove.toml").as_posix()}"\n'
+            'noise_m = 1e-6\n').encode()
+
+
+@pytest.mark.parametrize("csv, sidecar, ext, which, match", [
+    (b"\x89PNG\r\n\x1a\n\xff\xfe", _SIDECAR, ".toml", "csv",
+     r"data file must be a UTF-8 text file, got byte 0x89 at offset 0"),
+    (b"speed_rpm,x_m,y_m\n1000,1e-5,\x00\x00\n", _SIDECAR, ".toml", "csv",
+     r"data file must be a CSV text file, got NUL bytes"),
+    (b"speed_rpm,x_m,y_m\n1000,1e-5,-2e-5\n", "kind = 'é'".encode("latin-1"),
+     ".toml", "side", r"sidecar must be a UTF-8 text file, got byte 0xe9"),
+    (b"speed_rpm,x_m,y_m\n1000,1e-5,-2e-5\n", b'[{"kind": "static_locus"}]', ".json",
+     "side", r"must be a JSON object with a \"measurement\" object \(keys: .*kind.*\), got a "
+             r"JSON list"),
+])
+def test_measurement_files_name_the_file(tmp_path, csv, sidecar, ext, which, match):
+    from uqrotor.errors import MeasurementFileError
+
+    load, p, side = _measurement(tmp_path, csv, sidecar, ext)
+    with pytest.raises(MeasurementFileError, match=match) as info:
+        load()
+    assert info.value.file == str(p if which == "csv" else side)
+    assert str(info.value).startswith(f"{p if which == 'csv' else side}: ")
+
+
+class _RaisesInside:
+    def evaluate(self, params, rng):
+        from uqrotor.validation import check_positive
+
+        check_positive("viscosity", params["x"], "Pa s")
+
+
+def test_per_sample_failure_messages_name_sources_relative_to_the_package():
+    from uqrotor.uq.runner import run_samples
+
+    ds = run_samples(_RaisesInside(), {"x": [-1.0]}, seed_entropy=0, progress=False)
+    msg = str(ds["message"].values[0])
+    assert msg.startswith("InvalidInputError: viscosity must be a finite number > 0 Pa s")
+    assert " (at uqrotor/validation.py:" in msg
+    assert str(Path(__file__).resolve().parents[1]) not in msg

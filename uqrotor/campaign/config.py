@@ -142,6 +142,50 @@ def _check_writable(output: Path, file) -> None:
                    "campaign.output")
 
 
+def _memory_bytes() -> int:
+    """Physical memory of this machine, bytes (16 GiB where the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return 16 * 2**30
+
+
+def _fmt_bytes(b: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if b < 1024 or unit == "PiB":
+            return f"{b:.3g} {unit}"
+        b /= 1024
+    return f"{b:.3g} PiB"  # pragma: no cover
+
+
+def _check_design_fits(method: str, n_samples: int, order: int | None, d: int, n_qoi: int,
+                       file) -> None:
+    """Refuse a design whose arrays cannot fit in memory, before allocating them.
+
+    A run holds about ``8 (5 d + 2 n_qoi + 16)`` bytes (unit and physical design points, the
+    input table, the QoIs and status of its dataset, the sorting and merging copies); the
+    design must fit in half of the physical memory.
+    """
+    if method in ("quadrature", "sparse_grid"):
+        if method == "sparse_grid":
+            return  # Smolyak grids grow far slower than the tensor rule
+        runs, key, given = float(order + 1) ** d, "design.order", order
+    else:
+        factor = {"saltelli": d + 2, "morris": d + 1}.get(method, 1)
+        runs, key, given = float(n_samples) * factor, "design.samples", n_samples
+    per_run = 8.0 * (5 * d + 2 * max(n_qoi, 1) + 16)
+    budget = 0.5 * _memory_bytes()
+    if runs * per_run > budget:
+        if key == "design.order":
+            limit, what = max(int((budget / per_run) ** (1.0 / d)) - 1, 0), "order"
+        else:
+            limit, what = int(budget / per_run / (runs / given)), "samples"
+        raise _err(f"{what} must be small enough for the design to fit in memory (at most "
+                   f"about {limit:,} for this {method} design in {d} parameters), got "
+                   f"{given:,}: {runs:.3g} runs need about {_fmt_bytes(runs * per_run)}, "
+                   f"this machine has {_fmt_bytes(2 * budget)}", file, key)
+
+
 def _model_error(exc: InvalidInputError, config: Mapping) -> tuple[str, str]:
     """(message, key) of a model's validation error: a message that starts with a config key
     (``"bearing_model must be ..."``, ``"onset.overlap must ..."``) points at that key."""
@@ -174,7 +218,9 @@ def _min_pce_samples(pce: dict, d: int) -> tuple[int, str]:
 
 def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str | None = None,
                   workers: int | None = None, scheduler: str | None = None,
-                  base_dir: str | os.PathLike | None = None) -> Campaign:
+                  base_dir: str | os.PathLike | None = None,
+                  trust_config_scheduler: bool = False,
+                  scheduler_option: str = "--scheduler") -> Campaign:
     """Read and validate a campaign config; nothing runs.
 
     Parameters
@@ -186,9 +232,16 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     workers : int, optional
         Overrides ``[campaign] workers`` (CLI ``--workers``).
     scheduler : str, optional
-        Overrides ``[campaign] scheduler`` (CLI ``--scheduler``).
+        Dask scheduler address (``tcp://host:port``) or ``local:N`` (a local cluster of N
+        worker processes): CLI ``--scheduler`` or ``UQROTOR_SCHEDULER``.
     base_dir : path-like, optional
         Folder relative paths resolve from (default: the config's folder, else the cwd).
+    trust_config_scheduler : bool
+        Use ``[campaign] scheduler`` of the file (CLI ``--trust-config-scheduler``). Without
+        it such a key is an error: the runner sends code to that address and unpickles what
+        comes back, so a config from someone else must not choose it.
+    scheduler_option : str
+        Name of the option that gave ``scheduler`` (for messages).
 
     Returns
     -------
@@ -243,10 +296,29 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
         raise _err(f"workers must be an integer >= 1, got {n_workers!r}", file,
                    "campaign.workers")
-    sched = scheduler if scheduler is not None else (camp.get("scheduler") or None)
-    if sched is not None and not isinstance(sched, str):
-        raise _err(f"scheduler must be an address string, got {sched!r}", file,
-                   "campaign.scheduler")
+    sched = scheduler
+    if sched is None and camp.get("scheduler"):
+        if not trust_config_scheduler:
+            raise _err(f"scheduler is not taken from a config file unless you pass "
+                       f"--trust-config-scheduler, got {camp['scheduler']!r}: uqrotor sends "
+                       "code to, and unpickles results from, that address, so a config from "
+                       "someone else could run code on your machine; give --scheduler ADDRESS "
+                       "(or UQROTOR_SCHEDULER) yourself, or delete the key", file,
+                       "campaign.scheduler")
+        sched = camp["scheduler"]
+        if not isinstance(sched, str):
+            raise _err(f"scheduler must be an address string, got {sched!r}", file,
+                       "campaign.scheduler")
+    if sched is not None:
+        from uqrotor.uq.runner import parse_scheduler
+
+        try:
+            parse_scheduler(sched, scheduler_option if scheduler is not None
+                            else "[campaign] scheduler")
+        except InvalidInputError as exc:
+            if scheduler is not None:
+                raise
+            raise _err(str(exc), file, "campaign.scheduler") from None
     out = Path(output if output is not None else camp.get("output", f"{name}.nc"))
     if not out.is_absolute():
         out = (Path.cwd() if output is not None else base) / out
@@ -286,9 +358,13 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         found = get_path(model_config, p.path)
         if not found or not all(is_number(v) for v in found):
             shown = ", ".join(allowed_paths[:20]) + (", ..." if len(allowed_paths) > 20 else "")
-            leaf = p.path.split(".")[-1]
+            head, leaf = p.path.split(".")[0], p.path.split(".")[-1]
             hint = (f" ({leaf!r} is the former spelling: give {entry.renamed[leaf]})"
                     if leaf in entry.renamed else "")
+            empty = [k for k, v in model_config.items() if v in ({}, [])]
+            if "." in p.path and (head not in model_config or head in empty):
+                have = [k for k in model_config if k not in empty]
+                hint += f" (no {head!r} in this config; it has {', '.join(have)})"
             rig = f" of rig {model_config['rig']!r}" if "rig" in model_config else ""
             raise _err(f"path must reach numbers of the {model_name!r} model config{rig}, got "
                        f"{p.path!r}{hint}; allowed: {shown}", file, f"parameters.{p.name}.path")
@@ -313,6 +389,8 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         n_samples = _get_int(des, "samples", None, 2 if method != "morris" else 1, file,
                              "design")
         order = None
+    _check_design_fits(method, n_samples, order, space.dimension,
+                       len(getattr(probe, "outputs", None) or {}), file)
     try:
         design = create_design(space, method, n_samples, seed=seed, order=order,
                                rule=str(des.get("rule", "gaussian")),

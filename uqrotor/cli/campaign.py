@@ -37,7 +37,15 @@ RUN_HELP = """\
 Run a campaign. Results go to --out (default: [campaign] output, relative to the config);
 completed chunks are checkpointed in <out>.chunks/ while it runs. After a crash or kill,
 the same command with --resume computes only the missing samples; the final dataset equals
-an uninterrupted run. Exit status 2 for a bad config, 1 for a run-time failure.
+an uninterrupted run (every chunk, the config and the content of every file it reads, e.g.
+the rig, are checked first). Exit status 2 for a bad config, 1 for a run-time failure or a
+campaign in which every sample failed.
+
+Dask: --scheduler tcp://HOST:PORT (or the UQROTOR_SCHEDULER environment variable) sends the
+samples to a running scheduler, --scheduler local:N starts a local cluster of N processes.
+The model is sent as cloudpickled code and results are unpickled: use only a scheduler you
+trust. A [campaign] scheduler key in a config file is refused unless you pass
+--trust-config-scheduler (a config from someone else must not choose where your code runs).
 """
 
 REPORT_HELP = """\
@@ -61,7 +69,13 @@ def register(subparsers) -> None:
     r.add_argument("--workers", type=_positive_int, default=None, metavar="N",
                    help="local worker processes (default: [campaign] workers, else 1)")
     r.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="Dask scheduler address, e.g. tcp://host:8786 (overrides --workers)")
+                   help="run the samples on Dask: tcp://HOST:PORT (or HOST:PORT) of a running "
+                        "scheduler you trust, or local:N for a local cluster of N worker "
+                        "processes (overrides --workers; default: $UQROTOR_SCHEDULER)")
+    r.add_argument("--trust-config-scheduler", action="store_true",
+                   help="use the config file's [campaign] scheduler (off by default: samples "
+                        "are cloudpickled code sent to that address and results are unpickled "
+                        "from it, so a config from someone else could run code here)")
     r.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from its checkpoint chunks")
     r.add_argument("--out", default=None, metavar="F.nc",
@@ -106,20 +120,39 @@ def _missing_action(args) -> int:
     return 2
 
 
+def _scheduler(args) -> tuple[str | None, str]:
+    """The scheduler address and the name of where it came from (for messages)."""
+    import os
+
+    if args.scheduler is not None:
+        return args.scheduler, "--scheduler"
+    env = os.environ.get("UQROTOR_SCHEDULER", "").strip()
+    return (env, "--scheduler (from UQROTOR_SCHEDULER)") if env else (None, "--scheduler")
+
+
 def run(args) -> int:
     """``campaign run``: validate the config, run, write the dataset (and report)."""
     from uqrotor.campaign import load_campaign, run_campaign
+    from uqrotor.errors import UqrotorError
+    from uqrotor.uq.runner import check_scheduler
+    from uqrotor.validation import check_output_path
 
+    if args.report is not None:  # before any work
+        check_output_path("--report", args.report, (".md", ".html"))
+    sched, option = _scheduler(args)
     camp = load_campaign(args.config, output=args.out, workers=args.workers,
-                         scheduler=args.scheduler)
-    if args.report is not None and Path(args.report).suffix not in (".md", ".html"):
-        from uqrotor.errors import InvalidInputError
-
-        raise InvalidInputError(f"--report must end in .md or .html, got {args.report!r}")
+                         scheduler=sched, scheduler_option=option,
+                         trust_config_scheduler=args.trust_config_scheduler)
+    if camp.scheduler is not None:
+        check_scheduler(camp.scheduler, option if sched is not None else "[campaign] scheduler")
     ds = run_campaign(camp, resume=args.resume, progress=not args.no_progress)
     status = ds["status"].values
     n, failed = status.size, int((status != 0).sum())
     print(f"{camp.name}: {n} samples, {n - failed} ok, {failed} failed -> {camp.output}")
+    if failed == n:
+        first = str(ds["message"].values[0])
+        raise UqrotorError(f"every sample failed ({n} of {n}; the dataset is written to "
+                           f"{camp.output} for inspection); the first: {first}")
     for q in [str(q) for q in ds["qoi"].values] if "qoi" in ds.coords else []:
         m, s = float(ds["mean"].sel(qoi=q)), float(ds["std"].sel(qoi=q))
         print(f"  {q:28s} mean {m:.5g}  std {s:.3g} {ds[q].attrs.get('units', '')}")
@@ -134,7 +167,7 @@ def report(args) -> int:
     """``campaign report``: write the markdown/HTML report of a results file."""
     from uqrotor.plotting.uq import write_campaign_report
     from uqrotor.storage.netcdf import open_results
-    from uqrotor.storage.schema import validate_dataset
+    from uqrotor.validation import check_output_path
 
     if Path(args.results).is_dir():
         from uqrotor.errors import InvalidInputError
@@ -142,9 +175,10 @@ def report(args) -> int:
         raise InvalidInputError(f"results must be a finished campaign file, got the chunk "
                                 f"folder {args.results!r} of an unfinished run (finish it with "
                                 "'uqrotor campaign run CONFIG --resume')")
-    ds = open_results(args.results)
-    validate_dataset(ds, "campaign")
     out = args.out or str(Path(args.results).with_suffix("")) + "_report.md"
+    check_output_path("--out" if args.out else "report (default <F>_report.md)", out,
+                      (".md", ".html"))
+    ds = open_results(args.results, kind="campaign")
     path = write_campaign_report(ds, out)
     print(f"report: {path}", file=sys.stdout)
     return 0
@@ -156,12 +190,13 @@ def compare(args) -> int:
 
     from uqrotor.errors import InvalidInputError
     from uqrotor.storage.netcdf import open_results
-    from uqrotor.storage.schema import validate_dataset
     from uqrotor.uq.statistics import compare_ensembles
+    from uqrotor.validation import check_output_path
 
-    a, b = open_results(args.reference), open_results(args.other)
-    for ds in (a, b):
-        validate_dataset(ds, "campaign")
+    if args.out is not None:
+        check_output_path("--out", args.out, (".md",))
+    a = open_results(args.reference, kind="campaign")
+    b = open_results(args.other, kind="campaign")
 
     def scalars(ds):
         return [str(n) for n, v in ds.data_vars.items() if v.dims == ("sample",)
@@ -197,8 +232,6 @@ def compare(args) -> int:
         from uqrotor.plotting.uq import plot_ensemble_comparison
 
         out = Path(args.out)
-        if out.suffix != ".md":
-            raise InvalidInputError(f"--out must end in .md, got {args.out!r}")
         figdir = out.with_name(out.stem + "_figures")
         figdir.mkdir(parents=True, exist_ok=True)
         for q, ya, yb, units in figs:

@@ -23,6 +23,7 @@ and what is allowed.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import tomllib
@@ -33,6 +34,7 @@ import numpy as np
 import xarray as xr
 
 from uqrotor.errors import MeasurementFileError
+from uqrotor.validation import read_text_file
 
 __all__ = [
     "KINDS",
@@ -92,14 +94,14 @@ def _sidecar_path(csv_path: Path) -> Path:
 
 
 def _read_sidecar(path: Path) -> tuple[dict[str, Any], str]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise _err(f"cannot read the sidecar: {exc.strerror}", path) from None
+    text = read_text_file(path, "sidecar", error=MeasurementFileError)
     try:
         data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
         raise _err(f"is not valid {path.suffix[1:].upper()}: {exc}", path) from None
+    if not isinstance(data, dict):
+        raise _err(f"must be a JSON object with a \"measurement\" object (keys: "
+                   f"{', '.join(SIDECAR_KEYS)}), got a JSON {type(data).__name__}", path)
     table = data.get("measurement")
     if not isinstance(table, dict):
         raise _err("must contain a [measurement] table (keys: " + ", ".join(SIDECAR_KEYS)
@@ -212,11 +214,11 @@ def _parse_header(names: list[str], kind: str, file: Path) -> dict[str, tuple[in
 
 
 def _read_csv(path: Path, kind: str) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-    try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-    except OSError as exc:
-        raise _err(f"cannot read the data file: {exc.strerror}", path) from None
+    text = read_text_file(path, "data file", error=MeasurementFileError)
+    if "\x00" in text:
+        raise _err("data file must be a CSV text file, got NUL bytes (a binary file)", path)
+    rows = [r for r in csv.reader(io.StringIO(text, newline=""))
+            if r and not r[0].lstrip().startswith("#")]
     if len(rows) < 2:
         raise _err("must have a header line and at least one data line", path)
     header = rows[0]

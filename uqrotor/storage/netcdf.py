@@ -103,13 +103,16 @@ def merge_chunks(chunks: Iterable[xr.Dataset]) -> xr.Dataset:
     return out.sortby("sample")
 
 
-def open_results(path: str | os.PathLike) -> xr.Dataset:
+def open_results(path: str | os.PathLike, kind: str | None = None) -> xr.Dataset:
     """Open a uqrotor results file, or a campaign chunk folder (chunks merged).
 
     Parameters
     ----------
     path : path-like
         A ``.nc`` file, or a folder of ``chunk_*.nc`` files (a campaign's checkpoint).
+    kind : str, optional
+        Schema kind the dataset must follow (``"campaign"``, ...), checked by
+        :func:`uqrotor.storage.schema.validate_dataset`; a mismatch names the file.
 
     Returns
     -------
@@ -119,15 +122,30 @@ def open_results(path: str | os.PathLike) -> xr.Dataset:
     Raises
     ------
     DataFileError
-        The path does not exist, is not netCDF, or the folder holds no chunk.
+        The path does not exist, is not netCDF, the folder holds no chunk, or the dataset is
+        not a uqrotor dataset of ``kind`` (the message names the file).
     """
     path = Path(path)
     if path.is_dir():
-        return ChunkStore(path).merged()
-    if not path.exists():
+        ds = ChunkStore(path).merged()
+    elif not path.exists():
         raise DataFileError(f"results path must be an existing .nc file or chunk folder, "
                             f"got {str(path)!r}")
-    return _load(path)
+    else:
+        ds = _load(path)
+    if kind is not None:
+        from uqrotor.errors import SchemaError
+        from uqrotor.storage.schema import validate_dataset
+
+        try:
+            validate_dataset(ds, kind)
+        except SchemaError as exc:
+            found = ds.attrs.get("uqrotor_schema")
+            what = (f"a {found!r} dataset" if found else "not a uqrotor dataset (no "
+                    "uqrotor_schema attribute)")
+            raise DataFileError(f"{str(path)!r} must be a uqrotor {kind} dataset, got "
+                                f"{what}: {exc}") from None
+    return ds
 
 
 class ChunkStore:

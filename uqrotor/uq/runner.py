@@ -53,7 +53,8 @@ from uqrotor.storage.schema import SCHEMA_CAMPAIGN, STATUS_CODES, variable_attrs
 from uqrotor.validation import check_int, check_positive
 
 __all__ = ["Model", "OutputSpec", "SampleResult", "evaluate_sample", "sample_rng",
-           "run_samples", "status_from_exception", "inputs_table"]
+           "run_samples", "status_from_exception", "inputs_table", "parse_scheduler",
+           "check_scheduler"]
 
 
 @runtime_checkable
@@ -161,7 +162,7 @@ def evaluate_sample(model: Model, index: int, params: dict[str, float],
             out = dict(model.evaluate(dict(params), sample_rng(entropy, index)))
     except Exception as exc:  # noqa: BLE001 - every failure becomes a recorded status
         last = traceback.extract_tb(exc.__traceback__)[-1:] or None
-        where = f" (at {last[0].filename}:{last[0].lineno})" if last else ""
+        where = f" (at {_source_name(last[0].filename)}:{last[0].lineno})" if last else ""
         return SampleResult(index, {}, status_from_exception(exc),
                             f"{type(exc).__name__}: {exc}{where}", time.perf_counter() - t0)
     status = int(out.pop("status", 0))
@@ -169,6 +170,22 @@ def evaluate_sample(model: Model, index: int, params: dict[str, float],
     if status not in STATUS_CODES:
         status, message = 4, f"model returned unknown status {status}: {message}"
     return SampleResult(index, out, status, message, time.perf_counter() - t0)
+
+
+def _source_name(filename: str) -> str:
+    """A source file as ``uqrotor/...`` (``numpy/...``: from its package's parent folder)
+    instead of an absolute path that differs between machines and workers."""
+    import os
+    import sys
+
+    path = os.path.abspath(filename)
+    package_parent = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    roots = sorted({package_parent}
+                   | {os.path.abspath(p) for p in sys.path if p}, key=len, reverse=True)
+    for root in roots:
+        if path.startswith(root + os.sep):
+            return os.path.relpath(path, root).replace(os.sep, "/")
+    return os.path.basename(path)
 
 
 def _evaluate_batch(model: Model, items: list[tuple[int, dict[str, float]]],
@@ -211,11 +228,85 @@ def _run_joblib(model, items, entropy, workers, batch, timeout) -> Iterator[Samp
         yield from results
 
 
+_SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def parse_scheduler(address: Any, name: str = "--scheduler") -> tuple[str, Any]:
+    """``("local", n_workers)`` for ``local:N``, else ``("remote", "scheme://host:port")``.
+
+    Accepted: ``local:N`` (a ``dask.distributed.LocalCluster`` of N worker processes started
+    for the run), ``tcp://host:port`` (also ``tls``, ``ws``, ``wss``) or ``host:port`` (tcp).
+    A malformed address raises :class:`InvalidInputError` naming ``name``.
+    """
+    import re
+
+    text = str(address).strip() if isinstance(address, str) else None
+    allowed = ("local:N (N worker processes on this machine), tcp://HOST:PORT or HOST:PORT "
+               "(a running Dask scheduler)")
+    if not text:
+        raise InvalidInputError(f"{name} must be {allowed}, got {address!r}")
+    if text.startswith("local:"):
+        n = text[6:]
+        if not n.isdigit() or int(n) < 1:
+            raise InvalidInputError(f"{name} local:N must have an integer N >= 1 (worker "
+                                    f"processes), got {address!r}")
+        return "local", int(n)
+    scheme, _, rest = text.rpartition("://")
+    scheme = scheme or "tcp"
+    if scheme == "inproc" and rest:  # a cluster in this process (LocalCluster(processes=False))
+        return "remote", text
+    m = re.fullmatch(r"(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})", rest)
+    if scheme not in _SCHEMES or m is None or not 0 < int(m.group(2)) < 65536:
+        raise InvalidInputError(f"{name} must be {allowed}, got {address!r}")
+    return "remote", f"{scheme}://{m.group(1)}:{int(m.group(2))}"
+
+
+def check_scheduler(address: Any, name: str = "--scheduler", timeout: float = 3.0) -> None:
+    """Fail fast (``timeout`` s) when a remote scheduler address is unreachable.
+
+    Opens and closes one TCP connection to the scheduler's host and port; a refused or
+    timed-out connection raises :class:`InvalidInputError` naming ``name`` (a Dask client
+    would retry for 30 s and then raise an internal ``OSError``). ``local:N`` and
+    ``distributed.Client`` objects pass.
+    """
+    import socket
+
+    if not isinstance(address, str):
+        return
+    kind, addr = parse_scheduler(address, name)
+    if kind == "local" or addr.startswith("inproc://"):
+        return
+    host, port = addr.split("://", 1)[1].rsplit(":", 1)
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise InvalidInputError(f"{name} must be the address of a running Dask scheduler, got "
+                                f"{address!r}: connecting to {host}:{port} failed ({reason}); "
+                                "start one (dask scheduler) or use local:N") from None
+
+
 def _run_dask(model, items, entropy, scheduler, batch, timeout) -> Iterator[SampleResult]:
-    from distributed import Client, as_completed
+    from distributed import Client, LocalCluster, as_completed
 
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    cluster = None
+    if own:
+        kind, addr = parse_scheduler(scheduler, "scheduler")
+        if kind == "local":
+            cluster = LocalCluster(n_workers=addr, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            addr = cluster
+        try:
+            client = Client(addr, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            if cluster is not None:
+                cluster.close()
+            raise InvalidInputError(f"scheduler must be reachable, got {scheduler!r}: "
+                                    f"{type(exc).__name__}: {exc}") from None
+    else:
+        client = scheduler
     try:
         model_future = client.scatter(model, broadcast=True, hash=False)
         futures = [client.submit(_evaluate_batch, model_future, b, entropy, timeout,
@@ -226,6 +317,8 @@ def _run_dask(model, items, entropy, scheduler, batch, timeout) -> Iterator[Samp
     finally:
         if own:
             client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -272,6 +365,36 @@ def _chunk_dataset(results: list[SampleResult], rows: list[dict[str, float]],
                       attrs={"uqrotor_schema": SCHEMA_CAMPAIGN, "run_fingerprint": fingerprint})
 
 
+def _check_chunks(store: ChunkStore, firsts: list[int], fingerprint: str, chunk_size: int,
+                  n: int) -> None:
+    """Every chunk on disk is readable, of this run, and holds exactly its samples: checked
+    before any sample is computed (a corrupt chunk found after hours of work is worse)."""
+    from uqrotor.errors import DataFileError
+
+    for first in firsts:
+        path = store.chunk_path(first)
+        try:
+            ds = store.read_chunk(first)
+        except DataFileError as exc:
+            raise DataFileError(f"checkpoint chunk {str(path)!r} must be a readable netCDF "
+                                f"file, got an unreadable one ({exc}): delete it and resume "
+                                "again to recompute its samples") from None
+        found = ds.attrs.get("run_fingerprint")
+        if found != fingerprint:
+            raise InvalidInputError(
+                f"checkpoint folder {str(store.directory)!r} must hold chunks of this "
+                f"campaign (fingerprint {fingerprint}), got {found!r} in {path.name}: the "
+                "config, a file it reads, the seed or the samples changed; delete the folder "
+                "to start again")
+        expected = np.arange(first, min(n, first + chunk_size))
+        got = np.asarray(ds["sample"].values) if "sample" in ds else np.zeros(0)
+        if first % chunk_size or got.shape != expected.shape or np.any(got != expected):
+            raise DataFileError(f"checkpoint chunk {str(path)!r} must hold samples "
+                                f"{expected[0] if expected.size else first}.."
+                                f"{expected[-1] if expected.size else first}, got "
+                                f"{got.size} samples: delete it and resume again")
+
+
 def run_fingerprint(rows: list[dict[str, float]], entropy: int, extra: str = "") -> str:
     """Hash of the inputs, seed and ``extra`` (model description): resume refuses a mismatch."""
     h = hashlib.sha256()
@@ -301,7 +424,9 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
     workers : int
         Local processes (1: in-process, no pool). Ignored when ``scheduler`` is given.
     scheduler : str or distributed.Client, optional
-        Address of a Dask scheduler (``"tcp://host:8786"``) or a client; samples run there.
+        Address of a Dask scheduler (``"tcp://host:8786"``), ``"local:N"`` (a local cluster
+        of N worker processes for this run) or a client; samples run there. Results are
+        unpickled from it: use only a scheduler you trust.
     store : ChunkStore, optional
         Checkpoint folder; without it chunks stay in memory.
     chunk_size : int
@@ -349,12 +474,7 @@ def run_samples(model: Model, inputs, *, seed_entropy: int, workers: int = 1,
                 f"checkpoint folder {str(store.directory)!r} must be empty unless resuming, "
                 f"got {len(existing)} chunk files (use resume, or delete the folder)")
         if existing:
-            found = store.read_chunk(existing[0]).attrs.get("run_fingerprint")
-            if found != fingerprint:
-                raise InvalidInputError(
-                    f"checkpoint folder {str(store.directory)!r} must hold chunks of this "
-                    f"campaign (fingerprint {fingerprint}), got {found!r}: the config, seed or "
-                    "samples changed; delete the folder to start again")
+            _check_chunks(store, existing, fingerprint, chunk_size, n)
             done_chunks = {f // chunk_size for f in existing}
     n_chunks = math.ceil(n / chunk_size)
     todo = [k for k in range(n_chunks) if k not in done_chunks]
