@@ -18,6 +18,8 @@ Fitting methods (:func:`fit_pce`):
                    refitted by OLS (hybrid LAR, Blatman & Sudret 2011); the active set and the
                    degree (1..``max_order``) with the smallest corrected leave-one-out error win
 ``omp``            orthogonal matching pursuit path (scikit-learn), same selection
+                   (both fit the standardised QoI ``(y - mean) / std`` and scale back: the
+                   expansion does not depend on the QoI's units)
 ``quadrature``     spectral projection ``c_a = sum_k w_k y_k Psi_a(z_k)`` on quadrature nodes
 =================  ===========================================================================
 
@@ -410,10 +412,16 @@ def fit_pce(germ_samples: np.ndarray, values: np.ndarray, germ: chaospy.Distribu
     best = None
     worse = 0
     vals = _univariate_values(germ, z, max(orders), cache)
+    # LARS and OMP stop on absolute thresholds (lars_path's alpha_min and its tiny-correlation
+    # guard, OMP's tolerance): a QoI of order 1e-5 (a film thickness in m, a flow in m3/s)
+    # would get a truncated expansion. Fit the standardised QoI and scale back, so the fit
+    # does not depend on the QoI's units (tests/uq/test_pce_scale.py).
+    shift, scale = _standardisation(y)
+    ys = (y - shift) / scale
     for o in orders:
         mi = create_multi_indices(d, o, q_norm)
         a = _basis_from_values(vals, mi)
-        cols, loo, cloo, coef = _select_path(a, y, method, selection)
+        cols, loo, cloo, coef = _select_path(a, ys, method, selection)
         if best is None or cloo < best[3]:
             best = (o, mi[cols], coef, cloo, loo)
             worse = 0
@@ -422,4 +430,15 @@ def fit_pce(germ_samples: np.ndarray, values: np.ndarray, germ: chaospy.Distribu
             if worse >= 2:
                 break
     o, mi, coef, cloo, loo = best
+    coef = coef * scale
+    coef[np.all(mi == 0, axis=1)] += shift
     return PolynomialChaosExpansion(germ, mi, coef, method, o, n, loo, cloo, names, cache)
+
+
+def _standardisation(y: np.ndarray) -> tuple[float, float]:
+    """``(mean, standard deviation)`` of the QoI values (scale 1 for a constant QoI)."""
+    shift = float(np.mean(y))
+    scale = float(np.std(y))
+    if not (np.isfinite(scale) and scale > 0.0):
+        scale = 1.0
+    return shift, scale
