@@ -27,7 +27,7 @@ _SECTIONS = {
     "model": {"name", "config"},
     "parameters": None,
     "correlation": {"parameters", "matrix"},
-    "design": {"method", "samples", "order", "rule", "morris_levels"},
+    "design": {"method", "samples", "order", "rule", "morris_levels", "replicates"},
     "statistics": {"quantiles", "convergence_points", "deterministic"},
     "pce": {"method", "order", "max_order", "q_norm", "qois", "selection", "convergence"},
     "sensitivity": {"n_bootstrap", "confidence"},
@@ -389,12 +389,18 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         n_samples = _get_int(des, "samples", None, 2 if method != "morris" else 1, file,
                              "design")
         order = None
-    _check_design_fits(method, n_samples, order, space.dimension,
+    replicates = _get_int(des, "replicates", 1, 1, file, "design")
+    if replicates > 1 and method != "saltelli":
+        raise _err(f"replicates must be 1 for method {method!r} (independent scramblings "
+                   f"give Sobol-index intervals of 'saltelli' designs), got {replicates}", file,
+                   "design.replicates")
+    _check_design_fits(method, n_samples * replicates, order, space.dimension,
                        len(getattr(probe, "outputs", None) or {}), file)
     try:
         design = create_design(space, method, n_samples, seed=seed, order=order,
                                rule=str(des.get("rule", "gaussian")),
-                               morris_levels=des.get("morris_levels", 4))
+                               morris_levels=des.get("morris_levels", 4),
+                               replicates=replicates)
     except InvalidInputError as exc:
         raise _err(str(exc), file, "design") from None
 

@@ -178,6 +178,9 @@ def campaign_statistics(ds: xr.Dataset, campaign: Campaign) -> xr.Dataset:
     boot = {"n_bootstrap": campaign.sensitivity.get("n_bootstrap", 200),
             "confidence": campaign.sensitivity.get("confidence", 0.95), "seed": campaign.seed}
     if campaign.design.method == "saltelli" and d:
+        out.attrs["sensitivity_interval"] = ("replicates" if campaign.design.replicates > 1
+                                             else "bootstrap")
+        out.attrs["design_replicates"] = int(campaign.design.replicates)
         for k, q in enumerate(qois):
             y = ds[q].values
             if not np.all(ok & np.isfinite(y)):

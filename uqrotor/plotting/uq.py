@@ -194,6 +194,25 @@ def _parameter_rows(ds: xr.Dataset) -> list[list[str]]:
     return rows
 
 
+def _interval_note(a) -> str:
+    """What the Sobol-index intervals of the report are, and how far to trust them."""
+    kind = a.get("sensitivity_interval", "")
+    if kind == "bootstrap":
+        return ("The intervals are SALib's bootstrap intervals, which resample the design "
+                "points as if they were independent: on a scrambled Sobol' (quasi-MC) design "
+                "the actual error is far smaller, and these intervals are 10-100x too wide "
+                "(issue 12: largest |error| / half-width 0.064 over 12 Sobol' G indices). Read "
+                "them as conservative bounds; for intervals that reflect the quasi-MC error "
+                "set `[design] replicates = 8` (independent scramblings).")
+    if kind == "replicates":
+        return (f"The index is the mean over {a.get('design_replicates', '?')} independent "
+                "scramblings of the Sobol' design and the interval the Student-t interval of "
+                "that mean (randomised quasi-MC): it covers the actual error at about its "
+                "nominal level (measured 95 % at 95 % on Ishigami, N = 128, R = 8).")
+    return ("Intervals are n/a for indices computed from PCE coefficients; the PCE's "
+            "leave-one-out error above measures their quality (below 1e-2 is good).")
+
+
 def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
     """The report as (kind, content) blocks: h1/h2/p/table/img/code."""
     figdir = Path(figdir)
@@ -285,9 +304,7 @@ def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
             top = names[int(np.nanargmax(st))]
             b.append(("p", f"Sensitivity ({a.get('sensitivity_method', '?')}): `{top}` "
                            f"drives most of the variance of {q} (total index "
-                           f"{_fmt(np.nanmax(st))}). Intervals are n/a for indices computed "
-                           "from PCE coefficients; the PCE's leave-one-out error above "
-                           "measures their quality (below 1e-2 is good)."))
+                           f"{_fmt(np.nanmax(st))}). " + _interval_note(a)))
             b.append(("table", (head, rows)))
             if "[correlation]" in a.get("config_text", ""):
                 b.append(("p", "The inputs are correlated (Gaussian copula): these indices "

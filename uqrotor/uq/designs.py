@@ -8,6 +8,7 @@ method             points
 ``sobol``          scrambled Sobol' sequence (``scipy.stats.qmc.Sobol``); powers of 2 advised
 ``halton``         scrambled Halton sequence (``scipy.stats.qmc.Halton``)
 ``saltelli``       Saltelli/Sobol' matrices for SALib's estimators: ``n_samples * (d + 2)``
+                   (times ``replicates`` independent scramblings)
 ``morris``         Morris trajectories (SALib): ``n_samples * (d + 1)`` points
 ``quadrature``     tensor Gauss quadrature of ``order`` on the germ (chaospy), with weights
 ``sparse_grid``    Smolyak sparse grid of ``order`` on the germ (chaospy), with weights
@@ -60,6 +61,10 @@ class Design:
         Quadrature order (quadrature designs only).
     base_samples : int
         The ``n_samples`` asked for (for saltelli/morris the base size N).
+    replicates : int
+        Independent scramblings of a ``saltelli`` design, one after the other (``R N (d + 2)``
+        runs): the spread of the R estimates gives intervals that reflect the quasi-MC error
+        (:func:`uqrotor.uq.sensitivity.sobol_indices`).
     """
 
     method: str
@@ -68,6 +73,7 @@ class Design:
     weights: np.ndarray | None
     order: int | None
     base_samples: int
+    replicates: int = 1
 
     @property
     def size(self) -> int:
@@ -88,7 +94,7 @@ def salib_problem(space: ParameterSpace) -> dict:
 
 def create_design(space: ParameterSpace, method: str, n_samples: int = 0, *, seed: int,
                   order: int | None = None, rule: str = "gaussian",
-                  morris_levels: int = 4) -> Design:
+                  morris_levels: int = 4, replicates: int = 1) -> Design:
     """Create the design points of a campaign.
 
     Parameters
@@ -108,6 +114,9 @@ def create_design(space: ParameterSpace, method: str, n_samples: int = 0, *, see
         chaospy quadrature rule (``"gaussian"``, ``"clenshaw_curtis"``, ``"genz_keister"``...).
     morris_levels : int
         Number of grid levels of the Morris design.
+    replicates : int
+        ``saltelli`` only: independent scramblings (seeds drawn from the design stream),
+        concatenated; 1 for every other method.
 
     Returns
     -------
@@ -136,6 +145,10 @@ def create_design(space: ParameterSpace, method: str, n_samples: int = 0, *, see
                       weights=np.asarray(weights, dtype=float), order=order,
                       base_samples=nodes.shape[1])
     check_int("design.samples", n_samples, minimum=2 if method != "morris" else 1)
+    check_int("design.replicates", replicates, minimum=1)
+    if replicates > 1 and method != "saltelli":
+        raise InvalidInputError(f"design.replicates must be 1 for method {method!r} (independent "
+                                f"scramblings are for 'saltelli' designs), got {replicates}")
     if method == "mc":
         unit = rng.random((n_samples, d))
     elif method == "lhs":
@@ -149,10 +162,14 @@ def create_design(space: ParameterSpace, method: str, n_samples: int = 0, *, see
     elif method == "saltelli":
         from SALib.sample import sobol as salib_sobol
 
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message=".*balance properties.*")
-            unit = salib_sobol.sample(salib_problem(space), n_samples, calc_second_order=False,
-                                      scramble=True, seed=int(rng.integers(2**31)))
+        blocks = []
+        for _ in range(replicates):
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=".*balance properties.*")
+                blocks.append(salib_sobol.sample(salib_problem(space), n_samples,
+                                                 calc_second_order=False, scramble=True,
+                                                 seed=int(rng.integers(2**31))))
+        unit = np.concatenate(blocks, axis=0)
     else:  # morris
         from SALib.sample import morris as salib_morris
 
@@ -162,4 +179,4 @@ def create_design(space: ParameterSpace, method: str, n_samples: int = 0, *, see
         unit = 1e-3 + (1 - 2e-3) * unit
     unit = np.asarray(unit, dtype=float).T
     return Design(method=method, physical=space.from_unit(unit), unit=unit, weights=None,
-                  order=None, base_samples=n_samples)
+                  order=None, base_samples=n_samples, replicates=replicates)

@@ -50,6 +50,10 @@ class SobolIndices:
         Model runs used.
     confidence : float
         Confidence level of the intervals.
+    interval : str
+        How the intervals were made: ``"bootstrap"`` (SALib's normal bootstrap interval, iid
+        resampling of the points: conservative on scrambled Sobol' designs),
+        ``"replicates"`` (Student-t interval over independent scramblings) or ``"none"``.
     """
 
     names: tuple[str, ...]
@@ -60,6 +64,7 @@ class SobolIndices:
     method: str
     n_runs: int
     confidence: float
+    interval: str = "bootstrap"
 
 
 @dataclass(frozen=True)
@@ -117,10 +122,20 @@ def sobol_indices(space: ParameterSpace, design: Design, values, *, confidence: 
     Returns
     -------
     SobolIndices
-        Intervals are ``index -+ z * bootstrap standard error`` (SALib's normal interval).
+        With one scrambling (``design.replicates == 1``) the intervals are ``index -+ z *
+        bootstrap standard error`` (SALib's normal interval). The bootstrap resamples the
+        points as if they were iid, which a scrambled Sobol' sequence is not: its error is far
+        smaller, and these intervals are 10-100x wider than the actual error (read them as
+        conservative bounds). With ``R = design.replicates >= 2`` independent scramblings the
+        index is the mean of the R estimates and the interval ``mean -+ t_{R-1} s / sqrt(R)``
+        (Student-t over the R independent, unbiased replicate estimates: randomised QMC), which
+        covers the actual error at about its nominal level (measured 95 % at 95 % on
+        Ishigami, ``tests/uq/test_qmc_intervals.py``).
     """
     y = _values(design, values, "saltelli")
     check_range("confidence", confidence, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
+    if design.replicates > 1:
+        return _replicate_indices(space, design, y, confidence)
     check_int("n_bootstrap", n_bootstrap, minimum=2)
     from SALib.analyze import sobol as salib_sobol
 
@@ -134,6 +149,27 @@ def sobol_indices(space: ParameterSpace, design: Design, values, *, confidence: 
     return SobolIndices(tuple(space.uncertain), s1, st, np.stack([s1 - h1, s1 + h1], axis=1),
                         np.stack([st - ht, st + ht], axis=1), "saltelli-jansen", design.size,
                         confidence)
+
+
+def _replicate_indices(space: ParameterSpace, design: Design, y: np.ndarray,
+                       confidence: float) -> SobolIndices:
+    """Saltelli/Jansen estimates per scrambling, their mean and Student-t interval."""
+    from SALib.analyze.sobol import first_order, separate_output_values, total_order
+    from scipy.stats import t as student_t
+
+    d, n, r = space.dimension, design.base_samples, design.replicates
+    est = np.empty((r, 2, d))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for k, block in enumerate(np.split(y, r)):
+            a, b, ab, _ = separate_output_values(block, d, n, False)
+            est[k, 0] = [first_order(a, ab[:, j], b) for j in range(d)]
+            est[k, 1] = [total_order(a, ab[:, j], b) for j in range(d)]
+    mean = est.mean(axis=0)
+    half = student_t.ppf(0.5 + confidence / 2, r - 1) * est.std(axis=0, ddof=1) / np.sqrt(r)
+    ci = np.stack([mean - half, mean + half], axis=-1)  # (2, d, 2)
+    return SobolIndices(tuple(space.uncertain), mean[0], mean[1], ci[0], ci[1],
+                        "saltelli-jansen", design.size, confidence, "replicates")
 
 
 def morris_screening(space: ParameterSpace, design: Design, values, *, confidence: float = 0.95,
@@ -174,4 +210,5 @@ def pce_sobol_indices(pce: PolynomialChaosExpansion, names: tuple[str, ...] | No
     d = pce.multi_indices.shape[1]
     nan = np.full((d, 2), np.nan)
     return SobolIndices(tuple(names) if names else pce.parameter_names, pce.sobol_first(),
-                        pce.sobol_total(), nan, nan.copy(), "pce", pce.n_samples, float("nan"))
+                        pce.sobol_total(), nan, nan.copy(), "pce", pce.n_samples, float("nan"),
+                        "none")
