@@ -31,7 +31,7 @@ def test_run_and_report_the_shipped_example(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, code, message", [
-    (["campaign", "run", "missing.toml"], 2, "config file could not be read"),
+    (["campaign", "run", "missing.toml"], 2, "cannot read the campaign config"),
     (["campaign", "run", str(EXAMPLE), "--workers", "0"], 2, "must be an integer >= 1"),
     (["campaign", "report", "missing.nc"], 2, "must be an existing .nc file"),
 ])

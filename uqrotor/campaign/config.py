@@ -20,17 +20,34 @@ from uqrotor.uq.config_paths import get_path, is_number, numeric_paths
 from uqrotor.uq.designs import DESIGN_METHODS, Design, create_design
 from uqrotor.uq.parameters import ParameterSpace, parse_parameter_space
 from uqrotor.uq.polynomial_chaos import PCE_METHODS, basis_size
+from uqrotor.validation import check_keys, read_text_file
 
-_SECTIONS = {
-    "campaign": {"name", "seed", "output", "chunk_size", "workers", "scheduler",
-                 "description", "sample_timeout"},
-    "model": {"name", "config"},
+#: every section of a campaign config and its keys with their meaning (units); ``None``: the
+#: section's tables are checked by their own parser ([parameters.<name>])
+_SECTIONS: dict[str, dict[str, str] | None] = {
+    "campaign": {"name": "campaign name", "seed": "root SeedSequence entropy, integer >= 0",
+                 "output": "netCDF file, relative to the config", "chunk_size":
+                 "samples per checkpoint file", "workers": "local processes",
+                 "scheduler": "Dask scheduler (only with --trust-config-scheduler)",
+                 "description": "free text", "sample_timeout": "wall-clock budget per sample "
+                 "[s]"},
+    "model": {"name": "registered model", "config": "the model's config table"},
     "parameters": None,
-    "correlation": {"parameters", "matrix"},
-    "design": {"method", "samples", "order", "rule", "morris_levels", "replicates"},
-    "statistics": {"quantiles", "convergence_points", "deterministic"},
-    "pce": {"method", "order", "max_order", "q_norm", "qois", "selection", "convergence"},
-    "sensitivity": {"n_bootstrap", "confidence"},
+    "correlation": {"parameters": "names of the uncertain parameters", "matrix":
+                    "Gaussian-copula correlation matrix [-]"},
+    "design": {"method": "mc, lhs, sobol, halton, saltelli, morris, quadrature, sparse_grid",
+               "samples": "runs (saltelli: base size N)", "order": "quadrature order",
+               "rule": "chaospy quadrature rule", "morris_levels": "Morris grid levels",
+               "replicates": "independent scramblings of a saltelli design"},
+    "statistics": {"quantiles": "probability levels in (0, 1)", "convergence_points":
+                   "points of the convergence curves", "deterministic":
+                   "also run the nominal inputs"},
+    "pce": {"method": "least_squares, lars, omp, quadrature", "order": "total degree",
+            "max_order": "largest degree tried", "q_norm": "hyperbolic truncation in (0, 1]",
+            "qois": "QoIs to expand", "selection": "loo or cv", "convergence":
+            "refit on the first N runs"},
+    "sensitivity": {"n_bootstrap": "bootstrap resamples", "confidence":
+                    "interval level in (0, 1)"},
 }
 
 
@@ -260,27 +277,20 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     else:
         path = Path(source)
         file = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError(f"config file could not be read: {exc.strerror}", file=file
-                              ) from None
+        text = read_text_file(path, "campaign config")
         try:
             cfg = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"invalid TOML: {exc}", file=file) from None
         base = Path(base_dir) if base_dir is not None else path.resolve().parent
+    check_keys(cfg, {k: "" for k in _SECTIONS}, file=file,
+               what="section of a campaign config (unknown section)")
     for section, table in cfg.items():
-        if section not in _SECTIONS:
-            raise _err(f"unknown section; allowed: {', '.join(_SECTIONS)}", file, section)
         if not isinstance(table, Mapping):
             raise _err("must be a table", file, section)
         allowed = _SECTIONS[section]
         if allowed is not None:
-            for k in table:
-                if k not in allowed:
-                    raise _err(f"unknown key; allowed: {', '.join(sorted(allowed))}", file,
-                               f"{section}.{k}")
+            check_keys(table, allowed, file=file, path=section, what=f"[{section}] key")
     for section in ("model", "parameters", "design"):
         if section not in cfg:
             raise _err("section is required", file, section)

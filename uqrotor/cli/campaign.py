@@ -97,7 +97,8 @@ def register(subparsers) -> None:
     cmp_.add_argument("other", metavar="B.nc", help="campaign file compared against A")
     cmp_.add_argument("--qoi", nargs="+", default=None, metavar="NAME",
                       help="QoIs to compare (default: every scalar QoI both files have)")
-    cmp_.add_argument("--confidence", type=float, default=0.95, help="interval level")
+    cmp_.add_argument("--confidence", type=_probability, default=0.95, metavar="LEVEL",
+                      help="interval level in (0, 1) (default 0.95)")
     cmp_.add_argument("--labels", nargs=2, default=("A", "B"), metavar=("LA", "LB"),
                       help="names of the two ensembles in the output")
     cmp_.add_argument("--out", default=None, metavar="compare.md",
@@ -112,6 +113,16 @@ def _positive_int(text: str) -> int:
         v = 0
     if v < 1:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return v
+
+
+def _probability(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not 0.0 < v < 1.0:
+        raise argparse.ArgumentTypeError(f"must be a number in (0, 1), got {text!r}")
     return v
 
 

@@ -295,8 +295,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
     p.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
-                   default=None, help="one speed (static, modal, transient) or LOW HIGH "
-                                      "(stability, unbalance), rpm")
+                   default=None, metavar="RPM",
+                   help="one speed (static, modal, transient) or LOW HIGH (stability, "
+                        "unbalance), rev/min; repeating the option adds values")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
     g = p.add_argument_group("transient and runup")
