@@ -83,7 +83,9 @@ def test_bearing_table_key_suggestion_and_supply_holes():
 def test_binary_or_non_utf8_config_files_name_the_file(tmp_path, content):
     p = tmp_path / "x.toml"
     p.write_bytes(content)
-    for read in (read_toml, load_rig):
+    from uqrotor.campaign import load_campaign
+
+    for read in (read_toml, load_rig, load_campaign):
         with pytest.raises(ConfigError, match=r"x.toml: .*must be a UTF-8 text file, got byte "
                                               r"0x[0-9a-f]{2} at offset \d+") as info:
             read(p)

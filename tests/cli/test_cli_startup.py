@@ -54,3 +54,25 @@ def test_cli_choices_equal_their_home_modules():
     assert cli.THERMAL_MODELS == tuple(THERMAL_MODELS)
     assert cli.LUBRICANTS == tuple(CATALOGUE)
     assert cli.KELVIN == KELVIN
+
+
+def test_help_gives_the_units_of_physical_options(capsys):
+    import pytest
+
+    from uqrotor.cli.main import main
+
+    def help_of(*argv):
+        with pytest.raises(SystemExit):
+            main([*argv, "--help"])
+        return " ".join(capsys.readouterr().out.split())
+
+    text = help_of("bearing")
+    for needle in ("journal diameter [m]", "bearing length [m]", "radial clearance [m]",
+                   "dynamic viscosity [Pa s]", "[Pa gauge]", "[deg C]", "[1/K]",
+                   "downward", "[rev/min]", "[rad]", "[deg]"):
+        assert needle in text, needle
+    text = help_of("rotor")
+    for needle in ("rev/min", "simulated time, s", "rad/s^2", "sample interval, s"):
+        assert needle in text, needle
+    text = help_of("campaign", "run")
+    assert "local:N" in text and "--trust-config-scheduler" in text and "unpickled" in text

@@ -42,16 +42,20 @@ only through ``evaluate(params, rng)``) and the physics. A campaign config looks
     qois = ["eccentricity_ratio"]   # default: every scalar QoI
     convergence = false             # true: also refit on the first N runs (indices vs N)
 
-Every check runs in :func:`load_campaign` before any sample: unknown sections, keys or
-parameter paths, distribution parameters out of range (including supports that reach a
-quantity the model needs positive), fewer samples than the PCE needs, an unwritable output path.
-Each error is a :class:`uqrotor.errors.ConfigError` naming the file and the key.
+Every check runs in :func:`load_campaign` before any sample: unknown sections or keys at any
+level (the closest valid key is named), model-config values of the wrong type or range (each
+model declares its keys with :class:`ConfigKey`), parameter paths (against the rig the config
+selects), distribution parameters out of range (including supports that reach a quantity the
+model needs positive), fewer samples than the PCE needs, a design too large for memory, an
+unwritable output path, a scheduler address. Each error is a
+:class:`uqrotor.errors.ConfigError` naming the file and the key (docs/design/campaign.md).
 
 Models are looked up by name in a registry. ``"ishigami"``, ``"sobol_g"`` (analytic,
 :mod:`uqrotor.uq.benchmark_functions`) and ``"short_bearing"`` (Ocvirk closed forms and Lund's
 rigid-rotor criterion) are built in; rotor/bearing models are added with::
 
-    register_model("rotor_stability", factory, defaults={...}, positive={"bearing.clearance"})
+    register_model("rotor_stability", factory, defaults={...}, positive={"bearing.clearance"},
+                   keys={"speed_rpm": ConfigKey("running speed [rev/min]")})
 
 where ``factory(config: dict) -> Model`` receives the merged model config once and returns an
 object whose ``evaluate(overrides, rng)`` gets ``{path: value}`` for every parameter (apply them
@@ -69,11 +73,13 @@ from uqrotor.campaign.models import (
            ShortBearingModel,
            register_model,
 )
+from uqrotor.campaign.models.registry import ConfigKey
 from uqrotor.campaign.run import run_campaign
 from uqrotor.campaign.statistics import campaign_statistics
 from uqrotor.uq.benchmark_functions import IshigamiModel, SobolGModel
 from uqrotor.uq.config_paths import apply_overrides, get_path
 
-__all__ = ["MODELS", "PLUGIN_MODULES", "ModelEntry", "Campaign", "register_model", "load_campaign",
+__all__ = ["MODELS", "PLUGIN_MODULES", "ModelEntry", "ConfigKey", "Campaign", "register_model",
+           "load_campaign",
            "run_campaign", "campaign_statistics", "apply_overrides", "get_path",
            "ShortBearingModel", "IshigamiModel", "SobolGModel"]

@@ -186,7 +186,7 @@ def _parameter_rows(ds: xr.Dataset) -> list[list[str]]:
         t = dict(tables.get(p, {}))
         dist = t.pop("distribution", "?")
         t.pop("units", None)
-        path = t.pop("path", p)
+        path = "inert: not passed to the model" if t.pop("inert", False) else t.pop("path", p)
         settings = ", ".join(f"{k} = {_fmt(v)}" for k, v in t.items())
         v = ds[name].values
         rows.append([p, path, f"{dist} ({settings})", ds[name].attrs.get("units", "1"),

@@ -117,8 +117,8 @@ def merge_config(base: Mapping, user: Mapping, *, keys: Mapping[str, ConfigKey] 
             raise ConfigError(f"is not a key of model {model!r}{hint} allowed: "
                               f"{_allowed(out, keys, path)}", key=key)
         spec = keys.get(full)
-        if isinstance(out[k], Mapping) and isinstance(v, Mapping) and (
-                spec is None or spec.merge):
+        if isinstance(out[k], Mapping) and out[k] and isinstance(v, Mapping) and (
+                spec is None or spec.merge):  # an empty default table takes the user's whole
             out[k] = merge_config(out[k], v, keys=keys, renamed=renamed, model=model,
                                   prefix=prefix, path=full)
         else:
