@@ -30,10 +30,34 @@ from uqrotor.physics.rotor.supports import (
 )
 from uqrotor.validation import check_array_finite
 
-__all__ = ["RotorSystem", "STANDARD_GRAVITY"]
+__all__ = ["RotorSystem", "STANDARD_GRAVITY", "FILM_FROM_ROTOR", "film_tilt"]
 
 #: m/s^2
 STANDARD_GRAVITY = 9.80665
+
+#: The one place the rotor's node DOFs ``(x, y, rot_x, rot_y)`` (rotor_model.md: rot_x =
+#: -dy/dz, rot_y = +dx/dz) become a film's coordinates ``(x, y, tilt_x, tilt_y)``
+#: (frames.md: tilt_x = dx/dz, tilt_y = dy/dz): ``q_film = FILM_FROM_ROTOR @ q_node``. The
+#: generalised film forces ``Q = (Fx, Fy, My, -Mx)`` (conjugate to the film coordinates)
+#: act on the node as ``FILM_FROM_ROTOR.T @ Q = (Fx, Fy, Mx, My)``, and a film block ``K4``
+#: as ``FILM_FROM_ROTOR.T @ K4 @ FILM_FROM_ROTOR``.
+FILM_FROM_ROTOR = np.array([[1.0, 0.0, 0.0, 0.0],
+                            [0.0, 1.0, 0.0, 0.0],
+                            [0.0, 0.0, 0.0, 1.0],
+                            [0.0, 0.0, -1.0, 0.0]])
+
+
+def film_tilt(rot_x: float, rot_y: float) -> tuple[float, float]:
+    """Film tilt ``(tilt_x, tilt_y) = (dx/dz, dy/dz)`` [rad] of a shaft node with rotations
+    ``(rot_x, rot_y)`` [rad] (:data:`FILM_FROM_ROTOR`)."""
+    tx, ty = FILM_FROM_ROTOR[2:, 2:] @ np.array([rot_x, rot_y], dtype=float)
+    return float(tx), float(ty)
+
+
+def _bearing_length(bearing) -> float:
+    """Film length L [m] of a bearing object (geometry.length or length)."""
+    g = getattr(bearing, "geometry", None)
+    return float(g.length if g is not None else bearing.length)
 
 
 @dataclass(frozen=True)
@@ -232,6 +256,54 @@ class RotorSystem:
         return f
 
     # ------------------------------------------------------------- bearings
+    def bearing_moment_coupled(self) -> list[bool]:
+        """Per bearing: is the film moment coupled (``BearingSupport.moment``)?"""
+        return [b.moment for b in self.bearings]
+
+    def bearing_tilts(self) -> np.ndarray:
+        """Bush-axis tilts (dx/dz, dy/dz) per bearing, shape (n_bearings, 2), rad."""
+        return np.array([b.tilt for b in self.bearings], dtype=float).reshape(-1, 2)
+
+    def bearing_film_map(self, i: int) -> tuple[list[int], np.ndarray]:
+        """Global DOFs of bearing ``i`` and the matrix ``B`` mapping them onto the film.
+
+        Moment-coupled bearing: ``B`` (4 x n) gives the film coordinates ``(x, y, tilt_x,
+        tilt_y)`` of the journal relative to the housing, :data:`FILM_FROM_ROTOR` on the
+        journal's ``(x, y, rot_x, rot_y)`` and ``-1`` on the housing's (x, y); the bush
+        offset and tilt are subtracted by the caller. Force-only: ``B`` (2 x n) on (x, y).
+        The generalised film forces ``Q`` (``(Fx, Fy, My, -Mx)`` or ``(Fx, Fy)``) act on
+        the DOFs as ``B^T Q`` and a film block ``K`` as ``B^T K B``.
+        """
+        b = self.bearings[i]
+        j = DOF_PER_NODE * b.node
+        dofs = [j, j + 1, j + 2, j + 3] if b.moment else [j, j + 1]
+        rows = 4 if b.moment else 2
+        mat = FILM_FROM_ROTOR.copy() if b.moment else np.eye(2)
+        if b.pedestal is not None:
+            hx, hy = self.pedestal_dofs(b.pedestal)
+            dofs += [hx, hy]
+            house = np.zeros((rows, 2))
+            house[0, 0] = house[1, 1] = -1.0
+            mat = np.hstack((mat, house))
+        return dofs, mat
+
+    def bearing_relative_tilt(self, q: np.ndarray,
+                              qd: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Film tilts (journal slope minus bush tilt) and their rates per bearing, each
+        (n_bearings, 2), rad and rad/s; zeros for force-only bearings (the film ignores the
+        shaft slope)."""
+        nb = len(self.bearings)
+        t = np.zeros((nb, 2))
+        w = np.zeros((nb, 2))
+        for i, b in enumerate(self.bearings):
+            if not b.moment:
+                continue
+            j = DOF_PER_NODE * b.node
+            t[i] = FILM_FROM_ROTOR[2:, 2:] @ q[j + 2:j + 4] - np.asarray(b.tilt)
+            if qd is not None:
+                w[i] = FILM_FROM_ROTOR[2:, 2:] @ qd[j + 2:j + 4]
+        return t, w
+
     def bearing_relative_state(self, q: np.ndarray,
                                qd: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Journal positions and velocities relative to the bush, each (n_bearings, 2), m, m/s."""
@@ -249,17 +321,36 @@ class RotorSystem:
                     v[i] -= qd[[hx, hy]]
         return r, v
 
-    def bearing_forces(self, q: np.ndarray, qd: np.ndarray | None,
-                       speed: float) -> np.ndarray:
-        """Film forces on the journals, (n_bearings, 2), N."""
+    def bearing_loads(self, q: np.ndarray, qd: np.ndarray | None,
+                      speed: float) -> np.ndarray:
+        """Film forces and moments on the journals ``(Fx, Fy, Mx, My)``, (n_bearings, 4),
+        N and N m (moments about the bearing mid-plane centre, about +x and +y; zero for
+        force-only bearings)."""
         r, v = self.bearing_relative_state(q, qd)
-        out = np.zeros_like(r)
+        t, tr = self.bearing_relative_tilt(q, qd)
+        out = np.zeros((len(self.bearings), 4))
         for i, b in enumerate(self.bearings):
-            out[i] = b.bearing.force(r[i, 0], r[i, 1], v[i, 0], v[i, 1], speed)
+            if b.moment:
+                out[i] = b.bearing.force_moment(r[i, 0], r[i, 1], v[i, 0], v[i, 1], speed,
+                                                tilt=(t[i, 0], t[i, 1]),
+                                                tilt_rate=(tr[i, 0], tr[i, 1]))
+            else:
+                out[i, :2] = b.bearing.force(r[i, 0], r[i, 1], v[i, 0], v[i, 1], speed)
         return out
 
+    def bearing_forces(self, q: np.ndarray, qd: np.ndarray | None,
+                       speed: float) -> np.ndarray:
+        """Film forces on the journals, (n_bearings, 2), N (:meth:`bearing_loads` without
+        the moments)."""
+        return self.bearing_loads(q, qd, speed)[:, :2].copy()
+
     def scatter_bearing_forces(self, forces: np.ndarray) -> np.ndarray:
-        """Global force vector from per-bearing film forces (+ on journal, - on housing)."""
+        """Global force vector from per-bearing film forces (+ on journal, - on housing).
+
+        ``forces``: (n_bearings, 2) ``(Fx, Fy)`` or (n_bearings, 4) ``(Fx, Fy, Mx, My)``; the
+        moments act on the rotation DOFs ``(rot_x, rot_y)`` of moment-coupled journals.
+        """
+        forces = np.asarray(forces, dtype=float)
         f = np.zeros(self.n_dof)
         for i, (_, jx, jy, hx, hy) in enumerate(self.bearing_attachments()):
             f[jx] += forces[i, 0]
@@ -267,17 +358,38 @@ class RotorSystem:
             if hx >= 0:
                 f[hx] -= forces[i, 0]
                 f[hy] -= forces[i, 1]
+            if forces.shape[1] == 4 and self.bearings[i].moment:
+                j = DOF_PER_NODE * self.bearings[i].node
+                f[j + 2] += forces[i, 2]
+                f[j + 3] += forces[i, 3]
         return f
 
     def bearing_force_vector(self, q: np.ndarray, qd: np.ndarray | None,
                              speed: float) -> np.ndarray:
-        """Global vector of the film forces at state (q, qd), speed in rad/s, N."""
-        return self.scatter_bearing_forces(self.bearing_forces(q, qd, speed))
+        """Global vector of the film forces (and moments) at state (q, qd), speed in rad/s,
+        N (N m)."""
+        return self.scatter_bearing_forces(self.bearing_loads(q, qd, speed))
 
     def scatter_bearing_matrices(self, coefficients: Sequence[np.ndarray]) -> np.ndarray:
-        """Global matrix from per-bearing 2x2 matrices (journal-housing coupling)."""
+        """Global matrix from per-bearing film blocks (journal-housing coupling).
+
+        One block per bearing: 2x2 over (x, y) for a force-only bearing; 4x4 over the film
+        coordinates (x, y, tilt_x, tilt_y) (generalised forces ``(Fx, Fy, My, -Mx)``) for a
+        moment-coupled one, mapped as ``B^T K B`` (:meth:`bearing_film_map`); a 2x2 block
+        for a moment-coupled bearing couples its forces only.
+        """
         out = np.zeros((self.n_dof, self.n_dof))
-        for kb, (_, jx, jy, hx, hy) in zip(coefficients, self.bearing_attachments()):
+        for i, (kb, (_, jx, jy, hx, hy)) in enumerate(zip(coefficients,
+                                                          self.bearing_attachments())):
+            kb = np.asarray(kb, dtype=float)
+            if kb.shape == (4, 4):
+                if not self.bearings[i].moment:
+                    raise InvalidInputError(
+                        f"coefficients[{i}] must be 2x2 for the force-only bearing "
+                        f"{self.bearings[i].name!r}, got 4x4")
+                dofs, bmat = self.bearing_film_map(i)
+                out[np.ix_(dofs, dofs)] += bmat.T @ kb @ bmat
+                continue
             j = [jx, jy]
             out[np.ix_(j, j)] += kb
             if hx >= 0:
@@ -289,11 +401,17 @@ class RotorSystem:
 
     def bearing_coefficients(self, q: np.ndarray,
                              speed: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Per-bearing (K, C) 2x2 lists at the journal positions of ``q``."""
+        """Per-bearing (K, C) at the journal states of ``q``: 2x2 for force-only bearings,
+        4x4 over (x, y, tilt_x, tilt_y) for moment-coupled ones."""
         r, _ = self.bearing_relative_state(q)
+        t, _ = self.bearing_relative_tilt(q)
         ks, cs = [], []
         for i, b in enumerate(self.bearings):
-            k, c = b.bearing.coefficients_at(r[i, 0], r[i, 1], speed)
+            if b.moment:
+                k, c = b.bearing.coefficients_tilt_at(r[i, 0], r[i, 1], speed,
+                                                      tilt=(t[i, 0], t[i, 1]))
+            else:
+                k, c = b.bearing.coefficients_at(r[i, 0], r[i, 1], speed)
             ks.append(np.asarray(k, dtype=float))
             cs.append(np.asarray(c, dtype=float))
         return ks, cs
@@ -302,6 +420,22 @@ class RotorSystem:
         """Global linearised bearing stiffness and damping at ``q`` (n_dof x n_dof)."""
         ks, cs = self.bearing_coefficients(q, speed)
         return self.scatter_bearing_matrices(ks), self.scatter_bearing_matrices(cs)
+
+    def edge_eccentricities(self, q: np.ndarray) -> np.ndarray:
+        """Largest eccentricity ratio along each bearing (at an end for a tilted film; the
+        mid-plane value for force-only bearings), (n_bearings,)."""
+        r, _ = self.bearing_relative_state(q)
+        t, _ = self.bearing_relative_tilt(q)
+        out = np.zeros(len(self.bearings))
+        for i, b in enumerate(self.bearings):
+            c = b.bearing.radial_clearance
+            if b.moment:
+                half = 0.5 * _bearing_length(b.bearing)
+                out[i] = max(np.hypot(*(r[i] + half * t[i])),
+                             np.hypot(*(r[i] - half * t[i]))) / c
+            else:
+                out[i] = np.hypot(*r[i]) / c
+        return out
 
     # --------------------------------------------------------------- probes
     def probe_vector(self, probe: Probe) -> np.ndarray:

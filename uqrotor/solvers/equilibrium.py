@@ -26,9 +26,8 @@ _MAX_ECC = 0.999
 
 
 def _eccentricities(system: RotorSystem, q: np.ndarray) -> np.ndarray:
-    r, _ = system.bearing_relative_state(q)
-    c = np.array([b.bearing.radial_clearance for b in system.bearings])
-    return np.hypot(r[:, 0], r[:, 1]) / c if len(c) else np.zeros(0)
+    """Largest eccentricity ratio along each bearing (mid-plane for force-only bearings)."""
+    return system.edge_eccentricities(q) if system.bearings else np.zeros(0)
 
 
 def _initial_guess(system: RotorSystem, k: np.ndarray, f: np.ndarray,
@@ -38,22 +37,65 @@ def _initial_guess(system: RotorSystem, k: np.ndarray, f: np.ndarray,
         return np.linalg.solve(k, f)
     scale = np.linalg.norm(f) + 1.0
     c = np.array([b.bearing.radial_clearance for b in system.bearings])
+    coupled = system.bearing_moment_coupled()
     k0 = [scale / (0.3 * ci) * np.eye(2) for ci in c]
-    kt = k + system.scatter_bearing_matrices(k0)
     off = system.bearing_offsets()
-    # springs anchored at the bush centres: preload k0 a on journal, -k0 a on housing
-    pre = system.scatter_bearing_forces(np.array([k0[i] @ off[i] for i in range(nb)]))
-    q = np.linalg.solve(kt, f + pre)
+    if any(coupled):
+        # moment-coupled films: add a tilt spring (the translational one spread over the
+        # length, k0 L^2 / 12) anchored at the bush axis, so the guess's shaft slope roughly
+        # follows a tilted bush
+        tilts = system.bearing_tilts()
+        blocks, pre = [], np.zeros(system.n_dof)
+        for i, b in enumerate(system.bearings):
+            if not coupled[i]:
+                blocks.append(k0[i])
+                pre += system.scatter_bearing_forces(_one(nb, i, k0[i] @ off[i]))
+                continue
+            length = b.bearing.geometry.length
+            kt = np.diag([k0[i][0, 0]] * 2 + [k0[i][0, 0] * length ** 2 / 12.0] * 2)
+            blocks.append(kt)
+            dofs, bmat = system.bearing_film_map(i)
+            pre[dofs] += bmat.T @ (kt @ np.concatenate((off[i], tilts[i])))
+        kt_all = k + system.scatter_bearing_matrices(blocks)
+    else:
+        kt_all = k + system.scatter_bearing_matrices(k0)
+        # springs anchored at the bush centres: preload k0 a on journal, -k0 a on housing
+        pre = system.scatter_bearing_forces(np.array([k0[i] @ off[i] for i in range(nb)]))
+    q = np.linalg.solve(kt_all, f + pre)
     r, _ = system.bearing_relative_state(q)
+    t, _ = system.bearing_relative_tilt(q)
     for i, (b, jx, jy, _, _) in enumerate(system.bearing_attachments()):
         load = k0[i] @ r[i]  # force the rest of the system applies to the journal
+        tilt = np.zeros(2)
+        if coupled[i]:
+            # keep the guess's film tilt below 80 % of the contact tilt c / (L/2)
+            limit = 0.8 * c[i] / (0.5 * b.geometry.length)
+            mag = float(np.hypot(*t[i]))
+            if mag > limit:
+                j = 4 * system.bearings[i].node
+                new = t[i] * (limit / mag)
+                # film tilt (tx, ty) = (rot_y, -rot_x) - bush tilt: move the node's rotations
+                q[j + 3] += new[0] - t[i, 0]
+                q[j + 2] -= new[1] - t[i, 1]
+                t[i] = new
+            tilt = t[i]
         if np.hypot(*load) <= 1e-12 * scale:
             pos = np.zeros(2)  # unloaded bearing (vertical rotor): centred journal
+        elif np.any(tilt != 0.0):
+            eq = b.equilibrium(tuple(load), speed, tilt=(float(tilt[0]), float(tilt[1])))
+            pos = np.array([eq.x, eq.y])
         else:
             eq = b.equilibrium(tuple(load), speed)
             pos = np.array([eq.x, eq.y])
         q[[jx, jy]] += pos - r[i]
     return q
+
+
+def _one(nb: int, i: int, force) -> np.ndarray:
+    """(nb, 2) force table with ``force`` at bearing ``i``."""
+    out = np.zeros((nb, 2))
+    out[i] = force
+    return out
 
 
 def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
@@ -159,12 +201,29 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
             f"Newton did not converge in {max_iterations} iterations "
             f"(residual {rnorm:.3g} > tol {tol_eff:g})", iterations=it, residual=rnorm)
     r, _ = system.bearing_relative_state(q)
-    forces = system.bearing_forces(q, None, speed)
+    loads = system.bearing_loads(q, None, speed) if nb else np.zeros((0, 4))
     ks, cs = system.bearing_coefficients(q, speed) if nb else ([], [])
+    coupled = system.bearing_moment_coupled()
+    k2 = np.array([kb[:2, :2] for kb in ks]).reshape(nb, 2, 2)
+    c2 = np.array([cb[:2, :2] for cb in cs]).reshape(nb, 2, 2)
+    k4 = c4 = None
+    if any(coupled):
+        k4 = np.zeros((nb, 4, 4))
+        c4 = np.zeros((nb, 4, 4))
+        for i, (kb, cb) in enumerate(zip(ks, cs)):
+            n = kb.shape[0]
+            k4[i, :n, :n] = kb
+            c4[i, :n, :n] = cb
+    tilt, _ = system.bearing_relative_tilt(q)
     return EquilibriumResult(
         speed=speed, displacement=q, journal_position=r,
-        eccentricity_ratio=_eccentricities(system, q), bearing_force=forces,
-        stiffness=np.array(ks).reshape(nb, 2, 2), damping=np.array(cs).reshape(nb, 2, 2),
+        eccentricity_ratio=np.hypot(r[:, 0], r[:, 1]) / np.array(
+            [b.bearing.radial_clearance for b in system.bearings]) if nb else np.zeros(0),
+        bearing_force=loads[:, :2].copy(),
+        stiffness=k2, damping=c2,
         bearing_names=system.bearing_names(), n_nodes=system.rotor.n_nodes,
         iterations=it, residual=float(rnorm), status=0,
-        message=f"converged in {it} Newton iterations", config_text=config_text)
+        message=f"converged in {it} Newton iterations", config_text=config_text,
+        journal_tilt=tilt, bearing_moment=loads[:, 2:].copy(),
+        edge_eccentricity_ratio=_eccentricities(system, q), moment_coupled=list(coupled),
+        stiffness_tilt=k4, damping_tilt=c4)

@@ -118,15 +118,20 @@ def linearized_matrices(system: RotorSystem, speed: float,
     """Return ``(M, C_total, K_total)`` at ``speed`` (rad/s), bearings linearised.
 
     ``C_total = C + C_b + speed G`` and ``K_total = K + K_b`` with the bearing coefficients at
-    ``equilibrium`` (solved here when not given).
+    ``equilibrium`` (solved here when not given): 4x4 film blocks over (x, y, tilt_x, tilt_y)
+    on the journal's (x, y, rot_x, rot_y) for moment-coupled bearings
+    (:data:`uqrotor.physics.system.FILM_FROM_ROTOR`), 2x2 on (x, y) otherwise.
     """
     m = system.mass_matrix()
     c = system.damping_matrix() + speed * system.gyroscopic_matrix()
     k = system.stiffness_matrix()
     if system.bearings:
         eq = equilibrium if equilibrium is not None else _equilibrium(system, speed)
-        c = c + system.scatter_bearing_matrices(list(eq.damping))
-        k = k + system.scatter_bearing_matrices(list(eq.stiffness))
+        # 4x4 film blocks (x, y, tilt_x, tilt_y) for moment-coupled bearings, else 2x2
+        ks, cs = (eq.bearing_blocks() if hasattr(eq, "bearing_blocks")
+                  else (list(eq.stiffness), list(eq.damping)))
+        c = c + system.scatter_bearing_matrices(cs)
+        k = k + system.scatter_bearing_matrices(ks)
     return m, c, k
 
 

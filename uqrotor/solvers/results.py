@@ -63,6 +63,20 @@ class EquilibriumResult(_Outcome):
     residual : float
         Final ``||R|| / ||f_static||``.
     status, message, success
+    journal_tilt : ndarray (n_bearings, 2) or None
+        Film tilt (journal slope minus bush tilt, dx/dz and dy/dz), rad; zero for force-only
+        bearings.
+    bearing_moment : ndarray (n_bearings, 2) or None
+        Film moment on the journal (Mx, My) about the mid-plane centre, N m; zero for
+        force-only bearings.
+    edge_eccentricity_ratio : ndarray (n_bearings,) or None
+        Largest eccentricity ratio along each bearing (at an end of a tilted film).
+    moment_coupled : list of bool or None
+        Per bearing: film moment coupled (docs/design/rotor_model.md, "Journal tilt").
+    stiffness_tilt, damping_tilt : ndarray (n_bearings, 4, 4) or None
+        Film coefficients over (x, y, tilt_x, tilt_y) (generalised forces (Fx, Fy, My,
+        -Mx)) when any bearing couples the moment (force-only bearings: the 2x2 block,
+        zeros elsewhere); None otherwise.
     """
 
     speed: float
@@ -79,6 +93,24 @@ class EquilibriumResult(_Outcome):
     status: int = 0
     message: str = "converged"
     config_text: str = ""
+    journal_tilt: np.ndarray | None = None
+    bearing_moment: np.ndarray | None = None
+    edge_eccentricity_ratio: np.ndarray | None = None
+    moment_coupled: list | None = None
+    stiffness_tilt: np.ndarray | None = None
+    damping_tilt: np.ndarray | None = None
+
+    def bearing_blocks(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per-bearing (K, C) film blocks for the linear analyses: 4x4 over (x, y, tilt_x,
+        tilt_y) for moment-coupled bearings, 2x2 otherwise
+        (:meth:`uqrotor.physics.system.RotorSystem.scatter_bearing_matrices`)."""
+        if self.stiffness_tilt is None or not self.moment_coupled:
+            return list(self.stiffness), list(self.damping)
+        ks = [self.stiffness_tilt[i] if m else self.stiffness[i]
+              for i, m in enumerate(self.moment_coupled)]
+        cs = [self.damping_tilt[i] if m else self.damping[i]
+              for i, m in enumerate(self.moment_coupled)]
+        return ks, cs
 
 
     @property
@@ -120,6 +152,17 @@ class EquilibriumResult(_Outcome):
                    "iterations": self.iterations, "residual": self.residual,
                    "status": self.status, "message": self.message},
         )
+        if self.moment_coupled and any(self.moment_coupled):
+            ds["journal_tilt"] = _var(("bearing", "direction"), self.journal_tilt, "rad",
+                                      "film tilt: journal slope minus bush tilt (d/dz)")
+            ds["bearing_moment"] = _var(("bearing", "direction"), self.bearing_moment, "N m",
+                                        "film moment on the journal about the mid-plane "
+                                        "centre (about +x, +y)")
+            ds["edge_eccentricity_ratio"] = _var(("bearing",), self.edge_eccentricity_ratio,
+                                                 "1", "largest eccentricity ratio along the "
+                                                 "bearing")
+            ds["film_moment"] = _var(("bearing",), np.array(self.moment_coupled, dtype=int),
+                                     "1", "film moment coupled (1) or force-only (0)")
         return ds
 
 

@@ -180,6 +180,12 @@ class _PythonRHS:
             psi = phi + self.rot_phase
             np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
             np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))
+        if getattr(m, "moment_coupled", False):
+            # moment-coupled films (rotation DOFs): force and moment, forces reported
+            loads = m.bearing_loads(q, v, w)
+            for b, a in enumerate(m.bearings):
+                a.scatter(f, *loads[b])
+            return f, loads[:, :2].copy()
         fb = m.bearing_forces(q, v, w)
         for b, a in enumerate(m.bearings):
             a.scatter(f, fb[b, 0], fb[b, 1])
@@ -191,13 +197,25 @@ class _PythonRHS:
         w = speed_profile_branch(t, self.t_branch, self.profile)[0]
         J = c_q * m.mass + (1.0 + alpha) * (m.stiffness + c_v * (m.damping + w * m.gyroscopic))
         for a in m.bearings:
-            x, y, vx, vy = a.relative_state(q, v)
-            try:
-                kb, cb = a.bearing.coefficients_at(x, y, w, vx=vx, vy=vy)
-            except TypeError:  # coefficients_at(x, y, speed) without velocities
-                kb, cb = a.bearing.coefficients_at(x, y, w)
+            if getattr(a, "moment", False):
+                kb, cb = a.coefficients(q, v, w)  # 4x4 over (x, y, tilt_x, tilt_y)
+            else:
+                x, y, vx, vy = a.relative_state(q, v)
+                try:
+                    kb, cb = a.bearing.coefficients_at(x, y, w, vx=vx, vy=vy)
+                except TypeError:  # coefficients_at(x, y, speed) without velocities
+                    kb, cb = a.bearing.coefficients_at(x, y, w)
             a.scatter_matrix(J, (1.0 + alpha) * (np.asarray(kb) + c_v * np.asarray(cb)))
         return J
+
+
+def _eccentricities(model, q, clear) -> np.ndarray:
+    """Eccentricity ratio per bearing: the largest along the bearing for moment-coupled
+    (tilted) films, the mid-plane one otherwise."""
+    if getattr(model, "moment_coupled", False):
+        return np.array([a.eccentricity(q) for a in model.bearings])
+    r = np.array([a.relative_state(q, q)[:2] for a in model.bearings]).reshape(-1, 2)
+    return np.hypot(r[:, 0], r[:, 1]) / clear
 
 
 def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
@@ -217,8 +235,7 @@ def run_rotor_rk4(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio
     def contact(t, y):
         if not model.bearings:
             return None
-        r = np.array([a.relative_state(y[:n], y[:n])[:2] for a in model.bearings])
-        e = np.hypot(r[:, 0], r[:, 1]) / clear
+        e = _eccentricities(model, y[:n], clear)
         if np.max(e) >= contact_ratio:
             return 2, _CONTACT_MESSAGE
         return None
@@ -347,8 +364,7 @@ def run_rotor_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio
         a1 = c_q * (q1 - q - dt * v) - (0.5 - beta) / beta * a
         v = v + dt * ((1.0 - gamma) * a + gamma * a1)
         q, a = q1, a1
-        r = np.array([x.relative_state(q, q)[:2] for x in model.bearings]).reshape(-1, 2)
-        hit = bool(model.bearings) and np.max(np.hypot(r[:, 0], r[:, 1]) / clear) >= \
+        hit = bool(model.bearings) and np.max(_eccentricities(model, q, clear)) >= \
             contact_ratio
         if hit:
             status, event_time = 2, t1

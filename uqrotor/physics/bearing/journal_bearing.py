@@ -616,6 +616,75 @@ class JournalBearing:
         sol = self.problem.solve(x, y, vx, vy, speed)
         return self._finite_coefficients(sol, x, y, vx, vy, speed)
 
+    # -- tilted journal: film force and moment (the rotor's moment-coupled bearings) ------
+    def force_moment(self, x, y, vx=0.0, vy=0.0, speed=0.0, *, tilt=(0.0, 0.0),
+                     tilt_rate=(0.0, 0.0)) -> tuple[float, float, float, float]:
+        """Film force and moment ``(Fx, Fy, Mx, My)`` [N, N m] on a tilted journal.
+
+        The fast path of :meth:`force` with the journal axis ``(x + tilt_x z, y + tilt_y z)``
+        (``z`` from the mid-plane, frames.md); moments about the mid-plane centre, about +x
+        and +y. Finite model only (the closed-form short bearing carries no moment).
+
+        Parameters
+        ----------
+        x, y : float
+            Mid-plane journal centre relative to the bush centre [m].
+        vx, vy : float
+            Its velocity [m/s].
+        speed : float
+            Spin speed [rad/s].
+        tilt, tilt_rate : (float, float)
+            Journal axis slopes (dx/dz, dy/dz) relative to the bush axis [rad] and their
+            rates [rad/s].
+
+        Raises ContactError when the journal touches the bush anywhere along its length
+        (``|tilt| >= c / (L/2)`` or an end eccentricity >= 1), ConvergenceError when the
+        SOR fails, InvalidInputError for model 'short' or non-finite input.
+        """
+        if self.model != "finite":
+            raise InvalidInputError(
+                f"force_moment needs model 'finite' (the short bearing carries no moment), "
+                f"this bearing is {self.model!r}")
+        prob = self.problem
+        state = prob.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        t = self._check_tilt(tilt)
+        eps = self._eps_max((state[0], state[1]), t)
+        if not eps < 1.0:
+            raise ContactError(
+                f"eccentricity ratio at a bearing end must be < 1, got {eps:.6g} (journal at "
+                f"x = {x:g} m, y = {y:g} m, tilt = {tuple(t)} rad)")
+        cold = prob._warm is None
+        p = prob.initial_pressure() if cold else prob._warm
+        fx, fy, mx, my, it, res, status, hmin = prob._kernel(p, state, cold, fast=True)
+        if status != 0:
+            prob.reset_warm_start()
+            sol = prob.solve(x, y, vx, vy, speed, tilt=tuple(t), tilt_rate=tuple(tilt_rate),
+                             warm_start=False)
+            return (float(sol.force[0]), float(sol.force[1]), float(sol.moment[0]),
+                    float(sol.moment[1]))
+        prob._warm = p
+        return fx, fy, mx, my
+
+    def coefficients_tilt_at(self, x, y, speed, *, tilt=(0.0, 0.0), vx=0.0, vy=0.0,
+                             tilt_rate=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+        """4x4 stiffness and damping over ``q = (x, y, tilt_x, tilt_y)`` at a journal state.
+
+        Generalised film forces ``Q = (Fx, Fy, My, -Mx)`` (conjugate to ``q``: ``tilt_x`` is
+        a rotation about +y, ``tilt_y`` one about -x), ``K = -dQ/dq`` [N/m, N/rad, N m/m,
+        N m/rad], ``C = -dQ/dq'``; exact derivatives of the discrete solution (as
+        :attr:`OperatingPoint.stiffness_tilt`). The upper-left 2x2 blocks are
+        :meth:`coefficients_at`. Finite model only; arguments as :meth:`force_moment`.
+        """
+        if self.model != "finite":
+            raise InvalidInputError(
+                f"coefficients_tilt_at needs model 'finite' (the short bearing carries no "
+                f"moment), this bearing is {self.model!r}")
+        t = self._check_tilt(tilt)
+        self._check_position(x, y)
+        sol = self.problem.solve(x, y, vx, vy, speed, tilt=tuple(t), tilt_rate=tuple(tilt_rate))
+        return self._tilt_coefficients(sol, (x, y), speed, t, velocity=(vx, vy),
+                                       tilt_rate=tilt_rate)
+
     def _finite_coefficients(self, sol, x, y, vx, vy, speed, tilt=(0.0, 0.0)):
         derivs, _, _ = self.problem.perturbations(sol, x, y, vx, vy, speed, tilt=tilt,
                                                   n_pert=4)
@@ -865,11 +934,14 @@ class JournalBearing:
                                              where=f" at speed {omega:g} rad/s")
         return state["q"], sol, state["newton"], state["rnorm"], tsol
 
-    def _tilt_coefficients(self, sol, q, omega, tilt):
+    def _tilt_coefficients(self, sol, q, omega, tilt, velocity=(0.0, 0.0),
+                           tilt_rate=(0.0, 0.0)):
         """4x4 stiffness and damping over (x, y, tilt_x, tilt_y), generalised forces
         (Fx, Fy, My, -Mx)."""
-        d, _, _ = self.problem.perturbations(sol, q[0], q[1], 0.0, 0.0, omega,
-                                             tilt=(float(tilt[0]), float(tilt[1])), n_pert=8)
+        d, _, _ = self.problem.perturbations(sol, q[0], q[1], velocity[0], velocity[1], omega,
+                                             tilt=(float(tilt[0]), float(tilt[1])),
+                                             tilt_rate=(float(tilt_rate[0]),
+                                                        float(tilt_rate[1])), n_pert=8)
         # d[k, :] = d(Fx, Fy, Mx, My)/dq_k, q = x, y, vx, vy, tx, ty, vtx, vty
         gen = np.stack([d[:, 0], d[:, 1], d[:, 3], -d[:, 2]], axis=1)  # (8, 4): dQ_i/dq_k
         pos = [0, 1, 4, 5]

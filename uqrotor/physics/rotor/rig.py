@@ -192,6 +192,48 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
     return bearing_from_config(film, file=file, prefix=key)
 
 
+#: ``film_moment = "auto"`` couples the film moment of finite films from this L/D on
+LONG_JOURNAL_LD = 1.0
+
+
+def _tilt_and_moment(rd: _Reader, t: dict, path: str, bearing) -> tuple[tuple, bool]:
+    """``tilt`` (bush-axis slopes dx/dz, dy/dz, rad) and the ``film_moment`` choice of one
+    ``[[bearings]]`` table (docs/design/rotor_model.md, "Journal tilt").
+
+    ``film_moment``: true, false or "auto" (default): coupled when the bush is tilted, or
+    for a finite film with L/D >= :data:`LONG_JOURNAL_LD` (without ``film_memory``, whose
+    transient film state carries no tilt); the short (closed-form) film carries no moment,
+    so a tilt or ``film_moment = true`` on it is an error.
+    """
+    tilt = rd.numbers(t, "tilt", path, default=[0.0, 0.0])
+    if not (isinstance(tilt, list) and len(tilt) == 2 and all(
+            isinstance(v, float) for v in tilt)):
+        raise rd.error(f"{path}.tilt", f"must be a pair [dx/dz, dy/dz] of bush-axis slopes "
+                       f"(rad), got {t.get('tilt')!r}")
+    choice = t.get("film_moment", "auto")
+    if choice not in (True, False, "auto"):
+        raise rd.error(f"{path}.film_moment", f"must be true, false or \"auto\", got "
+                       f"{choice!r}")
+    tilted = tilt != [0.0, 0.0]
+    finite = getattr(bearing, "model", "finite") == "finite"
+    if not finite and (tilted or choice is True):
+        what = "tilt" if tilted else "film_moment"
+        raise rd.error(f"{path}.{what}", f"needs model = \"finite\": the closed-form short "
+                       f"bearing carries no moment and cannot see a tilt, got model "
+                       f"{bearing.model!r} with tilt {tilt} rad and film_moment {choice!r}")
+    if tilted and choice is False:
+        raise rd.error(f"{path}.film_moment", f"must be true or \"auto\" for a tilted bush "
+                       f"(tilt {tilt} rad acts through the film's tilt and moment), got false")
+    if choice == "auto":
+        g = bearing.geometry
+        # a transient film state (film_memory) carries no tilt: auto keeps those force-only
+        moment = tilted or (finite and g.length / g.diameter >= LONG_JOURNAL_LD
+                            and not getattr(bearing, "film_memory", False))
+    else:
+        moment = bool(choice)
+    return (tilt[0], tilt[1]), moment
+
+
 def _node(rd: _Reader, t: dict, path: str, rotor: Rotor) -> int:
     if "node" in t and "position" in t:
         raise rd.error(path, "give either node or position, not both")
@@ -310,7 +352,8 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     bearings, sections_out = [], []
     for i, t in enumerate(rd.array_of_tables(data, "bearings")):
         path = f"bearings[{i}]"
-        known = {"name", "node", "position", "pedestal", "offset"} | set(BEARING_KEYS)
+        known = {"name", "node", "position", "pedestal", "offset", "tilt",
+                 "film_moment"} | set(BEARING_KEYS)
         extra = sorted(set(t) - known)
         if extra:
             raise rd.error(f"{path}.{extra[0]}", f"is not a bearing key (allowed: "
@@ -320,9 +363,11 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
         if ped is not None and ped not in ped_names:
             raise rd.error(f"{path}.pedestal", f"must be one of {ped_names}, got {ped!r}")
         brg = build_bearing(t, file=file, key=path)
+        tilt, moment = _tilt_and_moment(rd, t, path, brg)
         bearings.append(_build(rd, path, BearingSupport,
                                rd.string(t, "name", path, default=f"bearing{i}"), node, brg,
-                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0]))))
+                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0])),
+                               tilt, moment))
         sections_out.append(dict(t))
 
     supports = []

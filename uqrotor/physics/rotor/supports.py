@@ -78,6 +78,15 @@ class BearingSupport:
     offset : (float, float)
         Misalignment of the bush centre (a_x, a_y), m, global frame: the journal position
         relative to the bush is ``q_journal - q_pedestal - offset``.
+    tilt : (float, float)
+        Angular misalignment of the bush axis (dx/dz, dy/dz), rad, global frame: the film
+        sees the journal slope minus this (needs ``moment``).
+    moment : bool
+        Couple the film moment: the film sees the shaft slope at the node and acts on the
+        rotation DOFs too (4x4 coefficients over (x, y, tilt_x, tilt_y),
+        docs/design/rotor_model.md "Journal tilt"). Needs a bearing with
+        ``force_moment`` and ``coefficients_tilt_at`` (finite-length ``JournalBearing``).
+        False: force-only bearing, the film ignores the shaft slope.
     """
 
     name: str
@@ -85,14 +94,33 @@ class BearingSupport:
     bearing: Any
     pedestal: str | None = None
     offset: tuple[float, float] = (0.0, 0.0)
+    tilt: tuple[float, float] = (0.0, 0.0)
+    moment: bool = False
 
     def __post_init__(self) -> None:
         check_int("node", self.node, 0)
         object.__setattr__(self, "offset", _pair("offset", self.offset))
+        object.__setattr__(self, "tilt", _pair("tilt", self.tilt))
         for attr in ("force", "coefficients_at", "equilibrium"):
             if not callable(getattr(self.bearing, attr, None)):
                 raise InvalidInputError(
                     f"bearing must follow the bearing protocol (method {attr!r}), "
+                    f"got {self.bearing!r}")
+        if self.moment not in (True, False):
+            raise InvalidInputError(f"moment must be True or False, got {self.moment!r}")
+        object.__setattr__(self, "moment", bool(self.moment))
+        if self.tilt != (0.0, 0.0) and not self.moment:
+            raise InvalidInputError(
+                f"tilt must be (0, 0) for a force-only bearing (moment=False): a tilted bush "
+                f"acts through the film's tilt and moment, got tilt {self.tilt} rad")
+        if self.moment:
+            ok = getattr(self.bearing, "model", "finite") == "finite" and all(
+                callable(getattr(self.bearing, attr, None))
+                for attr in ("force_moment", "coefficients_tilt_at"))
+            if not ok:
+                raise InvalidInputError(
+                    f"moment=True needs a finite-length film with force_moment and "
+                    f"coefficients_tilt_at (the closed-form short bearing carries no moment), "
                     f"got {self.bearing!r}")
 
 

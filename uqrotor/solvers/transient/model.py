@@ -18,6 +18,7 @@ from uqrotor.physics.loads import (
     Unbalance,
 )
 from uqrotor.physics.rotor.short_bearing import ShortBearing as _DiameterShortBearing
+from uqrotor.physics.system import FILM_FROM_ROTOR, film_tilt
 from uqrotor.validation import (
     check_array_finite,
     check_int,
@@ -69,6 +70,14 @@ class BearingAttachment:
     ``(housing_dof_x, housing_dof_y)`` (``-1``: bush fixed to ground), evaluated at the
     relative state ``r = q_journal - q_housing - centre`` (``centre``: bush-centre offset,
     m, e.g. a pedestal misalignment).
+
+    Moment-coupled film (``rot_dof_x, rot_dof_y`` >= 0, the journal's rotations about +x and
+    +y): the film also sees the tilt ``(tilt_x, tilt_y) = (q[rot_dof_y], -q[rot_dof_x]) -
+    tilt`` (journal slope minus the bush-axis tilt ``tilt``, rad;
+    :data:`uqrotor.physics.system.FILM_FROM_ROTOR`) and its moment ``(Mx, My)`` acts on the
+    rotation DOFs; the bearing needs ``force_moment`` and ``coefficients_tilt_at``
+    (finite-length ``JournalBearing``). The closed-form short bearing (numba path) carries
+    no moment and stays force-only.
     """
 
     bearing: object
@@ -78,6 +87,14 @@ class BearingAttachment:
     centre: tuple[float, float] = (0.0, 0.0)
     housing_dof_x: int = -1
     housing_dof_y: int = -1
+    rot_dof_x: int = -1
+    rot_dof_y: int = -1
+    tilt: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def moment(self) -> bool:
+        """Is the film moment coupled (rotation DOFs given)?"""
+        return self.rot_dof_x >= 0
 
     def relative_state(self, q, v) -> tuple[float, float, float, float]:
         """``(x, y, vx, vy)`` of the journal relative to the bush (m, m/s)."""
@@ -91,17 +108,79 @@ class BearingAttachment:
             vy -= v[self.housing_dof_y]
         return x, y, vx, vy
 
-    def scatter(self, f: np.ndarray, fx: float, fy: float) -> None:
-        """Add the film force ``(fx, fy)`` (N) to the force vector ``f`` in place."""
+    def relative_tilt(self, q, v) -> tuple[float, float, float, float]:
+        """Film ``(tilt_x, tilt_y, tilt_rate_x, tilt_rate_y)`` (rad, rad/s); zeros when the
+        moment is not coupled."""
+        if not self.moment:
+            return 0.0, 0.0, 0.0, 0.0
+        tx, ty = film_tilt(q[self.rot_dof_x], q[self.rot_dof_y])
+        wx, wy = film_tilt(v[self.rot_dof_x], v[self.rot_dof_y])
+        return tx - self.tilt[0], ty - self.tilt[1], wx, wy
+
+    def loads(self, q, v, speed) -> tuple[float, float, float, float]:
+        """Film force and moment ``(Fx, Fy, Mx, My)`` (N, N m) on the journal; the moment is
+        zero for a force-only film."""
+        x, y, vx, vy = self.relative_state(q, v)
+        if not self.moment:
+            fx, fy = self.bearing.force(x, y, vx, vy, speed)
+            return fx, fy, 0.0, 0.0
+        tx, ty, wx, wy = self.relative_tilt(q, v)
+        return self.bearing.force_moment(x, y, vx, vy, speed, tilt=(tx, ty),
+                                         tilt_rate=(wx, wy))
+
+    def eccentricity(self, q) -> float:
+        """Largest eccentricity ratio along the bearing (mid-plane for a force-only film)."""
+        x, y, _, _ = self.relative_state(q, q)
+        c = self.bearing.radial_clearance
+        if not self.moment:
+            return math.hypot(x, y) / c
+        tx, ty, _, _ = self.relative_tilt(q, q)
+        half = 0.5 * self.bearing.geometry.length
+        return max(math.hypot(x + half * tx, y + half * ty),
+                   math.hypot(x - half * tx, y - half * ty)) / c
+
+    def scatter(self, f: np.ndarray, fx: float, fy: float, mx: float = 0.0,
+                my: float = 0.0) -> None:
+        """Add the film force ``(fx, fy)`` (N), and the moment ``(mx, my)`` (N m) of a
+        moment-coupled film, to the force vector ``f`` in place."""
         f[self.dof_x] += fx
         f[self.dof_y] += fy
         if self.housing_dof_x >= 0:
             f[self.housing_dof_x] -= fx
             f[self.housing_dof_y] -= fy
+        if self.moment:
+            f[self.rot_dof_x] += mx
+            f[self.rot_dof_y] += my
+
+    def coefficients(self, q, v, speed) -> tuple[np.ndarray, np.ndarray]:
+        """Film (K, C) at the state: 2x2, or 4x4 over (x, y, tilt_x, tilt_y) for a
+        moment-coupled film."""
+        x, y, vx, vy = self.relative_state(q, v)
+        if self.moment:
+            tx, ty, wx, wy = self.relative_tilt(q, v)
+            return self.bearing.coefficients_tilt_at(x, y, speed, tilt=(tx, ty), vx=vx, vy=vy,
+                                                     tilt_rate=(wx, wy))
+        try:
+            return self.bearing.coefficients_at(x, y, speed, vx=vx, vy=vy)
+        except TypeError:  # coefficients_at(x, y, speed) without velocities
+            return self.bearing.coefficients_at(x, y, speed)
 
     def scatter_matrix(self, jac: np.ndarray, block: np.ndarray) -> None:
-        """Add a 2x2 bearing block (stiffness-like, ``d(-F)/dr``) to ``jac`` in place: ``+``
-        on the journal and housing diagonals, ``-`` on their couplings."""
+        """Add a bearing block (stiffness-like, ``d(-F)/dr``) to ``jac`` in place: a 2x2
+        block ``+`` on the journal and housing diagonals, ``-`` on their couplings; a 4x4
+        film block (x, y, tilt_x, tilt_y) of a moment-coupled film as ``B^T K B`` over the
+        journal's (x, y, rot_x, rot_y) and the housing's (x, y)."""
+        block = np.asarray(block)
+        if block.shape == (4, 4):
+            dofs = [self.dof_x, self.dof_y, self.rot_dof_x, self.rot_dof_y]
+            bmat = FILM_FROM_ROTOR.copy()
+            if self.housing_dof_x >= 0:
+                dofs += [self.housing_dof_x, self.housing_dof_y]
+                house = np.zeros((4, 2))
+                house[0, 0] = house[1, 1] = -1.0
+                bmat = np.hstack((bmat, house))
+            jac[np.ix_(dofs, dofs)] += bmat.T @ block @ bmat
+            return
         jd = [self.dof_x, self.dof_y]
         jac[np.ix_(jd, jd)] += block
         if self.housing_dof_x >= 0:
@@ -249,11 +328,36 @@ class TransientModel:
             if hx >= 0:
                 hx, hy = dof(f"bearings[{i}] housing_dof_x", hx), dof(
                     f"bearings[{i}] housing_dof_y", hy)
+            rx, ry = int(item.rot_dof_x), int(item.rot_dof_y)
+            if (rx < 0) != (ry < 0):
+                raise InvalidInputError(f"bearings[{i}] rotation DOFs must both be >= 0 or "
+                                        f"both -1, got ({rx}, {ry})")
+            if rx >= 0:
+                rx, ry = dof(f"bearings[{i}] rot_dof_x", rx), dof(f"bearings[{i}] rot_dof_y",
+                                                                  ry)
+                if not all(callable(getattr(item.bearing, a, None))
+                           for a in ("force_moment", "coefficients_tilt_at")) or getattr(
+                        item.bearing, "model", "finite") != "finite":
+                    raise InvalidInputError(
+                        f"bearings[{i}] with rotation DOFs (film moment) needs a finite-length "
+                        f"film with force_moment and coefficients_tilt_at, got "
+                        f"{item.bearing!r}")
+                if getattr(item.bearing, "film_memory", False):
+                    raise InvalidInputError(
+                        f"bearings[{i}] with rotation DOFs (film moment) must not have "
+                        "film_memory: the transient film state carries no tilt; use "
+                        "film_moment = false or film_memory = false")
+            elif tuple(item.tilt) != (0.0, 0.0):
+                raise InvalidInputError(f"bearings[{i}] tilt must be (0, 0) without rotation "
+                                        f"DOFs (force-only film), got {item.tilt}")
             item = dataclasses.replace(item, dof_x=dof(f"bearings[{i}] dof_x", item.dof_x),
                                        dof_y=dof(f"bearings[{i}] dof_y", item.dof_y),
                                        housing_dof_x=hx, housing_dof_y=hy,
+                                       rot_dof_x=rx, rot_dof_y=ry,
                                        centre=tuple(check_array_finite(
-                                           f"bearings[{i}] centre", item.centre, shape=(2,))))
+                                           f"bearings[{i}] centre", item.centre, shape=(2,))),
+                                       tilt=tuple(float(v) for v in check_array_finite(
+                                           f"bearings[{i}] tilt", item.tilt, shape=(2,))))
             attached.append(item)
         for u in unbalances:
             if not isinstance(u, Unbalance):
@@ -297,8 +401,15 @@ class TransientModel:
         n_nodes = int(system.rotor.n_nodes)
         offsets = np.asarray(system.bearing_offsets(), dtype=float).reshape(-1, 2)
         names = list(system.bearing_names())
-        attached = [BearingAttachment(b, jx, jy, str(names[i]), tuple(offsets[i]), hx, hy)
-                    for i, (b, jx, jy, hx, hy) in enumerate(system.bearing_attachments())]
+        coupled = getattr(system, "bearing_moment_coupled", lambda: [False] * len(names))()
+        tilts = (np.asarray(system.bearing_tilts(), dtype=float).reshape(-1, 2)
+                 if any(coupled) else np.zeros((len(names), 2)))
+        attached = []
+        for i, (b, jx, jy, hx, hy) in enumerate(system.bearing_attachments()):
+            # moment-coupled film: the journal node's rotations (rot_x, rot_y) follow (x, y)
+            rot = (jx + 2, jx + 3) if coupled[i] else (-1, -1)
+            attached.append(BearingAttachment(b, jx, jy, str(names[i]), tuple(offsets[i]), hx,
+                                              hy, *rot, tuple(tilts[i])))
         unbalances = [Unbalance(u.mass_radius, 1.0, u.phase, 4 * u.node, 4 * u.node + 1)
                       for u in system.unbalances] + list(extra_unbalances)
         return cls.from_matrices(
@@ -326,8 +437,24 @@ class TransientModel:
         """Bearing film forces ``(n_bearings, 2)`` (N) at state ``(q, v)`` and speed (rad/s)."""
         out = np.empty((len(self.bearings), 2))
         for b, a in enumerate(self.bearings):
-            out[b] = a.bearing.force(*a.relative_state(q, v), speed)
+            if a.moment:
+                out[b] = a.loads(q, v, speed)[:2]
+            else:
+                out[b] = a.bearing.force(*a.relative_state(q, v), speed)
         return out
+
+    def bearing_loads(self, q, v, speed) -> np.ndarray:
+        """Film forces and moments ``(Fx, Fy, Mx, My)`` per bearing, ``(n_bearings, 4)``
+        (N, N m; moments zero for force-only films)."""
+        out = np.zeros((len(self.bearings), 4))
+        for b, a in enumerate(self.bearings):
+            out[b] = a.loads(q, v, speed)
+        return out
+
+    @property
+    def moment_coupled(self) -> bool:
+        """Does any bearing couple the film moment?"""
+        return any(a.moment for a in self.bearings)
 
     def _equilibrium_guess(self, omega: float) -> np.ndarray:
         """Journals at their own equilibrium under an equal share of the total static load
@@ -385,13 +512,13 @@ class TransientModel:
             q = z * scale
             r = self.static_force - self.stiffness @ q
             try:
-                fb = self.bearing_forces(q, zero, omega)
+                fb = self.bearing_loads(q, zero, omega)
             except ContactError:
                 return np.full(n, 1e3)
             if not np.all(np.isfinite(fb)):
                 return np.full(n, 1e3)
             for b, a in enumerate(self.bearings):
-                a.scatter(r, fb[b, 0], fb[b, 1])
+                a.scatter(r, *fb[b])
             return r / fref
 
         # iterative bearings (SOR to a relative tolerance) limit the attainable residual
@@ -425,8 +552,11 @@ class TransientModel:
             q = z * scale
             try:
                 for a in self.bearings:
-                    x, y, _, _ = a.relative_state(q, np.zeros_like(q))
-                    kb, _ = a.bearing.coefficients_at(x, y, omega)
+                    if a.moment:
+                        kb, _ = a.coefficients(q, np.zeros_like(q), omega)
+                    else:
+                        x, y, _, _ = a.relative_state(q, np.zeros_like(q))
+                        kb, _ = a.bearing.coefficients_at(x, y, omega)
                     a.scatter_matrix(J, np.asarray(kb))
                 dz = np.linalg.solve(J * scale / fref, r)
             except (np.linalg.LinAlgError, ContactError, ConvergenceError):

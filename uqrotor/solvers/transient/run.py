@@ -188,6 +188,10 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         raise InvalidInputError("integrator must be 'rk4' when a bearing has no "
                                 "coefficients_at(x, y, speed), got 'hht'")
     film = [_has_film_memory(a.bearing) for a in model.bearings]
+    if any(film) and getattr(model, "moment_coupled", False):
+        raise InvalidInputError(
+            "bearings with film_memory cannot run with moment-coupled films (rotation DOFs): "
+            "the transient film state carries no tilt; set film_moment = false")
     if any(film):
         if integrator != "rk4":
             raise InvalidInputError(
