@@ -354,6 +354,13 @@ def test_shipped_rotor_example_runs_end_to_end(tmp_path):
     from scipy.stats import spearmanr
 
     assert spearmanr(ds["input_clearance"].values, ds["threshold_speed"].values)[0] < -0.5
+    # the bush tilt reaches the film: the most tilted sample's film is edge-loaded (largest
+    # eccentricity along the bearing well above the mid-plane one), and the unbalance drives
+    # the 1X response (proportional to it: rank correlation > 0.5)
+    k = int(np.argmax(np.abs(ds["input_misalignment"].values)))
+    assert ds["max_eccentricity_ratio"].values[k] > ds["eccentricity_ratio"].values[k] + 0.05
+    assert spearmanr(ds["input_unbalance"].values,
+                     ds["response_amplitude"].values)[0] > 0.5
 
 
 def test_pce_quantiles_of_the_sommerfeld_number(tmp_path):

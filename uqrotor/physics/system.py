@@ -8,6 +8,8 @@ DOF layout (docs/design/rotor_model.md): the rotor DOFs ``4 * node + (0: x, 1: y
 ``K`` and ``C`` hold the shaft, the spring supports and the pedestal-to-ground springs and
 dampers; the journal bearings are *not* in them (nonlinear forces, see
 :meth:`RotorSystem.bearing_force_vector` and :meth:`RotorSystem.bearing_matrices`).
+Moment-coupled bearings (``BearingSupport.moment``) also see the journal's rotations as a
+film tilt and apply their film moment to them: :data:`FILM_FROM_ROTOR` is the one mapping.
 """
 
 from __future__ import annotations

@@ -194,6 +194,62 @@ def _parameter_rows(ds: xr.Dataset) -> list[list[str]]:
     return rows
 
 
+def _campaign_description(ds: xr.Dataset) -> list[str]:
+    """Paragraphs of the config's ``[campaign].description`` (blank-line separated)."""
+    import tomllib
+
+    try:
+        text = tomllib.loads(ds.attrs.get("config_text", "")).get("campaign", {}).get(
+            "description", "")
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return []
+    if not isinstance(text, str):
+        return []
+    return [p.strip() for p in text.strip().split("\n\n") if p.strip()]
+
+
+#: total Sobol index from which an input "matters" for a QoI, and below which it does not
+_MATTERS, _NEGLIGIBLE = 0.05, 0.005
+
+
+def _what_matters(ds: xr.Dataset) -> list[tuple]:
+    """"Which inputs matter" blocks: total Sobol indices per input and QoI, and one sentence
+    per input (matters: S_T >= 0.05; a little: 0.005-0.05; not: < 0.005)."""
+    if "sensitivity_total" not in ds or "qoi" not in ds.coords:
+        return []
+    st = ds["sensitivity_total"]
+    qois = [str(q) for q in ds["qoi"].values
+            if np.any(np.isfinite(st.sel(qoi=q).values))]
+    if not qois:
+        return []
+    names = [str(p) for p in ds["parameter"].values]
+    rows, sentences = [], []
+    for k, p in enumerate(names):
+        vals = {q: float(st.sel(qoi=q).values[k]) for q in qois}
+        rows.append([p] + [_fmt(vals[q]) for q in qois])
+        big = [f"{q} ({_fmt(v)})" for q, v in vals.items() if v >= _MATTERS]
+        small = [f"{q} ({_fmt(v)})" for q, v in vals.items() if _NEGLIGIBLE <= v < _MATTERS]
+        none = [q for q, v in vals.items() if np.isfinite(v) and v < _NEGLIGIBLE]
+        parts = []
+        if big:
+            parts.append("matters for " + ", ".join(big))
+        if small:
+            parts.append("changes " + ", ".join(small) + " a little")
+        if none:
+            parts.append(f"does not matter for {', '.join(none)} (total index < "
+                         f"{_NEGLIGIBLE:g})")
+        sentences.append(f"`{p}` " + "; ".join(parts) + ".")
+    out = [("h2", "Which inputs matter"),
+           ("p", "Total Sobol indices (share of each QoI's variance an input causes, "
+                 "interactions included). An input matters for a QoI from "
+                 f"{_MATTERS:g}; below {_NEGLIGIBLE:g} it can be fixed at its nominal value "
+                 "for that QoI. Why, in physical terms: see \"About this campaign\" above "
+                 "when the config describes it."),
+           ("table", (["parameter"] + qois, rows))]
+    out += [("p", t) for t in sentences]
+    return out
+
+
 def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
     """The report as (kind, content) blocks: h1/h2/p/table/img/code."""
     figdir = Path(figdir)
@@ -218,6 +274,10 @@ def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
                    "order index is the share of the variance an input causes alone, the total "
                    "index includes its interactions; indices near 0 mean the input can be "
                    "fixed)."))
+    about = _campaign_description(ds)
+    if about:
+        b.append(("h2", "About this campaign"))
+        b += [("p", par) for par in about]
     b.append(("h2", "Uncertain inputs"))
     b.append(("table", (["parameter", "config path", "distribution", "units",
                          "sampled range"], _parameter_rows(ds))))
@@ -252,6 +312,7 @@ def _blocks(ds: xr.Dataset, figdir, figprefix: str) -> list[tuple]:
                                                              "pce_loo_error")]
             rows.append(row)
         b.append(("table", (cols, rows)))
+    b += _what_matters(ds)
     for q in qois:
         if not np.any(np.isfinite(ds[q].values)):
             continue

@@ -2,13 +2,17 @@
 
 Solves ``R(q) = K q - f_static - f_bearings(q, 0, Omega) = 0`` where ``K`` holds the shaft,
 spring supports and pedestals, ``f_static`` gravity, static loads and support preloads and
-``f_bearings`` the nonlinear film forces (journal minus housing minus bush offset). The
-Jacobian is ``K + K_b(q)`` with the bearings' linearised stiffness ``K_b``.
+``f_bearings`` the nonlinear film forces (journal minus housing minus bush offset) and, for
+moment-coupled bearings, the film moments on the journal rotations (the film sees the shaft
+slope minus the bush tilt; docs/design/rotor_model.md "Journal tilt"). The Jacobian is
+``K + K_b(q)`` with the bearings' linearised stiffness ``K_b`` (4x4 film blocks for coupled
+bearings).
 
 Start: every journal bearing is replaced by an isotropic spring, the linear problem gives
 each bearing's share of the load, the bearing's own equilibrium under that share places the
-journal; then damped Newton (step halving keeps every eccentricity ratio < 0.999 and lets the
-residual decrease).
+journal (at its film tilt, for coupled bearings, with a tilt spring anchored at the bush
+axis); then damped Newton (step halving keeps every eccentricity ratio, the largest along
+each bearing, < 0.999 and lets the residual decrease).
 """
 
 from __future__ import annotations

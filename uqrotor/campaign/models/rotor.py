@@ -63,18 +63,21 @@ def _rig_document(path: str) -> tuple[dict, str]:
 
 
 def _model_tables(doc: dict) -> dict:
-    """Rig tables of a rig document, each bearing with ``offset_x``/``offset_y`` (m) keys
-    (the misalignment ``offset = [a_x, a_y]`` split so a parameter can reach one of them)."""
+    """Rig tables of a rig document, each bearing with ``offset_x``/``offset_y`` (m) and
+    ``tilt_x``/``tilt_y`` (rad) keys (the misalignments ``offset = [a_x, a_y]`` and ``tilt =
+    [dx/dz, dy/dz]`` split so a parameter can reach one of them)."""
     out = {k: copy.deepcopy(doc[k]) for k in RIG_TABLES if k in doc}
     for b in out.get("bearings", []):
         ax, ay = b.pop("offset", [0.0, 0.0])
         b["offset_x"], b["offset_y"] = float(ax), float(ay)
+        tx, ty = b.pop("tilt", [0.0, 0.0])
+        b["tilt_x"], b["tilt_y"] = float(tx), float(ty)
     return out
 
 
 def _defaults() -> dict:
     base = {"rig": _DEFAULT_RIG, "bearing_model": "short", "eccentricity_speed_rpm": 3000.0,
-            "linear_method": "full",
+            "linear_method": "full", "film_moment": "",
             "n_modes": 4,
             "runup": {"enabled": False, "speed_start_rpm": 3000.0, "speed_stop_rpm": 7000.0,
                       "duration": 3.0, "time_step": 0.0, "k1": True, "k1_percent": 20.0}}
@@ -96,8 +99,12 @@ _QOI_SPECS = {
     "critical_speed_1": ("rad/s", "first critical speed (damped natural frequency = 1X)"),
     "critical_speed_2": ("rad/s", "second critical speed"),
     "eccentricity_ratio": ("1", "eccentricity ratio of the first bearing"),
-    "max_eccentricity_ratio": ("1", "largest eccentricity ratio over the bearings"),
-    "min_film_thickness": ("m", "smallest minimum film thickness over the bearings"),
+    "max_eccentricity_ratio": ("1", "largest eccentricity ratio over the bearings (at a "
+                                    "bearing end for a tilted film)"),
+    "min_film_thickness": ("m", "smallest minimum film thickness over the bearings (at a "
+                                "bearing end for a tilted film)"),
+    "response_amplitude": ("m", "largest 1X unbalance response amplitude (zero-to-peak) "
+                                "over the probes"),
 }
 _RUNUP_SPECS = {
     "onset_speed": ("rad/s", "run-up onset speed of the sub-synchronous instability"),
@@ -141,6 +148,9 @@ class BearingTables:
         bad = None
         if len(system.bearings) != 2 or system.pedestals or system.supports:
             bad = "two bearings, no pedestals and no spring supports (statically determinate)"
+        if any(getattr(b, "moment", False) for b in system.bearings):
+            bad = ("force-only films (film_moment = false): a moment-coupled film depends on "
+                   "its tilt too, not on S alone")
         for b in system.bearings:
             jb = b.bearing
             if not isinstance(jb, JournalBearing) or (
@@ -221,7 +231,10 @@ class RotorModel:
 
     The config (``[model.config]``, defaults :data:`ROTOR_DEFAULTS`) holds ``rig`` (rig file,
     relative to the working directory or the repository), ``bearing_model`` (``"short"``
-    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``linear_method``
+    default for speed, ``"finite"``, or ``""`` to keep the rig's), ``film_moment`` (``""``
+    keeps each bearing's own choice, ``true``/``false`` sets it for every bearing: couple the
+    film moment and the shaft slope at the journals, finite films only; docs/design/
+    rotor_model.md "Journal tilt"), ``linear_method``
     (``"full"``: kinetostatic equilibrium with the nonlinear bearings at every speed;
     ``"tabulated"``: bearing coefficients from Sommerfeld-number tables,
     :class:`BearingTables`, for statically determinate two-bearing rigs, 2-3x faster),
@@ -231,14 +244,18 @@ class RotorModel:
     of the default rig (``bearings``, ``disks``, ``unbalances``, ``speed``, ...). Parameter
     paths reach into those tables, e.g. ``"bearings.*.radial_clearance"``,
     ``"bearings.*.viscosity"``, ``"unbalances.0.mass_radius"`` (kg m),
-    ``"bearings.0.offset_y"`` (misalignment a_y of the first bush, m), ``"disks.0.mass"``.
+    ``"bearings.0.offset_y"`` (misalignment a_y of the first bush, m),
+    ``"bearings.0.tilt_y"`` (angular misalignment dy/dz of the first bush, rad; needs a
+    finite film), ``"disks.0.mass"``.
     With another ``rig`` file, the tables come from that file (table edits in the config
     apply to the default rig only) and a path it lacks fails the sample with a message naming
     the path.
 
     QoIs: ``threshold_speed`` (rad/s) and ``threshold_speed_rpm``, ``whirl_frequency`` (Hz),
     ``whirl_frequency_ratio``, ``critical_speed_1``/``_2`` (rad/s), ``eccentricity_ratio``
-    (first bearing), ``max_eccentricity_ratio`` and ``min_film_thickness`` (m) at
+    (first bearing, mid-plane), ``max_eccentricity_ratio`` and ``min_film_thickness`` (m;
+    the largest eccentricity along each bearing, at an end for a tilted film) and
+    ``response_amplitude`` (m, the largest 1X unbalance response over the rig's probes) at
     ``eccentricity_speed_rpm``; NaN where absent (stable over the ``speed.range_rpm`` grid, one
     critical speed only). With ``runup.enabled``: ``onset_speed`` (rad/s), ``onset_class``
     (0 none, 1 whirl, 2 whip) and ``max_runup_eccentricity_ratio`` from a run-up with the k-1
@@ -261,6 +278,11 @@ class RotorModel:
         if bm is not None:
             check_choice("bearing_model", bm, BEARING_MODELS)
         self.bearing_model = bm
+        fm = merged.get("film_moment", "")
+        if fm not in ("", True, False):
+            raise ConfigError(f"must be true, false or \"\" (keep each bearing's), got {fm!r}",
+                              key="model.config.film_moment")
+        self.film_moment = None if fm == "" else bool(fm)
         self.linear_method = check_choice("linear_method", merged.get("linear_method", "full"),
                                           ("full", "tabulated"))
         self._tables: dict = {}
@@ -282,6 +304,11 @@ class RotorModel:
                 doc[k] = copy.deepcopy(c[k])
         for b in doc.get("bearings", []):
             b["offset"] = [b.pop("offset_x", 0.0), b.pop("offset_y", 0.0)]
+            tilt = [b.pop("tilt_x", 0.0), b.pop("tilt_y", 0.0)]
+            if tilt != [0.0, 0.0]:
+                b["tilt"] = tilt
+            if self.film_moment is not None:
+                b["film_moment"] = self.film_moment
             if self.bearing_model is not None:
                 b["model"] = self.bearing_model
                 if self.bearing_model == "short":
@@ -292,6 +319,7 @@ class RotorModel:
     def evaluate(self, overrides: Mapping[str, float], rng: np.random.Generator) -> dict:
         """QoIs of one sample (see the class docstring)."""
         from uqrotor.solvers.equilibrium import solve_equilibrium
+        from uqrotor.solvers.modal import linearized_matrices
 
         rig, c = self.build(overrides)
         lo, hi = rig.speed_range
@@ -307,7 +335,17 @@ class RotorModel:
                                    f"threshold refinement over {lo:.4g}-{hi:.4g} rad/s)")
         crit = np.asarray(st.critical_speeds, dtype=float)
         ecc = np.asarray(eq.eccentricity_ratio, dtype=float)
+        edge = np.asarray(eq.edge_eccentricity_ratio if eq.edge_eccentricity_ratio is not None
+                          else ecc, dtype=float)
         clear = np.array([b.bearing.radial_clearance for b in rig.system.bearings])
+        amp = float("nan")
+        if rig.system.unbalances and rig.system.probes:
+            # 1X response at the same speed, about the equilibrium just solved
+            m, cm, km = linearized_matrices(rig.system, w_e, eq)
+            pv = np.array([rig.system.probe_vector(p) for p in rig.system.probes])
+            resp = np.linalg.solve(km - w_e * w_e * m + 1j * w_e * cm,
+                                   w_e * w_e * rig.system.unbalance_force_shape())
+            amp = float(np.max(np.abs(pv @ resp)))
         out = {
             "threshold_speed": float(st.threshold_speed),
             "threshold_speed_rpm": float(st.threshold_speed_rpm),
@@ -317,8 +355,9 @@ class RotorModel:
             "critical_speed_1": float(crit[0]) if crit.size > 0 else float("nan"),
             "critical_speed_2": float(crit[1]) if crit.size > 1 else float("nan"),
             "eccentricity_ratio": float(ecc[0]),
-            "max_eccentricity_ratio": float(np.max(ecc)),
-            "min_film_thickness": float(np.min(clear * (1.0 - ecc))),
+            "max_eccentricity_ratio": float(np.max(edge)),
+            "min_film_thickness": float(np.min(clear * (1.0 - edge))),
+            "response_amplitude": amp,
             "status": int(st.status), "message": st.message,
         }
         if self.runup:
