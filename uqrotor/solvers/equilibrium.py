@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uqrotor.errors import EquilibriumError, InvalidInputError
+from uqrotor.errors import ContactError, EquilibriumError, InvalidInputError
 from uqrotor.physics.system import RotorSystem
 from uqrotor.solvers.results import EquilibriumResult
 from uqrotor.validation import check_finite, check_int, check_positive
@@ -86,7 +86,15 @@ def _initial_guess(system: RotorSystem, k: np.ndarray, f: np.ndarray,
         if np.hypot(*load) <= 1e-12 * scale:
             pos = np.zeros(2)  # unloaded bearing (vertical rotor): centred journal
         elif np.any(tilt != 0.0):
-            eq = b.equilibrium(tuple(load), speed, tilt=(float(tilt[0]), float(tilt[1])))
+            try:
+                eq = b.equilibrium(tuple(load), speed, tilt=(float(tilt[0]), float(tilt[1])))
+            except (EquilibriumError, ContactError) as exc:
+                raise EquilibriumError(
+                    f"start: bearing {system.bearings[i].name!r} has no equilibrium under its "
+                    f"load share ({load[0]:.4g}, {load[1]:.4g}) N at the film tilt "
+                    f"({tilt[0]:.4g}, {tilt[1]:.4g}) rad and {speed:.6g} rad/s (the tilted "
+                    f"journal would touch the bush at an end): {exc}", iterations=0,
+                    residual=float("nan")) from None
             pos = np.array([eq.x, eq.y])
         else:
             eq = b.equilibrium(tuple(load), speed)

@@ -6,6 +6,12 @@ prescribed tilt and reports the film moment and the 4x4 coefficients over
 ``(x, y, tilt_x, tilt_y)`` (generalised forces ``(Fx, Fy, My, -Mx)``). Helpers here turn
 pedestal offsets into a tilt and read the film of an operating point.
 
+In a rotor, a moment-coupled bearing (rig keys ``tilt`` and ``film_moment``) sees the shaft
+slope at its node minus the bush tilt, through :meth:`JournalBearing.force_moment` and
+:meth:`JournalBearing.coefficients_tilt_at` (docs/design/rotor_model.md, "Journal tilt");
+the bush tilt of two pedestals shifted by different amounts is
+``tilt_from_end_offsets(shift_start, shift_end, length)[0]`` with ``length`` their distance.
+
 Sign statement (tested in ``tests/physics/test_misalignment.py``): at a fixed *mid-plane*
 eccentricity a tilt raises the load (the film thins at one end and the pressure grows like
 ``1/h^3``); at a fixed *minimum film* (fixed largest eccentricity, at the bearing edge) the
