@@ -198,3 +198,89 @@ def test_simulated_jeffcott_run_up_shows_whirl_then_whip_locked_at_the_natural_f
     f_whip = r.subsynchronous_frequency[whip]
     assert np.all((f_whip > 0.95 * fn) & (f_whip < fn))
     assert np.ptp(f_whip) < 0.1 * np.ptp(r.speed[whip]) / (2 * math.pi)
+
+
+# --------------------------------------------------------------------------------------------
+# self-excitation: growth, decay, known growth rates (issue 10 sec. 1)
+# --------------------------------------------------------------------------------------------
+def test_a_decaying_component_at_a_whirl_or_whip_frequency_is_not_an_onset():
+    """Free vibration of a mode near f_n after a critical: locked at f_n, ratio below 0.6
+    (so its frequency alone would pass as whip), decaying at zeta = 0.01. Not an onset; the
+    same component growing at the same rate is one, and its growth rate is recovered."""
+    t, f_run, angle, x = _run_up(f0=60.0, duration=5.0)
+    fn = 28.0
+    sigma = 0.01 * 2 * np.pi * fn
+    sub = 2.0 * np.cos(_sub_phase(np.full(t.size, fn)))
+    decaying = detect_instability_onset(t, x + np.exp(-sigma * t) * sub, 2 * np.pi * f_run,
+                                        window_duration=WINDOW, natural_frequency=fn)
+    assert not decaying.detected and decaying.classification == "none"
+    assert np.all(decaying.growth_rate[np.isfinite(decaying.growth_rate)] < 0)
+    growing = detect_instability_onset(t, x + 0.1 * np.exp(sigma * t) * sub,
+                                       2 * np.pi * f_run, window_duration=WINDOW,
+                                       natural_frequency=fn)
+    assert growing.detected and growing.classification == "whip"
+    # an exponential at a fixed frequency: every window's Hann peak is A(t_c) times the same
+    # factor, so ln A grows exactly sigma per second (1X leakage and noise: < 1 %)
+    assert growing.onset_growth_rate == pytest.approx(sigma, rel=0.01)
+    assert "least-squares slope" in growing.growth_rate_method
+
+
+def test_a_frequency_that_is_neither_whirl_nor_whip_is_not_an_onset():
+    """A growing 0.8X component (ratio outside the whirl band, not locked near f_n)."""
+    t, f_run, angle, x = _run_up()
+    x = x + np.where(f_run >= 50.0, 1.5, 0.0) * np.cos(_sub_phase(0.8 * f_run))
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                 natural_frequency=28.0)
+    assert not r.detected and np.all(r.label[r.speed / (2 * np.pi) > 55.0] == "none")
+
+
+def test_linear_unstable_system_recovers_its_growth_rate():
+    """Isotropic 2-DOF rotor with cross-coupled stiffness k_xy (the linearised oil film's
+    destabilising term): m z'' + c z' + (k - i k_xy) z = 0 for z = x + i y, so the forward
+    root lambda = sigma + i w_d is known in closed form. At constant speed (w_d = 0.47 x the
+    running frequency) from a small offset, the detected growth rate must equal sigma: the
+    windowed peak of an exponential at one frequency grows exactly by exp(sigma hop) per hop
+    (measured 6e-6 relative at a 0.3 s window); 1e-4 allows for the decaying backward root
+    (Re = -4.5 1/s, kept out by the forward spectrum) and the sampling."""
+    from uqrotor.solvers.transient import TransientModel, simulate_transient
+
+    m, wn, zeta = 1.0, 2 * np.pi * 20.0, 0.01
+    k, c = m * wn * wn, 2 * zeta * wn * m
+    kxy = 2 * m * wn * (2.0 + zeta * wn)           # sigma ~ +2 1/s
+    roots = np.roots([m, c, k - 1j * kxy])
+    lam = roots[np.argmax(roots.imag)]
+    model = TransientModel.from_matrices(m * np.eye(2), [[k, kxy], [-kxy, k]], c * np.eye(2),
+                                         nodes=[("n", 0, 1)])
+    speed = lam.imag / 0.47
+    res = simulate_transient(model, speed, 3.0, 1e-4, save_every=5,
+                             initial_state=(np.array([1e-6, 0.0]), np.zeros(2)))
+    assert res.success
+    r = detect_instability_onset(res.time, res.displacement[:, 0], res.speed,
+                                 res.displacement[:, 1], window_duration=0.3)
+    assert r.detected and r.classification == "whirl"
+    assert r.onset_growth_rate == pytest.approx(lam.real, rel=1e-4)
+    ok = np.isfinite(r.growth_rate)
+    np.testing.assert_allclose(r.growth_rate[ok], lam.real, rtol=1e-4)
+
+
+def test_stepped_speed_windows_stay_inside_each_step():
+    """Speed held 0.6 s at 40, 50, 60, 70 Hz; a 0.45X whirl appears at the 60 Hz step and
+    grows at 3 1/s. No window straddles a step; the onset is the 60 Hz step and the growth
+    rate at that constant speed is recovered."""
+    from uqrotor.analysis.onset import speed_plateaus
+
+    dwell, steps = 0.6, [40.0, 50.0, 60.0, 70.0]
+    t = np.arange(0.0, dwell * len(steps), 1.0 / FS)
+    f_run = np.array(steps)[np.minimum((t / dwell).astype(int), len(steps) - 1)]
+    angle = 2 * np.pi * np.cumsum(f_run) / FS
+    x = np.cos(angle) + 0.01 * np.random.default_rng(3).standard_normal(t.size)
+    on = t >= 2 * dwell
+    x = x + np.where(on, 0.4 * np.exp(3.0 * (t - 2 * dwell)), 0.0) * np.cos(
+        _sub_phase(0.45 * f_run))
+    assert [b - a for a, b in speed_plateaus(2 * np.pi * f_run)] == [int(dwell * FS)] * 4
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=0.2)
+    assert set(np.round(r.speed / (2 * np.pi), 9)) <= set(steps)  # one speed per window
+    assert r.detected and r.onset_speed / (2 * np.pi) == pytest.approx(60.0)
+    assert r.onset_growth_rate == pytest.approx(3.0, rel=0.02)
+    with pytest.raises(InvalidInputError, match="constant-speed pieces"):
+        detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=0.7)

@@ -113,9 +113,11 @@ def test_rundown_from_whip_reports_where_the_instability_ends(capsys):
 
 def test_segmented_run_equals_one_run():
     """Segments continue from the exact state, speed and shaft angle: same arithmetic up to
-    rounding of the restarted speed profile (1e-9 of the motion)."""
+    rounding of the restarted speed profile (1e-9 of the motion). Without the seeding
+    perturbation, whose draws restart with every segment (as the k-1 draws do)."""
     rig = with_bearing_model(load_rig(JEFFCOTT), "short")
-    kw = {"speed_start": 3000 * RPM, "speed_stop": 3600 * RPM, "duration": 0.06}
+    kw = {"speed_start": 3000 * RPM, "speed_stop": 3600 * RPM, "duration": 0.06,
+          "perturbation": 0.0}
     one = simulate_rig(rig, segments=1, **kw).dataset
     done = []
     three = simulate_rig(rig, segments=3, progress=done.append, **kw).dataset

@@ -12,13 +12,18 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
   (bearing forces at every step), optionally with the k-1 random load (``--k1``, paper 004
   sec. 4: the rig's unbalances become randomised rotating forces), ``--seed``;
 - ``runup``: run-up or run-down from ``--speed-start-rpm`` to ``--speed-stop-rpm`` at
-  ``--acceleration`` rad/s^2 or over ``--duration`` s; prints the detected
-  ``onset_speed_rpm`` and ``classification`` (whirl / whip / none) with the linear threshold.
+  ``--acceleration`` rad/s^2 or over ``--duration`` s, or in steps (``--profile steps``);
+  prints the detected ``onset_speed_rpm``, ``classification`` (whirl / whip / none) and the
+  growth rate at the onset with the linear threshold.
 
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
 ``--bearing-model short`` replaces every bearing's film model by the closed-form short
-bearing (numba path: seconds per simulated second instead of minutes). Long transient runs
-are integrated in segments behind a progress bar (stderr; ``--no-progress`` hides it).
+bearing in every analysis (numba path for transients: seconds per simulated second instead
+of minutes). ``--profile steps --step-rpm R --dwell-s T`` runs up in speed steps held T s
+each. Transients and run-ups are seeded by a small broadband force at the journals
+(``--perturbation``, reported in the summary and the dataset attributes; docs/design/onset.md).
+Long transient runs are integrated in segments behind a progress bar (stderr;
+``--no-progress`` hides it).
 """
 
 from __future__ import annotations
@@ -33,7 +38,8 @@ import numpy as np
 
 from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
-from uqrotor.physics.rotor.rig import Rig, load_rig
+from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL, SPEED_PROFILES
+from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, load_rig
 from uqrotor.solvers.equilibrium import solve_equilibrium
 from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
 
@@ -115,7 +121,13 @@ def _unbalance(rig: Rig, args):
 # --------------------------------------------------------------------------------------------
 # nonlinear transient and run-up (uqrotor.solvers.rig_runs does the work)
 # --------------------------------------------------------------------------------------------
-def _transient_rig(rig: Rig, args) -> Rig:
+def _apply_bearing_model(rig: Rig, args) -> Rig:
+    """``--bearing-model`` for every analysis; refused for a rig without journal bearings."""
+    if args.bearing_model is None:
+        return rig
+    if not rig.system.bearings:
+        raise InvalidInputError(f"--bearing-model must not be given for a rig without journal "
+                                f"bearings ([[bearings]]), got {args.bearing_model!r}")
     from uqrotor.solvers.rig_runs import with_bearing_model
 
     return with_bearing_model(rig, args.bearing_model)
@@ -136,16 +148,19 @@ def _progress(args, label: str):
     return update, bar.close
 
 
-def _simulate(rig: Rig, args, w0: float, w1: float, duration: float, label: str):
+def _simulate(rig: Rig, args, w0: float, w1: float, duration: float | None, label: str):
     from uqrotor.solvers.rig_runs import simulate_rig
 
+    steps = {} if args.profile == "ramp" else {
+        "profile": "steps", "step": args.step_rpm * _RPM, "dwell": args.dwell_s}
     update, close = _progress(args, label)
     try:
         out = simulate_rig(rig, speed_start=w0, speed_stop=w1, duration=duration,
                            time_step=args.time_step, k1=args.k1, k1_percent=args.k1_percent,
                            k1_interval=args.k1_interval, seed=args.seed,
                            integrator=args.integrator, output_step=args.output_step,
-                           progress=update)
+                           progress=update, perturbation=args.perturbation,
+                           perturbation_interval=args.perturbation_interval, **steps)
     finally:
         close()
     return out
@@ -160,6 +175,8 @@ def _run_summary(rig: Rig, out, args) -> dict:
         "bearing_models": sorted({str(getattr(b.bearing, "model", "?"))
                                   for b in rig.system.bearings}),
         "k1_random_load": bool(args.k1), "seed": args.seed,
+        "perturbation": {k.removeprefix("perturbation_"): v for k, v in out.protocol.items()
+                         if k.startswith("perturbation_")},
         "max_eccentricity_ratio": {str(b): float(ecc.sel(bearing=b).max())
                                    for b in ds["bearing"].values},
     }
@@ -194,8 +211,13 @@ def _onset(ds, args, f_n: float) -> dict:
 
 
 def _transient(rig: Rig, args):
-    rig = _transient_rig(rig, args)
     w = _single_speed(rig, args)
+    for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+        if v is not None or args.profile != "ramp":
+            raise InvalidInputError(f"{name if v is not None else '--profile'} must not be "
+                                    f"given for --analysis transient (constant speed; use "
+                                    f"--analysis runup), got "
+                                    f"{v if v is not None else args.profile}")
     duration = 1.0 if args.duration is None else args.duration
     out = _simulate(rig, args, w, w, duration, "transient")
     summary = {"speed_rpm": w / _RPM, "duration_s": duration, **_run_summary(rig, out, args)}
@@ -207,7 +229,6 @@ def _transient(rig: Rig, args):
 
 
 def _runup(rig: Rig, args):
-    rig = _transient_rig(rig, args)
     if args.speed_rpm:
         raise InvalidInputError(f"--speed-rpm must not be given for --analysis runup (use "
                                 f"--speed-start-rpm/--speed-stop-rpm), got {args.speed_rpm}")
@@ -221,18 +242,39 @@ def _runup(rig: Rig, args):
     if start == stop:
         raise InvalidInputError(f"--speed-stop-rpm must differ from --speed-start-rpm "
                                 f"({start / _RPM:g}), got {stop / _RPM:g}")
-    if args.acceleration is not None and args.duration is not None:
-        raise InvalidInputError(f"--acceleration and --duration must not both be given, got "
-                                f"{args.acceleration} rad/s^2 and {args.duration} s")
-    if args.acceleration is not None:
-        duration = abs(stop - start) / args.acceleration
+    if args.profile == "steps":
+        for name, v in (("--acceleration", args.acceleration), ("--duration", args.duration)):
+            if v is not None:
+                raise InvalidInputError(f"{name} must not be given with --profile steps (the "
+                                        f"run lasts --dwell-s per speed), got {v}")
+        for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+            if v is None:
+                raise InvalidInputError(f"{name} must be given with --profile steps, got none")
+        duration = None
     else:
-        duration = 5.0 if args.duration is None else args.duration
+        for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+            if v is not None:
+                raise InvalidInputError(f"{name} must not be given with --profile ramp (use "
+                                        f"--profile steps), got {v}")
+        if args.acceleration is not None and args.duration is not None:
+            raise InvalidInputError(f"--acceleration and --duration must not both be given, "
+                                    f"got {args.acceleration} rad/s^2 and {args.duration} s")
+        if args.acceleration is not None:
+            duration = abs(stop - start) / args.acceleration
+        else:
+            duration = 5.0 if args.duration is None else args.duration
     out = _simulate(rig, args, start, stop, duration, "run-up" if stop > start else "run-down")
     f_n, st = _whip_frequency(rig, args, start, stop)
     summary = {"speed_start_rpm": start / _RPM, "speed_stop_rpm": stop / _RPM,
-               "duration_s": duration, "acceleration_rad_s2": (stop - start) / duration,
-               **_run_summary(rig, out, args)}
+               "profile": args.profile}
+    if args.profile == "steps":
+        summary.update({"step_rpm": args.step_rpm, "dwell_s": out.protocol["dwell_s"],
+                        "n_speeds": out.protocol["n_speeds"],
+                        "duration_s": float(out.dataset["time"].values[-1])})
+    else:
+        summary.update({"duration_s": duration,
+                        "acceleration_rad_s2": (stop - start) / duration})
+    summary.update(_run_summary(rig, out, args))
     summary.update(_onset(out.dataset, args, f_n))
     summary["natural_frequency_hz"] = f_n
     if st is not None:
@@ -240,8 +282,10 @@ def _runup(rig: Rig, args):
         summary["linear_whirl_frequency_hz"] = float(st.whirl_frequency)
         summary["linear_message"] = st.message
     ds = out.dataset
-    for k in ("onset_speed_rpm", "classification", "natural_frequency_hz"):
-        ds.attrs[k] = summary[k]
+    for k in ("onset_speed_rpm", "classification", "natural_frequency_hz",
+              "onset_growth_rate_1_s", "growth_rate_method"):
+        if k in summary:
+            ds.attrs[k] = summary[k]
     return _json_ready(summary), ds
 
 
@@ -292,8 +336,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="stored sample interval, s (default 1e-4)")
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
-    g.add_argument("--bearing-model", choices=("finite", "short"), default=None,
-                   help="override every bearing's film model (short: numba path, fast)")
+    g.add_argument("--bearing-model", choices=BEARING_MODELS, default=None,
+                   help="override every bearing's film model, for every analysis (short: "
+                        "closed form, numba path for transients; refused for a rig without "
+                        "journal bearings)")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
@@ -308,6 +354,22 @@ def register(subparsers) -> argparse.ArgumentParser:
                         "a run-down)")
     g.add_argument("--acceleration", type=positive_float, default=None, metavar="RAD_S2",
                    help="runup |angular acceleration|, rad/s^2 (instead of --duration)")
+    g.add_argument("--profile", choices=SPEED_PROFILES, default="ramp",
+                   help="runup speed profile: a linear ramp (default) or steps held "
+                        "--dwell-s each, --step-rpm apart (paper 004's quasi-static procedure)")
+    g.add_argument("--step-rpm", type=positive_float, default=None, metavar="R",
+                   help="speed step of --profile steps, rpm")
+    g.add_argument("--dwell-s", type=positive_float, default=None, metavar="T",
+                   help="hold time per speed of --profile steps, s")
+    g.add_argument("--perturbation", type=nonnegative_float, default=PERTURBATION_LEVEL,
+                   metavar="LEVEL",
+                   help="seeding broadband force at every journal: RMS per direction over the "
+                        f"rotor weight per bearing (default {PERTURBATION_LEVEL:g}; 0: none, "
+                        "round-off seeding only; docs/design/onset.md)")
+    g.add_argument("--perturbation-interval", type=positive_float,
+                   default=PERTURBATION_INTERVAL, metavar="S",
+                   help=f"hold time of each perturbation draw, s (default "
+                        f"{PERTURBATION_INTERVAL:g})")
     g.add_argument("--natural-frequency-hz", type=positive_float, default=None,
                    help="frequency whip locks near (default: first natural frequency with "
                         "the journals pinned)")
@@ -337,7 +399,7 @@ def run(args) -> int:
     if args.analysis not in ANALYSES:
         raise InvalidInputError(
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
-    rig = load_rig(args.config)
+    rig = _apply_bearing_model(load_rig(args.config), args)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
         from uqrotor.storage.netcdf import write_dataset

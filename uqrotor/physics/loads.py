@@ -12,6 +12,11 @@ name                       job
 ``K1RandomLoad``           the k-1 random load algorithm (Pietkiewicz et al. 2017, sec. 4)
                            applied to a ``RotatingLoad``; draws the factor sequence
 ``RandomLoadSequence``     the drawn k-1 sequence (signs, dP1 in percent, factors)
+``RandomForce``            a weak broadband (Gaussian, held) force along a shaft-fixed
+                           direction: the seeding perturbation of run-ups
+                           (docs/design/onset.md); ``broadband_force`` makes the isotropic
+                           pair at one DOF pair
+``ForceSequence``          the drawn ``RandomForce`` factors
 ``static_force_vector``    assemble a static force vector (e.g. gravity or a side load)
 =========================  ==================================================================
 
@@ -46,10 +51,20 @@ __all__ = [
     "RotatingLoad",
     "K1RandomLoad",
     "RandomLoadSequence",
+    "RandomForce",
+    "ForceSequence",
+    "broadband_force",
     "static_force_vector",
 ]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
+#: default seeding perturbation of rig runs: RMS broadband force per direction at every
+#: journal over the rotor weight per bearing (docs/design/onset.md)
+PERTURBATION_LEVEL = 1e-3
+#: hold time of the perturbation draws, s (white within 1 % up to ~55 Hz from 1X)
+PERTURBATION_INTERVAL = 1e-3
+#: speed profiles of a rig run (``uqrotor.solvers.rig_runs.simulate_rig``)
+SPEED_PROFILES = ("ramp", "steps")
 
 
 # --------------------------------------------------------------------------------------------
@@ -375,6 +390,85 @@ class K1RandomLoad:
         delta = rng.uniform(0.0, self.max_percent, size=n)
         return RandomLoadSequence(sign=sign, delta_percent=delta,
                                   factor=1.0 + sign * delta / 100.0, update_interval=dt)
+
+
+@dataclass(frozen=True)
+class ForceSequence:
+    """Drawn :class:`RandomForce` factors: entry ``k`` applies on ``[k, k+1) *
+    update_interval`` (s); ``factor`` are standard normal draws."""
+
+    factor: np.ndarray
+    update_interval: float
+
+
+@dataclass(frozen=True)
+class RandomForce:
+    """A weak broadband force: ``load.magnitude * g_k`` along the shaft-fixed direction of
+    ``load`` (angle ``phi(t) + load.phase``), ``g_k ~ N(0, 1)`` independent, each held for
+    ``update_interval``.
+
+    Two of them at phases 0 and pi/2 on one DOF pair (:func:`broadband_force`) make the
+    complex force ``F_x + i F_y = sigma (g_1 + i g_2) exp(i phi)``: circular Gaussian, the
+    same in every direction, RMS ``sigma`` per direction, white up to ~``0.1 /
+    update_interval`` (hold spectrum ``sigma^2 tau sinc^2(pi (f - f_run) tau)`` per direction,
+    N^2/Hz two-sided, centred on the running frequency because the direction turns with the
+    shaft). It is the seeding perturbation of the run-ups (docs/design/onset.md): it keeps
+    every mode excited at a small stationary level, so an unstable mode grows from a stated
+    level, not from round-off.
+
+    Parameters
+    ----------
+    load : RotatingLoad
+        DOF pair, RMS force ``magnitude`` (N, > 0) and ``phase``; ``unbalance_moment`` must
+        be 0.
+    update_interval : float
+        Hold time of each draw, s (> 0).
+    """
+
+    load: RotatingLoad
+    update_interval: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.load, RotatingLoad):
+            raise InvalidInputError(f"load must be a RotatingLoad, got {self.load!r}")
+        check_positive("load.magnitude (RMS force)", self.load.magnitude, "N")
+        if self.load.unbalance_moment != 0.0:
+            raise InvalidInputError(f"load.unbalance_moment must be 0 for a RandomForce, got "
+                                    f"{self.load.unbalance_moment}")
+        object.__setattr__(self, "update_interval",
+                           check_positive("update_interval", self.update_interval, "s"))
+
+    def n_updates(self, duration: float, time_step: float) -> tuple[int, float]:
+        """Number of draws for ``duration`` (s) and the interval used (s; ``time_step`` is
+        not used: the hold time is the force's own)."""
+        del time_step
+        return int(math.floor(duration / self.update_interval + 1e-9)) + 1, \
+            self.update_interval
+
+    def draw(self, n_updates: int, rng: np.random.Generator, *,
+             update_interval: float) -> ForceSequence:
+        """Draw ``n_updates`` standard normal factors with ``rng``."""
+        n = check_int("n_updates", n_updates, minimum=1)
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidInputError(f"rng must be a numpy.random.Generator, got {rng!r}")
+        return ForceSequence(factor=rng.standard_normal(n),
+                             update_interval=check_positive("update_interval",
+                                                            update_interval, "s"))
+
+
+def broadband_force(dof_x: int, dof_y: int, rms: float,
+                    update_interval: float) -> tuple[RandomForce, RandomForce]:
+    """The isotropic broadband force at one DOF pair: two :class:`RandomForce` at phases 0
+    and pi/2, RMS ``rms`` (N) per direction, held ``update_interval`` (s).
+
+    Examples
+    --------
+    >>> a, b = broadband_force(0, 1, 2.0, 1e-3)
+    >>> a.load.magnitude, round(b.load.phase, 4)
+    (2.0, 1.5708)
+    """
+    return (RandomForce(RotatingLoad(dof_x, dof_y, rms, 0.0, 0.0), update_interval),
+            RandomForce(RotatingLoad(dof_x, dof_y, rms, 0.0, 0.5 * math.pi), update_interval))
 
 
 def static_force_vector(n_dof: int, entries: Iterable[tuple[int, float]] | dict) -> np.ndarray:

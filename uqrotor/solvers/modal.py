@@ -7,8 +7,9 @@ speed-dependent) and the first-order form of
     A = [[0, I], [-M^-1 (K + K_b), -M^-1 (C + C_b + Omega G)]].
 
 Underdamped eigenvalues ``lambda = -zeta w_n + i w_d`` (``Im > 0``) are the modes, sorted by
-``w_d``. Critical speeds are the speeds where a damped natural frequency equals the running
-speed (1X); the stability threshold is the lowest speed where the largest real part of all
+``w_d``. Critical speeds are the speeds where the damped natural frequency of a lightly damped
+mode (``zeta <= 0.2``, :data:`CRITICAL_DAMPING_LIMIT`) equals the running speed (1X); the
+stability threshold is the lowest speed where the largest real part of all
 eigenvalues crosses zero (bracketed on the speed grid, refined by ``scipy.optimize.brentq``);
 its whirl frequency is the imaginary part of that eigenvalue.
 
@@ -47,6 +48,7 @@ __all__ = [
     "modal_analysis",
     "campbell_diagram",
     "critical_speeds",
+    "CRITICAL_DAMPING_LIMIT",
     "stability_threshold",
     "unbalance_response",
 ]
@@ -282,20 +284,58 @@ def campbell_diagram(system: RotorSystem, speeds, n_modes: int = 6, *,
     return CampbellResult(s, lam, whirl.astype(str), max_re, status, msg, config_text)
 
 
-def critical_speeds(campbell: CampbellResult) -> np.ndarray:
-    """Speeds (rad/s) where a damped natural frequency crosses the 1X line.
+#: largest damping ratio of a mode whose 1X crossing is a critical speed: amplification
+#: factor AF = 1 / (2 zeta) >= 2.5, below which API 684 calls a mode critically damped (its
+#: unbalance response has no resonance peak to keep away from); docs/design/rotor_model.md
+CRITICAL_DAMPING_LIMIT = 0.2
 
-    Linear interpolation of ``w_d(Omega) - Omega`` between grid speeds, per mode index.
+
+def critical_speeds(campbell: CampbellResult, *,
+                    max_damping_ratio: float = CRITICAL_DAMPING_LIMIT,
+                    return_damping: bool = False):
+    """Speeds (rad/s) where a lightly damped mode's damped natural frequency crosses 1X.
+
+    Linear interpolation of ``w_d(Omega) - Omega`` between grid speeds, per mode index; the
+    damping ratio ``zeta = -Re(lambda) / |lambda|`` is interpolated to the crossing the same
+    way, and crossings with ``zeta > max_damping_ratio`` (heavily damped film modes, e.g. the
+    near-critically damped journal modes of a rotor on stiff shaft sections, whose response
+    shows no peak) are dropped.
+
+    Parameters
+    ----------
+    campbell : CampbellResult
+    max_damping_ratio : float, optional
+        Cut-off, default :data:`CRITICAL_DAMPING_LIMIT` (0.2: amplification factor 2.5).
+    return_damping : bool, optional
+        Also return the damping ratio at each crossing.
+
+    Returns
+    -------
+    ndarray, or (ndarray, ndarray) with ``return_damping``
+        Sorted critical speeds, rad/s (and their damping ratios).
     """
+    zmax = check_finite("max_damping_ratio", max_damping_ratio)
+    if zmax <= 0.0:
+        raise InvalidInputError(f"max_damping_ratio must be > 0, got {max_damping_ratio}")
     s = campbell.speeds
+    lam = campbell.eigenvalues
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = -lam.real / np.abs(lam)
     out = []
-    for j in range(campbell.eigenvalues.shape[1]):
-        g = campbell.eigenvalues[:, j].imag - s
+    for j in range(lam.shape[1]):
+        g = lam[:, j].imag - s
         for i in range(s.size - 1):
             a, b = g[i], g[i + 1]
             if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
-                out.append(s[i] + (s[i + 1] - s[i]) * a / (a - b))
-    return np.array(sorted(out))
+                f = a / (a - b)
+                z = zeta[i, j] + f * (zeta[i + 1, j] - zeta[i, j])
+                if z <= zmax:
+                    out.append((s[i] + (s[i + 1] - s[i]) * f, z))
+    out.sort()
+    speeds = np.array([v for v, _ in out])
+    if return_damping:
+        return speeds, np.array([z for _, z in out])
+    return speeds
 
 
 def _max_real(system: RotorSystem, speed: float, q0=None) -> tuple[float, complex, np.ndarray]:
@@ -331,17 +371,19 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
     """
     system = _cached(system)
     camp = campbell_diagram(system, speeds, n_modes, config_text=config_text)
-    crit = critical_speeds(camp)
+    crit, crit_zeta = critical_speeds(camp, return_damping=True)
     s = camp.speeds
     mr = camp.max_real_part
     idx = np.where(np.isfinite(mr) & (mr > 0))[0]
     if idx.size == 0:
         return StabilityResult(np.nan, np.nan, crit, camp, status=camp.status,
-                               message=f"stable over {s[0]:.6g}-{s[-1]:.6g} rad/s")
+                               message=f"stable over {s[0]:.6g}-{s[-1]:.6g} rad/s",
+                               critical_damping_ratios=crit_zeta)
     i = int(idx[0])
     if i == 0 or not np.isfinite(mr[i - 1]):
         return StabilityResult(np.nan, np.nan, crit, camp, status=4,
-                               message=f"unstable at the lowest speed {s[i]:.6g} rad/s")
+                               message=f"unstable at the lowest speed {s[i]:.6g} rad/s",
+                               critical_damping_ratios=crit_zeta)
     memo: dict[float, tuple[float, complex, np.ndarray]] = {}
 
     def evaluate(w: float) -> tuple[float, complex, np.ndarray]:
@@ -366,7 +408,7 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
                            status=camp.status,
                            message=f"threshold found (brentq, {info.iterations} iterations, "
                                    f"bracket {s[i - 1]:.6g}-{s[i]:.6g} rad/s)",
-                           iterations=info.iterations)
+                           iterations=info.iterations, critical_damping_ratios=crit_zeta)
 
 
 def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:

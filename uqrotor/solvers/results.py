@@ -8,7 +8,7 @@ every variable.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
@@ -250,7 +250,8 @@ class StabilityResult(_Outcome):
 
     ``threshold_speed`` rad/s (NaN if stable over the whole range, ``status`` then 0 and
     ``message`` says so), ``whirl_frequency`` Hz of the mode that goes unstable,
-    ``critical_speeds`` rad/s (damped natural frequency = 1X), ``campbell`` the data used.
+    ``critical_speeds`` rad/s (damped natural frequency of a lightly damped mode = 1X) and
+    their ``critical_damping_ratios``, ``campbell`` the data used.
     """
 
     threshold_speed: float
@@ -261,6 +262,7 @@ class StabilityResult(_Outcome):
     status: int = 0
     message: str = "ok"
     iterations: int = 0
+    critical_damping_ratios: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
     @property
@@ -286,6 +288,7 @@ class StabilityResult(_Outcome):
             "whirl_frequency_hz": None if not np.isfinite(self.whirl_frequency)
             else float(self.whirl_frequency),
             "critical_speeds_rpm": [float(v) for v in self.critical_speeds_rpm],
+            "critical_damping_ratios": [float(v) for v in self.critical_damping_ratios],
             "status": self.status,
             "message": self.message,
             "iterations": self.iterations,
@@ -299,6 +302,7 @@ class StabilityResult(_Outcome):
             "threshold_speed_rpm": self.threshold_speed_rpm,
             "whirl_frequency_hz": self.whirl_frequency,
             "critical_speeds_rpm": self.critical_speeds_rpm,
+            "critical_damping_ratios": np.asarray(self.critical_damping_ratios, dtype=float),
             "stability_status": self.status,
             "stability_message": self.message,
         })

@@ -14,6 +14,7 @@ from uqrotor.errors import ContactError, ConvergenceError, InvalidInputError
 from uqrotor.physics.loads import (
     STANDARD_GRAVITY,
     K1RandomLoad,
+    RandomForce,
     RotatingLoad,
     Unbalance,
 )
@@ -158,7 +159,7 @@ class TransientModel:
     static_force : ndarray (n,)
         N (e.g. gravity along -y).
     unbalances : tuple of Unbalance
-    rotating_loads : tuple of RotatingLoad or K1RandomLoad
+    rotating_loads : tuple of RotatingLoad, K1RandomLoad or RandomForce
     dof_names : tuple of str
     nodes : tuple of (name, dof_x, dof_y)
         Translation DOF pairs reported as ``displacement(time, node, direction)``.
@@ -171,7 +172,7 @@ class TransientModel:
     bearings: tuple[BearingAttachment, ...]
     static_force: np.ndarray
     unbalances: tuple[Unbalance, ...] = ()
-    rotating_loads: tuple[RotatingLoad | K1RandomLoad, ...] = ()
+    rotating_loads: tuple[RotatingLoad | K1RandomLoad | RandomForce, ...] = ()
     dof_names: tuple[str, ...] = ()
     nodes: tuple[tuple[str, int, int], ...] = ()
     mass_inverse: np.ndarray = field(default=None, repr=False)
@@ -198,7 +199,7 @@ class TransientModel:
         static_force : array_like (n,), optional
             N. Zero if omitted.
         unbalances : sequence of Unbalance
-        rotating_loads : sequence of RotatingLoad or K1RandomLoad
+        rotating_loads : sequence of RotatingLoad, K1RandomLoad or RandomForce
         dof_names : sequence of str, optional
             Default ``q0, q1, ...``.
         nodes : sequence of (name, dof_x, dof_y), optional
@@ -261,10 +262,11 @@ class TransientModel:
             dof("unbalance dof_x", u.dof_x)
             dof("unbalance dof_y", u.dof_y)
         for r in rotating_loads:
-            if not isinstance(r, RotatingLoad | K1RandomLoad):
+            if not isinstance(r, RotatingLoad | K1RandomLoad | RandomForce):
                 raise InvalidInputError(
-                    f"rotating_loads must hold RotatingLoad or K1RandomLoad objects, got {r!r}")
-            base = r.load if isinstance(r, K1RandomLoad) else r
+                    f"rotating_loads must hold RotatingLoad, K1RandomLoad or RandomForce "
+                    f"objects, got {r!r}")
+            base = r if isinstance(r, RotatingLoad) else r.load
             dof("rotating load dof_x", base.dof_x)
             dof("rotating load dof_y", base.dof_y)
         names = tuple(f"q{i}" for i in range(n)) if dof_names is None else tuple(

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uqrotor.errors import InvalidInputError
+from uqrotor.physics.loads import ForceSequence, RandomLoadSequence
 from uqrotor.storage.provenance import provenance_attrs
 from uqrotor.storage.schema import VARIABLES, variable_attrs
 
@@ -34,8 +35,9 @@ class TransientResult:
     eccentricity_ratio : ndarray (n_t, n_b)
     random_load_factor : ndarray (n_t, n_r)
         Factor applied to each rotating load (1 for deterministic ones).
-    random_load_sequences : list of RandomLoadSequence or None
-        The drawn k-1 sequences (None for deterministic rotating loads).
+    random_load_sequences : list of RandomLoadSequence, ForceSequence or None
+        The drawn k-1 sequences and seeding-perturbation factors (None for deterministic
+        rotating loads).
     status : int
         0 finished, 2 contact, 4 non-finite state.
     message : str
@@ -124,7 +126,24 @@ class TransientResult:
             coords["rotating_load"] = ("rotating_load", np.arange(n_r))
             data["rotating_load_factor"] = (("time", "rotating_load"), self.random_load_factor,
                                             {"units": "1", "long_name": "P_rand / P applied"})
-        k1 = [(i, s) for i, s in enumerate(self.random_load_sequences) if s is not None]
+        k1 = [(i, s) for i, s in enumerate(self.random_load_sequences)
+              if isinstance(s, RandomLoadSequence)]
+        pert = [(i, s) for i, s in enumerate(self.random_load_sequences)
+                if isinstance(s, ForceSequence)]
+        if pert:
+            n_up = max(s.factor.size for _, s in pert)
+            draws = np.full((len(pert), n_up), np.nan)
+            for j, (_, s) in enumerate(pert):
+                draws[j, :s.factor.size] = s.factor
+            coords["perturbation_load"] = ("perturbation_load", [i for i, _ in pert])
+            coords["perturbation_update"] = ("perturbation_update", np.arange(n_up))
+            data["perturbation_draw"] = (
+                ("perturbation_load", "perturbation_update"), draws,
+                {"units": "1", "long_name": "seeding perturbation draw g_k ~ N(0, 1) (force "
+                                           "= RMS x g_k)"})
+            data["perturbation_update_interval"] = (
+                ("perturbation_load",), [s.update_interval for _, s in pert],
+                {"units": "s", "long_name": "seeding perturbation hold time"})
         if k1:
             # schema's random_load_factor(time): the first k-1 load
             data["random_load_factor"] = (("time",), self.random_load_factor[:, k1[0][0]],

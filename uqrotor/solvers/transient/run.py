@@ -15,6 +15,8 @@ from uqrotor.kernels.integrators import (
 )
 from uqrotor.physics.loads import (
     K1RandomLoad,
+    RandomForce,
+    RotatingLoad,
     SpeedProfile,
 )
 from uqrotor.solvers.stepper import run_rotor_hht, run_rotor_rk4
@@ -45,16 +47,23 @@ STATUS_MESSAGES = {
 # --------------------------------------------------------------------------------------------
 # simulation
 # --------------------------------------------------------------------------------------------
-def _draw_sequences(model: TransientModel, rng, duration: float, dt: float):
+def _draw_sequences(model: TransientModel, rng, duration: float, dt: float,
+                    perturbation_rng=None):
+    """Draw the factor sequence of every random rotating load, in the order of
+    ``model.rotating_loads``: k-1 loads from ``rng``, :class:`RandomForce` loads from
+    ``perturbation_rng`` (default ``rng``)."""
     sequences = []
     for r in model.rotating_loads:
-        if isinstance(r, K1RandomLoad):
-            if not isinstance(rng, np.random.Generator):
+        if isinstance(r, K1RandomLoad | RandomForce):
+            gen = perturbation_rng if isinstance(r, RandomForce) and (
+                perturbation_rng is not None) else rng
+            if not isinstance(gen, np.random.Generator):
+                name = ("perturbation_rng or rng" if isinstance(r, RandomForce) else "rng")
                 raise InvalidInputError(
-                    "rng must be a numpy.random.Generator when the model has a K1RandomLoad, "
-                    f"got {rng!r}")
+                    f"{name} must be a numpy.random.Generator when the model has a "
+                    f"{type(r).__name__}, got {gen!r}")
             n_up, interval = r.n_updates(duration, dt)
-            sequences.append(r.draw(n_up, rng, update_interval=interval))
+            sequences.append(r.draw(n_up, gen, update_interval=interval))
         else:
             sequences.append(None)
     return sequences
@@ -65,7 +74,7 @@ def _pack_loads(model: TransientModel, sequences):
                        ).reshape(-1, 2)
     unb_moment = np.array([u.moment for u in model.unbalances], dtype=float)
     unb_phase = np.array([u.phase for u in model.unbalances], dtype=float)
-    bases = [r.load if isinstance(r, K1RandomLoad) else r for r in model.rotating_loads]
+    bases = [r if isinstance(r, RotatingLoad) else r.load for r in model.rotating_loads]
     rot_dof = np.array([[b.dof_x, b.dof_y] for b in bases], dtype=np.int64).reshape(-1, 2)
     rot_mag = np.array([b.magnitude for b in bases], dtype=float)
     rot_moment = np.array([b.unbalance_moment for b in bases], dtype=float)
@@ -87,7 +96,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                        save_every: int = 1, method: str = "auto", contact_ratio: float = 0.98,
                        seed_entropy: int | None = None, integrator: str = "rk4",
                        hht_alpha: float = 0.0, newton_tolerance: float | None = None,
-                       max_newton: int = 20) -> TransientResult:
+                       max_newton: int = 20,
+                       perturbation_rng: np.random.Generator | None = None) -> TransientResult:
     """Integrate the nonlinear rotor-bearing equations with a fixed step.
 
     ``integrator="rk4"`` (default): explicit classical RK4, bearing forces at every stage.
@@ -131,6 +141,10 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         HHT Newton convergence on ``max |dq|``, m. Default 1e-9 x the smallest clearance.
     max_newton : int, optional
         HHT Newton iteration limit per step; exceeding it ends the run with status 1.
+    perturbation_rng : numpy.random.Generator, optional
+        Generator of the :class:`~uqrotor.physics.loads.RandomForce` draws (the seeding
+        perturbation), default ``rng``: a separate stream keeps the perturbation the same
+        with and without a k-1 load.
 
     Returns
     -------
@@ -198,7 +212,7 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
             raise InvalidInputError(
                 "bearings with film_memory must be distinct objects (each carries its own "
                 "film content), got one object at several attachments")
-    sequences = _draw_sequences(model, rng, n_steps * dt, dt)
+    sequences = _draw_sequences(model, rng, n_steps * dt, dt, perturbation_rng)
     packed = _pack_loads(model, sequences)
     newton = {}
     if any(film):
