@@ -84,9 +84,18 @@ def test_registered_and_config_errors(tmp_path):
     assert "onset_speed_rpm" in model.outputs and "h2_amplitude_5500rpm" in model.outputs
     table = model.inner.config["onset"]
     assert table["duration"] == 1.0 and table["speed_stop_rpm"] == 6800.0  # merged defaults
+    assert table["profile"] == "ramp" and table["perturbation"] == 1e-3
+    assert "onset_growth_rate" in model.outputs
+    assert model.outputs["onset_growth_rate"].units == "1/s"
     cfg.write_text(cfg.read_text().replace("duration = 1.0", "bogus = 1.0"))
     with pytest.raises(ConfigError, match=r"model.config.onset.bogus\] unknown key"):
         load_campaign(cfg).build_model()
+    with pytest.raises(InvalidInputError, match="onset.profile"):
+        OnsetModel({"onset": {"profile": "sine"}})
+    with pytest.raises(InvalidInputError, match="onset.dwell_s"):
+        OnsetModel({"onset": {"profile": "steps", "dwell_s": 0.0}})
+    with pytest.raises(InvalidInputError, match="onset.perturbation"):
+        OnsetModel({"onset": {"perturbation": -1e-3}})
 
 
 @pytest.mark.slow
@@ -134,3 +143,28 @@ def test_fast_campbell_points_equal_modal_analysis():
             scale = float(np.abs(ref.eigenvalues).max())
             assert camp.max_real_part[0] == pytest.approx(ref.max_real_part, rel=1e-9,
                                                           abs=1e-9 * scale)
+
+
+def test_stepped_profile_and_matched_seeding_in_the_onset_model():
+    """``profile = "steps"`` in the model config runs the stepped run-up (0.3 s at 4000 and
+    4300 rpm: 0.6 s, below the threshold, no onset), and a deterministic and a k-1 sample
+    of one seed get the same seeding-perturbation realisation (their difference is the
+    k-1 load only)."""
+    from uqrotor.solvers.rig_runs import simulate_rig
+
+    cfg = {"onset": {"profile": "steps", "speed_start_rpm": 4000.0, "speed_stop_rpm": 4300.0,
+                     "step_rpm": 300.0, "dwell_s": 0.3, "k1": False, "window_duration": 0.15,
+                     "h2_speeds_rpm": [4300.0]}}
+    q = OnsetModel(cfg).evaluate({}, np.random.default_rng(np.random.SeedSequence(3)))
+    assert q["onset_class"] == 0.0 and math.isnan(q["onset_growth_rate"])
+    assert q["h2_amplitude_4300rpm"] >= 0.0
+    rig, _ = RotorModel({"bearing_model": "short"}).build({})
+    kw = {"speed_start": 4000 * RPM, "duration": 0.02}
+    det, k1 = (simulate_rig(rig, k1=k, rng=np.random.default_rng(np.random.SeedSequence(3)),
+                            **kw).dataset for k in (False, True))
+    np.testing.assert_array_equal(det["perturbation_draw"].values,
+                                  k1["perturbation_draw"].values)
+    assert "k1_sign" in k1 and "k1_sign" not in det
+    other = simulate_rig(rig, rng=np.random.default_rng(np.random.SeedSequence(4)), **kw)
+    assert not np.array_equal(other.dataset["perturbation_draw"].values,
+                              det["perturbation_draw"].values)

@@ -117,8 +117,12 @@ def test_direct_evaluate_errors_name_the_path_and_the_rig_key():
 
 
 def test_runup_qois_use_the_sample_generator():
-    cfg = {"runup": {**ROTOR_DEFAULTS["runup"], "enabled": True, "duration": 1.5,
-                     "speed_start_rpm": 4300.0, "speed_stop_rpm": 6000.0}}
+    # start 490 rpm below the 4490 rpm threshold (ramp ~120 rad/s^2): from 4300 rpm the
+    # whirl mode's start transient (damping ratio ~0.002 there) is still present when the
+    # threshold is crossed, and the onset detector rightly reports that one whirl from the
+    # first window
+    cfg = {"runup": {**ROTOR_DEFAULTS["runup"], "enabled": True, "duration": 1.7,
+                     "speed_start_rpm": 4000.0, "speed_stop_rpm": 6000.0}}
     model = RotorModel(cfg)
     assert "onset_speed" in model.outputs
     a = model.evaluate({}, np.random.default_rng(1))

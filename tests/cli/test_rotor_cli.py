@@ -144,6 +144,13 @@ def test_rigid_support_frequency_of_the_laval_rig_is_its_first_critical():
     (["--analysis", "transient", "--speed-rpm", "3000", "4000"], "--speed-rpm must be one"),
     (["--analysis", "runup", "--speed-start-rpm", "3000", "--speed-stop-rpm", "3000"],
      "--speed-stop-rpm must differ"),
+    (["--analysis", "runup", "--profile", "steps", "--step-rpm", "100"],
+     "--dwell-s must be given with --profile steps"),
+    (["--analysis", "runup", "--step-rpm", "100"], "--step-rpm must not be given with --profile"),
+    (["--analysis", "runup", "--profile", "steps", "--step-rpm", "100", "--dwell-s", "1",
+      "--duration", "2"], "--duration must not be given with --profile steps"),
+    (["--analysis", "transient", "--profile", "steps"],
+     "--profile must not be given for --analysis transient"),
 ])
 def test_bad_options_are_one_line_errors(argv, message, capsys):
     rc = main(["rotor", str(JEFFCOTT), *argv, *SHORT])
@@ -178,3 +185,74 @@ def test_k1_without_unbalance_names_the_missing_key(tmp_path, capsys):
                *SHORT])
     err = capsys.readouterr().err
     assert rc == 2 and "[unbalances]" in err and "k-1" in err
+
+
+def test_stepped_runup_holds_each_speed_and_reports_the_protocol(capsys, tmp_path):
+    """Paper 004's procedure: 4000 -> 5000 rpm in 250 rpm steps held 0.3 s. Every sample of
+    the record is at one of the five speeds; the whirl is found at the first step above the
+    4490 rpm linear threshold whose dwell lets it grow past half the 1X amplitude (4750 rpm,
+    growth 3.6 1/s there; at 4500 rpm it is 0.15 1/s); the protocol (profile, dwell, the
+    seeding perturbation) is in the summary and the dataset attributes."""
+    out = tmp_path / "steps.nc"
+    rc, data = _json(capsys, ["--analysis", "runup", "--speed-start-rpm", "4000",
+                              "--speed-stop-rpm", "5000", "--profile", "steps", "--step-rpm",
+                              "250", "--dwell-s", "0.3", *SHORT, "--out", str(out)])
+    assert rc == 0 and data["status"] == 0
+    assert data["profile"] == "steps" and data["step_rpm"] == 250.0
+    assert data["n_speeds"] == 5
+    assert data["dwell_s"] == pytest.approx(0.3, abs=2e-4)  # whole output samples
+    assert data["duration_s"] == pytest.approx(5 * data["dwell_s"], rel=1e-3)
+    assert data["perturbation"]["level"] == 1e-3
+    assert data["perturbation"]["rms_force_N"] == pytest.approx(1e-3 * 280 * 9.80665 / 2,
+                                                                rel=1e-2)
+    thr = data["linear_threshold_speed_rpm"]
+    assert data["classification"] == "whirl"
+    assert thr <= data["onset_speed_rpm"] <= 5000.0
+    assert data["onset_speed_rpm"] == pytest.approx(4750.0, abs=251.0)
+    assert data["onset_growth_rate_1_s"] > 0
+    with xr.open_dataset(out) as ds:
+        np.testing.assert_allclose(np.unique(np.round(ds["speed_rpm"].values, 6)),
+                                   [4000, 4250, 4500, 4750, 5000])
+        assert ds.attrs["profile"] == "steps" and ds.attrs["step_rpm"] == 250.0
+        assert ds.attrs["perturbation_level"] == 1e-3
+        assert ds["perturbation_draw"].dims == ("perturbation_load", "perturbation_update")
+        assert ds.attrs["onset_growth_rate_1_s"] == data["onset_growth_rate_1_s"]
+
+
+@pytest.mark.parametrize("analysis, argv, answer", [
+    ("static", ["--speed-rpm", "3000"], lambda d: d["bearings"]["bearing1"]["eccentricity_ratio"]),
+    ("modal", ["--speed-rpm", "3000", "--n-modes", "3"], lambda d: d["natural_frequency_hz"][2]),
+    ("stability", ["--speed-rpm", "4000", "5000", "--n-speeds", "3"],
+     lambda d: d["threshold_speed_rpm"]),
+    ("unbalance", ["--speed-rpm", "2000", "3000", "--n-speeds", "3"],
+     lambda d: d["probes"]["disc_x"]["peak_amplitude_m"]),
+    ("transient", ["--speed-rpm", "3000", "--duration", "0.004"],
+     lambda d: d["max_eccentricity_ratio"]["bearing1"]),
+    ("runup", ["--speed-start-rpm", "3000", "--speed-stop-rpm", "3050", "--duration", "0.004"],
+     lambda d: d["max_eccentricity_ratio"]["bearing1"]),
+])
+def test_bearing_model_applies_to_every_analysis(analysis, argv, answer, capsys):
+    """--bearing-model short vs finite changes the answer of every analysis (the short film
+    of this L/D 0.5 two-groove bearing is stiffer: e.g. threshold 4490 vs 4325 rpm)."""
+    results = {}
+    for model in ("short", "finite"):
+        rc, data = _json(capsys, ["--analysis", analysis, *argv, "--bearing-model", model,
+                                  "--no-progress"])
+        assert rc == 0
+        if "bearing_models" in data:
+            assert data["bearing_models"] == [model]
+        results[model] = answer(data)
+    assert results["short"] != pytest.approx(results["finite"], rel=1e-3), results
+
+
+def test_bearing_model_is_refused_for_a_rig_without_journal_bearings(tmp_path, capsys):
+    text = JEFFCOTT.read_text()
+    start, end = text.index("[[bearings]]"), text.index("[[unbalances]]")
+    supports = "".join(f"[[supports]]\nname = \"s{i}\"\nposition = {z}\nstiffness = 1e8\n\n"
+                       for i, z in enumerate((0.0, 1.4)))
+    rig = tmp_path / "ball_bearings.toml"
+    rig.write_text(text[:start] + supports + text[end:])
+    rc = main(["rotor", str(rig), "--analysis", "modal", "--bearing-model", "short"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--bearing-model must not be given for a rig without journal" in err
+    assert main(["rotor", str(rig), "--analysis", "modal", "--json"]) == 0

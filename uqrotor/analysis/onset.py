@@ -269,8 +269,9 @@ def speed_plateaus(speed) -> list[tuple[int, int]]:
 
 def default_window_duration(time, speed) -> float:
     """Default onset window, s: 12 periods of the mean running frequency (the Hann main lobe,
-    +-2 bins, then separates 0.55X from 1X down to half the mean speed), at most a third of
-    the longest constant-speed piece (stepped profile) and a quarter of the record."""
+    +-2 bins, then separates 0.55X from 1X, and the band 0.2-0.9X keeps bins outside the
+    peak's lobe for the noise floor), at most half the typical constant-speed piece (a
+    stepped profile: three windows per dwell at 50 % overlap) and a quarter of the record."""
     t = np.asarray(time, dtype=float)
     w = np.asarray(speed, dtype=float)
     f = float(np.mean(np.abs(w))) / _TWO_PI
@@ -279,8 +280,9 @@ def default_window_duration(time, speed) -> float:
                                 "record at rest; give window_duration")
     pieces = speed_plateaus(w)
     dt = (t[-1] - t[0]) / max(t.size - 1, 1)
-    longest = max(b - a for a, b in pieces) * dt
-    cap = 0.25 * (t[-1] - t[0]) if len(pieces) == 1 else longest / 3.0
+    n_piece = int(np.median([b - a for a, b in pieces]))
+    m = (n_piece - 1) // 2
+    cap = 0.25 * (t[-1] - t[0]) if len(pieces) == 1 else (m - m % 2) * dt
     return float(min(12.0 / f, cap))
 
 

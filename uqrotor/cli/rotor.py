@@ -212,12 +212,11 @@ def _onset(ds, args, f_n: float) -> dict:
 
 def _transient(rig: Rig, args):
     w = _single_speed(rig, args)
-    for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
-        if v is not None or args.profile != "ramp":
-            raise InvalidInputError(f"{name if v is not None else '--profile'} must not be "
-                                    f"given for --analysis transient (constant speed; use "
-                                    f"--analysis runup), got "
-                                    f"{v if v is not None else args.profile}")
+    for name, v in (("--profile", None if args.profile == "ramp" else args.profile),
+                    ("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+        if v is not None:
+            raise InvalidInputError(f"{name} must not be given for --analysis transient "
+                                    f"(constant speed; use --analysis runup), got {v}")
     duration = 1.0 if args.duration is None else args.duration
     out = _simulate(rig, args, w, w, duration, "transient")
     summary = {"speed_rpm": w / _RPM, "duration_s": duration, **_run_summary(rig, out, args)}

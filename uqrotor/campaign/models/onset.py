@@ -13,6 +13,8 @@ QoI                                 units   meaning
 ``whirl_onset_speed_rpm``           rpm     first sustained whirl (NaN: none)
 ``whip_onset_speed_rpm``            rpm     first sustained whip (NaN: none)
 ``onset_class``                     1       0 none, 1 whirl, 2 whip at the onset
+``onset_growth_rate``               1/s     growth rate of the sub-synchronous amplitude at the
+                                            onset (:mod:`uqrotor.analysis.onset`)
 ``subsync_ratio_at_onset``          1       sub-synchronous / running frequency at the onset
 ``h2_amplitude_near_onset``         m       sub-synchronous (h/2) amplitude of the journal orbit,
                                             ``near_onset_rpm`` above the onset
@@ -26,9 +28,15 @@ QoI                                 units   meaning
 Config (``[model.config]``): everything of the ``"rotor"`` model (rig tables and parameter
 paths such as ``"bearings.*.radial_clearance"``, ``bearing_model``, default ``"short"``: the
 closed-form film is the only one cheap enough for ensembles of run-ups) plus an ``onset``
-table: ``speed_start_rpm``, ``speed_stop_rpm``, ``duration`` (s), ``time_step`` (s, 0 =
-automatic), ``k1`` (bool), ``k1_percent``, ``location`` (bearing name), ``window_duration``
-(s), ``overlap``, ``near_onset_rpm``, ``h2_speeds_rpm``.
+table: ``speed_start_rpm``, ``speed_stop_rpm``, ``profile`` (``"ramp"`` over ``duration`` s,
+or ``"steps"`` of ``step_rpm`` held ``dwell_s`` each, paper 004's procedure), ``time_step``
+(s, 0 = automatic), ``k1`` (bool), ``k1_percent``, ``perturbation`` (the seeding broadband
+force: RMS per direction over the rotor weight per bearing, 0 = none) and
+``perturbation_interval`` (s) (docs/design/onset.md), ``location`` (bearing name),
+``window_duration`` (s), ``overlap``, ``near_onset_rpm``, ``h2_speeds_rpm``. The same seeding
+level and profile for a deterministic and a k-1 campaign make their difference a property of
+the load randomisation; the perturbation of sample ``i`` is the same in both (its own child
+stream of the sample's SeedSequence).
 """
 
 from __future__ import annotations
@@ -42,8 +50,9 @@ import numpy as np
 
 from uqrotor.campaign.models.rotor import ROTOR_DEFAULTS, RotorModel
 from uqrotor.errors import ConfigError
+from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL, SPEED_PROFILES
 from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
-from uqrotor.validation import check_positive, check_range
+from uqrotor.validation import check_choice, check_nonnegative, check_positive, check_range
 
 __all__ = ["OnsetModel", "ONSET_DEFAULTS", "onset_qois"]
 
@@ -51,8 +60,10 @@ _RPM = 2.0 * math.pi / 60.0
 _CLASSES = {"none": 0.0, "whirl": 1.0, "whip": 2.0}
 
 #: default ``onset`` table of the ``"onset"`` model
-_ONSET_TABLE = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 6800.0, "duration": 6.6,
-                "time_step": 0.0, "k1": True, "k1_percent": 20.0, "location": "bearing1",
+_ONSET_TABLE = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 6800.0, "profile": "ramp",
+                "duration": 6.6, "step_rpm": 100.0, "dwell_s": 1.0, "time_step": 0.0,
+                "k1": True, "k1_percent": 20.0, "perturbation": PERTURBATION_LEVEL,
+                "perturbation_interval": PERTURBATION_INTERVAL, "location": "bearing1",
                 "window_duration": 0.2, "overlap": 0.75, "near_onset_rpm": 250.0,
                 "h2_speeds_rpm": [5000.0, 5500.0, 6000.0]}
 
@@ -82,7 +93,10 @@ def onset_qois(ds, o, near_onset_rpm: float, h2_speeds_rpm, location: str) -> di
     radius = np.hypot(jp.sel(direction="x").values, jp.sel(direction="y").values)
     speed_t = ds["speed"].values
     w_rpm = np.asarray(o.speed, dtype=float) / _RPM  # window mean speeds
-    half = 0.5 * (w_rpm[1] - w_rpm[0]) if w_rpm.size > 1 else 0.0
+    # half the largest window-to-window speed change: half a hop of a ramp, half a step of
+    # a stepped profile (whose windows share their step's speed)
+    half = 0.5 * float(np.max(np.abs(np.diff(w_rpm)))) if w_rpm.size > 1 else 0.0
+    half = max(half, 1e-9 * float(np.max(np.abs(w_rpm)))) if w_rpm.size else half
 
     def orbit(lo_rpm: float, hi_rpm: float) -> float:
         sel = (speed_t >= lo_rpm * _RPM) & (speed_t <= hi_rpm * _RPM)
@@ -135,7 +149,12 @@ class OnsetModel(RotorModel):
         r = table
         self._w0 = check_positive("onset.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM
         self._w1 = check_positive("onset.speed_stop_rpm", r["speed_stop_rpm"], "rpm") * _RPM
+        check_choice("onset.profile", r["profile"], SPEED_PROFILES)
         check_positive("onset.duration", r["duration"], "s")
+        check_positive("onset.step_rpm", r["step_rpm"], "rpm")
+        check_positive("onset.dwell_s", r["dwell_s"], "s")
+        check_nonnegative("onset.perturbation", r["perturbation"])
+        check_positive("onset.perturbation_interval", r["perturbation_interval"], "s")
         check_range("onset.overlap", r["overlap"], 0.0, 1.0, high_inclusive=False)
         from uqrotor.uq.runner import OutputSpec
 
@@ -144,6 +163,8 @@ class OnsetModel(RotorModel):
             "whirl_onset_speed_rpm": ("rpm", "first sustained oil whirl"),
             "whip_onset_speed_rpm": ("rpm", "first sustained oil whip"),
             "onset_class": ("1", "classification at the onset: 0 none, 1 whirl, 2 whip"),
+            "onset_growth_rate": ("1/s", "growth rate of the sub-synchronous amplitude at "
+                                         "the onset"),
             "subsync_ratio_at_onset": ("1", "sub-synchronous / running frequency at onset"),
             "h2_amplitude_near_onset": ("m", "sub-synchronous (h/2) journal amplitude "
                                              f"{r['near_onset_rpm']:g} rpm above the onset"),
@@ -163,10 +184,15 @@ class OnsetModel(RotorModel):
         r: Mapping[str, Any] = self.config["onset"]
         dt = float(r.get("time_step", 0.0)) or None
         k1 = bool(r.get("k1", True))
-        sim = simulate_rig(rig, speed_start=self._w0, speed_stop=self._w1,
-                           duration=float(r["duration"]), time_step=dt, k1=k1,
-                           k1_percent=float(r.get("k1_percent", 20.0)), rng=rng, segments=1,
-                           output_step=2e-4)
+        if r["profile"] == "steps":
+            profile = {"profile": "steps", "step": float(r["step_rpm"]) * _RPM,
+                       "dwell": float(r["dwell_s"])}
+        else:
+            profile = {"duration": float(r["duration"]), "segments": 1}
+        sim = simulate_rig(rig, speed_start=self._w0, speed_stop=self._w1, time_step=dt, k1=k1,
+                           k1_percent=float(r.get("k1_percent", 20.0)), rng=rng,
+                           output_step=2e-4, perturbation=float(r["perturbation"]),
+                           perturbation_interval=float(r["perturbation_interval"]), **profile)
         out: dict[str, Any] = {k: float("nan") for k in self.outputs}
         out["max_runup_eccentricity_ratio"] = float(sim.dataset["eccentricity_ratio"].max())
         if sim.status != 0:
@@ -175,37 +201,19 @@ class OnsetModel(RotorModel):
         loc = str(r.get("location", "bearing1"))
         summary, o = onset_summary(sim.dataset, loc,
                                    natural_frequency=rigid_support_frequency(rig),
-                                   window_duration=float(r["window_duration"]))
-        if float(r["overlap"]) != 0.5:  # onset_summary uses the detector's default 0.5
-            from uqrotor.analysis.onset import detect_onset_in_dataset
-
-            o = detect_onset_in_dataset(sim.dataset, loc,
-                                        natural_frequency=rigid_support_frequency(rig),
-                                        window_duration=float(r["window_duration"]),
-                                        overlap=float(r["overlap"]))
-            summary = _summary(o)
+                                   window_duration=float(r["window_duration"]),
+                                   overlap=float(r["overlap"]))
         out.update({
             "onset_speed_rpm": summary["onset_speed_rpm"],
             "whirl_onset_speed_rpm": summary["whirl_onset_speed_rpm"],
             "whip_onset_speed_rpm": summary["whip_onset_speed_rpm"],
             "onset_class": _CLASSES[summary["classification"]],
+            "onset_growth_rate": summary["onset_growth_rate_1_s"],
             "subsync_ratio_at_onset": summary["subsynchronous_ratio_at_onset"],
         })
         out.update(onset_qois(sim.dataset, o, float(r["near_onset_rpm"]), r["h2_speeds_rpm"],
                               loc))
         return out
-
-
-def _summary(o) -> dict:
-    ratio = float("nan")
-    if o.detected:
-        i = int(np.argmin(np.abs(o.time - o.onset_time)))
-        ratio = float(o.subsynchronous_ratio[i])
-    return {"onset_speed_rpm": float(o.onset_speed_rpm) if o.detected else float("nan"),
-            "classification": o.classification if o.detected else "none",
-            "whirl_onset_speed_rpm": float(o.whirl_onset_speed_rpm),
-            "whip_onset_speed_rpm": float(o.whip_onset_speed_rpm),
-            "subsynchronous_ratio_at_onset": ratio}
 
 
 def _register() -> None:
@@ -214,8 +222,9 @@ def _register() -> None:
     register_model("onset", OnsetModel, defaults=ONSET_DEFAULTS, replace=True,
                    positive={"radial_clearance", "viscosity", "diameter", "length",
                              "outer_diameter", "youngs_modulus", "density"},
-                   description="rig file -> run-up (deterministic or k-1 load, per-sample "
-                               "seed) -> onset speed, class, h/2 and orbit amplitudes")
+                   description="rig file -> seeded run-up, ramp or steps (deterministic or "
+                               "k-1 load, per-sample seed) -> onset speed, class, growth "
+                               "rate, h/2 and orbit amplitudes")
 
 
 _register()
