@@ -1,12 +1,15 @@
-"""Analysis of the onset ensembles (run ``run.py`` first): distributions, effect sizes with
-bootstrap intervals and rank tests, figures, ``results.json`` and the ``campaign compare``
-reports (``compare_*.md``).
+"""Analysis of the matched onset ensembles (run ``run.py`` first): distributions, paired and
+unpaired effects with bootstrap intervals and rank tests, figures, ``results.json`` and the
+``campaign compare`` reports (``compare_*.md``); with ``--bearing-model M`` the ensembles of
+``results_M/`` (``results_M.json``, ``figures_M/``) and the film difference against the
+short-film ensembles of ``results/``.
 
-    PYTHONPATH=. python studies/onset_ensembles/analyse.py
+    PYTHONPATH=. python studies/onset_ensembles/analyse.py [--bearing-model table]
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -22,15 +25,20 @@ from uqrotor.storage.netcdf import open_results  # noqa: E402
 from uqrotor.uq.statistics import compare_ensembles  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-RES = HERE / "results"
-FIG = HERE / "figures"
 QOIS = {"onset_speed_rpm": ("rpm", 1.0), "whip_onset_speed_rpm": ("rpm", 1.0),
-        "subsync_ratio_at_onset": ("1", 1.0), "h2_amplitude_near_onset": ("um", 1e6),
-        "orbit_amplitude_near_onset": ("um", 1e6), "h2_amplitude_5000rpm": ("um", 1e6),
-        "h2_amplitude_5500rpm": ("um", 1e6), "orbit_amplitude_5000rpm": ("um", 1e6)}
-LABELS = {"k1_seeds": "k-1, nominal inputs (seeds)",
+        "onset_growth_rate": ("1/s", 1.0), "subsync_ratio_at_onset": ("1", 1.0),
+        "h2_amplitude_near_onset": ("um", 1e6), "orbit_amplitude_near_onset": ("um", 1e6),
+        "h2_amplitude_5000rpm": ("um", 1e6), "h2_amplitude_5500rpm": ("um", 1e6),
+        "orbit_amplitude_5000rpm": ("um", 1e6)}
+LABELS = {"det_seeds": "deterministic, nominal inputs (seeds)",
+          "k1_seeds": "k-1, nominal inputs (same seeds)",
           "det_inputs": "deterministic, uncertain inputs",
-          "k1_inputs": "k-1, uncertain inputs"}
+          "k1_inputs": "k-1, uncertain inputs (same samples)"}
+#: (a, b, paired): effects are b minus a
+PAIRS = {"k1_seeds_vs_det_seeds": ("det_seeds", "k1_seeds", True),
+         "k1_inputs_vs_det_inputs": ("det_inputs", "k1_inputs", True),
+         "k1_inputs_vs_k1_seeds": ("k1_seeds", "k1_inputs", False),
+         "det_inputs_vs_det_seeds": ("det_seeds", "det_inputs", False)}
 
 
 def _rel(p: Path) -> str:
@@ -56,122 +64,172 @@ def _boot_mean(x: np.ndarray, seed: int = 0, n: int = 4000) -> tuple[float, floa
 def _describe(x: np.ndarray) -> dict:
     f = x[np.isfinite(x)]
     if f.size == 0:
-        return {"n": 0}
+        return {"n": 0, "n_nan": int(x.size)}
     return {"n": int(f.size), "n_nan": int(x.size - f.size), "mean": float(f.mean()),
             "std": float(f.std(ddof=1)) if f.size > 1 else 0.0, "min": float(f.min()),
             "median": float(np.median(f)), "max": float(f.max()),
             "mean_ci95": list(_boot_mean(x)) if f.size > 1 else None}
 
 
-def _cmp(a: np.ndarray, b: np.ndarray) -> dict | None:
+def _cmp(a: np.ndarray, b: np.ndarray, paired: bool) -> dict | None:
     if np.sum(np.isfinite(a)) < 2 or np.sum(np.isfinite(b)) < 2:
         return None
     r = compare_ensembles(a, b, n_bootstrap=4000, seed=1)
-    return {"mean_difference": r.mean_difference, "mean_difference_ci95": r.mean_difference_ci,
-            "median_difference": r.median_difference,
-            "median_difference_ci95": r.median_difference_ci,
-            "hodges_lehmann": r.hodges_lehmann, "cliffs_delta": r.cliffs_delta,
-            "cliffs_delta_ci95": r.cliffs_delta_ci, "magnitude": r.magnitude,
-            "mann_whitney_p": r.mann_whitney_p, "ks_p": r.ks_p, "n_a": r.n_a, "n_b": r.n_b}
+    out = {"mean_difference": r.mean_difference, "mean_difference_ci95": r.mean_difference_ci,
+           "median_difference": r.median_difference,
+           "median_difference_ci95": r.median_difference_ci,
+           "hodges_lehmann": r.hodges_lehmann, "cliffs_delta": r.cliffs_delta,
+           "cliffs_delta_ci95": r.cliffs_delta_ci, "magnitude": r.magnitude,
+           "mann_whitney_p": r.mann_whitney_p, "ks_p": r.ks_p, "n_a": r.n_a, "n_b": r.n_b}
+    if paired:
+        d = b - a
+        out["paired_difference"] = _describe(d)
+        f = d[np.isfinite(d)]
+        out["paired_fraction_negative"] = float(np.mean(f < 0)) if f.size else None
+    return out
 
 
-def main() -> None:
-    ds = {k: open_results(RES / f"{k}.nc") for k in LABELS}
-    det = json.loads((RES / "det_nominal.json").read_text())
-    FIG.mkdir(exist_ok=True)
-    # linear threshold of every input sample of det_inputs/k1_inputs (same inputs) and nominal
-    lin = RotorModel({"bearing_model": "short"})
+def thresholds(ds_inputs, bearing_model: str) -> tuple[float, np.ndarray]:
+    """Linear threshold of the nominal rig and of every input sample, rpm."""
+    lin = RotorModel({"bearing_model": bearing_model})
     rng = np.random.default_rng(0)
-    thr_nom = lin.evaluate({}, rng)["threshold_speed_rpm"]
-    c = ds["det_inputs"]["input_clearance"].values
-    mu = ds["det_inputs"]["input_viscosity"].values
-    assert np.array_equal(c, ds["k1_inputs"]["input_clearance"].values)
-    thr = np.array([lin.evaluate({"bearings.*.radial_clearance": ci,
+    nominal = lin.evaluate({}, rng)["threshold_speed_rpm"]
+    c = ds_inputs["input_clearance"].values
+    mu = ds_inputs["input_viscosity"].values
+    per = np.array([lin.evaluate({"bearings.*.radial_clearance": ci,
                                   "bearings.*.viscosity": mi}, rng)["threshold_speed_rpm"]
                     for ci, mi in zip(c, mu, strict=True)])
-    out: dict = {"linear_threshold_nominal_rpm": thr_nom,
-                 "linear_threshold_inputs_rpm": _describe(thr),
-                 "deterministic_nominal": det, "ensembles": {}, "comparisons": {}}
+    return float(nominal), per
+
+
+def analyse(res: Path, fig: Path, bearing_model: str) -> dict:
+    """Statistics of the four ensembles in ``res``; figures into ``fig``."""
+    ds = {k: open_results(res / f"{k}.nc") for k in LABELS if (res / f"{k}.nc").exists()}
+    fig.mkdir(exist_ok=True)
+    thr_nom, thr = thresholds(ds["det_inputs"], bearing_model)
+    for a, b in (("det_inputs", "k1_inputs"), ("det_seeds", "k1_seeds")):
+        if a in ds and b in ds:
+            for v in [n for n in ds[a].data_vars if str(n).startswith("input_")]:
+                assert np.array_equal(ds[a][v].values, ds[b][v].values), (a, b, v)
+    out: dict = {"bearing_model": bearing_model, "linear_threshold_nominal_rpm": thr_nom,
+                 "linear_threshold_inputs_rpm": _describe(thr), "ensembles": {},
+                 "comparisons": {}}
     for k, d in ds.items():
         out["ensembles"][k] = {"label": LABELS[k], "samples": int(d.sizes["sample"]),
                                "failed": int(np.sum(d["status"].values != 0)),
-                               **{q: _describe(_values(d, q, s)) for q, (_, s) in QOIS.items()}}
+                               **{q: _describe(_values(d, q, s)) for q, (_, s) in QOIS.items()
+                                  if q in d}}
         cls = d["onset_class"].values
         out["ensembles"][k]["onset_class_counts"] = {
             n: int(np.sum(cls == v)) for n, v in (("none", 0), ("whirl", 1), ("whip", 2))}
-    pairs = {"k1_inputs_vs_det_inputs": ("det_inputs", "k1_inputs"),
-             "k1_inputs_vs_k1_seeds": ("k1_seeds", "k1_inputs")}
-    for name, (a, b) in pairs.items():
-        out["comparisons"][name] = {q: _cmp(_values(ds[a], q, s), _values(ds[b], q, s))
-                                    for q, (_, s) in QOIS.items()}
-    # paired (same inputs): per-sample k-1 minus deterministic, and the onset lag over the
-    # linear threshold of that sample
-    on_d = _values(ds["det_inputs"], "onset_speed_rpm", 1.0)
-    on_k = _values(ds["k1_inputs"], "onset_speed_rpm", 1.0)
-    out["paired_onset_difference_rpm"] = _describe(on_k - on_d)
-    out["onset_lag_over_linear_threshold_rpm"] = {"deterministic": _describe(on_d - thr),
-                                                  "k1": _describe(on_k - thr)}
-    # k-1 seeds against the single deterministic nominal run
-    on_s = _values(ds["k1_seeds"], "onset_speed_rpm", 1.0)
-    d0 = det["onset_speed_rpm"]
-    out["k1_seeds_vs_det_nominal"] = {
-        "det_nominal_onset_rpm": d0, "mean_difference_rpm": float(np.nanmean(on_s) - d0),
-        "mean_difference_ci95_rpm": [v - d0 for v in _boot_mean(on_s)],
-        "fraction_of_seeds_below_det": float(np.mean(on_s[np.isfinite(on_s)] < d0))}
-    (HERE / "results.json").write_text(json.dumps(out, indent=1, default=float))
-
+        on = _values(d, "onset_speed_rpm", 1.0)
+        lag = on - (thr if k.endswith("_inputs") else thr_nom)
+        out["ensembles"][k]["onset_minus_linear_threshold_rpm"] = _describe(lag)
+    for name, (a, b, paired) in PAIRS.items():
+        if a in ds and b in ds:
+            out["comparisons"][name] = {q: _cmp(_values(ds[a], q, s), _values(ds[b], q, s),
+                                                paired) for q, (_, s) in QOIS.items()
+                                        if q in ds[a] and q in ds[b]}
     # campaign compare reports (markdown + figures), the CLI users would run
-    q = ["onset_speed_rpm", "whip_onset_speed_rpm", "h2_amplitude_near_onset",
-         "h2_amplitude_5000rpm", "h2_amplitude_5500rpm"]
-    cli(["campaign", "compare", _rel(RES / "det_inputs.nc"), _rel(RES / "k1_inputs.nc"),
-         "--labels", "deterministic", "k-1", "--qoi", *q,
-         "--out", _rel(HERE / "compare_det_vs_k1.md")])
-    cli(["campaign", "compare", _rel(RES / "k1_seeds.nc"), _rel(RES / "k1_inputs.nc"),
-         "--labels", "k1-seeds", "k1-inputs", "--qoi", *q,
-         "--out", _rel(HERE / "compare_k1_seeds_vs_k1_inputs.md")])
+    q = ["onset_speed_rpm", "whip_onset_speed_rpm", "onset_growth_rate",
+         "h2_amplitude_near_onset", "h2_amplitude_5000rpm", "h2_amplitude_5500rpm"]
+    tag = "" if bearing_model == "short" else f"_{bearing_model}"
+    for a, b, la, lb in (("det_seeds", "k1_seeds", "deterministic", "k-1"),
+                         ("det_inputs", "k1_inputs", "deterministic", "k-1")):
+        if a in ds and b in ds:
+            cli(["campaign", "compare", _rel(res / f"{a}.nc"), _rel(res / f"{b}.nc"),
+                 "--labels", la, lb, "--qoi", *q,
+                 "--out", _rel(HERE / f"compare_{a}_vs_{b}{tag}.md")])
+    _figures(ds, fig, thr_nom, thr)
+    return out
 
-    # figures: onset distributions, h/2 amplitude distributions
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    bins = np.arange(4400, 6200, 50)
-    for k, col in zip(LABELS, ("C0", "C3", "C1"), strict=True):
-        ax[0].hist(_values(ds[k], "onset_speed_rpm", 1.0), bins=bins, alpha=0.5, color=col,
-                   label=LABELS[k])
-    ax[0].axvline(d0, color="k", ls="--", label=f"deterministic nominal {d0:.0f}")
+
+def _figures(ds: dict, fig: Path, thr_nom: float, thr: np.ndarray) -> None:
+    colours = dict(zip(LABELS, ("C3", "C0", "C2", "C1"), strict=True))
+    v1 = json.loads((HERE / "v1_unseeded" / "results.json").read_text())
+    f, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    allv = np.concatenate([_values(d, "onset_speed_rpm", 1.0) for d in ds.values()])
+    lo = np.nanmin(np.append(allv, thr_nom)) - 100
+    hi = np.nanmax(allv) + 100
+    bins = np.arange(50 * np.floor(lo / 50), 50 * np.ceil(hi / 50) + 1, 25)
+    for k, d in ds.items():
+        ax[0].hist(_values(d, "onset_speed_rpm", 1.0), bins=bins, alpha=0.45,
+                   color=colours[k], label=LABELS[k])
     ax[0].axvline(thr_nom, color="g", ls=":", label=f"linear threshold {thr_nom:.0f}")
-    ax[0].set_xlabel("onset speed, rpm (first sustained sub-synchronous window)")
+    for k, ls in (("det_inputs", "--"), ("k1_inputs", "-.")):
+        m = v1["ensembles"][k]["onset_speed_rpm"]["mean"]
+        ax[0].axvline(m, color="0.4", ls=ls, lw=0.9,
+                      label=f"v1 (unseeded) {k} mean {m:.0f}")
+    ax[0].set_xlabel("onset speed, rpm")
     ax[0].set_ylabel("samples")
     ax[0].legend(fontsize=7)
-    ax[0].set_title("onset speed distributions (24 run-ups each)")
-    for j, (k, col) in enumerate(zip(LABELS, ("C0", "C3", "C1"), strict=True)):
+    ax[0].set_title("onset speed, 24 run-ups each, matched seeding")
+    for j, k in enumerate(ds):
         for i, qq in enumerate(("h2_amplitude_5000rpm", "h2_amplitude_5500rpm")):
             v = _values(ds[k], qq, 1e6)
-            ax[1].scatter(np.full(v.size, 3 * i + j) + np.linspace(-0.2, 0.2, v.size), v,
-                          s=10, color=col, label=LABELS[k] if i == 0 else None)
-    ax[1].set_xticks([1, 4], ["h/2 at 5000 rpm", "h/2 at 5500 rpm"])
+            ax[1].scatter(np.full(v.size, 5 * i + j) + np.linspace(-0.2, 0.2, v.size), v,
+                          s=10, color=colours[k], label=LABELS[k] if i == 0 else None)
+    ax[1].set_xticks([1.5, 6.5], ["h/2 at 5000 rpm", "h/2 at 5500 rpm"])
     ax[1].set_ylabel("sub-synchronous journal amplitude, um")
     ax[1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(FIG / "onset_distributions.png", dpi=120)
-    plt.close(fig)
+    f.tight_layout()
+    f.savefig(fig / "onset_distributions.png", dpi=120)
+    plt.close(f)
+    if "det_inputs" in ds and "k1_inputs" in ds:
+        c = ds["det_inputs"]["input_clearance"].values
+        f, ax = plt.subplots(figsize=(6, 4))
+        ax.scatter(c * 1e6, _values(ds["det_inputs"], "onset_speed_rpm", 1.0), color="C2",
+                   label="deterministic")
+        ax.scatter(c * 1e6, _values(ds["k1_inputs"], "onset_speed_rpm", 1.0), color="C1",
+                   label="k-1")
+        order = np.argsort(c)
+        ax.plot(c[order] * 1e6, thr[order], "g.-", label="linear threshold (that sample)")
+        ax.set_xlabel("radial clearance, um")
+        ax.set_ylabel("speed, rpm")
+        ax.legend(fontsize=8)
+        ax.set_title("onset vs clearance (viscosity also varies)")
+        f.tight_layout()
+        f.savefig(fig / "onset_vs_clearance.png", dpi=120)
+        plt.close(f)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.scatter(c * 1e6, on_d, color="C3", label="deterministic")
-    ax.scatter(c * 1e6, on_k, color="C1", label="k-1")
-    order = np.argsort(c)
-    ax.plot(c[order] * 1e6, thr[order], "g.-", label="linear threshold (that sample)")
-    ax.set_xlabel("radial clearance, um")
-    ax.set_ylabel("speed, rpm")
-    ax.legend(fontsize=8)
-    ax.set_title("onset vs clearance (viscosity also varies)")
-    fig.tight_layout()
-    fig.savefig(FIG / "onset_vs_clearance.png", dpi=120)
-    plt.close(fig)
-    print(json.dumps({k: out[k] for k in ("paired_onset_difference_rpm",
-                                          "k1_seeds_vs_det_nominal")}, indent=1))
+
+def film_difference(short: dict, other: dict, res_short: Path, res_other: Path) -> dict:
+    """Per ensemble: the other film minus the short film (onset, growth rate), unpaired
+    statistics (the same seeds and inputs, but the film changes every trajectory)."""
+    out = {"linear_threshold_nominal_rpm": other["linear_threshold_nominal_rpm"]
+           - short["linear_threshold_nominal_rpm"]}
+    for k in LABELS:
+        if k in short["ensembles"] and k in other["ensembles"]:
+            a, b = open_results(res_short / f"{k}.nc"), open_results(res_other / f"{k}.nc")
+            out[k] = {q: _cmp(_values(a, q, 1.0), _values(b, q, 1.0), True)
+                      for q in ("onset_speed_rpm", "whip_onset_speed_rpm", "onset_growth_rate")}
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bearing-model", default=None)
+    args = ap.parse_args()
+    if args.bearing_model is None:
+        out = analyse(HERE / "results", HERE / "figures", "short")
+        (HERE / "results.json").write_text(json.dumps(out, indent=1, default=float))
+    else:
+        m = args.bearing_model
+        out = analyse(HERE / f"results_{m}", HERE / f"figures_{m}", m)
+        short = json.loads((HERE / "results.json").read_text())
+        out["film_difference_vs_short"] = film_difference(short, out, HERE / "results",
+                                                          HERE / f"results_{m}")
+        (HERE / f"results_{m}.json").write_text(json.dumps(out, indent=1, default=float))
     for name, r in out["comparisons"].items():
-        print(name, {q: (round(v["mean_difference"], 3), v["cliffs_delta"], v["mann_whitney_p"])
-                     for q, v in r.items() if v})
-
+        v = r.get("onset_speed_rpm")
+        if v:
+            print(name, round(v["mean_difference"], 1), [round(x) for x in
+                                                        v["mean_difference_ci95"]],
+                  round(v["cliffs_delta"], 2), f"{v['mann_whitney_p']:.2g}")
+    for k, e in out["ensembles"].items():
+        o = e["onset_speed_rpm"]
+        print(k, round(o.get("mean", float("nan"))), round(o.get("std", float("nan"))),
+              e["onset_class_counts"])
 
 
 if __name__ == "__main__":

@@ -1,18 +1,23 @@
-"""Paper 004 rotor: deterministic vs k-1 randomised instability onset as distributions.
+"""Paper 004 rotor: deterministic vs k-1 randomised instability onset as distributions, with a
+matched protocol (issue 10): every run, deterministic or k-1, is seeded by the same stated
+broadband perturbation (docs/design/onset.md) and follows the same ramp, so the difference
+between the ensembles is a property of the load randomisation.
 
-Three campaigns of run-ups 3500 -> 6800 rpm in 6.6 s (52 rad/s^2) of the paper-004 rig with
-closed-form short bearings (the finite-length film costs ~80 s per second of run-up on one
-core, far too slow for ensembles of run-ups on 2 cores), model ``"onset"``
-(:mod:`uqrotor.campaign.models.onset`), plus the single deterministic nominal run:
+Four campaigns of run-ups 3500 -> 6800 rpm in 6.6 s (52 rad/s^2) of the paper-004 rig, model
+``"onset"`` (:mod:`uqrotor.campaign.models.onset`):
 
-* ``k1_seeds.toml``: nominal rig, k-1 load, 24 independent random-load realisations;
+* ``det_seeds.toml``: nominal rig, deterministic unbalance force, 24 seeding realisations;
+* ``k1_seeds.toml``: the same 24 seeds (same perturbation realisations), k-1 load;
 * ``det_inputs.toml``: clearance U(87, 93) um and viscosity lognormal (median 0.02 Pa s,
   5 %), 24 LHS samples, deterministic unbalance force;
-* ``k1_inputs.toml``: the same 24 input samples, k-1 load (one realisation per sample).
+* ``k1_inputs.toml``: the same 24 input samples and seeds, k-1 load.
 
-Results in ``results/*.nc`` (committed, 100 kB each); ``analyse.py`` makes the comparison.
+Film: the closed-form short bearing of the TOMLs (``results/``), or ``--bearing-model M``
+(e.g. ``table``, the finite-length film through the film table of issue 11) into
+``results_<M>/``. The old unseeded ensembles are in ``v1_unseeded/``.
 
     PYTHONPATH=. python studies/onset_ensembles/run.py [--workers 2] [--resume]
+        [--only det_seeds ...] [--bearing-model table]
 """
 
 from __future__ import annotations
@@ -20,16 +25,31 @@ from __future__ import annotations
 import argparse
 import json
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
 
 import uqrotor.campaign.models.onset  # noqa: F401  (registers the "onset" campaign model)
-from uqrotor.campaign import run_campaign
-from uqrotor.campaign.models.onset import OnsetModel
+from uqrotor.campaign import load_campaign, run_campaign
 
 HERE = Path(__file__).resolve().parent
-CAMPAIGNS = ("k1_seeds", "det_inputs", "k1_inputs")
+CAMPAIGNS = ("det_seeds", "k1_seeds", "det_inputs", "k1_inputs")
+
+
+def results_dir(bearing_model: str | None) -> Path:
+    """``results/`` for the TOMLs' short film, ``results_<model>/`` otherwise."""
+    return HERE / ("results" if bearing_model is None else f"results_{bearing_model}")
+
+
+def campaign(name: str, bearing_model: str | None):
+    """The campaign of ``name.toml``, with ``bearing_model`` and its output folder."""
+    if bearing_model is None:
+        return load_campaign(HERE / f"{name}.toml")
+    data = tomllib.loads((HERE / f"{name}.toml").read_text())
+    data["model"]["config"]["bearing_model"] = bearing_model
+    data["campaign"]["output"] = str(results_dir(bearing_model) / f"{name}.nc")
+    return load_campaign(data)
 
 
 def main() -> None:
@@ -37,24 +57,23 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--only", nargs="*", default=list(CAMPAIGNS))
+    ap.add_argument("--bearing-model", default=None,
+                    help="film model for every bearing (default: the TOMLs' short film)")
     args = ap.parse_args()
-    (HERE / "results").mkdir(exist_ok=True)
-    t = time.perf_counter()
-    det = OnsetModel({"onset": {"k1": False}}).evaluate({}, np.random.default_rng(0))
-    (HERE / "results" / "det_nominal.json").write_text(json.dumps(det, indent=1))
-    print(f"deterministic nominal: onset {det['onset_speed_rpm']:.0f} rpm "
-          f"({time.perf_counter() - t:.0f} s)")
-    timings = {}
+    out = results_dir(args.bearing_model)
+    out.mkdir(exist_ok=True)
+    tpath = out / "timings.json"
+    timings = json.loads(tpath.read_text()) if tpath.exists() else {}
     for name in args.only:
         t = time.perf_counter()
-        ds = run_campaign(HERE / f"{name}.toml", workers=args.workers, resume=args.resume,
-                          progress=False)
+        ds = run_campaign(campaign(name, args.bearing_model), workers=args.workers,
+                          resume=args.resume, progress=False)
         timings[name] = time.perf_counter() - t
         on = ds["onset_speed_rpm"].values
         print(f"{name}: {int(np.sum(ds['status'].values == 0))}/{ds.sizes['sample']} ok, "
               f"onset {np.nanmean(on):.0f} +- {np.nanstd(on):.0f} rpm "
-              f"({timings[name]:.0f} s, {args.workers} workers)")
-    (HERE / "results" / "timings.json").write_text(json.dumps(timings, indent=1))
+              f"({timings[name]:.0f} s, {args.workers} workers)", flush=True)
+        tpath.write_text(json.dumps(timings, indent=1))
 
 
 if __name__ == "__main__":

@@ -168,3 +168,16 @@ def test_stepped_profile_and_matched_seeding_in_the_onset_model():
     other = simulate_rig(rig, rng=np.random.default_rng(np.random.SeedSequence(4)), **kw)
     assert not np.array_equal(other.dataset["perturbation_draw"].values,
                               det["perturbation_draw"].values)
+
+
+def test_bundled_stepped_onset_campaign_loads():
+    """data/campaigns/onset_steps.toml: the stepped profile and the seeding in a campaign
+    TOML, validated before any sample runs."""
+    from pathlib import Path
+
+    camp = load_campaign(Path(__file__).resolve().parents[2] / "data/campaigns/onset_steps.toml")
+    model = camp.build_model()
+    table = model.inner.config["onset"]
+    assert table["profile"] == "steps" and table["step_rpm"] == 100.0
+    assert table["dwell_s"] == 0.5 and table["perturbation"] == 1e-3
+    assert "onset_growth_rate" in model.outputs
