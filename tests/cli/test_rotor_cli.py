@@ -256,3 +256,10 @@ def test_bearing_model_is_refused_for_a_rig_without_journal_bearings(tmp_path, c
     err = capsys.readouterr().err
     assert rc == 2 and "--bearing-model must not be given for a rig without journal" in err
     assert main(["rotor", str(rig), "--analysis", "modal", "--json"]) == 0
+
+
+def test_profile_choices_match_the_simulation():
+    from uqrotor.cli.rotor import _PROFILES
+    from uqrotor.physics.loads import SPEED_PROFILES
+
+    assert _PROFILES == SPEED_PROFILES

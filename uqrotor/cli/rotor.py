@@ -33,19 +33,31 @@ import json
 import math
 import sys
 from collections.abc import Callable
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
-from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL, SPEED_PROFILES
-from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, load_rig
-from uqrotor.solvers.equilibrium import solve_equilibrium
-from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
+
+if TYPE_CHECKING:  # building the parser imports nothing heavy (numpy, numba, scipy, xarray):
+    # each analysis imports what it needs when it runs (issue 12 sec. 5)
+    from uqrotor.physics.rotor.rig import Rig
 
 __all__ = ["ANALYSES", "register", "run"]
 
 _RPM = 2 * math.pi / 60
+#: --profile choices (uqrotor.physics.loads.SPEED_PROFILES, not imported to keep the parser
+#: light; tests/cli/test_rotor_cli.py checks they agree)
+_PROFILES = ("ramp", "steps")
+
+
+def _check_protocol_options(args) -> None:
+    """Fill the seeding defaults (uqrotor.physics.loads) once an analysis runs."""
+    from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL
+
+    if getattr(args, "perturbation", None) is None:
+        args.perturbation = PERTURBATION_LEVEL
+    if getattr(args, "perturbation_interval", None) is None:
+        args.perturbation_interval = PERTURBATION_INTERVAL
 
 
 def _single_speed(rig: Rig, args) -> float:
@@ -61,7 +73,10 @@ def _single_speed(rig: Rig, args) -> float:
     return rig.operating_speed
 
 
-def _speed_grid(rig: Rig, args) -> np.ndarray:
+def _speed_grid(rig: Rig, args):
+    """The speed grid [rad/s] (numpy array) of --speed-rpm LOW HIGH or the rig's range."""
+    import numpy as np
+
     if args.speed_rpm:
         if len(args.speed_rpm) != 2 or not 0 < args.speed_rpm[0] < args.speed_rpm[1]:
             raise InvalidInputError(
@@ -77,6 +92,10 @@ def _speed_grid(rig: Rig, args) -> np.ndarray:
 
 
 def _static(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.equilibrium import solve_equilibrium
+
     eq = solve_equilibrium(rig.system, _single_speed(rig, args), config_text=rig.config_text)
     summary = {
         "speed_rpm": eq.speed / _RPM,
@@ -92,6 +111,8 @@ def _static(rig: Rig, args):
 
 
 def _modal(rig: Rig, args):
+    from uqrotor.solvers.modal import modal_analysis
+
     speed = _single_speed(rig, args)
     res = modal_analysis(rig.system, speed, args.n_modes)
     summary = {"speed_rpm": speed / _RPM,
@@ -102,12 +123,18 @@ def _modal(rig: Rig, args):
 
 
 def _stability(rig: Rig, args):
+    from uqrotor.solvers.modal import stability_threshold
+
     res = stability_threshold(rig.system, _speed_grid(rig, args), args.n_modes,
                               config_text=rig.config_text)
     return res.summary(), res.to_dataset()
 
 
 def _unbalance(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.modal import unbalance_response
+
     res = unbalance_response(rig.system, _speed_grid(rig, args), config_text=rig.config_text)
     rpm = res.speeds / _RPM
     probes = {}
@@ -125,6 +152,11 @@ def _apply_bearing_model(rig: Rig, args) -> Rig:
     """``--bearing-model`` for every analysis; refused for a rig without journal bearings."""
     if args.bearing_model is None:
         return rig
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
+
+    if args.bearing_model not in BEARING_MODELS:
+        raise InvalidInputError(f"--bearing-model must be one of {list(BEARING_MODELS)}, got "
+                                f"{args.bearing_model!r}")
     if not rig.system.bearings:
         raise InvalidInputError(f"--bearing-model must not be given for a rig without journal "
                                 f"bearings ([[bearings]]), got {args.bearing_model!r}")
@@ -184,6 +216,8 @@ def _run_summary(rig: Rig, out, args) -> dict:
 
 def _whip_frequency(rig: Rig, args, lo: float, hi: float):
     """(frequency whip locks near, Hz; linear StabilityResult over the run or None)."""
+    import numpy as np
+
     from uqrotor.solvers.rig_runs import linear_threshold, rigid_support_frequency
 
     f_n = (args.natural_frequency_hz if args.natural_frequency_hz is not None
@@ -320,9 +354,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("config", metavar="CONFIG.toml", help="rig file (docs/design/rotor_model.md)")
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
-    p.add_argument("--speed-rpm", type=float, nargs="+", default=None,
-                   help="one speed (static, modal, transient) or LOW HIGH (stability, "
-                        "unbalance), rpm")
+    p.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
+                   default=None, help="one speed (static, modal, transient) or LOW HIGH "
+                                      "(stability, unbalance), rpm")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
     g = p.add_argument_group("transient and runup")
@@ -335,10 +369,10 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="stored sample interval, s (default 1e-4)")
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
-    g.add_argument("--bearing-model", choices=BEARING_MODELS, default=None,
-                   help="override every bearing's film model, for every analysis (short: "
-                        "closed form, numba path for transients; refused for a rig without "
-                        "journal bearings)")
+    g.add_argument("--bearing-model", default=None, metavar="MODEL",
+                   help="override every bearing's film model, for every analysis: finite "
+                        "(Reynolds) or short (closed form, numba path for transients); refused "
+                        "for a rig without journal bearings")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
@@ -353,22 +387,19 @@ def register(subparsers) -> argparse.ArgumentParser:
                         "a run-down)")
     g.add_argument("--acceleration", type=positive_float, default=None, metavar="RAD_S2",
                    help="runup |angular acceleration|, rad/s^2 (instead of --duration)")
-    g.add_argument("--profile", choices=SPEED_PROFILES, default="ramp",
+    g.add_argument("--profile", choices=_PROFILES, default="ramp",
                    help="runup speed profile: a linear ramp (default) or steps held "
                         "--dwell-s each, --step-rpm apart (paper 004's quasi-static procedure)")
     g.add_argument("--step-rpm", type=positive_float, default=None, metavar="R",
                    help="speed step of --profile steps, rpm")
     g.add_argument("--dwell-s", type=positive_float, default=None, metavar="T",
                    help="hold time per speed of --profile steps, s")
-    g.add_argument("--perturbation", type=nonnegative_float, default=PERTURBATION_LEVEL,
-                   metavar="LEVEL",
+    g.add_argument("--perturbation", type=nonnegative_float, default=None, metavar="LEVEL",
                    help="seeding broadband force at every journal: RMS per direction over the "
-                        f"rotor weight per bearing (default {PERTURBATION_LEVEL:g}; 0: none, "
-                        "round-off seeding only; docs/design/onset.md)")
-    g.add_argument("--perturbation-interval", type=positive_float,
-                   default=PERTURBATION_INTERVAL, metavar="S",
-                   help=f"hold time of each perturbation draw, s (default "
-                        f"{PERTURBATION_INTERVAL:g})")
+                        "rotor weight per bearing (default 1e-3; 0: none, round-off seeding "
+                        "only; docs/design/onset.md)")
+    g.add_argument("--perturbation-interval", type=positive_float, default=None,
+                   metavar="S", help="hold time of each perturbation draw, s (default 1e-3)")
     g.add_argument("--natural-frequency-hz", type=positive_float, default=None,
                    help="frequency whip locks near (default: first natural frequency with "
                         "the journals pinned)")
@@ -398,6 +429,13 @@ def run(args) -> int:
     if args.analysis not in ANALYSES:
         raise InvalidInputError(
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
+    from uqrotor.physics.rotor.rig import load_rig
+
+    if args.out:  # before any work (the dataset is written at the end)
+        from uqrotor.validation import check_output_path
+
+        check_output_path("--out", args.out, (".nc",))
+    _check_protocol_options(args)
     rig = _apply_bearing_model(load_rig(args.config), args)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
