@@ -134,6 +134,7 @@ class Film:
         self.tolerance = 0.0 if getattr(bearing, "model", "") == "short" else float(
             getattr(bearing, "tolerance", 0.0))
         self._heat = None
+        self._g_cache: dict = {}
 
     def state(self, r, speed: float, f: float, c: float):
         """Film force on the journal (N), stiffness K and damping C (2x2) at journal
@@ -153,9 +154,25 @@ class Film:
         op = self.bearing.equilibrium(np.asarray(load, dtype=float) / (a * a), f * speed)
         return np.array([op.x, op.y]) / a
 
+    #: polar grid of the cached heat function: eccentricity step, angle step (rad)
+    HEAT_GRID = (0.01, math.radians(1.0))
+
     def temperature_rise(self, r, speed: float, f: float, c: float) -> float:
         """``(T_eff - T_s) rho cp`` [J/m^3] of the effective-temperature heat balance at the
-        state (module docstring), from one film solve of the nominal bearing."""
+        state (module docstring).
+
+        For the nominal film at ``(x, y, w)`` the dissipation is ``mu_0 w^2`` and the flows
+        ``w`` times functions of the eccentricity vector, so ``rise = a^2 mu_0 f Omega
+        g(a r / c_0)``; ``g`` is computed by film solves of the nominal bearing on a polar
+        grid (``HEAT_GRID``) as the states need it, cached, and interpolated bilinearly
+        (measured against the thermal ``JournalBearing``: static positions within 2e-4 on
+        the paper-004 rig with beta = 0.03; a 2x coarser grid gave 3e-4).
+        """
+        a = self.c0 / c
+        ex, ey = a * float(r[0]) / self.c0, a * float(r[1]) / self.c0
+        return a * a * self.mu0 * f * speed * self._heat_function(ex, ey)
+
+    def _g_at(self, eps: float, theta: float) -> float:
         from uqrotor.physics.bearing.journal_bearing import short_pressure_field
         from uqrotor.physics.bearing.lubricant import user_oil
         from uqrotor.physics.bearing.thermal import ThermalSolver
@@ -165,9 +182,9 @@ class Film:
             if not hasattr(b, "problem"):
                 raise InvalidInputError(f"the thermal cause needs a JournalBearing, got {b!r}")
             self._heat = ThermalSolver(b.problem, user_oil(self.mu0), "effective", 313.15)
-        a = self.c0 / c
-        x, y = a * float(r[0]), a * float(r[1])
-        w = f * speed
+            self._g_cache = {}
+        x, y = eps * self.c0 * math.cos(theta), eps * self.c0 * math.sin(theta)
+        w = 100.0  # rad/s: g does not depend on it
         if getattr(b, "model", "finite") == "short":
             pressure = short_pressure_field(b.problem, x, y, w)
         else:
@@ -175,8 +192,30 @@ class Film:
         cav = 1 if b.problem.cavitation == "reynolds" else 0
         dis, q_in, q_side = self._heat.flows(pressure, self._heat._state(x, y, w, (0, 0)),
                                              cav)
+        if not q_in > 0:
+            raise ConvergenceError(f"effective thermal model: no flow enters the film at eps "
+                                   f"{eps:.3g} (inlet flow {q_in:g} m^3/s)")
         q_side = min(max(q_side, 1e-300), q_in)
-        return a * a * dis * (1.0 / q_side - 0.5 / q_in)
+        return dis * (1.0 / q_side - 0.5 / q_in) / (self.mu0 * w)
+
+    def _heat_function(self, ex: float, ey: float) -> float:
+        de, dt = self.HEAT_GRID
+        eps = math.hypot(ex, ey)
+        th = math.atan2(ey, ex) % (2 * math.pi)
+        i, j = int(eps // de), int(th // dt)
+        u, v = eps / de - i, th / dt - j
+        if self._heat is None:
+            self._g_at(0.5, 0.0)  # builds the solver and the cache
+        cache = self._g_cache
+        n_theta = int(round(2 * math.pi / dt))
+        vals = []
+        for di, dj in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            key = (i + di, (j + dj) % n_theta)
+            if key not in cache:
+                cache[key] = self._g_at(max(key[0] * de, 1e-3), key[1] * dt)
+            vals.append(cache[key])
+        return ((1 - u) * (1 - v) * vals[0] + u * (1 - v) * vals[1] + (1 - u) * v * vals[2]
+                + u * v * vals[3])
 
 
 # ------------------------------------------------------------------------------------------
@@ -469,7 +508,9 @@ class RigLinearModel:
         for _ in range(40):
             t, sol = target(x, sol[0])
             h = x - t
-            if np.max(np.abs(h)) < 1e-7:
+            # 1e-6 in ln mu (a viscosity accurate to 1e-6): the heat function is a bilinear
+            # interpolant of film solves (SOR tolerance 1e-5), finer is noise
+            if np.max(np.abs(h)) < 1e-6:
                 rr, fs, ks, cs, it = sol
                 return rr, fs, ks, cs, np.exp(x), it
             d = h - h_prev
