@@ -349,7 +349,13 @@ class RigEvidenceModel:
         kb = np.zeros((s_all.size, nb, 2, 2))
         cb = np.zeros((s_all.size, nb, 2, 2))
         for i, w in enumerate(s_all):
-            e = lin.equilibrium(st, pre, float(w), *last)
+            start = last
+            if i >= 2 and nb:  # linear extrapolation of the journal states along the speeds
+                t = (w - s_all[i - 1]) / (s_all[i - 1] - s_all[i - 2])
+                guess = r[i - 1] + t * (r[i - 1] - r[i - 2])
+                if np.all(np.hypot(guess[:, 0], guess[:, 1]) < 0.9 * st.clearance):
+                    start = (guess, last[1])
+            e = lin.equilibrium(st, pre, float(w), *start)
             states[float(w)] = e
             last = (e[0], e[4])
             its += e[5]
