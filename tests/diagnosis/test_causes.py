@@ -66,11 +66,15 @@ def test_misalignment_needs_a_statically_indeterminate_rig():
     assert [p.name for p in c.parameters] == ["offset_x[middle]", "offset_y[middle]"]
 
 
-def test_thermal_does_not_apply_to_short_films_and_says_why():
-    c = _by_name(causes_for(_doc(LAVAL)))["thermal"]
-    assert not c.applicable and "'short'" in c.reason and "finite" in c.reason
-    c = _by_name(causes_for(_doc(LAVAL), bearing_model="finite"))["thermal"]
-    assert c.applicable
+def test_thermal_applies_to_constant_viscosity_films_only():
+    assert _by_name(causes_for(_doc(LAVAL)))["thermal"].applicable  # short: effective film
+    doc = _doc(JEFFCOTT)
+    for b in doc["bearings"]:
+        b.pop("viscosity")
+        b["lubricant"] = "ISO-VG-32"
+    for name in ("thermal", "viscosity"):
+        c = _by_name(causes_for(doc))[name]
+        assert not c.applicable and "lubricant" in c.reason
 
 
 def test_clearance_bound_breaking_the_c_over_r_check_is_clipped_and_said_so():

@@ -81,6 +81,7 @@ CASES = [
     {"seal_stiffness": 2e3, "seal_cross_stiffness": 1.5e3, "seal_damping": 4.0,
      "seal_force_x": 5.0},
     {"bow_amplitude": 3e-5, "bow_angle": 1.0, "angle_offset[disk_x]": 0.05},
+    {"viscosity_beta": 0.08, "viscosity_factor": 1.2},  # short film: EffectiveShortFilm
 ]
 
 
@@ -93,10 +94,13 @@ def test_fast_path_reproduces_the_full_reference(laval_runs, params):
     fast = RigEvidenceModel(doc, str(LAVAL), laval_runs).predict(params)
     full = RigEvidenceModel(doc, str(LAVAL), laval_runs, linear_method="full").predict(params)
     assert fast.status == 0 and full.status == 0, (fast.message, full.message)
+    # the thermal cause's heat function is a bilinear interpolant of film solves on a
+    # 0.01 x 1 deg grid (fast path) against the exact balance (full): 1e-4 near the critical
+    rtol = 1e-4 if "viscosity_beta" in params else 1e-5
     for key in ("unbalance_response", "fixed_response", "bow_response", "dc"):
         if key == "fixed_response" and not params.get("bow_amplitude"):
             continue
-        _agree(fast, full, key, 1e-5)
+        _agree(fast, full, key, rtol)
     if math.isfinite(full.onset_speed):
         assert fast.onset_speed == pytest.approx(full.onset_speed, rel=5e-5)
         assert fast.whirl_frequency == pytest.approx(full.whirl_frequency, rel=1e-4)

@@ -57,8 +57,8 @@ Physics of each cause (the forward model implements it, the rig keys store it):
   ``beta / (rho cp)`` enters, so ``beta`` carries both. At ``beta = 0`` the cause is
   ``viscosity``; the film's temperature rise grows with speed, so on a wide speed range a
   constant factor and this law differ. Rig keys: ``thermal = "effective"``,
-  ``viscosity_beta`` (finite-film bearings: uqrotor's thermal films need ``model = "finite"``
-  or ``"table"``; the cause does not apply to short-film rigs and says so).
+  ``viscosity_beta`` (the finite film's effective model, or, for ``model = "short"``,
+  :class:`uqrotor.physics.bearing.effective_short.EffectiveShortFilm`).
 * ``clearance``: one radial clearance per journal bearing. A prior bound that breaks the
   bearing's thin-film check (``c/R <= 0.02``, :mod:`uqrotor.physics.bearing.geometry`) is
   clipped to it and the clipping is recorded in :attr:`Parameter.clipped` and
@@ -467,12 +467,6 @@ def _thermal(f: RigFacts) -> Cause:
     base = _viscosity(f)
     if not base.applicable:
         return Cause("thermal", "thermal", spec.description, (), False, base.reason)
-    short = [b for b, m in f.models.items() if m not in ("finite", "table")]
-    if short:
-        return Cause("thermal", "thermal", spec.description, (), False,
-                     f"bearings {short} use the {f.models[short[0]]!r} film; uqrotor's "
-                     "thermal films need model 'finite' (or 'table'): diagnose with "
-                     "bearing_model='finite' to include this cause")
     beta0 = 0.0
     for t in f.document.get("bearings", []):
         if "viscosity_beta" in t and str(t.get("thermal", "isothermal")) == "effective":

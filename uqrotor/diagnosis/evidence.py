@@ -49,6 +49,7 @@ from uqrotor.diagnosis.causes import (
 )
 from uqrotor.diagnosis.rig_linear import RigLinearModel, point_load_shape, probe_rows
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.physics.rotor.rig import parse_rig
 from uqrotor.physics.rotor.tolerances import Tolerance, expand_tolerances
 from uqrotor.validation import check_choice
 
@@ -103,6 +104,25 @@ class Prediction:
     def success(self) -> bool:
         """True when ``status == 0``."""
         return self.status == 0
+
+
+def _isothermal(doc: dict, file: str) -> tuple[dict, dict]:
+    """The rig document with effective-temperature films made isothermal (at their supply
+    viscosity), and the parameter defaults that restore them (``viscosity_beta``)."""
+    betas = {float(t["viscosity_beta"]) for t in doc.get("bearings", [])
+             if str(t.get("thermal", "isothermal")) == "effective" and "viscosity_beta" in t}
+    if not betas:
+        return doc, {}
+    if len(betas) > 1 or any(str(t.get("thermal", "isothermal")) != "effective"
+                             for t in doc.get("bearings", [])):
+        raise InvalidInputError(f"{file}: the diagnosis needs every bearing with the same "
+                                f"effective thermal film (one viscosity_beta), got "
+                                f"{sorted(betas)}")
+    iso = copy.deepcopy(doc)
+    for t in iso["bearings"]:
+        t.pop("thermal")
+        t.pop("viscosity_beta")
+    return iso, {"viscosity_beta": betas.pop()}
 
 
 def _run_probes(ds, rig_probes: dict, i: int) -> list[dict]:
@@ -199,6 +219,9 @@ class RigEvidenceModel:
                 if bearing_model == "short":
                     b.pop("grid", None)
         self.document = doc
+        # the fast path evaluates isothermal films by scaling: a rig that states a thermal
+        # (effective) film enters as its isothermal film plus the default viscosity_beta
+        iso, self.defaults = _isothermal(doc, self.rig_file)
         nominal = RigFacts.from_document(doc, file=self.rig_file)
         rig_probes = {p["name"]: p for p in nominal.probes}
         self.probes, self.speeds, added = [], [], []
@@ -272,7 +295,8 @@ class RigEvidenceModel:
         inside = all_s[::step]
         above = np.linspace(top, ONSET_RANGE_FACTOR * top, 7)[1:]
         self.onset_scan = np.unique(np.concatenate([inside, [top], above]))
-        self._linear = RigLinearModel(system, f.seal_node)
+        iso_system = parse_rig(iso, file=self.rig_file).system if iso is not doc else system
+        self._linear = RigLinearModel(iso_system, f.seal_node)
         self.evaluations = 0
 
     # ------------------------------------------------------------------------------------
@@ -291,7 +315,7 @@ class RigEvidenceModel:
         equilibrium, contact, thermal runaway) returns ``status`` 1 with the message,
         NaN arrays and no exception; a name or value that is not allowed raises
         InvalidInputError."""
-        p = check_parameters(dict(params or {}), self.facts)
+        p = check_parameters({**self.defaults, **dict(params or {})}, self.facts)
         self.evaluations += 1
         try:
             if self.linear_method == "full":
@@ -403,7 +427,6 @@ class RigEvidenceModel:
         return apply_parameters(self.document, params, facts=self.facts)
 
     def _predict_full(self, p: dict) -> Prediction:
-        from uqrotor.physics.rotor.rig import parse_rig
         from uqrotor.solvers.modal import linearized_matrices
 
         no_probe = {k: v for k, v in p.items() if not k.startswith("angle_offset[")}

@@ -128,6 +128,17 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
                   if k in data}
         key = prefix
         viscosity, lubricant = _oil(data)
+        if kwargs.get("model") == "short" and kwargs.get("thermal") == "effective":
+            # the closed-form film at its effective temperature (effective_short.py)
+            from uqrotor.physics.bearing.effective_short import EffectiveShortFilm
+
+            if lubricant is None:
+                raise InvalidInputError("thermal 'effective' needs a viscosity law: give "
+                                        "viscosity_beta or a lubricant")
+            extra = {k: kwargs[k] for k in ("grid", "cavitation", "tolerance",
+                                            "max_iterations") if k in kwargs}
+            return EffectiveShortFilm(geometry, lubricant, _supply_temperature(data),
+                                      **extra)
         if lubricant is not None:
             kwargs["lubricant"] = lubricant
             kwargs["supply_temperature"] = _supply_temperature(data)
