@@ -305,6 +305,11 @@ class RigLinearModel:
     """
 
     def __init__(self, system, seal_node: int = 0):
+        coupled = [b.name for b in system.bearings if getattr(b, "moment", False)]
+        if coupled:
+            raise InvalidInputError(
+                f"linear_method 'tabulated' carries film forces only; bearings {coupled} are "
+                "moment-coupled (a tilted bush or film_moment): use linear_method='full'")
         self.system = system
         self.seal_node = int(seal_node)
         self.films = [Film(b.bearing) for b in system.bearings]
