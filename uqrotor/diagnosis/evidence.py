@@ -297,6 +297,7 @@ class RigEvidenceModel:
         self.onset_scan = np.unique(np.concatenate([inside, [top], above]))
         iso_system = parse_rig(iso, file=self.rig_file).system if iso is not doc else system
         self._linear = RigLinearModel(iso_system, f.seal_node)
+        self._last_states = None  # (journal states, clearances, viscosity ratios) per speed
         self.evaluations = 0
 
     # ------------------------------------------------------------------------------------
@@ -372,20 +373,34 @@ class RigEvidenceModel:
         fs = np.zeros((s_all.size, nb, 2))
         kb = np.zeros((s_all.size, nb, 2, 2))
         cb = np.zeros((s_all.size, nb, 2, 2))
+        prev = self._last_states if self._last_states is not None and \
+            self._last_states[0].shape == r.shape else None
         for i, w in enumerate(s_all):
             start = last
-            if i >= 2 and nb:  # linear extrapolation of the journal states along the speeds
+            if prev is not None:  # the last prediction's states (a fit moves in small steps)
+                start = (prev[0][i] * prev[1] / st.clearance[:, None] * 1.0, prev[2][i])
+                if not np.all(np.hypot(start[0][:, 0], start[0][:, 1])
+                              < 0.9 * st.clearance):
+                    start = last
+            elif i >= 2 and nb:  # linear extrapolation of the journal states along the speeds
                 t = (w - s_all[i - 1]) / (s_all[i - 1] - s_all[i - 2])
                 guess = r[i - 1] + t * (r[i - 1] - r[i - 2])
                 if np.all(np.hypot(guess[:, 0], guess[:, 1]) < 0.9 * st.clearance):
                     start = (guess, last[1])
-            e = lin.equilibrium(st, pre, float(w), *start)
+            try:
+                e = lin.equilibrium(st, pre, float(w), *start)
+            except _FAILURES:
+                if start is last:
+                    raise
+                e = lin.equilibrium(st, pre, float(w), *last)
             states[float(w)] = e
             last = (e[0], e[4])
             its += e[5]
             r[i], fs[i] = e[0], e[1]
             if nb:
                 kb[i], cb[i] = np.array(e[2]), np.array(e[3])
+        mus = np.array([states[float(w)][4] for w in s_all]).reshape(s_all.size, nb)
+        self._last_states = (r.copy(), st.clearance.copy(), mus)
         # static readings of every speed at once
         rows = probe_rows(lin.z, self.probe_union, st.housings, n, self._angle_offsets(p))
         q = pre["hf"][None, :] + (fs.reshape(s_all.size, -1) + pre["k0"][None, :] * (

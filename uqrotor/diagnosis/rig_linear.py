@@ -41,6 +41,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from uqrotor.errors import ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.kernels.short_bearing import short_bearing_coefficients, short_bearing_force
 from uqrotor.physics.rotor.rotor import DOF_PER_NODE
 from uqrotor.physics.rotor.supports import Pedestal, Seal
 
@@ -135,6 +136,13 @@ class Film:
             getattr(bearing, "tolerance", 0.0))
         self._heat = None
         self._g_cache: dict = {}
+        self._short = None
+        g = getattr(bearing, "geometry", None)
+        if getattr(bearing, "model", "") == "short" and g is not None and hasattr(
+                bearing, "problem") and not getattr(getattr(bearing, "thermal_model", None),
+                                                    "active", False):
+            self._short = (float(g.radius), float(g.length), float(g.radial_clearance),
+                           float(bearing.viscosity))
 
     def state(self, r, speed: float, f: float, c: float):
         """Film force on the journal (N), stiffness K and damping C (2x2) at journal
@@ -143,6 +151,10 @@ class Film:
         a = self.c0 / c
         x, y = a * float(r[0]), a * float(r[1])
         w = f * speed
+        if self._short is not None:  # the closed-form kernels, without the wrapper's checks
+            fx, fy = short_bearing_force(x, y, 0.0, 0.0, w, *self._short)
+            k, cc = short_bearing_coefficients(x, y, 0.0, 0.0, w, *self._short)
+            return (a * a * np.array([fx, fy]), a ** 3 * k, f * a ** 3 * cc)
         fx, fy = self.bearing.force(x, y, 0.0, 0.0, w)
         k, cc = self.bearing.coefficients_at(x, y, w)
         return (a * a * np.array([fx, fy]), a ** 3 * np.asarray(k, dtype=float),
@@ -425,7 +437,9 @@ class RigLinearModel:
         Raises EquilibriumError (no convergence, contact) and ConvergenceError (thermal).
         """
         nb = pre["nb"]
-        mu = st.viscosity_factor.copy() if mu0 is None else np.array(mu0, dtype=float)
+        # mu0 only seeds the thermal fixed point; isothermal films have the structure's
+        mu = st.viscosity_factor.copy() if mu0 is None or st.beta <= 0 else np.array(
+            mu0, dtype=float)
         if nb == 0:
             return np.zeros((0, 2)), np.zeros((0, 2)), [], [], mu, 0
         if st.beta > 0:
@@ -462,6 +476,8 @@ class RigLinearModel:
                                    residual=math.nan)
         res, fs, ks, cs = resid(r)
         norm = float(np.max(np.abs(res) / cvec))
+        if norm <= tol * 1e-2:  # the start is the solution (a repeated prediction)
+            return r.reshape(nb, 2), fs, ks, cs, 0
         for it in range(1, max_iterations + 1):
             kb = np.diag(k0)
             for i, ki in enumerate(ks):
