@@ -378,7 +378,8 @@ class RigEvidenceModel:
         for i, w in enumerate(s_all):
             start = last
             if prev is not None:  # the last prediction's states (a fit moves in small steps)
-                start = (prev[0][i] * prev[1] / st.clearance[:, None] * 1.0, prev[2][i])
+                # same eccentricity vector under a changed clearance
+                start = (prev[0][i] * (st.clearance / prev[1])[:, None], prev[2][i])
                 if not np.all(np.hypot(start[0][:, 0], start[0][:, 1])
                               < 0.9 * st.clearance):
                     start = last
