@@ -207,3 +207,18 @@ def test_failures_are_recorded_and_bad_names_raise(laval_runs):
     bad_probe = make_run([500.0], [("disk_x", 0.29, 10.0, "")])
     with pytest.raises(InvalidInputError, match="within 1 mm / 1 deg"):
         RigEvidenceModel(_doc(LAVAL), str(LAVAL), [bad_probe])
+
+
+def test_predictions_do_not_depend_on_the_previous_one(laval_runs):
+    """The equilibria start from the last prediction's states: a prediction after another
+    equals a fresh model's to the Newton tolerance (closed-form film: 1e-10 c)."""
+    p1 = {"viscosity_factor": 2.0, "radial_clearance[bearing1]": 6e-5}
+    p2 = {"viscosity_factor": 0.5, "pedestal_mass": 0.5, "pedestal_stiffness_x": 2e5,
+          "pedestal_stiffness_y": 2e5, "pedestal_damping_ratio": 0.1}
+    m = RigEvidenceModel(_doc(LAVAL), str(LAVAL), laval_runs)
+    m.predict(p1)
+    after = m.predict(p2)
+    fresh = RigEvidenceModel(_doc(LAVAL), str(LAVAL), laval_runs).predict(p2)
+    for key in ("unbalance_response", "dc"):
+        _agree(after, fresh, key, 1e-7)
+    assert after.onset_speed == pytest.approx(fresh.onset_speed, rel=1e-6)
