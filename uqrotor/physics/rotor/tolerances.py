@@ -223,6 +223,8 @@ def expand_tolerances(specs: Sequence[ToleranceSpec], *, clearances: Mapping[str
         ents = [s.entity] if s.entity is not None else (
             list(clearances) if kind == "bearing" else list(probes) if kind == "probe"
             else [None])
+        if kind == "probe":  # a rig probe no run measured has no parameter
+            ents = [e for e in ents if e in probes]
         for e in ents:
             if quantity == "radial_clearance":
                 nom = clearances[e]
