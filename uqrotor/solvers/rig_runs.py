@@ -109,7 +109,8 @@ def rig_transient_model(rig: Rig, *, k1: bool = False, k1_percent: float = 20.0,
         loads = [K1RandomLoad(RotatingLoad(u.dof_x, u.dof_y, 0.0, u.moment, u.phase),
                               max_percent=k1_percent, update_interval=k1_interval)
                  for u in model.unbalances]
-        model = model.with_loads(unbalances=[], rotating_loads=loads)
+        # a residual bow's rotating loads (already in the model) stay deterministic
+        model = model.with_loads(unbalances=[], rotating_loads=[*model.rotating_loads, *loads])
     if perturbation > 0.0:
         extra, _ = seeding_perturbation(model, perturbation, perturbation_interval)
         model = model.with_loads(rotating_loads=[*model.rotating_loads, *extra])

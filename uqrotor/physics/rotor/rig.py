@@ -18,6 +18,7 @@ import numpy as np
 
 from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.bearing.config import BEARING_KEYS, SUPPLY_HOLE_KEYS
+from uqrotor.physics.rotor.bow import BOW_SHAPES, Bow
 from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rotor import Rotor
@@ -25,10 +26,12 @@ from uqrotor.physics.rotor.supports import (
     BearingSupport,
     Pedestal,
     Probe,
+    Seal,
     SpringSupport,
     StaticLoad,
     Unbalance,
 )
+from uqrotor.physics.rotor.tolerances import ToleranceSpec, parse_tolerances
 from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
 from uqrotor.validation import check_schema, read_text_file
 
@@ -53,7 +56,8 @@ RIG_KEYS: dict[str, dict[str, str]] = {
          "point_masses": "array of tables", "bearings": "array of tables",
          "supports": "array of tables", "pedestals": "array of tables",
          "unbalances": "array of tables", "static_loads": "array of tables",
-         "probes": "array of tables", "speed": "table"},
+         "probes": "array of tables", "speed": "table", "seals": "array of tables",
+         "bows": "array of tables", "tolerances": "table (physics/rotor/tolerances.py)"},
     "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
             "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
     "material": _MATERIAL_KEYS,
@@ -83,6 +87,12 @@ RIG_KEYS: dict[str, dict[str, str]] = {
                "relative_to_housing": "true/false"},
     "speed": {"range_rpm": "[low, high] [rpm]", "n_points": "integer >= 2",
               "operating_rpm": "rpm"},
+    "seals": {**_AT_NODE, "name": "seal name", "stiffness": "N/m (direct, pair or 2x2)",
+              "damping": "N s/m (direct, pair or 2x2)",
+              "cross_coupled_stiffness": "N/m, K = [[k, kc], [-kc, k]]",
+              "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]"},
+    "bows": {"shape": "'arc' or 'kink'", "amplitude": "m", "angle_deg": "deg, rotor frame",
+             "position": "m (arc: where amplitude is; kink: the bend)"},
 }
 
 
@@ -108,6 +118,8 @@ class Rig:
     config_text : str
         The file text (provenance).
     file : str
+    tolerances : list of ToleranceSpec
+        The ``[tolerances]`` table, validated (:mod:`uqrotor.physics.rotor.tolerances`).
     """
 
     system: RotorSystem
@@ -121,6 +133,7 @@ class Rig:
     config_text: str = ""
     file: str = "<dict>"
     bearing_sections: list[dict] = field(default_factory=list)
+    tolerances: list[ToleranceSpec] = field(default_factory=list)
 
 
 class _Reader:
@@ -433,10 +446,35 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
               for i, t in enumerate(rd.array_of_tables(data, "probes"))]
     if not bearings and not supports:
         raise rd.error("bearings", "the rig needs at least one [[bearings]] or [[supports]]")
+    seals = []
+    for i, t in enumerate(rd.array_of_tables(data, "seals")):
+        path = f"seals[{i}]"
+        seals.append(_build(rd, path, Seal, rd.string(t, "name", path, default=f"seal{i}"),
+                            _node(rd, t, path, rotor),
+                            rd.numbers(t, "stiffness", path, default=0.0),
+                            rd.numbers(t, "damping", path, default=0.0),
+                            rd.number(t, "cross_coupled_stiffness", path, default=0.0),
+                            rd.number(t, "cross_coupled_damping", path, default=0.0),
+                            tuple(rd.numbers(t, "force", path, default=[0.0, 0.0]))))
+    bows = []
+    for i, t in enumerate(rd.array_of_tables(data, "bows")):
+        path = f"bows[{i}]"
+        bows.append(_build(rd, path, Bow, rd.string(t, "shape", path, default="arc",
+                                                     choices=BOW_SHAPES),
+                           rd.number(t, "amplitude", path, nonnegative=True),
+                           math.radians(rd.number(t, "angle_deg", path, default=0.0)),
+                           rd.number(t, "position", path) if "position" in t else None))
 
     gravity = (0.0, -g) if orientation == "horizontal" else (0.0, 0.0)
     system = _build(rd, "rig", RotorSystem, rotor, bearings, supports, pedestals, unbalances,
-                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"))
+                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"),
+                    seals, bows)
+    if bows:
+        _build(rd, "bows", system.bow_displacement_shape)  # shape checks (supports, position)
+    tol = rd.table(data, "tolerances", "")
+    tolerances = parse_tolerances(
+        tol, bearings=[b.name for b in bearings], probes=[p.name for p in probes],
+        error=lambda key, msg: rd.error(f"tolerances.{key}" if key else "tolerances", msg))
     sp = rd.table(data, "speed", "")
     rpm = 2 * math.pi / 60
     rng = rd.numbers(sp, "range_rpm", "speed", default=[100.0, 10000.0])
@@ -451,7 +489,7 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
                assumed=list(assumed), orientation=orientation,
                speed_range=(rng[0] * rpm, rng[1] * rpm), n_speeds=n,
                operating_speed=op * rpm, config_text=config_text, file=file,
-               bearing_sections=sections_out)
+               bearing_sections=sections_out, tolerances=tolerances)
 
 
 def load_rig(path: str | Path) -> Rig:
