@@ -14,6 +14,10 @@ one variable per quantity of interest (its own units; extra dimensions allowed),
 over ``(qoi, parameter)`` with ``_ci_low``/``_ci_high`` twins, and ``convergence_<stat>`` over
 ``(qoi, n_runs)``; the statistics of :func:`uqrotor.campaign.campaign_statistics` (``mean``,
 ``std``, ``quantile_value`` over ``(qoi, quantile)``, ``deterministic``, ``pce_*``).
+
+A kind whose variables changed with a version has its table in :data:`VERSIONED_VARIABLES`
+under the full tag (``diagnosis/2``: the run-level diagnosis, docs/design/diagnosis_runs.md;
+``diagnosis/1`` keeps :data:`VARIABLES` ``["diagnosis"]``).
 """
 
 from __future__ import annotations
@@ -24,8 +28,8 @@ import xarray as xr
 from uqrotor.errors import SchemaError
 from uqrotor.storage.provenance import PROVENANCE_KEYS
 
-__all__ = ["DIMENSIONS", "VARIABLES", "KINDS", "STATUS_CODES", "SCHEMA_CAMPAIGN",
-           "validate_dataset", "variable_attrs"]
+__all__ = ["DIMENSIONS", "VARIABLES", "VERSIONED_VARIABLES", "KINDS", "STATUS_CODES",
+           "SCHEMA_CAMPAIGN", "SCHEMA_DIAGNOSIS_RUNS", "validate_dataset", "variable_attrs"]
 
 #: dimension -> (meaning, coordinate units)
 DIMENSIONS: dict[str, tuple[str, str]] = {
@@ -52,6 +56,9 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "quantile": ("probability level of a quantile (campaign statistics)", "1"),
     "theta": ("bearing angle", "rad"),
     "axial": ("bearing axial position", "m"),
+    "run": ("name of a measured run of a rig (run-level diagnosis)", "-"),
+    "speed_index": ("index of a speed within a run (runs have their own speed grids)", "1"),
+    "candidate": ("name of a candidate cause of a diagnosis", "-"),
 }
 
 #: per-sample status codes of a campaign
@@ -59,6 +66,7 @@ STATUS_CODES: dict[int, str] = {0: "ok", 1: "not converged", 2: "contact", 3: "t
                                 4: "other error"}
 
 SCHEMA_CAMPAIGN = "campaign/1"
+SCHEMA_DIAGNOSIS_RUNS = "diagnosis/2"
 
 _DIR = ("direction",)
 _MAT = ("direction", "direction2")
@@ -156,10 +164,42 @@ VARIABLES: dict[str, dict[str, tuple[tuple[str, ...], str, str]]] = {
 }
 KINDS = tuple(VARIABLES)
 
+_RSP = ("run", "speed_index", "probe")
+#: fixed variables of a kind at one schema version, where they differ from the kind's table
+#: (``diagnosis/2``: the run-level diagnosis of docs/design/diagnosis_runs.md)
+VERSIONED_VARIABLES: dict[str, dict[str, tuple[tuple[str, ...], str, str]]] = {
+    "diagnosis/2": {
+        "speed": (("run", "speed_index"), "rad/s", "rotor speed"),
+        "measured_real": (_RSP, "m", "measured 1X reading, in-phase part (slow roll in)"),
+        "measured_imag": (_RSP, "m", "measured 1X reading, quadrature part (slow roll in)"),
+        "nominal_real": (_RSP, "m", "nominal model 1X, in-phase part (with its nuisances)"),
+        "nominal_imag": (_RSP, "m", "nominal model 1X, quadrature part"),
+        "extended_real": (_RSP, "m", "extended model 1X, in-phase part"),
+        "extended_imag": (_RSP, "m", "extended model 1X, quadrature part"),
+        "measured_dc": (_RSP, "m", "measured dc gap reading"),
+        "nominal_dc": (_RSP, "m", "nominal model dc gap (its fitted reference added)"),
+        "extended_dc": (_RSP, "m", "extended model dc gap (its fitted reference added)"),
+        "onset_measured": (("run",), "rad/s", "measured onset speed (NaN: none)"),
+        "onset_nominal": (("run",), "rad/s", "nominal model onset speed (inf: stable)"),
+        "onset_extended": (("run",), "rad/s", "extended model onset speed (inf: stable)"),
+        "delta_bic": (("candidate",), "1", "nominal BIC - candidate BIC (all runs)"),
+        "chi2": (("candidate",), "1", "chi-square of the fit on all runs"),
+        "gain_fraction": (("candidate",), "1", "1 - chi2_after / chi2_before on the data "
+                                                "not fitted"),
+        "estimate": (("candidate", "parameter"), "parameter unit", "fitted parameter"),
+        "interval_low": (("candidate", "parameter"), "parameter unit",
+                         "95 % interval, lower end"),
+        "interval_high": (("candidate", "parameter"), "parameter unit",
+                          "95 % interval, upper end"),
+    },
+}
+
 
 def variable_attrs(kind: str, name: str) -> dict[str, str]:
-    """``{"units", "long_name"}`` of a fixed variable of ``kind`` (KeyError if unknown)."""
-    _, units, long_name = VARIABLES[kind][name]
+    """``{"units", "long_name"}`` of a fixed variable of ``kind`` (``"diagnosis"`` or a
+    versioned tag such as ``"diagnosis/2"``; KeyError if unknown)."""
+    table = VERSIONED_VARIABLES[kind] if kind in VERSIONED_VARIABLES else VARIABLES[kind]
+    _, units, long_name = table[name]
     return {"units": units, "long_name": long_name}
 
 
@@ -199,7 +239,7 @@ def validate_dataset(ds: xr.Dataset, kind: str | None = None) -> str:
         for attr in ("units", "long_name"):
             if attr not in var.attrs:
                 _fail(f"variable {name!r} must have a {attr!r} attribute")
-    table = VARIABLES.get(found, {})
+    table = VERSIONED_VARIABLES.get(tag, VARIABLES.get(found, {}))
     for name, (dims, units, _) in table.items():
         if name not in ds.variables:
             continue
