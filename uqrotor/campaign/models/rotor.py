@@ -77,13 +77,18 @@ def _split_offsets(bearings) -> None:
                 b.setdefault(f"{key}_y", 0.0)
 
 
+def _is_array(table: str) -> bool:
+    """Is the rig table ``table`` an array of tables (``[[disks]]``)?"""
+    return RIG_KEYS[""][table].startswith("array")
+
+
 def _model_tables(doc: dict) -> dict:
     """Rig tables of a rig document (every one of :data:`RIG_TABLES`: the absent arrays of
     tables empty, the absent tables ``{}``), each bearing with ``offset_x``/``offset_y`` (m) and
     ``tilt_x``/``tilt_y`` (rad) keys (:func:`_split_offsets`)."""
     out = {k: copy.deepcopy(doc[k]) for k in RIG_TABLES if k in doc}
     for k in RIG_TABLES:
-        if k not in out and RIG_KEYS[""][k] == "array of tables":
+        if k not in out and _is_array(k):
             out[k] = []
         elif k not in out:
             out[k] = {}
@@ -121,9 +126,9 @@ ROTOR_KEYS = {
     "runup.time_step": ConfigKey("time step [s], 0: automatic", "nonnegative"),
     "runup.k1": ConfigKey("k-1 random load", "boolean"),
     "runup.k1_percent": ConfigKey("k-1 range [%]"),
-    **{k: ConfigKey(f"rig {'[[' + k + ']]' if RIG_KEYS[''][k] != 'table' else '[' + k + ']'} "
-                    "(docs/design/rotor_model.md)",
-                    "list" if RIG_KEYS[""][k] != "table" else "table") for k in RIG_TABLES},
+    **{k: ConfigKey(f"rig {'[[' + k + ']]' if _is_array(k) else '[' + k + ']'} "
+                    "(docs/design/rotor_model.md)", "list" if _is_array(k) else "table")
+       for k in RIG_TABLES},
 }
 
 
