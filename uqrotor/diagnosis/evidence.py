@@ -125,6 +125,25 @@ def _isothermal(doc: dict, file: str) -> tuple[dict, dict]:
     return iso, {"viscosity_beta": betas.pop()}
 
 
+def _tabulated(doc: dict, system, file: str):
+    """The fast path's films: a finite Reynolds film becomes the film table
+    (``model = "table"``) when uqrotor has it, its finite twin kept for the heat balance;
+    other films (short, table) are kept. Returns ``(system, heat twins or None)``."""
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
+
+    finite = [i for i, b in enumerate(system.bearings)
+              if getattr(b.bearing, "model", "") == "finite"]
+    if "table" not in BEARING_MODELS or not finite:
+        return system, None
+    tab = copy.deepcopy(doc)
+    for i in finite:
+        tab["bearings"][i]["model"] = "table"
+    tsys = parse_rig(tab, file=file).system
+    heat = [system.bearings[i].bearing if i in finite else None
+            for i in range(len(system.bearings))]
+    return tsys, heat
+
+
 def _run_probes(ds, rig_probes: dict, i: int) -> list[dict]:
     names = [str(p) for p in np.atleast_1d(ds["probe"].values)]
     out = []
@@ -296,7 +315,11 @@ class RigEvidenceModel:
         above = np.linspace(top, ONSET_RANGE_FACTOR * top, 7)[1:]
         self.onset_scan = np.unique(np.concatenate([inside, [top], above]))
         iso_system = parse_rig(iso, file=self.rig_file).system if iso is not doc else system
-        self._linear = RigLinearModel(iso_system, f.seal_node)
+        heat = None
+        if self.linear_method == "tabulated" and bearing_model is None:
+            iso_system, heat = _tabulated(iso, iso_system, self.rig_file)
+        self.film_models = [str(getattr(b.bearing, "model", "")) for b in iso_system.bearings]
+        self._linear = RigLinearModel(iso_system, f.seal_node, heat)
         self._last_states = None  # (journal states, clearances, viscosity ratios) per speed
         self.evaluations = 0
 

@@ -126,8 +126,10 @@ class Film:
         :class:`~uqrotor.physics.bearing.JournalBearing` for the thermal heat balance.
     """
 
-    def __init__(self, bearing):
+    def __init__(self, bearing, heat_bearing=None):
         self.bearing = bearing
+        # the film whose pressure gives the heat balance (a table film's finite twin)
+        self.heat_bearing = bearing if heat_bearing is None else heat_bearing
         self.c0 = float(bearing.radial_clearance)
         self.mu0 = float(getattr(bearing, "viscosity", math.nan))
         # relative accuracy of the film force: the SOR tolerance of an iterative film; the
@@ -189,7 +191,7 @@ class Film:
         from uqrotor.physics.bearing.lubricant import user_oil
         from uqrotor.physics.bearing.thermal import ThermalSolver
 
-        b = self.bearing
+        b = self.heat_bearing
         if self._heat is None:
             if not hasattr(b, "problem"):
                 raise InvalidInputError(f"the thermal cause needs a JournalBearing, got {b!r}")
@@ -316,7 +318,7 @@ class RigLinearModel:
         multiplies it).
     """
 
-    def __init__(self, system, seal_node: int = 0):
+    def __init__(self, system, seal_node: int = 0, heat_bearings=None):
         coupled = [b.name for b in system.bearings if getattr(b, "moment", False)]
         if coupled:
             raise InvalidInputError(
@@ -324,7 +326,9 @@ class RigLinearModel:
                 "moment-coupled (a tilted bush or film_moment): use linear_method='full'")
         self.system = system
         self.seal_node = int(seal_node)
-        self.films = [Film(b.bearing) for b in system.bearings]
+        heat = list(heat_bearings) if heat_bearings is not None else [None] * len(
+            system.bearings)
+        self.films = [Film(b.bearing, h) for b, h in zip(system.bearings, heat, strict=True)]
         self.names = [b.name for b in system.bearings]
         bare = replace(system, pedestals=(), bearings=tuple(replace(b, pedestal=None)
                                                             for b in system.bearings))
