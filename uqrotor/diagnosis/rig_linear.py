@@ -324,6 +324,15 @@ class RigLinearModel:
             raise InvalidInputError(
                 f"linear_method 'tabulated' carries film forces only; bearings {coupled} are "
                 "moment-coupled (a tilted bush or film_moment): use linear_method='full'")
+        pressurised = [b.name for b in system.bearings
+                       if getattr(getattr(b.bearing, "geometry", None), "supply_pressure", 0.0)
+                       or getattr(getattr(b.bearing, "geometry", None), "cavitation_pressure",
+                                  0.0)]
+        if pressurised:
+            raise InvalidInputError(
+                f"linear_method 'tabulated' scales the films by viscosity and clearance, which "
+                f"a supply or cavitation pressure breaks; bearings {pressurised} have one: use "
+                "linear_method='full'")
         self.system = system
         self.seal_node = int(seal_node)
         heat = list(heat_bearings) if heat_bearings is not None else [None] * len(
