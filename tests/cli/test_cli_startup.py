@@ -54,3 +54,7 @@ def test_cli_choices_equal_their_home_modules():
     assert cli.THERMAL_MODELS == tuple(THERMAL_MODELS)
     assert cli.LUBRICANTS == tuple(CATALOGUE)
     assert cli.KELVIN == KELVIN
+    from uqrotor.cli import rotor as rotor_cli
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
+
+    assert rotor_cli._BEARING_MODELS == tuple(BEARING_MODELS)

@@ -184,13 +184,17 @@ def test_thermal_cause_matches_the_thermal_journal_bearing():
                                               ("disc_x", 0.7, 0.0, "")])
     p = {"viscosity_beta": 0.03, "viscosity_factor": 1.1}
     doc = _doc(JEFFCOTT)
-    a = RigEvidenceModel(doc, str(JEFFCOTT), [run]).predict(p)
-    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], linear_method="full").predict(p)
+    # the direct finite film on both sides (the tabulated default would use the film table,
+    # whose own error is tested below)
+    a = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite").predict(p)
+    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite",
+                         linear_method="full").predict(p)
     assert a.status == 0 and b.status == 0, (a.message, b.message)
     _agree(a, b, "unbalance_response", 2e-4)
     _agree(a, b, "dc", 2e-4)
     assert a.onset_speed == pytest.approx(b.onset_speed, rel=2e-4)
-    iso = RigEvidenceModel(doc, str(JEFFCOTT), [run]).predict({"viscosity_factor": 1.1})
+    iso = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite").predict(
+        {"viscosity_factor": 1.1})
     # hotter film at speed: lower viscosity, the journal sits lower (dc more negative)
     assert a.dc[0][-1, 0] < iso.dc[0][-1, 0]
 
@@ -222,3 +226,20 @@ def test_predictions_do_not_depend_on_the_previous_one(laval_runs):
     for key in ("unbalance_response", "dc"):
         _agree(after, fresh, key, 1e-7)
     assert after.onset_speed == pytest.approx(fresh.onset_speed, rel=1e-6)
+
+
+def test_tabulated_finite_films_use_the_film_table_within_its_accuracy():
+    """On the paper-004 rig the fast path evaluates the finite films through the film table
+    (``model = "table"``, issue 11); against the direct finite film (full path): the table's
+    stated accuracy, 0.5 % of the threshold, ~1 % of the 1X near the critical."""
+    run = make_run(np.linspace(1000.0, 7000.0, 9), [("bearing1_y", 0.0, 90.0, "bearing1"),
+                                                    ("disc_x", 0.7, 0.0, "")])
+    doc = _doc(JEFFCOTT)
+    fast = RigEvidenceModel(doc, str(JEFFCOTT), [run])
+    assert fast.film_models == ["table", "table"]
+    p = {"viscosity_factor": 0.8}
+    a = fast.predict(p)
+    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], linear_method="full").predict(p)
+    assert a.onset_speed == pytest.approx(b.onset_speed, rel=5e-3)
+    _agree(a, b, "unbalance_response", 1e-2)
+    _agree(a, b, "dc", 1e-3)
