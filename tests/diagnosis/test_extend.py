@@ -68,3 +68,24 @@ def test_a_measurement_probe_the_rig_lacks_is_added_at_the_nearest_node():
     assert p["angle_deg"] == pytest.approx(42.0)
     assert p["position"] == pytest.approx(0.2175)  # nodes every 0.0725 m
     assert any("nearest node" in a for a in out["rig"]["assumed"])
+
+
+def test_campaign_models_run_on_the_extended_rig(tmp_path):
+    """The campaign "rotor" model copies the rig's tables: the seal and the bow of an
+    extended rig are kept (its threshold is the loaded rig's, not the nominal one's)."""
+    from uqrotor.campaign.models.rotor import RotorModel
+    from uqrotor.solvers.rig_runs import linear_threshold
+
+    doc = tomllib.loads(LAVAL.read_text())
+    seal = {"seal_cross_stiffness": 800.0, "seal_stiffness": 500.0, "seal_damping": 2.0,
+            "seal_force_x": 2.0, "bow_amplitude": 2e-5}
+    path = write_extended_rig(tmp_path / "ext.toml", doc, seal, cause="seal")
+    out = RotorModel({"rig": str(path), "bearing_model": ""}).evaluate(
+        {}, np.random.default_rng(0))
+    rig = load_rig(path)
+    lo, hi = rig.speed_range
+    st = linear_threshold(rig, np.linspace(lo, hi, rig.n_speeds), 6)
+    assert out["threshold_speed"] == pytest.approx(st.threshold_speed, rel=1e-9)
+    nominal = RotorModel({"rig": str(LAVAL), "bearing_model": ""}).evaluate(
+        {}, np.random.default_rng(0))
+    assert out["threshold_speed"] < 0.95 * nominal["threshold_speed"]

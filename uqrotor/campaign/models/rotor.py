@@ -39,7 +39,8 @@ _DEFAULT_RIG = "data/rigs/pietkiewicz2017_jeffcott.toml"
 # --------------------------------------------------------------------------------------------
 #: rig tables a RotorModel config carries (parameter paths reach into them)
 RIG_TABLES = ("material", "materials", "shaft", "damping", "disks", "point_masses", "bearings",
-              "supports", "pedestals", "unbalances", "static_loads", "probes", "speed")
+              "supports", "pedestals", "unbalances", "static_loads", "probes", "speed",
+              "seals", "bows", "tolerances")
 
 
 def _rig_path(path: str) -> Path:
