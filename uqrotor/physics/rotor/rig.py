@@ -57,7 +57,7 @@ RIG_KEYS: dict[str, dict[str, str]] = {
          "supports": "array of tables", "pedestals": "array of tables",
          "unbalances": "array of tables", "static_loads": "array of tables",
          "probes": "array of tables", "speed": "table", "seals": "array of tables",
-         "bows": "array of tables", "tolerances": "table (physics/rotor/tolerances.py)"},
+         "bows": "array of tables", "tolerances": "table"},
     "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
             "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
     "material": _MATERIAL_KEYS,
