@@ -79,19 +79,25 @@ def main() -> None:
             model = RigEvidenceModel(doc, str(path), runs, bearing_model=args.bearing_model)
             model.predict({})
             print(f"{rig}: model build + first predict {time.perf_counter() - t0:.2f} s "
-                  f"(film model {model.facts.models})")
+                  f"(fast-path films {model.film_models})")
             for name, params in CASES.items():
                 if name == "thermal" and (args.skip_thermal or not any(
                         c.name == "thermal" and c.applicable for c in model.causes)):
                     continue
-                best = math.inf
-                for _ in range(args.repeat):
+                cold, step = math.inf, math.inf
+                for k in range(args.repeat):
+                    model.predict({})  # a different parameter set before: a "cold" start
                     t = time.perf_counter()
                     pred = model.predict(params)
-                    best = min(best, time.perf_counter() - t)
-                print(f"  {name:10s} {1e3 * best:8.1f} ms  status {pred.status} "
-                      f"onset {pred.onset_speed * 30 / math.pi:8.1f} rpm  "
-                      f"Newton its {pred.iterations:4d}  load {os.getloadavg()[0]:.2f}")
+                    cold = min(cold, time.perf_counter() - t)
+                    # a fit step: every parameter moved by 1e-3 (relative) from the last
+                    moved = {p: v * (1 + 1e-3 * (k + 1)) for p, v in params.items()}
+                    t = time.perf_counter()
+                    pred = model.predict(moved)
+                    step = min(step, time.perf_counter() - t)
+                print(f"  {name:10s} cold {1e3 * cold:7.1f} ms  fit step {1e3 * step:7.1f} ms  "
+                      f"status {pred.status} onset {pred.onset_speed * 30 / math.pi:8.1f} rpm"
+                      f"  Newton its {pred.iterations:4d}  load {os.getloadavg()[0]:.2f}")
             prof = cProfile.Profile()
             prof.enable()
             model.predict({"viscosity_factor": 0.9})

@@ -16,7 +16,7 @@ from uqrotor.errors import ConfigError, ConvergenceError, InvalidInputError
 # its home: geometry.LAYOUTS, journal_bearing.MODELS, reynolds.CAVITATION_MODELS,
 # thermal.THERMAL_MODELS, lubricant.CATALOGUE.
 LAYOUTS = ("full", "two-axial-groove")
-MODELS = ("finite", "short")
+MODELS = ("finite", "short", "table")
 CAVITATION_MODELS = ("none", "reynolds", "jfo")
 THERMAL_MODELS = ("isothermal", "effective", "thd")
 LUBRICANTS = ("ISO-VG-32", "ISO-VG-46", "ISO-VG-68")
@@ -116,7 +116,8 @@ def register(subparsers) -> None:
                         "|tilt| < c / (L/2)")
     n = p.add_argument_group("model and numerics")
     n.add_argument("--model", choices=MODELS,
-                   help="finite: Reynolds by SOR (default); short: Ocvirk closed form")
+                   help="finite: Reynolds by SOR (default); short: Ocvirk closed form; table: "
+                        "the finite film from a cached force table (built on first use)")
     n.add_argument("--cavitation", choices=CAVITATION_MODELS,
                    help="film cavitation model (finite model; default reynolds)")
     n.add_argument("--grid", type=grid_text, metavar="MxN",

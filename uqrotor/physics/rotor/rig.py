@@ -38,7 +38,7 @@ from uqrotor.validation import check_schema, read_text_file
 __all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS",
            "RIG_KEYS"]
 
-BEARING_MODELS = ("finite", "short")
+BEARING_MODELS = ("finite", "short", "table")
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
@@ -57,7 +57,7 @@ RIG_KEYS: dict[str, dict[str, str]] = {
          "supports": "array of tables", "pedestals": "array of tables",
          "unbalances": "array of tables", "static_loads": "array of tables",
          "probes": "array of tables", "speed": "table", "seals": "array of tables",
-         "bows": "array of tables", "tolerances": "table (physics/rotor/tolerances.py)"},
+         "bows": "array of tables", "tolerances": "table"},
     "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
             "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
     "material": _MATERIAL_KEYS,
@@ -237,8 +237,8 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
 
     The film keys are those of a ``[bearing]`` table (:data:`uqrotor.physics.bearing.config.
     BEARING_KEYS`: ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` or
-    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short", default
-    "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
+    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short" | "table",
+    default "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
     ``uqrotor bearing --config``; the rig's own keys (``name``, ``node``/``position``,
     ``pedestal``, ``offset``) are ignored here. Returns
     :class:`uqrotor.physics.bearing.JournalBearing`.
