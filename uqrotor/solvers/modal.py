@@ -360,7 +360,8 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         Increasing speed grid, rad/s; the threshold is bracketed on it and refined by
         ``brentq`` to a relative ``xtol``.
     n_modes : int
-        Modes kept in the Campbell data.
+        Modes kept in the Campbell data (critical speeds are searched among ``n_modes`` plus
+        two per journal bearing).
 
     Returns
     -------
@@ -370,8 +371,15 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         first grid speed is already unstable (threshold then NaN, ``status`` 4).
     """
     system = _cached(system)
-    camp = campbell_diagram(system, speeds, n_modes, config_text=config_text)
-    crit, crit_zeta = critical_speeds(camp, return_damping=True)
+    # the critical speeds come from a Campbell with two extra modes per journal bearing: its
+    # heavily damped journal modes (dropped by critical_speeds) sit among the lowest damped
+    # frequencies and would otherwise push lightly damped modes out of the n_modes kept
+    # (a three-bearing rotor with n_modes = 4 kept no lightly damped mode at all)
+    n_extra = 2 * len(getattr(system, "bearings", ()) or ())
+    wide = campbell_diagram(system, speeds, n_modes + n_extra, config_text=config_text)
+    crit, crit_zeta = critical_speeds(wide, return_damping=True)
+    camp = CampbellResult(wide.speeds, wide.eigenvalues[:, :n_modes], wide.whirl[:, :n_modes],
+                          wide.max_real_part, wide.status, wide.message, wide.config_text)
     s = camp.speeds
     mr = camp.max_real_part
     idx = np.where(np.isfinite(mr) & (mr > 0))[0]
