@@ -243,10 +243,8 @@ def _local_growth(time: np.ndarray, amp: np.ndarray, mask: np.ndarray,
     for start, stop in _runs(mask):
         if stop - start < 2:
             continue
-        for i in range(start, stop):
+        for i in range(start, stop):  # half >= 1 and a run of >= 2: always >= 2 points
             lo, hi = max(start, i - half), min(stop, i + half + 1)
-            if hi - lo < 2:
-                lo, hi = (lo, lo + 2) if lo + 2 <= stop else (hi - 2, hi)
             g[i] = _slope(time[lo:hi], log_a[lo:hi])
     return g
 
@@ -440,10 +438,8 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
         onset_speed, onset_time = float(w_mean[start]), float(centre[start])
         run = labels[start:start + n_sustain]
         kind = "whip" if np.sum(run == "whip") > np.sum(run == "whirl") else "whirl"
-        stop = start + max(n_sustain, 2)
-        while stop > start + 2 and not np.all(unstable[start:stop]):
-            stop -= 1
-        stop = min(stop, m)
+        # the onset run: `sustain` unstable windows (at least 2 for a slope)
+        stop = min(start + max(n_sustain, 2), m)
         rate = (_slope(centre[start:stop], np.log(a_sub[start:stop])) if stop - start >= 2
                 else float("nan"))
     onsets = {}
