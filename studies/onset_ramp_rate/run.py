@@ -43,16 +43,22 @@ INTEGRATION = {"jeffcott": {}, "laval": {"integrator": "hht", "time_step": 5e-5}
 def cases() -> dict[str, dict]:
     """name -> case (rig, protocol, profile parameters)."""
     out = {}
-    ramps = {"jeffcott": [(100.0, 4000, 6000), (52.0, 4000, 6000), (25.0, 4000, 6000),
-                          (12.0, 4000, 5500), (6.0, 4000, 5500), (3.0, 4000, 5500)],
-             "laval": [(40.0, 2300, 3500), (10.0, 2300, 3200), (2.5, 2300, 3000),
-                       (0.625, 2300, 2800)]}
-    steps = {"jeffcott": (50.0, [(0.25, 4300, 5000), (0.5, 4300, 5000), (1.0, 4300, 5000),
-                                 (2.0, 4300, 4800), (4.0, 4300, 4800)]),
-             "laval": (25.0, [(1.0, 2450, 2800), (2.0, 2450, 2800), (4.0, 2450, 2750)])}
+    # (acceleration rad/s^2, start rpm, stop rpm, protocols)
+    ramps = {"jeffcott": [(52.0, 4000, 6000, ("seeded", "bare", "k1")),
+                          (25.0, 4000, 6000, ("seeded",)),
+                          (12.0, 4000, 5500, ("seeded", "bare", "k1")),
+                          (6.0, 4000, 5500, ("seeded",))],
+             "laval": [(40.0, 2300, 3500, ("seeded",)),
+                       (10.0, 2300, 3200, ("seeded", "bare", "k1")),
+                       (2.5, 2300, 3000, ("seeded",)),
+                       (0.625, 2300, 2800, ("seeded", "bare"))]}
+    # (step rpm, [(dwell s, start rpm, stop rpm)])
+    steps = {"jeffcott": (50.0, [(0.25, 4300, 5000), (0.5, 4300, 5000), (1.0, 4400, 4900),
+                                 (2.0, 4400, 4900)]),
+             "laval": (25.0, [(1.0, 2450, 2800), (2.0, 2450, 2800)])}
     for rig, items in ramps.items():
-        for accel, lo, hi in items:
-            for proto in ("seeded", "bare", "k1"):
+        for accel, lo, hi, protocols in items:
+            for proto in protocols:
                 out[f"{rig}_ramp_{proto}_{accel:g}"] = {
                     "rig": rig, "protocol": proto, "profile": "ramp", "acceleration": accel,
                     "speed_start_rpm": lo, "speed_stop_rpm": hi}
@@ -214,8 +220,14 @@ def main() -> None:
         from joblib import Parallel, delayed
 
         # longest first, so two workers finish together
-        order = sorted(todo, key=lambda k: -(todo[k].get("dwell_s", 0) * 20
-                                             + 100 / todo[k].get("acceleration", 1e9)))
+        def cost(k: str) -> float:  # simulated seconds, longest first
+            c = todo[k]
+            span = (c["speed_stop_rpm"] - c["speed_start_rpm"])
+            if c["profile"] == "ramp":
+                return span * RPM / c["acceleration"]
+            return (span / c["step_rpm"] + 1) * c["dwell_s"]
+
+        order = sorted(todo, key=lambda k: -cost(k))
         t = time.perf_counter()
         Parallel(n_jobs=args.workers, verbose=5)(delayed(run_case)(k, todo[k]) for k in order)
         print(f"{len(order)} cases in {time.perf_counter() - t:.0f} s wall")

@@ -51,7 +51,7 @@ def test_heavily_damped_crossings_are_not_critical_speeds():
 @pytest.mark.parametrize("rig_name, low_rpm, high_rpm, n_modes, n_crit", [
     ("decastro2008_laval", 800.0, 1800.0, 6, 2),        # short bearings (the paper's model)
     ("pietkiewicz2017_jeffcott", 1800.0, 3400.0, 6, 2),  # finite two-groove bearings
-    ("three_journal_bearing", 4500.0, 8000.0, 4, 1),     # three short bearings
+    ("three_journal_bearing", 600.0, 8000.0, 4, 1),      # three short bearings
 ])
 def test_each_critical_speed_is_an_unbalance_response_peak(rig_name, low_rpm, high_rpm,
                                                            n_modes, n_crit):
@@ -61,19 +61,20 @@ def test_each_critical_speed_is_an_unbalance_response_peak(rig_name, low_rpm, hi
     one (the film is stiffer along the load): Laval 1277 / 1333 rpm (zeta 0.03 / 0.01),
     paper-004 rotor 2409 / 2651 rpm (zeta 0.15 / 0.03). The heavily damped journal modes
     (zeta 0.3-0.9) are not listed. The three-bearing rotor has 6609 rpm (zeta 0.08) among
-    crossings of zeta 0.31, 0.43 and 0.25 modes; with n_modes = 4 its six journal modes
-    used to push every lightly damped mode out of the Campbell data (no critical listed)."""
+    1X crossings of journal modes at 953 rpm (zeta 0.87, the kind the issue found at
+    556/558 rpm on a rotor with inboard bearings), 4042, 5546 and 8881 rpm (zeta 0.31, 0.43,
+    0.25); with n_modes = 4 its six journal modes used to push every lightly damped mode
+    out of the Campbell data (no critical listed)."""
     rig = load_rig(ROOT / "data" / "rigs" / f"{rig_name}.toml")
     st = stability_threshold(rig.system, np.linspace(low_rpm, high_rpm, 12) * RPM, n_modes)
     assert st.campbell.eigenvalues.shape[1] == n_modes
     crit = st.critical_speeds_rpm
     assert crit.size == n_crit
     assert np.all(np.asarray(st.critical_damping_ratios) <= CRITICAL_DAMPING_LIMIT)
-    speeds = np.arange(low_rpm, high_rpm, 0.005 * 0.5 * (low_rpm + high_rpm))
-    ub = unbalance_response(rig.system, speeds * RPM)
-    amp = np.abs(ub.probe_response)
-    peaks = np.concatenate([speeds[argrelmax(amp[:, j])[0]] for j in range(amp.shape[1])])
     for c in crit:
+        speeds = c * np.linspace(0.9, 1.1, 41)  # 0.5 % grid
+        amp = np.abs(unbalance_response(rig.system, speeds * RPM).probe_response)
+        peaks = np.concatenate([speeds[argrelmax(amp[:, j])[0]] for j in range(amp.shape[1])])
         assert np.min(np.abs(peaks - c)) <= 0.02 * c, (c, peaks)
     assert st.summary()["critical_damping_ratios"] == pytest.approx(
         list(st.critical_damping_ratios))
