@@ -17,7 +17,9 @@ bearing-1 journal orbit (``uqrotor.analysis.onset``, default window).
     PYTHONPATH=. python studies/onset_ramp_rate/run.py [--workers 2] [--only NAME ...]
     PYTHONPATH=. python studies/onset_ramp_rate/run.py --plot       # figure + results.json
 
-Each case is cached in ``results/cases/<name>.json`` (delete to recompute).
+Each case is cached in ``results/cases/<name>.json`` (delete to recompute); the bearing-1
+journal record in ``results/records/<name>.npz`` (float32, not committed) lets
+``--reanalyse`` redo the detection.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ def cases() -> dict[str, dict]:
              "laval": [(40.0, 2300, 3500, ("seeded",)),
                        (10.0, 2300, 3200, ("seeded", "bare", "k1")),
                        (2.5, 2300, 3000, ("seeded",)),
-                       (0.625, 2300, 2800, ("seeded", "bare"))]}
+                       (0.625, 2300, 2800, ("seeded", "bare", "k1"))]}
     # (step rpm, [(dwell s, start rpm, stop rpm)])
     steps = {"jeffcott": (50.0, [(0.25, 4300, 5000), (0.5, 4300, 5000), (1.0, 4400, 4900),
                                  (2.0, 4400, 4900)]),
@@ -70,14 +72,45 @@ def cases() -> dict[str, dict]:
     return out
 
 
-def run_case(name: str, case: dict) -> dict:
-    """Simulate one case and return its onset summary (cached)."""
+def _record(ds) -> dict:
+    """Bearing-1 journal orbit (float32) and speed of a run, for re-analysis."""
+    jp = ds["journal_position"].sel(bearing="bearing1")
+    return {"time": ds["time"].values, "speed": ds["speed"].values,
+            "x": jp.sel(direction="x").values.astype(np.float32),
+            "y": jp.sel(direction="y").values.astype(np.float32)}
+
+
+def _summary_of(rec: dict, rig) -> dict:
+    """Onset summary of a record (the detector of uqrotor.analysis.onset, default window)."""
+    import xarray as xr
+
+    from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency
+
+    jp = np.stack([rec["x"], rec["y"]], axis=-1).astype(float)[:, None, :]
+    ds = xr.Dataset({"journal_position": (("time", "bearing", "direction"), jp),
+                     "speed": ("time", rec["speed"])},
+                    coords={"time": rec["time"], "bearing": ["bearing1"],
+                            "direction": ["x", "y"]})
+    summary, _ = onset_summary(ds, "bearing1", natural_frequency=rigid_support_frequency(rig))
+    return summary
+
+
+def run_case(name: str, case: dict, reanalyse: bool = False) -> dict:
+    """Simulate one case and return its onset summary (cached in ``results/cases``; the
+    journal record in ``results/records``, not committed, lets ``--reanalyse`` redo the
+    detection without the simulation)."""
     from uqrotor.physics.rotor.rig import load_rig
-    from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
+    from uqrotor.solvers.rig_runs import simulate_rig
 
     path = HERE / "results" / "cases" / f"{name}.json"
+    rec_path = HERE / "results" / "records" / f"{name}.npz"
     if path.exists():
-        return json.loads(path.read_text())
+        res = json.loads(path.read_text())
+        if reanalyse and rec_path.exists():
+            rec = dict(np.load(rec_path))
+            res.update(_summary_of(rec, load_rig(ROOT / RIGS[case["rig"]])))
+            path.write_text(json.dumps(res, indent=1))
+        return res
     rig = load_rig(ROOT / RIGS[case["rig"]])
     w0, w1 = case["speed_start_rpm"] * RPM, case["speed_stop_rpm"] * RPM
     kw = dict(INTEGRATION[case["rig"]])
@@ -89,8 +122,10 @@ def run_case(name: str, case: dict) -> dict:
         kw.update(profile="steps", step=case["step_rpm"] * RPM, dwell=case["dwell_s"])
     t = time.perf_counter()
     out = simulate_rig(rig, speed_start=w0, speed_stop=w1, seed=1, **kw)
-    summary, _ = onset_summary(out.dataset, "bearing1",
-                               natural_frequency=rigid_support_frequency(rig))
+    rec = _record(out.dataset)
+    rec_path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(rec_path, **rec)
+    summary = _summary_of(rec, rig)
     res = {**case, **summary, "status": out.status, "n_steps": out.n_steps,
            "simulated_s": float(out.dataset["time"].values[-1]),
            "cpu_s": time.perf_counter() - t, **{k: v for k, v in out.protocol.items()
@@ -212,6 +247,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--only", nargs="*", default=None, help="case names (default all)")
     ap.add_argument("--plot", action="store_true", help="only summarise cached cases")
+    ap.add_argument("--reanalyse", action="store_true",
+                    help="redo the onset detection of cached cases from their records")
     args = ap.parse_args()
     todo = cases()
     if args.only:
@@ -231,7 +268,7 @@ def main() -> None:
         t = time.perf_counter()
         Parallel(n_jobs=args.workers, verbose=5)(delayed(run_case)(k, todo[k]) for k in order)
         print(f"{len(order)} cases in {time.perf_counter() - t:.0f} s wall")
-    results = {k: run_case(k, v) for k, v in cases().items()
+    results = {k: run_case(k, v, args.reanalyse) for k, v in cases().items()
                if (HERE / "results" / "cases" / f"{k}.json").exists()}
     summary = summarise(results, thresholds())
     (HERE / "results.json").write_text(json.dumps(summary, indent=1))

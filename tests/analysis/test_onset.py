@@ -284,3 +284,23 @@ def test_stepped_speed_windows_stay_inside_each_step():
     assert r.onset_growth_rate == pytest.approx(3.0, rel=0.02)
     with pytest.raises(InvalidInputError, match="constant-speed pieces"):
         detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=0.7)
+
+
+def test_a_slowly_decaying_start_transient_does_not_start_an_onset():
+    """Constant 80 Hz with a 0.47X whirl-band component decaying at an equivalent damping
+    ratio of 0.001 (the start transient of a mode just below its threshold): within the
+    decay tolerance (0.002) every window is 'sustained', but nothing grows, so there is no
+    onset; the same component once it grows (zeta -0.001) has one at the record start."""
+    t = np.arange(0.0, 4.0, 1.0 / FS)
+    f_run = np.full(t.size, 80.0)
+    angle = 2 * np.pi * np.cumsum(f_run) / FS
+    x = np.cos(angle) + 0.02 * np.random.default_rng(5).standard_normal(t.size)
+    sigma = 0.001 * 2 * np.pi * 0.47 * 80.0
+    sub = np.cos(0.47 * angle)
+    r = detect_instability_onset(t, x + 2.0 * np.exp(-sigma * t) * sub, 2 * np.pi * f_run,
+                                 window_duration=WINDOW)
+    assert r.unstable.sum() >= 3 and not r.detected  # sustained windows, no growing run
+    g = detect_instability_onset(t, x + 2.0 * np.exp(sigma * t) * sub, 2 * np.pi * f_run,
+                                 window_duration=WINDOW)
+    assert g.detected and g.onset_time == pytest.approx(g.time[0])
+    assert g.onset_growth_rate == pytest.approx(sigma, rel=0.05)

@@ -26,7 +26,10 @@ design note ``docs/design/onset.md``):
    ``g >= -decay_tolerance x 2 pi f_sub`` (an equivalent damping ratio of at most
    ``decay_tolerance``);
 6. the onset is the first window of the first run of ``sustain`` consecutive windows that
-   pass 3-5; its growth rate is the least-squares slope over those ``sustain`` windows.
+   pass 3-5 and over which the amplitude grows (least-squares slope of ``ln A_sub`` >= 0:
+   a component that only sustains within the decay tolerance, such as the slowly decaying
+   start transient of a mode just below its threshold, does not start an onset); that slope
+   is the growth rate at the onset.
 
 ``classification`` is the majority label of the onset run; ``whirl_onset_speed`` and
 ``whip_onset_speed`` give the first sustained run of each kind (paper 004: whirl near 4775 rpm,
@@ -205,12 +208,17 @@ def classify_subsynchronous(running_frequency, subsynchronous_frequency, *,
     return labels.astype(str)
 
 
-def _first_run(mask: np.ndarray, length: int) -> int | None:
-    count = 0
-    for i, m in enumerate(mask):
-        count = count + 1 if m else 0
-        if count >= length:
-            return i - length + 1
+def _first_growing_run(mask: np.ndarray, length: int, time: np.ndarray,
+                       amp: np.ndarray) -> int | None:
+    """First ``i`` with ``mask[i:i + n]`` all True (``n = max(length, 2)``) over which the
+    least-squares slope of ``ln amp`` is >= 0: an onset starts where the component grows
+    (a run that only sustains within the decay tolerance, e.g. the slowly decaying start
+    transient of a mode near its threshold, is not one)."""
+    n = max(length, 2)
+    log_a = np.log(np.where(amp > 0, amp, np.nan))
+    for i in range(mask.size - n + 1):
+        if np.all(mask[i:i + n]) and _slope(time[i:i + n], log_a[i:i + n]) >= 0.0:
+            return i
     return None
 
 
@@ -427,7 +435,7 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
         sustained = growth >= -zeta_tol * _TWO_PI * np.where(np.isfinite(f_sub), f_sub, 0.0)
     # a lone candidate window (no neighbour to compare with) has no growth rate: not unstable
     unstable = candidate & sustained
-    start = _first_run(unstable, n_sustain)
+    start = _first_growing_run(unstable, n_sustain, centre, a_sub)
     method = (f"least-squares slope of ln(sub-synchronous peak amplitude) against window "
               f"centre time over the {max(n_sustain, 2)} windows from the onset "
               f"(window {n_window / fs:.4g} s, hop {hop:.4g} s)")
@@ -444,7 +452,7 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
                 else float("nan"))
     onsets = {}
     for name in ("whirl", "whip"):
-        i = _first_run(unstable & (labels == name), n_sustain)
+        i = _first_growing_run(unstable & (labels == name), n_sustain, centre, a_sub)
         onsets[name] = float("nan") if i is None else float(w_mean[i])
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.where(f_run > 0, f_sub / f_run, np.nan)
