@@ -258,8 +258,10 @@ def test_bearing_model_is_refused_for_a_rig_without_journal_bearings(tmp_path, c
     assert main(["rotor", str(rig), "--analysis", "modal", "--json"]) == 0
 
 
-def test_profile_choices_match_the_simulation():
-    from uqrotor.cli.rotor import _PROFILES
+def test_profile_and_bearing_model_choices_match_their_homes():
+    from uqrotor.cli.rotor import _BEARING_MODELS, _PROFILES
     from uqrotor.physics.loads import SPEED_PROFILES
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
 
     assert _PROFILES == SPEED_PROFILES
+    assert _BEARING_MODELS == tuple(BEARING_MODELS)

@@ -19,9 +19,12 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
 ``--bearing-model short`` replaces every bearing's film model by the closed-form short
 bearing in every analysis (numba path for transients: seconds per simulated second instead
-of minutes). ``--profile steps --step-rpm R --dwell-s T`` runs up in speed steps held T s
-each. Transients and run-ups are seeded by a small broadband force at the journals
-(``--perturbation``, reported in the summary and the dataset attributes; docs/design/onset.md).
+of minutes); ``--bearing-model table`` by the finite-length film from its cached
+dimensionless force table (numba path too; the first use builds the table, about a minute on
+2 cores, ``docs/design/film_table.md``). ``--profile steps --step-rpm R --dwell-s T`` runs
+up in speed steps held T s each. Transients and run-ups are seeded by a small broadband force
+at the journals (``--perturbation``, reported in the summary and the dataset attributes;
+docs/design/onset.md).
 Long transient runs are integrated in segments behind a progress bar (stderr;
 ``--no-progress`` hides it).
 """
@@ -45,9 +48,11 @@ if TYPE_CHECKING:  # building the parser imports nothing heavy (numpy, numba, sc
 __all__ = ["ANALYSES", "register", "run"]
 
 _RPM = 2 * math.pi / 60
-#: --profile choices (uqrotor.physics.loads.SPEED_PROFILES, not imported to keep the parser
-#: light; tests/cli/test_rotor_cli.py checks they agree)
+#: --profile and --bearing-model choices (uqrotor.physics.loads.SPEED_PROFILES and
+#: uqrotor.physics.rotor.rig.BEARING_MODELS, not imported to keep the parser light;
+#: tests/cli/test_rotor_cli.py checks they agree)
 _PROFILES = ("ramp", "steps")
+_BEARING_MODELS = ("finite", "short", "table")
 
 
 def _check_protocol_options(args) -> None:
@@ -369,10 +374,12 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="stored sample interval, s (default 1e-4)")
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
-    g.add_argument("--bearing-model", default=None, metavar="MODEL",
+    g.add_argument("--bearing-model", choices=_BEARING_MODELS, default=None,
                    help="override every bearing's film model, for every analysis: finite "
-                        "(Reynolds) or short (closed form, numba path for transients); refused "
-                        "for a rig without journal bearings")
+                        "(Reynolds), short (closed form, numba path for transients) or table "
+                        "(the finite film from a cached force table, numba path, "
+                        "docs/design/film_table.md); refused for a rig without journal "
+                        "bearings")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
