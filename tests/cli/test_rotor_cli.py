@@ -265,3 +265,15 @@ def test_profile_and_bearing_model_choices_match_their_homes():
 
     assert _PROFILES == SPEED_PROFILES
     assert _BEARING_MODELS == tuple(BEARING_MODELS)
+
+
+def test_table_is_a_third_bearing_model_choice():
+    """--bearing-model table re-parses every bearing as the film-table model (the table is
+    built or loaded on first use, not here)."""
+    from uqrotor.cli.main import build_parser
+
+    args = build_parser().parse_args(["rotor", str(JEFFCOTT), "--analysis", "static",
+                                      "--bearing-model", "table"])
+    assert args.bearing_model == "table"
+    rig = with_bearing_model(load_rig(JEFFCOTT), "table")
+    assert {b.bearing.model for b in rig.system.bearings} == {"table"}
