@@ -87,7 +87,7 @@ def _raises(path: Path, key: str, match: str):
     ('eccentricity_speed_rpm = "fast"', "model.config.eccentricity_speed_rpm",
      r"must be a finite number \(speed of the eccentricity QoIs \[rev/min\]\), got 'fast'"),
     ('bearing_model = "long"', "model.config.bearing_model",
-     r"must be one of 'short', 'finite', ''"),
+     r"must be one of 'short', 'finite', 'table', ''"),
     ("n_modes = 0", "model.config.n_modes", r"must be an integer >= 1"),
     ("[model.config.speed]\nn_pionts = 14", "model.config.speed.n_pionts",
      r"did you mean 'n_points'"),
