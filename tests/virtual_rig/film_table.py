@@ -108,8 +108,9 @@ def load_table(layout: str, l_over_d: float, groove_width_deg: float = 20.0,
                             layout=np.array(layout), grid=np.array(data["grid"]))
     with np.load(path) as z:
         meta = z["meta"]
-        return {"eps": z["eps"].copy(), "table": z["table"].astype(np.float64), "delta0": float(meta[0]),
-                "n_phi": int(meta[1]), "phi_period": float(meta[2]), "layout": str(z["layout"]),
+        return {"eps": z["eps"].copy(), "table": z["table"].astype(np.float64),
+                "delta0": float(meta[0]), "n_phi": int(meta[1]), "phi_period": float(meta[2]),
+                "layout": str(z["layout"]),
                 "l_over_d": float(meta[3]), "groove_width_deg": float(meta[4]),
                 "grid": str(z["grid"])}
 
