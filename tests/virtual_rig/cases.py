@@ -40,39 +40,44 @@ import numpy as np
 from truth_model import TruthSpec
 
 HERE = Path(__file__).resolve().parent
+RIG_DIR = HERE.parents[1] / "data" / "measurements" / "rigs"
 TWO_PI = 2 * math.pi
 RPM = TWO_PI / 60.0
 
 #: rig setups: probe planes (x, y of each), probes (name, plane, stated angle, housing),
-#: speed bins [rad/s], ramp, trial weight, measurement noise
+#: speed bins [rad/s] (the dwells of the stepped run), dwell settings, ambient force rms [N],
+#: trial weight, measurement noise [m]
 RIGS: dict[str, dict[str, Any]] = {
     "laval": {
-        "file": HERE / "rigs" / "laval.toml",
+        "file": RIG_DIR / "virtual_laval.toml",
         "planes": [{"position": 0.0, "housing": "bearing1"}, {"position": 0.29, "housing": ""}],
         "probes": [("bearing1_x", 0, 0.0, "bearing1"), ("bearing1_y", 0, 90.0, "bearing1"),
                    ("disk_x", 1, 0.0, ""), ("disk_y", 1, 90.0, "")],
         "bins": TWO_PI * np.r_[3.0, 4.0, 5.0, np.arange(7.0, 50.6, 1.5)],
-        "w0": TWO_PI * 2.5, "w1": TWO_PI * 52.0, "kappa": 0.005, "ambient": 0.01,
+        "run": {"settle_min": 1.0, "settle_max": 8.0, "ramp_time": 0.5, "record_revs": 16},
+        "ambient": 0.01,
         "trial": {"mass_radius": 2.0e-5, "angle_deg": 120.0, "position": 0.29},
         "noise_1x": 0.3e-6, "noise_dc": 0.3e-6, "effect_position": 0.29,
     },
     "jeffcott": {
-        "file": HERE / "rigs" / "jeffcott_inboard.toml",
+        "file": RIG_DIR / "virtual_jeffcott_inboard.toml",
         "planes": [{"position": 0.05, "housing": "bearing1"}, {"position": 0.7, "housing": ""}],
         "probes": [("bearing1_x", 0, 0.0, "bearing1"), ("bearing1_y", 0, 90.0, "bearing1"),
                    ("disc_x", 1, 0.0, ""), ("disc_y", 1, 90.0, "")],
         "bins": RPM * np.r_[300.0, 400.0, 500.0, np.arange(800.0, 7001.0, 250.0)],
-        "w0": RPM * 200.0, "w1": RPM * 7200.0, "kappa": 0.005, "ambient": 1.0,
+        "run": {"settle_min": 0.5, "settle_max": 4.0, "ramp_time": 0.5, "record_revs": 16},
+        "ambient": 1.0,
         "trial": {"mass_radius": 5.0e-3, "angle_deg": 120.0, "position": 0.7},
         "noise_1x": 0.3e-6, "noise_dc": 0.3e-6, "effect_position": 0.7,
     },
     "three_bearing": {
-        "file": HERE / "rigs" / "three_bearing.toml",
+        "file": RIG_DIR / "virtual_three_bearing.toml",
         "planes": [{"position": 0.4, "housing": "bearing2"}, {"position": 0.2, "housing": ""}],
         "probes": [("bearing2_x", 0, 0.0, "bearing2"), ("bearing2_y", 0, 90.0, "bearing2"),
                    ("disc1_x", 1, 0.0, ""), ("disc1_y", 1, 90.0, "")],
         "bins": RPM * np.r_[300.0, 400.0, 500.0, np.arange(900.0, 11701.0, 400.0)],
-        "w0": RPM * 200.0, "w1": RPM * 12000.0, "kappa": 0.008, "ambient": 0.02,
+        "run": {"settle_min": 0.3, "settle_max": 3.0, "ramp_time": 0.3, "record_revs": 16},
+        "ambient": 0.02,
         "trial": {"mass_radius": 2.0e-5, "angle_deg": 120.0, "position": 0.6},
         "noise_1x": 0.2e-6, "noise_dc": 0.2e-6, "effect_position": 0.2,
     },
@@ -193,7 +198,7 @@ def make_case(rig: str, cause: str, seed: int) -> Case:
                 checks[f"radial_clearance[{b}]"] = {"true": c0 * spec.clearance_factor[b],
                                                     "nominal": c0, "scale": "linear"}
     elif cause == "support":
-        top = float(setup["w1"])
+        top = float(setup["bins"][-1])
         fh = float(rng.uniform(0.35, 0.8)) * top
         ratio_v = float(rng.uniform(1.6, 2.4))
         m1 = float(rng.uniform(0.3, 1.0)) * facts["journal_share"]
@@ -240,7 +245,7 @@ def make_case(rig: str, cause: str, seed: int) -> Case:
         spec.radial_force = {"position": setup["effect_position"],
                              "force": frac * facts["weight"],
                              "angle_deg": float(rng.uniform(0.0, 360.0)),
-                             "speed_ref": float(setup["w1"])}
+                             "speed_ref": float(setup["bins"][-1])}
     meas = _measurement_draw(rng, setup, cause, tol)
     truth_name = f"{rig}-{cause}-{seed}"
     if cause == "probe_angle":

@@ -122,15 +122,6 @@ def static_equilibrium(z0, w, k_static, f_static, bi, bf, mu_speed, mu_table, ta
 
 
 @njit(cache=True)
-def _state(tt, w0, kappa, w1, theta0, t_end_ramp):
-    """Speed, acceleration and shaft angle of the ramp at time tt."""
-    if tt < t_end_ramp:
-        ww = w0 * math.exp(kappa * tt)
-        return ww, kappa * ww, theta0 + (ww - w0) / kappa
-    return w1, 0.0, theta0 + (w1 - w0) / kappa + w1 * (tt - t_end_ramp)
-
-
-@njit(cache=True)
 def _forcing(tt, thh, ww, wd, f_static, f_rad2, f_unb, f_bow, f_bowd, f_amb_dir, amb,
              amb_dt):
     j = int(tt / amb_dt)
@@ -143,36 +134,38 @@ def _forcing(tt, thh, ww, wd, f_static, f_rad2, f_unb, f_bow, f_bowd, f_amb_dir,
 
 
 @njit(cache=True)
-def runup(z0, m, c0, g, k0, k_seal0, k_seal1, c_seal, f_static, f_unb, f_bow, f_bowd,
-          f_rad2, f_amb_dir, amb, amb_dt, w0, kappa, w1, theta0, n_per_rev, n_steps,
-          save_every, probe_rows, bi, bf, mu_speed, mu_table, table, eps_max, delta0,
-          n_phi, phi_period, trip_eps, newton_tol):
-    """Run-up: exponential ramp ``w = w0 exp(kappa t)`` up to ``w1`` (then constant), time
-    steps of ``2 pi / n_per_rev`` of shaft angle, Newmark average acceleration + Newton.
+def stepped_run(z0, m, c0, g, k0, k_seal0, k_seal1, c_seal, f_static, f_unb, f_bow, f_bowd,
+                f_rad2, f_amb_dir, amb, amb_dt, seg_w0, seg_alpha, seg_dt, seg_n,
+                save_every, probe_rows, bi, bf, mu_speed, mu_table, table, eps_max, delta0,
+                n_phi, phi_period, trip_eps, newton_tol):
+    """Speed profile in segments (constant acceleration ``seg_alpha`` from ``seg_w0``,
+    ``seg_n`` steps of ``seg_dt``: dwells have alpha 0), Newmark average acceleration +
+    Newton on the films.
 
     Forcing at time t (shaft angle theta, speed w, acceleration wd):
     ``f_static + w^2 f_rad2 + Re[f_unb e^{i theta} (w^2 - i wd)] + Re[(f_bow + i w f_bowd)
     e^{i theta}] + amb[j, 0] f_amb_dir[0] + amb[j, 1] f_amb_dir[1]`` (``amb`` piecewise
     constant over ``amb_dt``: an ambient random force in x and y).
 
-    Returns (time, speed, angle, outputs, status, steps done, max Newton iterations):
-    status 0 finished, 1 Newton failed, 2 tripped (eccentricity > trip_eps)."""
+    Returns (time, speed, angle, segment, outputs, status, steps done, max Newton
+    iterations): status 0 finished, 1 Newton failed, 2 tripped (eccentricity > trip_eps)."""
     n = z0.size
     n_out = probe_rows.shape[0]
-    n_save = n_steps // save_every + 1
+    n_total = 0
+    for k in range(seg_n.size):
+        n_total += seg_n[k]
+    n_save = n_total // save_every + 2
     out = np.zeros((n_save, n_out))
     ts = np.zeros(n_save)
     ws = np.zeros(n_save)
     ths = np.zeros(n_save)
+    segs = np.zeros(n_save, dtype=np.int64)
     z = z0.copy()
     v = np.zeros(n)
-    dth = 2.0 * math.pi / n_per_rev
     t = 0.0
-    th = theta0
-    w = w0
-    t_end_ramp = math.log(w1 / w0) / kappa
-
-    wd = kappa * w0
+    th = 0.0
+    w = seg_w0[0]
+    wd = seg_alpha[0]
     jac = np.zeros((2, n, n))
     fb = np.zeros(n)
     films(z, v, w, bi, bf, mu_speed, mu_table, table, eps_max, delta0, n_phi, phi_period,
@@ -180,55 +173,62 @@ def runup(z0, m, c0, g, k0, k_seal0, k_seal1, c_seal, f_static, f_unb, f_bow, f_
     k_t = k0 + k_seal0 + w * k_seal1
     c_t = c0 + w * g + c_seal
     a = np.linalg.solve(m, _forcing(t, th, w, wd, f_static, f_rad2, f_unb, f_bow, f_bowd,
-                                   f_amb_dir, amb, amb_dt) + fb - c_t @ v - k_t @ z)
+                                    f_amb_dir, amb, amb_dt) + fb - c_t @ v - k_t @ z)
     out[0] = probe_rows @ z
     ts[0], ws[0], ths[0] = t, w, th
     k_save = 1
     newton_max = 0
-    for step in range(1, n_steps + 1):
-        th_new = th + dth
-        # time at which the shaft reaches th_new
-        th_end = theta0 + (w1 - w0) / kappa
-        if th_new < th_end:
-            t_new = math.log(1.0 + kappa * (th_new - theta0) / w0) / kappa
-        else:
-            t_new = t_end_ramp + (th_new - th_end) / w1
-        dt = t_new - t
-        w_new, wd_new, _ = _state(t_new, w0, kappa, w1, theta0, t_end_ramp)
-        k_t = k0 + k_seal0 + w_new * k_seal1
-        c_t = c0 + w_new * g + c_seal
-        f_ext = _forcing(t_new, th_new, w_new, wd_new, f_static, f_rad2, f_unb, f_bow,
-                         f_bowd, f_amb_dir, amb, amb_dt)
-        zn = z.copy()
-        converged = False
-        for it in range(12):
-            vn = 2.0 / dt * (zn - z) - v
-            an = 4.0 / (dt * dt) * (zn - z) - 4.0 / dt * v - a
-            jac[:] = 0.0
-            fb[:] = 0.0
-            emax = films(zn, vn, w_new, bi, bf, mu_speed, mu_table, table, eps_max, delta0,
-                         n_phi, phi_period, jac, fb, True)
-            r = m @ an + c_t @ vn + k_t @ zn - f_ext - fb
-            jm = 4.0 / (dt * dt) * m + 2.0 / dt * c_t + k_t - jac[0] - 2.0 / dt * jac[1]
-            dz = np.linalg.solve(jm, -r)
-            zn = zn + dz
-            size = 0.0
-            for i in range(bi.shape[0]):
-                size = max(size, bf[i, 2])
-            if np.max(np.abs(dz)) < newton_tol * size:
-                converged = True
-                newton_max = max(newton_max, it + 1)
-                break
-        if not converged:
-            return ts[:k_save], ws[:k_save], ths[:k_save], out[:k_save], 1, step, newton_max
-        v_new = 2.0 / dt * (zn - z) - v
-        a = 4.0 / (dt * dt) * (zn - z) - 4.0 / dt * v - a
-        z, v = zn, v_new
-        t, th, w = t_new, th_new, w_new
-        if step % save_every == 0 and k_save < n_save:
-            out[k_save] = probe_rows @ z
-            ts[k_save], ws[k_save], ths[k_save] = t, w, th
-            k_save += 1
-        if emax > trip_eps:
-            return ts[:k_save], ws[:k_save], ths[:k_save], out[:k_save], 2, step, newton_max
-    return ts[:k_save], ws[:k_save], ths[:k_save], out[:k_save], 0, n_steps, newton_max
+    step = 0
+    size = 0.0
+    for i in range(bi.shape[0]):
+        size = max(size, bf[i, 2])
+    for sg in range(seg_n.size):
+        t_seg = t
+        th_seg = th
+        for i_s in range(1, seg_n[sg] + 1):
+            step += 1
+            tau = i_s * seg_dt[sg]
+            t_new = t_seg + tau
+            w_new = seg_w0[sg] + seg_alpha[sg] * tau
+            wd_new = seg_alpha[sg]
+            th_new = th_seg + seg_w0[sg] * tau + 0.5 * seg_alpha[sg] * tau * tau
+            dt = t_new - t
+            k_t = k0 + k_seal0 + w_new * k_seal1
+            c_t = c0 + w_new * g + c_seal
+            f_ext = _forcing(t_new, th_new, w_new, wd_new, f_static, f_rad2, f_unb, f_bow,
+                             f_bowd, f_amb_dir, amb, amb_dt)
+            zn = z.copy()
+            converged = False
+            emax = 0.0
+            for it in range(12):
+                vn = 2.0 / dt * (zn - z) - v
+                an = 4.0 / (dt * dt) * (zn - z) - 4.0 / dt * v - a
+                jac[:] = 0.0
+                fb[:] = 0.0
+                emax = films(zn, vn, w_new, bi, bf, mu_speed, mu_table, table, eps_max,
+                             delta0, n_phi, phi_period, jac, fb, True)
+                r = m @ an + c_t @ vn + k_t @ zn - f_ext - fb
+                jm = 4.0 / (dt * dt) * m + 2.0 / dt * c_t + k_t - jac[0] - 2.0 / dt * jac[1]
+                dz = np.linalg.solve(jm, -r)
+                zn = zn + dz
+                if np.max(np.abs(dz)) < newton_tol * size:
+                    converged = True
+                    newton_max = max(newton_max, it + 1)
+                    break
+            if not converged:
+                return (ts[:k_save], ws[:k_save], ths[:k_save], segs[:k_save],
+                        out[:k_save], 1, step, newton_max)
+            v_new = 2.0 / dt * (zn - z) - v
+            a = 4.0 / (dt * dt) * (zn - z) - 4.0 / dt * v - a
+            z, v = zn, v_new
+            t, th, w = t_new, th_new, w_new
+            if step % save_every == 0 and k_save < n_save:
+                out[k_save] = probe_rows @ z
+                ts[k_save], ws[k_save], ths[k_save] = t, w, th
+                segs[k_save] = sg
+                k_save += 1
+            if emax > trip_eps:
+                return (ts[:k_save], ws[:k_save], ths[:k_save], segs[:k_save],
+                        out[:k_save], 2, step, newton_max)
+    return ts[:k_save], ws[:k_save], ths[:k_save], segs[:k_save], out[:k_save], 0, step, \
+        newton_max

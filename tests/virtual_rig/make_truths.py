@@ -37,8 +37,8 @@ def make_truth(case) -> Path:
 
     setup = RIGS[case.rig]
     ds = run_case(rig_document(case.rig), case.spec, planes=setup["planes"],
-                  speed_bins=setup["bins"], runs=case.runs, w0=setup["w0"], w1=setup["w1"],
-                  kappa=setup["kappa"], labels=case.labels())
+                  speed_bins=setup["bins"], runs=case.runs, labels=case.labels(),
+                  run_options=setup["run"])
     TRUTH_DIR.mkdir(exist_ok=True)
     return write_dataset(ds, truth_path(case.truth_name))
 

@@ -15,10 +15,11 @@ file. What it adds:
 * Gaussian noise of the stated 1-sigma (in-phase and quadrature parts of the 1X, dc,
   sub-synchronous frequency, onset speed);
 * a missing probe (a quarter of the cases): its columns are NaN in every run;
-* the onset speed: the first speed from which the largest sub-synchronous amplitude over
-  the probes exceeds ``ONSET_FRACTION`` of the smallest clearance in two consecutive bins,
-  interpolated (:func:`uqrotor.analysis.order_tracking.onset_from_bins`), plus noise; NaN
-  when the run stays stable; the run's readings end where the truth run tripped;
+* the onset speed: the truth run's estimate from the growth rates of the sub-synchronous
+  amplitude over its dwells (:func:`runs.growth_onset`), plus Gaussian noise of a quarter
+  of the local bin spacing; the stated 1-sigma is half the bin spacing (the estimate's own
+  error is part of it); NaN when the run stays stable; the run's readings end where the
+  truth run tripped;
 * sub-synchronous frequency where its amplitude exceeds ``SUBSYNC_FLOOR`` x the 1X noise.
 """
 
@@ -30,15 +31,12 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from cases import RIGS, Case, rig_document
+from cases import RIGS, Case
 
-from uqrotor.analysis.order_tracking import TrackedBins, onset_from_bins
 from uqrotor.diagnosis.measurement import run_dataset, write_run
 
-ONSET_FRACTION = 0.1
 SUBSYNC_FLOOR = 5.0
 NOISE_SUBSYNC_FREQ = 0.3           # Hz
-NOISE_ONSET_FRACTION = 0.02        # of the onset speed
 
 
 def _probe_reading(truth: xr.Dataset, run: int, plane: int, angle: float, key: str):
@@ -56,8 +54,6 @@ def measured_runs(truth: xr.Dataset, case: Case) -> list[xr.Dataset]:
     setup = RIGS[case.rig]
     meas = case.measurement
     rng = np.random.default_rng(np.random.SeedSequence([meas["noise_seed"], 7]))
-    doc = rig_document(case.rig)
-    c_min = min(float(b["radial_clearance"]) for b in doc["bearings"])
     probes = setup["probes"]
     out = []
     run_meta = json.loads(truth.attrs["runs"])
@@ -89,13 +85,12 @@ def measured_runs(truth: xr.Dataset, case: Case) -> list[xr.Dataset]:
                                                axis=1) > SUBSYNC_FLOOR * s1)
         freq = np.where(found, freq + NOISE_SUBSYNC_FREQ * rng.standard_normal(n), np.nan)
         amp_meas = np.where(found[:, None], amp_sub, np.nan)
-        bins = TrackedBins(speed=speed, time=np.zeros(n), response_1x=x1, dc=dc,
-                           subsync_freq=freq, subsync_amp=amp_meas, subsync_phasor=sub,
-                           speed_change=np.zeros(n), revolutions=8)
-        onset = onset_from_bins(bins, ONSET_FRACTION * c_min)
-        noise_onset = NOISE_ONSET_FRACTION * (onset if math.isfinite(onset) else speed[-1])
+        onset = float(truth["onset_growth"].values[r])
+        spacing = np.interp(onset if math.isfinite(onset) else speed[-1], speed[1:],
+                            np.diff(speed))
+        noise_onset = 0.5 * spacing
         if math.isfinite(onset):
-            onset = onset + noise_onset * rng.standard_normal()
+            onset = onset + 0.25 * spacing * rng.standard_normal()
         missing = meas.get("missing_probe", "")
         if missing:
             j = [p[0] for p in probes].index(missing)

@@ -8,8 +8,10 @@ How it departs from the diagnosing model (``uqrotor`` on the rig TOML):
   model on the rig's coarser mesh;
 * **film**: the virtual rig's own finite-length Reynolds force table (``film_table``, built
   on a 120x30 grid, interpolated), nonlinear, in a **transient run-up** (Newmark average
-  acceleration, 80 steps per revolution, an exponential ramp) order-tracked like a rig's
-  data reduction: the diagnosing model linearises uqrotor's film on its own grid;
+  acceleration with Newton, 80 steps per revolution; a stepped speed profile: ramps of
+  0.5 s between dwells at the speed bins, each dwell long enough for the transients of the
+  speed change to decay before 16 revolutions are recorded) order-tracked like a rig's data
+  reduction: the diagnosing model linearises uqrotor's film on its own grid;
 * **thermal** (hidden effect): per-bearing effective temperature from the virtual rig's own
   heat balance (Petroff friction power ``2 pi mu w^2 R^3 L / (c sqrt(1 - eps^2))`` over the
   supply plus Ocvirk side flow ``eps w R c L``), a Vogel viscosity law (VG-type, ``b = 799
@@ -40,7 +42,7 @@ from typing import Any
 
 import numpy as np
 from film_table import EPS_MAX, load_table
-from integrator import films, runup, static_equilibrium
+from integrator import films, static_equilibrium, stepped_run
 from scipy.linalg import eigh
 
 VOGEL_B, VOGEL_C = 799.0, -95.0      # K, degC: ISO VG 32-like Vogel law
@@ -373,34 +375,76 @@ class TruthRig:
         self.thermal_rise = dt
 
     # ----------------------------------------------------------------- runs
-    def run(self, *, w0: float, w1: float, kappa: float, planes: list[dict], added=(),
-            n_per_rev: int = 80, save_every: int = 2, trip_eps: float = 0.94,
-            tail_revs: float = 40.0, seed: int = 0):
-        """One run-up from the equilibrium at ``w0`` (the unbalance switched on at t = 0)
-        along ``w = w0 exp(kappa t)`` to ``w1``, then ``tail_revs`` revolutions at ``w1``.
+    def run(self, bins: np.ndarray, *, planes: list[dict], added=(), settle=2.0,
+            record_revs: int = 16, ramp_time: float = 0.5, n_per_rev: int = 80,
+            save_every: int = 2, trip_eps: float = 0.94, seed: int = 0):
+        """One stepped run-up: from the equilibrium at ``bins[0]`` (the unbalance switched
+        on at t = 0), a dwell at every bin speed (``settle`` s, a number or one per bin, for
+        the transients of the speed change to decay, then ``record_revs`` revolutions
+        recorded), constant
+        acceleration over ``ramp_time`` s between dwells. The time step is ``1/n_per_rev``
+        of a revolution at the segment's top speed.
 
-        Returns a dict of time, speed, angle, signals (x, y per plane) and the run status
-        (0 done, 2 tripped: eccentricity above ``trip_eps``, just inside the table)."""
-        z0 = self.equilibrium(w0)
-        t_ramp = math.log(w1 / w0) / kappa
-        revs = (w1 - w0) / (2 * math.pi * kappa) + tail_revs
-        n_steps = int(revs * n_per_rev)
+        Returns a dict of time, speed, angle, segment index, signals (x, y per plane), the
+        dwell segments (``dwells[k]`` is the segment of bin k) and the run status (0 done,
+        2 tripped: eccentricity above ``trip_eps``, just inside the table)."""
+        bins = np.asarray(bins, dtype=float)
+        if np.ndim(settle) == 0:
+            settle = np.full(bins.size, float(settle))
+        w0s, alphas, dts, ns, dwells = [], [], [], [], []
+        for k, w in enumerate(bins):
+            if k:
+                wp = bins[k - 1]
+                n = int(math.ceil(ramp_time * w / (2 * math.pi) * n_per_rev))
+                w0s.append(wp)
+                alphas.append((w - wp) / ramp_time)
+                dts.append(ramp_time / n)
+                ns.append(n)
+            dur = settle[k] + record_revs * 2 * math.pi / w
+            n = int(math.ceil(dur * w / (2 * math.pi) * n_per_rev))
+            dwells.append(len(ns))
+            w0s.append(w)
+            alphas.append(0.0)
+            dts.append(dur / n)
+            ns.append(n)
+        seg = [np.array(a, dtype=t) for a, t in ((w0s, float), (alphas, float), (dts, float),
+                                                  (ns, np.int64))]
+        total = float(np.sum(seg[2] * seg[3]))
+        z0 = self.equilibrium(float(bins[0]))
         rng = np.random.default_rng(np.random.SeedSequence([self.spec.seed, seed]))
         amb_dt = 2e-3
-        n_amb = int((t_ramp + tail_revs * 2 * math.pi / w1) / amb_dt) + 10
-        amb = self.spec.ambient_rms * rng.standard_normal((n_amb, 2))
+        amb = self.spec.ambient_rms * rng.standard_normal((int(total / amb_dt) + 10, 2))
         f_unb = self.unbalance_vector(added)
         rows = self.probe_rows(planes)
-        ts, ws, ths, out, status, steps, newton = runup(
+        ts, ws, ths, segs, out, status, steps, newton = stepped_run(
             z0, self.M, self.C, self.G, self.K, self.k_seal0, self.k_seal1, self.c_seal,
             self.f_static, f_unb, self.f_bow, self.f_bowd, self.f_rad2, self.f_amb_dir,
-            amb, amb_dt, w0, kappa, w1, 0.0, n_per_rev, n_steps, save_every, rows,
-            *self.film_args(), trip_eps, 1e-7)
+            amb, amb_dt, *seg, save_every, rows, *self.film_args(), trip_eps, 1e-7)
         if status == 1:
-            raise RuntimeError(f"virtual rig run-up: Newton failed at step {steps} "
+            raise RuntimeError(f"virtual rig run: Newton failed at step {steps} "
                                f"({ws[-1]:.4g} rad/s)")
-        return {"time": ts, "speed": ws, "angle": ths, "signals": out, "status": status,
-                "steps": steps, "newton_max": newton}
+        return {"time": ts, "speed": ws, "angle": ths, "segment": segs, "signals": out,
+                "dwells": np.array(dwells), "status": status, "steps": steps,
+                "newton_max": newton, "record_revs": record_revs}
+
+    def decay_rates(self, speeds) -> np.ndarray:
+        """Slowest decay rate [1/s] of the linearised truth at each speed (the smallest
+        ``-Re lambda`` over the decaying modes; 0 when a mode is unstable)."""
+        out = []
+        z = None
+        n = self.n
+        for w in np.asarray(speeds, dtype=float):
+            z = self.equilibrium(w, z)
+            jac = np.zeros((2, n, n))
+            f = np.zeros(n)
+            films(z, np.zeros(n), w, *self.film_args(), jac, f, True)
+            k = self.K + self.k_seal0 + w * self.k_seal1 - jac[0]
+            c = self.C + w * self.G + self.c_seal - jac[1]
+            mi = np.linalg.inv(self.M)
+            a = np.block([[np.zeros((n, n)), np.eye(n)], [-mi @ k, -mi @ c]])
+            re = np.linalg.eigvals(a).real
+            out.append(0.0 if re.max() >= 0 else float(-re.max()))
+        return np.array(out)
 
     def linear_check(self, w: float) -> np.ndarray:
         """Film force at the equilibrium (for tests)."""
