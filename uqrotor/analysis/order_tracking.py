@@ -11,8 +11,6 @@ name                                job
 :func:`shaft_angle_from_keyphasor`  shaft angle history from once-per-turn pulse times
 :func:`track_bins`                  1X, dc, sub-synchronous per probe and speed bin
 :func:`onset_from_bins`             onset speed: sub-synchronous amplitude above a level
-:func:`onset_from_growth`           onset speed: zero growth rate of the sub-synchronous
-                                    amplitude, extrapolated from its growth phase
 :func:`tracked_run`                 :class:`TrackedBins` -> ``measurement/2`` run
 :func:`track_transient`             a ``transient/1`` dataset (uqrotor's run-ups) -> run
 ==================================  ========================================================
@@ -67,7 +65,7 @@ from uqrotor.errors import InvalidInputError
 from uqrotor.validation import check_int, check_positive, check_range
 
 __all__ = ["TrackedBins", "shaft_angle_from_keyphasor", "track_bins", "onset_from_bins",
-           "onset_from_growth", "tracked_run", "track_transient", "RAMP_BIAS_COEFFICIENT"]
+           "tracked_run", "track_transient", "RAMP_BIAS_COEFFICIENT"]
 
 _TWO_PI = 2.0 * math.pi
 #: X_est - X(Omega_c) = RAMP_BIAS_COEFFICIENT * dOmega^2 * X''(Omega_c) (Hann in angle)
@@ -347,6 +345,12 @@ def onset_from_bins(bins: TrackedBins, threshold: float, *, persist: int = 2) ->
     bin and the one before it (the speed where the amplitude crosses ``threshold``). NaN
     when there is none.
 
+    A level crossing comes after the linear stability threshold: above it the whirl grows
+    from the ambient level at a rate that is zero at the threshold, so it takes a speed
+    margin to become visible (6-9 % on the virtual Laval rig of ``tests/virtual_rig`` at
+    0.5 %/s; its data reduction estimates the onset from the growth rates measured in speed
+    dwells instead, ``tests/virtual_rig/runs.py``).
+
     Parameters
     ----------
     bins : TrackedBins
@@ -369,69 +373,6 @@ def onset_from_bins(bins: TrackedBins, threshold: float, *, persist: int = 2) ->
             f = (thr - a0) / (a1 - a0) if a1 > a0 else 1.0
             return float(bins.speed[k - 1] + f * (bins.speed[k] - bins.speed[k - 1]))
     return float("nan")
-
-
-def onset_from_growth(bins: TrackedBins, *, floor: float, saturation: float,
-                      min_points: int = 4) -> float:
-    """Onset speed [rad/s] where the sub-synchronous growth rate extrapolates to zero.
-
-    A run-up passes the linear stability threshold with a growth rate
-    ``sigma = d ln A / dt`` that rises about linearly with the speed, so the whirl becomes
-    visible only some way above the threshold (the slower the ramp and the larger the
-    ambient excitation, the sooner): a level crossing (:func:`onset_from_bins`) is late by
-    several percent. Here the growth phase (the bins, in speed order, from the last one at or
-    below ``floor`` to the first one reaching ``saturation``, amplitudes increasing) is fitted
-    with ``ln A = a + b t + c t^2`` (least squares in the window centre times), i.e. a
-    growth rate ``b + 2 c t`` linear in time, and the onset is the speed at ``t* = -b / (2 c)``
-    (interpolated in the bins' time-speed relation, extrapolated linearly before the first
-    bin). Use fine bins (a few revolutions apart) through the onset.
-
-    Parameters
-    ----------
-    bins : TrackedBins
-        Sub-synchronous amplitudes per bin (the largest over the probes is used).
-    floor : float
-        Amplitude of the ambient (stable) sub-synchronous response [signal unit]: the
-        growth phase starts above it.
-    saturation : float
-        Amplitude where the growth stops being exponential (limit cycle, trip) [signal
-        unit], > floor.
-    min_points : int
-        Fewest bins in the growth phase (>= 3).
-
-    Returns
-    -------
-    float
-        Onset speed [rad/s]; NaN when no growth phase with ``min_points`` bins is found, or
-        when the fitted growth rate does not increase with time (``c <= 0``).
-    """
-    lo = check_positive("floor", floor)
-    hi = check_positive("saturation", saturation)
-    if not hi > lo:
-        raise InvalidInputError(f"saturation must be > floor ({lo:g}), got {hi:g}")
-    n_min = check_int("min_points", min_points, minimum=3)
-    amp = np.nanmax(np.where(np.isfinite(bins.subsync_amp), bins.subsync_amp, 0.0), axis=1)
-    over = np.nonzero(amp >= hi)[0]
-    end = int(over[0]) if over.size else amp.size - 1
-    if amp[end] <= lo:
-        return float("nan")
-    start = end
-    while start > 0 and amp[start - 1] > lo and amp[start - 1] < amp[start]:
-        start -= 1
-    idx = np.arange(start, end + 1)
-    if idx.size < n_min:
-        return float("nan")
-    t = bins.time[idx]
-    t0 = t.mean()
-    c2, c1, _ = np.polyfit(t - t0, np.log(amp[idx]), 2)
-    if not c2 > 0:
-        return float("nan")
-    t_star = t0 - c1 / (2.0 * c2)
-    tt, ww = bins.time, bins.speed
-    if t_star <= tt[0]:
-        slope = (ww[1] - ww[0]) / (tt[1] - tt[0])
-        return float(ww[0] + slope * (t_star - tt[0]))
-    return float(np.interp(t_star, tt, ww))
 
 
 def tracked_run(bins: TrackedBins, probes: Sequence[Mapping[str, Any]], *, noise_1x,
