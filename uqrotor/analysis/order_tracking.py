@@ -10,7 +10,7 @@ name                                job
 ==================================  ========================================================
 :func:`shaft_angle_from_keyphasor`  shaft angle history from once-per-turn pulse times
 :func:`track_bins`                  1X, dc, sub-synchronous per probe and speed bin
-:func:`onset_from_bins`             onset speed from the sub-synchronous amplitudes
+:func:`onset_from_bins`             onset speed: sub-synchronous amplitude above a level
 :func:`tracked_run`                 :class:`TrackedBins` -> ``measurement/2`` run
 :func:`track_transient`             a ``transient/1`` dataset (uqrotor's run-ups) -> run
 ==================================  ========================================================
@@ -344,6 +344,12 @@ def onset_from_bins(bins: TrackedBins, threshold: float, *, persist: int = 2) ->
     every remaining bin when fewer are left), interpolated linearly in amplitude between that
     bin and the one before it (the speed where the amplitude crosses ``threshold``). NaN
     when there is none.
+
+    A level crossing comes after the linear stability threshold: above it the whirl grows
+    from the ambient level at a rate that is zero at the threshold, so it takes a speed
+    margin to become visible (6-9 % on the virtual Laval rig of ``tests/virtual_rig`` at
+    0.5 %/s; its data reduction estimates the onset from the growth rates measured in speed
+    dwells instead, ``tests/virtual_rig/runs.py``).
 
     Parameters
     ----------
