@@ -12,14 +12,19 @@ Dataset or None)``; the lead adds ``transient`` and ``runup``):
   (bearing forces at every step), optionally with the k-1 random load (``--k1``, paper 004
   sec. 4: the rig's unbalances become randomised rotating forces), ``--seed``;
 - ``runup``: run-up or run-down from ``--speed-start-rpm`` to ``--speed-stop-rpm`` at
-  ``--acceleration`` rad/s^2 or over ``--duration`` s; prints the detected
-  ``onset_speed_rpm`` and ``classification`` (whirl / whip / none) with the linear threshold.
+  ``--acceleration`` rad/s^2 or over ``--duration`` s, or in steps (``--profile steps``);
+  prints the detected ``onset_speed_rpm``, ``classification`` (whirl / whip / none) and the
+  growth rate at the onset with the linear threshold.
 
 ``--out F.nc`` writes the result dataset, ``--json`` prints the summary as JSON.
-``--bearing-model short`` replaces every bearing's film model (every analysis) by the short
-bearing (numba path: seconds per simulated second instead of minutes); ``--bearing-model
-table`` by the finite-length film from its cached dimensionless force table (numba path too;
-the first use builds the table, about a minute on 2 cores, ``docs/design/film_table.md``).
+``--bearing-model short`` replaces every bearing's film model by the closed-form short
+bearing in every analysis (numba path for transients: seconds per simulated second instead
+of minutes); ``--bearing-model table`` by the finite-length film from its cached
+dimensionless force table (numba path too; the first use builds the table, about a minute on
+2 cores, ``docs/design/film_table.md``). ``--profile steps --step-rpm R --dwell-s T`` runs
+up in speed steps held T s each. Transients and run-ups are seeded by a small broadband force
+at the journals (``--perturbation``, reported in the summary and the dataset attributes;
+docs/design/onset.md).
 Long transient runs are integrated in segments behind a progress bar (stderr;
 ``--no-progress`` hides it).
 """
@@ -31,18 +36,33 @@ import json
 import math
 import sys
 from collections.abc import Callable
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from uqrotor.cli.options import nonnegative_float, positive_float
 from uqrotor.errors import InvalidInputError
-from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, load_rig
-from uqrotor.solvers.equilibrium import solve_equilibrium
-from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
+
+if TYPE_CHECKING:  # building the parser imports nothing heavy (numpy, numba, scipy, xarray):
+    # each analysis imports what it needs when it runs (issue 12 sec. 5)
+    from uqrotor.physics.rotor.rig import Rig
 
 __all__ = ["ANALYSES", "register", "run"]
 
 _RPM = 2 * math.pi / 60
+#: --profile and --bearing-model choices (uqrotor.physics.loads.SPEED_PROFILES and
+#: uqrotor.physics.rotor.rig.BEARING_MODELS, not imported to keep the parser light;
+#: tests/cli/test_rotor_cli.py checks they agree)
+_PROFILES = ("ramp", "steps")
+_BEARING_MODELS = ("finite", "short", "table")
+
+
+def _check_protocol_options(args) -> None:
+    """Fill the seeding defaults (uqrotor.physics.loads) once an analysis runs."""
+    from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL
+
+    if getattr(args, "perturbation", None) is None:
+        args.perturbation = PERTURBATION_LEVEL
+    if getattr(args, "perturbation_interval", None) is None:
+        args.perturbation_interval = PERTURBATION_INTERVAL
 
 
 def _single_speed(rig: Rig, args) -> float:
@@ -58,7 +78,10 @@ def _single_speed(rig: Rig, args) -> float:
     return rig.operating_speed
 
 
-def _speed_grid(rig: Rig, args) -> np.ndarray:
+def _speed_grid(rig: Rig, args):
+    """The speed grid [rad/s] (numpy array) of --speed-rpm LOW HIGH or the rig's range."""
+    import numpy as np
+
     if args.speed_rpm:
         if len(args.speed_rpm) != 2 or not 0 < args.speed_rpm[0] < args.speed_rpm[1]:
             raise InvalidInputError(
@@ -74,6 +97,10 @@ def _speed_grid(rig: Rig, args) -> np.ndarray:
 
 
 def _static(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.equilibrium import solve_equilibrium
+
     eq = solve_equilibrium(rig.system, _single_speed(rig, args), config_text=rig.config_text)
     summary = {
         "speed_rpm": eq.speed / _RPM,
@@ -89,6 +116,8 @@ def _static(rig: Rig, args):
 
 
 def _modal(rig: Rig, args):
+    from uqrotor.solvers.modal import modal_analysis
+
     speed = _single_speed(rig, args)
     res = modal_analysis(rig.system, speed, args.n_modes)
     summary = {"speed_rpm": speed / _RPM,
@@ -99,12 +128,18 @@ def _modal(rig: Rig, args):
 
 
 def _stability(rig: Rig, args):
+    from uqrotor.solvers.modal import stability_threshold
+
     res = stability_threshold(rig.system, _speed_grid(rig, args), args.n_modes,
                               config_text=rig.config_text)
     return res.summary(), res.to_dataset()
 
 
 def _unbalance(rig: Rig, args):
+    import numpy as np
+
+    from uqrotor.solvers.modal import unbalance_response
+
     res = unbalance_response(rig.system, _speed_grid(rig, args), config_text=rig.config_text)
     rpm = res.speeds / _RPM
     probes = {}
@@ -118,6 +153,23 @@ def _unbalance(rig: Rig, args):
 # --------------------------------------------------------------------------------------------
 # nonlinear transient and run-up (uqrotor.solvers.rig_runs does the work)
 # --------------------------------------------------------------------------------------------
+def _apply_bearing_model(rig: Rig, args) -> Rig:
+    """``--bearing-model`` for every analysis; refused for a rig without journal bearings."""
+    if args.bearing_model is None:
+        return rig
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
+
+    if args.bearing_model not in BEARING_MODELS:
+        raise InvalidInputError(f"--bearing-model must be one of {list(BEARING_MODELS)}, got "
+                                f"{args.bearing_model!r}")
+    if not rig.system.bearings:
+        raise InvalidInputError(f"--bearing-model must not be given for a rig without journal "
+                                f"bearings ([[bearings]]), got {args.bearing_model!r}")
+    from uqrotor.solvers.rig_runs import with_bearing_model
+
+    return with_bearing_model(rig, args.bearing_model)
+
+
 def _progress(args, label: str):
     """A tqdm bar on stderr (None with --no-progress or --json); returns (callback, close)."""
     if args.no_progress or args.json:
@@ -133,16 +185,19 @@ def _progress(args, label: str):
     return update, bar.close
 
 
-def _simulate(rig: Rig, args, w0: float, w1: float, duration: float, label: str):
+def _simulate(rig: Rig, args, w0: float, w1: float, duration: float | None, label: str):
     from uqrotor.solvers.rig_runs import simulate_rig
 
+    steps = {} if args.profile == "ramp" else {
+        "profile": "steps", "step": args.step_rpm * _RPM, "dwell": args.dwell_s}
     update, close = _progress(args, label)
     try:
         out = simulate_rig(rig, speed_start=w0, speed_stop=w1, duration=duration,
                            time_step=args.time_step, k1=args.k1, k1_percent=args.k1_percent,
                            k1_interval=args.k1_interval, seed=args.seed,
                            integrator=args.integrator, output_step=args.output_step,
-                           progress=update)
+                           progress=update, perturbation=args.perturbation,
+                           perturbation_interval=args.perturbation_interval, **steps)
     finally:
         close()
     return out
@@ -157,6 +212,8 @@ def _run_summary(rig: Rig, out, args) -> dict:
         "bearing_models": sorted({str(getattr(b.bearing, "model", "?"))
                                   for b in rig.system.bearings}),
         "k1_random_load": bool(args.k1), "seed": args.seed,
+        "perturbation": {k.removeprefix("perturbation_"): v for k, v in out.protocol.items()
+                         if k.startswith("perturbation_")},
         "max_eccentricity_ratio": {str(b): float(ecc.sel(bearing=b).max())
                                    for b in ds["bearing"].values},
     }
@@ -164,6 +221,8 @@ def _run_summary(rig: Rig, out, args) -> dict:
 
 def _whip_frequency(rig: Rig, args, lo: float, hi: float):
     """(frequency whip locks near, Hz; linear StabilityResult over the run or None)."""
+    import numpy as np
+
     from uqrotor.solvers.rig_runs import linear_threshold, rigid_support_frequency
 
     f_n = (args.natural_frequency_hz if args.natural_frequency_hz is not None
@@ -192,6 +251,11 @@ def _onset(ds, args, f_n: float) -> dict:
 
 def _transient(rig: Rig, args):
     w = _single_speed(rig, args)
+    for name, v in (("--profile", None if args.profile == "ramp" else args.profile),
+                    ("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+        if v is not None:
+            raise InvalidInputError(f"{name} must not be given for --analysis transient "
+                                    f"(constant speed; use --analysis runup), got {v}")
     duration = 1.0 if args.duration is None else args.duration
     out = _simulate(rig, args, w, w, duration, "transient")
     summary = {"speed_rpm": w / _RPM, "duration_s": duration, **_run_summary(rig, out, args)}
@@ -216,18 +280,39 @@ def _runup(rig: Rig, args):
     if start == stop:
         raise InvalidInputError(f"--speed-stop-rpm must differ from --speed-start-rpm "
                                 f"({start / _RPM:g}), got {stop / _RPM:g}")
-    if args.acceleration is not None and args.duration is not None:
-        raise InvalidInputError(f"--acceleration and --duration must not both be given, got "
-                                f"{args.acceleration} rad/s^2 and {args.duration} s")
-    if args.acceleration is not None:
-        duration = abs(stop - start) / args.acceleration
+    if args.profile == "steps":
+        for name, v in (("--acceleration", args.acceleration), ("--duration", args.duration)):
+            if v is not None:
+                raise InvalidInputError(f"{name} must not be given with --profile steps (the "
+                                        f"run lasts --dwell-s per speed), got {v}")
+        for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+            if v is None:
+                raise InvalidInputError(f"{name} must be given with --profile steps, got none")
+        duration = None
     else:
-        duration = 5.0 if args.duration is None else args.duration
+        for name, v in (("--step-rpm", args.step_rpm), ("--dwell-s", args.dwell_s)):
+            if v is not None:
+                raise InvalidInputError(f"{name} must not be given with --profile ramp (use "
+                                        f"--profile steps), got {v}")
+        if args.acceleration is not None and args.duration is not None:
+            raise InvalidInputError(f"--acceleration and --duration must not both be given, "
+                                    f"got {args.acceleration} rad/s^2 and {args.duration} s")
+        if args.acceleration is not None:
+            duration = abs(stop - start) / args.acceleration
+        else:
+            duration = 5.0 if args.duration is None else args.duration
     out = _simulate(rig, args, start, stop, duration, "run-up" if stop > start else "run-down")
     f_n, st = _whip_frequency(rig, args, start, stop)
     summary = {"speed_start_rpm": start / _RPM, "speed_stop_rpm": stop / _RPM,
-               "duration_s": duration, "acceleration_rad_s2": (stop - start) / duration,
-               **_run_summary(rig, out, args)}
+               "profile": args.profile}
+    if args.profile == "steps":
+        summary.update({"step_rpm": args.step_rpm, "dwell_s": out.protocol["dwell_s"],
+                        "n_speeds": out.protocol["n_speeds"],
+                        "duration_s": float(out.dataset["time"].values[-1])})
+    else:
+        summary.update({"duration_s": duration,
+                        "acceleration_rad_s2": (stop - start) / duration})
+    summary.update(_run_summary(rig, out, args))
     summary.update(_onset(out.dataset, args, f_n))
     summary["natural_frequency_hz"] = f_n
     if st is not None:
@@ -235,8 +320,10 @@ def _runup(rig: Rig, args):
         summary["linear_whirl_frequency_hz"] = float(st.whirl_frequency)
         summary["linear_message"] = st.message
     ds = out.dataset
-    for k in ("onset_speed_rpm", "classification", "natural_frequency_hz"):
-        ds.attrs[k] = summary[k]
+    for k in ("onset_speed_rpm", "classification", "natural_frequency_hz",
+              "onset_growth_rate_1_s", "growth_rate_method"):
+        if k in summary:
+            ds.attrs[k] = summary[k]
     return _json_ready(summary), ds
 
 
@@ -272,9 +359,10 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("config", metavar="CONFIG.toml", help="rig file (docs/design/rotor_model.md)")
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
-    p.add_argument("--speed-rpm", type=float, nargs="+", default=None,
+    p.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
+                   default=None, metavar="RPM",
                    help="one speed (static, modal, transient) or LOW HIGH (stability, "
-                        "unbalance), rpm")
+                        "unbalance), rev/min; repeating the option adds values")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
     g = p.add_argument_group("transient and runup")
@@ -287,10 +375,12 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="stored sample interval, s (default 1e-4)")
     g.add_argument("--integrator", choices=("rk4", "hht"), default="rk4",
                    help="rk4 (default) or implicit hht (short bearings only)")
-    g.add_argument("--bearing-model", choices=BEARING_MODELS, default=None,
-                   help="override every bearing's film model, every analysis (short: "
-                        "closed form, numba path; table: the finite film from a cached force "
-                        "table, numba path, docs/design/film_table.md)")
+    g.add_argument("--bearing-model", choices=_BEARING_MODELS, default=None,
+                   help="override every bearing's film model, for every analysis: finite "
+                        "(Reynolds), short (closed form, numba path for transients) or table "
+                        "(the finite film from a cached force table, numba path, "
+                        "docs/design/film_table.md); refused for a rig without journal "
+                        "bearings")
     g.add_argument("--k1", action="store_true",
                    help="k-1 random load: randomise the unbalance forces (paper 004 sec. 4)")
     g.add_argument("--k1-percent", type=positive_float, default=20.0, metavar="P",
@@ -305,6 +395,19 @@ def register(subparsers) -> argparse.ArgumentParser:
                         "a run-down)")
     g.add_argument("--acceleration", type=positive_float, default=None, metavar="RAD_S2",
                    help="runup |angular acceleration|, rad/s^2 (instead of --duration)")
+    g.add_argument("--profile", choices=_PROFILES, default="ramp",
+                   help="runup speed profile: a linear ramp (default) or steps held "
+                        "--dwell-s each, --step-rpm apart (paper 004's quasi-static procedure)")
+    g.add_argument("--step-rpm", type=positive_float, default=None, metavar="R",
+                   help="speed step of --profile steps, rpm")
+    g.add_argument("--dwell-s", type=positive_float, default=None, metavar="T",
+                   help="hold time per speed of --profile steps, s")
+    g.add_argument("--perturbation", type=nonnegative_float, default=None, metavar="LEVEL",
+                   help="seeding broadband force at every journal: RMS per direction over the "
+                        "rotor weight per bearing (default 1e-3; 0: none, round-off seeding "
+                        "only; docs/design/onset.md)")
+    g.add_argument("--perturbation-interval", type=positive_float, default=None,
+                   metavar="S", help="hold time of each perturbation draw, s (default 1e-3)")
     g.add_argument("--natural-frequency-hz", type=positive_float, default=None,
                    help="frequency whip locks near (default: first natural frequency with "
                         "the journals pinned)")
@@ -334,9 +437,14 @@ def run(args) -> int:
     if args.analysis not in ANALYSES:
         raise InvalidInputError(
             f"--analysis must be one of {sorted(ANALYSES)}, got {args.analysis!r}")
-    from uqrotor.solvers.rig_runs import with_bearing_model
+    from uqrotor.physics.rotor.rig import load_rig
 
-    rig = with_bearing_model(load_rig(args.config), args.bearing_model)
+    if args.out:  # before any work (the dataset is written at the end)
+        from uqrotor.validation import check_output_path
+
+        check_output_path("--out", args.out, (".nc",))
+    _check_protocol_options(args)
+    rig = _apply_bearing_model(load_rig(args.config), args)
     summary, ds = ANALYSES[args.analysis](rig, args)
     if args.out and ds is not None:
         from uqrotor.storage.netcdf import write_dataset

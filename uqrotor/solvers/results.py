@@ -8,7 +8,7 @@ every variable.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
@@ -63,6 +63,20 @@ class EquilibriumResult(_Outcome):
     residual : float
         Final ``||R|| / ||f_static||``.
     status, message, success
+    journal_tilt : ndarray (n_bearings, 2) or None
+        Film tilt (journal slope minus bush tilt, dx/dz and dy/dz), rad; zero for force-only
+        bearings.
+    bearing_moment : ndarray (n_bearings, 2) or None
+        Film moment on the journal (Mx, My) about the mid-plane centre, N m; zero for
+        force-only bearings.
+    edge_eccentricity_ratio : ndarray (n_bearings,) or None
+        Largest eccentricity ratio along each bearing (at an end of a tilted film).
+    moment_coupled : list of bool or None
+        Per bearing: film moment coupled (docs/design/rotor_model.md, "Journal tilt").
+    stiffness_tilt, damping_tilt : ndarray (n_bearings, 4, 4) or None
+        Film coefficients over (x, y, tilt_x, tilt_y) (generalised forces (Fx, Fy, My,
+        -Mx)) when any bearing couples the moment (force-only bearings: the 2x2 block,
+        zeros elsewhere); None otherwise.
     """
 
     speed: float
@@ -79,6 +93,24 @@ class EquilibriumResult(_Outcome):
     status: int = 0
     message: str = "converged"
     config_text: str = ""
+    journal_tilt: np.ndarray | None = None
+    bearing_moment: np.ndarray | None = None
+    edge_eccentricity_ratio: np.ndarray | None = None
+    moment_coupled: list | None = None
+    stiffness_tilt: np.ndarray | None = None
+    damping_tilt: np.ndarray | None = None
+
+    def bearing_blocks(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Per-bearing (K, C) film blocks for the linear analyses: 4x4 over (x, y, tilt_x,
+        tilt_y) for moment-coupled bearings, 2x2 otherwise
+        (:meth:`uqrotor.physics.system.RotorSystem.scatter_bearing_matrices`)."""
+        if self.stiffness_tilt is None or not self.moment_coupled:
+            return list(self.stiffness), list(self.damping)
+        ks = [self.stiffness_tilt[i] if m else self.stiffness[i]
+              for i, m in enumerate(self.moment_coupled)]
+        cs = [self.damping_tilt[i] if m else self.damping[i]
+              for i, m in enumerate(self.moment_coupled)]
+        return ks, cs
 
 
     @property
@@ -120,6 +152,17 @@ class EquilibriumResult(_Outcome):
                    "iterations": self.iterations, "residual": self.residual,
                    "status": self.status, "message": self.message},
         )
+        if self.moment_coupled and any(self.moment_coupled):
+            ds["journal_tilt"] = _var(("bearing", "direction"), self.journal_tilt, "rad",
+                                      "film tilt: journal slope minus bush tilt (d/dz)")
+            ds["bearing_moment"] = _var(("bearing", "direction"), self.bearing_moment, "N m",
+                                        "film moment on the journal about the mid-plane "
+                                        "centre (about +x, +y)")
+            ds["edge_eccentricity_ratio"] = _var(("bearing",), self.edge_eccentricity_ratio,
+                                                 "1", "largest eccentricity ratio along the "
+                                                 "bearing")
+            ds["film_moment"] = _var(("bearing",), np.array(self.moment_coupled, dtype=int),
+                                     "1", "film moment coupled (1) or force-only (0)")
         return ds
 
 
@@ -250,7 +293,8 @@ class StabilityResult(_Outcome):
 
     ``threshold_speed`` rad/s (NaN if stable over the whole range, ``status`` then 0 and
     ``message`` says so), ``whirl_frequency`` Hz of the mode that goes unstable,
-    ``critical_speeds`` rad/s (damped natural frequency = 1X), ``campbell`` the data used.
+    ``critical_speeds`` rad/s (damped natural frequency of a lightly damped mode = 1X) and
+    their ``critical_damping_ratios``, ``campbell`` the data used.
     """
 
     threshold_speed: float
@@ -261,6 +305,7 @@ class StabilityResult(_Outcome):
     status: int = 0
     message: str = "ok"
     iterations: int = 0
+    critical_damping_ratios: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
     @property
@@ -286,6 +331,7 @@ class StabilityResult(_Outcome):
             "whirl_frequency_hz": None if not np.isfinite(self.whirl_frequency)
             else float(self.whirl_frequency),
             "critical_speeds_rpm": [float(v) for v in self.critical_speeds_rpm],
+            "critical_damping_ratios": [float(v) for v in self.critical_damping_ratios],
             "status": self.status,
             "message": self.message,
             "iterations": self.iterations,
@@ -299,6 +345,7 @@ class StabilityResult(_Outcome):
             "threshold_speed_rpm": self.threshold_speed_rpm,
             "whirl_frequency_hz": self.whirl_frequency,
             "critical_speeds_rpm": self.critical_speeds_rpm,
+            "critical_damping_ratios": np.asarray(self.critical_damping_ratios, dtype=float),
             "stability_status": self.status,
             "stability_message": self.message,
         })

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from uqrotor.errors import ConfigError, InvalidInputError
-from uqrotor.physics.bearing.config import BEARING_KEYS
+from uqrotor.physics.bearing.config import BEARING_KEYS, SUPPLY_HOLE_KEYS
+from uqrotor.physics.rotor.bow import BOW_SHAPES, Bow
 from uqrotor.physics.rotor.elements import Disk, PointMass, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rotor import Rotor
@@ -25,21 +26,74 @@ from uqrotor.physics.rotor.supports import (
     BearingSupport,
     Pedestal,
     Probe,
+    Seal,
     SpringSupport,
     StaticLoad,
     Unbalance,
 )
+from uqrotor.physics.rotor.tolerances import ToleranceSpec, parse_tolerances
 from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
+from uqrotor.validation import check_schema, read_text_file
 
-__all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS"]
+__all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS",
+           "RIG_KEYS"]
 
 BEARING_MODELS = ("finite", "short", "table")
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
-_TOP_KEYS = {"rig", "material", "materials", "shaft", "damping", "disks", "point_masses",
-             "bearings", "supports", "pedestals", "unbalances", "static_loads", "probes",
-             "speed"}
+_MATERIAL_KEYS = {"youngs_modulus": "Pa", "density": "kg/m3", "poisson_ratio": "1",
+                  "shear_modulus": "Pa", "name": "material name"}
+_AT_NODE = {"node": "node index", "position": "axial position z [m], at a node"}
+
+#: Every key of every rig table: ``{table path: {key: meaning (units)}}``; ``""`` is the file
+#: itself, ``"shaft.sections"`` the ``[[shaft.sections]]`` tables. :func:`parse_rig` refuses any
+#: other key (naming the closest valid one) before it reads a value. Adding a key (or a table)
+#: to the rig format is one line here, plus the code that reads it (docs/design/rotor_model.md).
+RIG_KEYS: dict[str, dict[str, str]] = {
+    "": {"rig": "table", "material": "table", "materials": "array of tables",
+         "shaft": "table", "damping": "table", "disks": "array of tables",
+         "point_masses": "array of tables", "bearings": "array of tables",
+         "supports": "array of tables", "pedestals": "array of tables",
+         "unbalances": "array of tables", "static_loads": "array of tables",
+         "probes": "array of tables", "speed": "table", "seals": "array of tables",
+         "bows": "array of tables", "tolerances": "table"},
+    "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
+            "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
+    "material": _MATERIAL_KEYS,
+    "materials": _MATERIAL_KEYS,
+    "shaft": {"shear": "true/false", "rotary_inertia": "true/false",
+              "gyroscopic": "true/false", "sections": "array of tables"},
+    "shaft.sections": {"length": "m", "outer_diameter": "m", "inner_diameter": "m",
+                       "n_elements": "integer >= 1", "material": "a [[materials]] name"},
+    "damping": {"rayleigh_alpha": "1/s", "rayleigh_beta": "s"},
+    "disks": {**_AT_NODE, "name": "disk name", "mass": "kg", "polar_inertia": "kg m2",
+              "diametral_inertia": "kg m2", "diameter": "m", "thickness": "m", "bore": "m",
+              "material": "a material name"},
+    "point_masses": {**_AT_NODE, "name": "mass name", "mass": "kg"},
+    "pedestals": {"name": "pedestal name", "mass": "kg", "stiffness": "N/m",
+                  "damping": "N s/m"},
+    "bearings": {**_AT_NODE, "name": "bearing name", "pedestal": "a [[pedestals]] name",
+                 "offset": "[a_x, a_y] bush offset [m]",
+                 "tilt": "[dx/dz, dy/dz] bush-axis tilt [rad]",
+                 "film_moment": "true, false or 'auto': couple the film moment",
+                 **BEARING_KEYS},
+    "bearings.supply_holes": SUPPLY_HOLE_KEYS,
+    "supports": {**_AT_NODE, "name": "support name", "stiffness": "N/m",
+                 "damping": "N s/m", "rigid": "true/false", "offset": "[a_x, a_y] [m]"},
+    "unbalances": {**_AT_NODE, "mass_radius": "kg m", "phase_deg": "deg"},
+    "static_loads": {**_AT_NODE, "force": "[F_x, F_y] [N]"},
+    "probes": {**_AT_NODE, "name": "probe name", "angle_deg": "deg from +x",
+               "relative_to_housing": "true/false"},
+    "speed": {"range_rpm": "[low, high] [rpm]", "n_points": "integer >= 2",
+              "operating_rpm": "rpm"},
+    "seals": {**_AT_NODE, "name": "seal name", "stiffness": "N/m (direct, pair or 2x2)",
+              "damping": "N s/m (direct, pair or 2x2)",
+              "cross_coupled_stiffness": "N/m, K = [[k, kc], [-kc, k]]",
+              "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]"},
+    "bows": {"shape": "'arc' or 'kink'", "amplitude": "m", "angle_deg": "deg, rotor frame",
+             "position": "m (arc: where amplitude is; kink: the bend)"},
+}
 
 
 @dataclass
@@ -64,6 +118,8 @@ class Rig:
     config_text : str
         The file text (provenance).
     file : str
+    tolerances : list of ToleranceSpec
+        The ``[tolerances]`` table, validated (:mod:`uqrotor.physics.rotor.tolerances`).
     """
 
     system: RotorSystem
@@ -77,6 +133,7 @@ class Rig:
     config_text: str = ""
     file: str = "<dict>"
     bearing_sections: list[dict] = field(default_factory=list)
+    tolerances: list[ToleranceSpec] = field(default_factory=list)
 
 
 class _Reader:
@@ -192,6 +249,49 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
     return bearing_from_config(film, file=file, prefix=key)
 
 
+#: ``film_moment = "auto"`` couples the film moment of finite films from this L/D on
+LONG_JOURNAL_LD = 1.0
+
+
+def _tilt_and_moment(rd: _Reader, t: dict, path: str, bearing) -> tuple[tuple, bool]:
+    """``tilt`` (bush-axis slopes dx/dz, dy/dz, rad) and the ``film_moment`` choice of one
+    ``[[bearings]]`` table (docs/design/rotor_model.md, "Journal tilt").
+
+    ``film_moment``: true, false or "auto" (default): coupled when the bush is tilted, or
+    for a finite film with L/D >= :data:`LONG_JOURNAL_LD` (without ``film_memory``, whose
+    transient film state carries no tilt); the short (closed-form) film carries no moment,
+    so a tilt or ``film_moment = true`` on it is an error.
+    """
+    tilt = rd.numbers(t, "tilt", path, default=[0.0, 0.0])
+    if not (isinstance(tilt, list) and len(tilt) == 2 and all(
+            isinstance(v, float) for v in tilt)):
+        raise rd.error(f"{path}.tilt", f"must be a pair [dx/dz, dy/dz] of bush-axis slopes "
+                       f"(rad), got {t.get('tilt')!r}")
+    choice = t.get("film_moment", "auto")
+    if choice not in (True, False, "auto"):
+        raise rd.error(f"{path}.film_moment", f"must be true, false or \"auto\", got "
+                       f"{choice!r}")
+    tilted = tilt != [0.0, 0.0]
+    finite = getattr(bearing, "model", "finite") == "finite"
+    if not finite and (tilted or choice is True):
+        what = "tilt" if tilted else "film_moment"
+        raise rd.error(f"{path}.{what}", f"needs model = \"finite\": the closed-form short "
+                       f"bearing and the film table (aligned journal) carry no moment and "
+                       f"cannot see a tilt, got model {bearing.model!r} with tilt {tilt} rad "
+                       f"and film_moment {choice!r}")
+    if tilted and choice is False:
+        raise rd.error(f"{path}.film_moment", f"must be true or \"auto\" for a tilted bush "
+                       f"(tilt {tilt} rad acts through the film's tilt and moment), got false")
+    if choice == "auto":
+        g = bearing.geometry
+        # a transient film state (film_memory) carries no tilt: auto keeps those force-only
+        moment = tilted or (finite and g.length / g.diameter >= LONG_JOURNAL_LD
+                            and not getattr(bearing, "film_memory", False))
+    else:
+        moment = bool(choice)
+    return (tilt[0], tilt[1]), moment
+
+
 def _node(rd: _Reader, t: dict, path: str, rotor: Rotor) -> int:
     if "node" in t and "position" in t:
         raise rd.error(path, "give either node or position, not both")
@@ -220,9 +320,7 @@ def _build(rd: _Reader, what: str, fn, *args, **kwargs):
 def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig:
     """Build a :class:`Rig` from a parsed TOML document (see docs/design/rotor_model.md)."""
     rd = _Reader(file)
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise rd.error(unknown[0], f"is not a rig table (allowed: {sorted(_TOP_KEYS)})")
+    check_schema(data, RIG_KEYS, file=file, top="rig table")
     meta = rd.table(data, "rig", "")
     orientation = rd.string(meta, "orientation", "rig", default="horizontal",
                             choices=ORIENTATIONS)
@@ -310,19 +408,16 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     bearings, sections_out = [], []
     for i, t in enumerate(rd.array_of_tables(data, "bearings")):
         path = f"bearings[{i}]"
-        known = {"name", "node", "position", "pedestal", "offset"} | set(BEARING_KEYS)
-        extra = sorted(set(t) - known)
-        if extra:
-            raise rd.error(f"{path}.{extra[0]}", f"is not a bearing key (allowed: "
-                           f"{sorted(known)})")
         node = _node(rd, t, path, rotor)
         ped = t.get("pedestal")
         if ped is not None and ped not in ped_names:
             raise rd.error(f"{path}.pedestal", f"must be one of {ped_names}, got {ped!r}")
         brg = build_bearing(t, file=file, key=path)
+        tilt, moment = _tilt_and_moment(rd, t, path, brg)
         bearings.append(_build(rd, path, BearingSupport,
                                rd.string(t, "name", path, default=f"bearing{i}"), node, brg,
-                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0]))))
+                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0])),
+                               tilt, moment))
         sections_out.append(dict(t))
 
     supports = []
@@ -352,10 +447,35 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
               for i, t in enumerate(rd.array_of_tables(data, "probes"))]
     if not bearings and not supports:
         raise rd.error("bearings", "the rig needs at least one [[bearings]] or [[supports]]")
+    seals = []
+    for i, t in enumerate(rd.array_of_tables(data, "seals")):
+        path = f"seals[{i}]"
+        seals.append(_build(rd, path, Seal, rd.string(t, "name", path, default=f"seal{i}"),
+                            _node(rd, t, path, rotor),
+                            rd.numbers(t, "stiffness", path, default=0.0),
+                            rd.numbers(t, "damping", path, default=0.0),
+                            rd.number(t, "cross_coupled_stiffness", path, default=0.0),
+                            rd.number(t, "cross_coupled_damping", path, default=0.0),
+                            tuple(rd.numbers(t, "force", path, default=[0.0, 0.0]))))
+    bows = []
+    for i, t in enumerate(rd.array_of_tables(data, "bows")):
+        path = f"bows[{i}]"
+        bows.append(_build(rd, path, Bow, rd.string(t, "shape", path, default="arc",
+                                                     choices=BOW_SHAPES),
+                           rd.number(t, "amplitude", path, nonnegative=True),
+                           math.radians(rd.number(t, "angle_deg", path, default=0.0)),
+                           rd.number(t, "position", path) if "position" in t else None))
 
     gravity = (0.0, -g) if orientation == "horizontal" else (0.0, 0.0)
     system = _build(rd, "rig", RotorSystem, rotor, bearings, supports, pedestals, unbalances,
-                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"))
+                    loads, probes, gravity, rd.string(meta, "name", "rig", default="rig"),
+                    seals, bows)
+    if bows:
+        _build(rd, "bows", system.bow_displacement_shape)  # shape checks (supports, position)
+    tol = rd.table(data, "tolerances", "")
+    tolerances = parse_tolerances(
+        tol, bearings=[b.name for b in bearings], probes=[p.name for p in probes],
+        error=lambda key, msg: rd.error(f"tolerances.{key}" if key else "tolerances", msg))
     sp = rd.table(data, "speed", "")
     rpm = 2 * math.pi / 60
     rng = rd.numbers(sp, "range_rpm", "speed", default=[100.0, 10000.0])
@@ -370,16 +490,13 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
                assumed=list(assumed), orientation=orientation,
                speed_range=(rng[0] * rpm, rng[1] * rpm), n_speeds=n,
                operating_speed=op * rpm, config_text=config_text, file=file,
-               bearing_sections=sections_out)
+               bearing_sections=sections_out, tolerances=tolerances)
 
 
 def load_rig(path: str | Path) -> Rig:
     """Read a rig TOML file; errors are :class:`ConfigError` naming the file and the key."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read the rig file: {exc.strerror}", file=str(p)) from None
+    text = read_text_file(p, "rig file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
