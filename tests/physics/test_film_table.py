@@ -396,3 +396,17 @@ def test_effective_temperature_route_against_the_direct_models(bundled_film_tabl
         assert ot.eccentricity_ratio == pytest.approx(oh.eccentricity_ratio, rel=6e-2)
         assert abs(ot.max_temperature - oh.max_temperature) < 6.0
         assert ot.threshold_speed_rpm == pytest.approx(oh.threshold_speed_rpm, rel=3e-2)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(eps_max=1.0), "eps_max must lie in"), (dict(tolerance=0.0), "tolerance must lie in"),
+    (dict(n_eps=8), "n_eps must be odd"), (dict(n_phi=5), "n_phi must be 0"),
+    (dict(n_beta=9), "n_beta must be even")])
+def test_settings_are_validated(kwargs, match):
+    with pytest.raises(InvalidInputError, match=match):
+        TableSettings(**kwargs)
+
+
+def test_cache_argument_is_validated():
+    with pytest.raises(InvalidInputError, match="cache must be a folder path"):
+        film_table_for(FULL, GRID_FULL, settings=SMALL, cache=3)

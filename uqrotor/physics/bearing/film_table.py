@@ -27,6 +27,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import time
 import warnings
 from dataclasses import asdict, dataclass
@@ -89,8 +90,8 @@ class TableSettings:
         The same for 0.95 < eps < ``eps_max``, where the Reynolds grid itself resolves the
         narrow pressure peak poorly and its solution ripples with the journal angle.
     n_eps, n_phi, n_beta : int
-        Initial node counts (``n_eps`` odd >= 7; ``n_phi`` 0: one node per grid cell of
-        the symmetry period, at least 8; ``n_beta`` even >= 8).
+        Initial node counts (``n_eps`` odd >= 7; ``n_phi`` even >= 8, or 0: one node per
+        grid cell of the symmetry period, at least 8; ``n_beta`` even >= 8).
     max_nodes : int
         Node budget; the build stops refining there (the measured error is recorded and a
         warning names it).
@@ -126,7 +127,10 @@ class TableSettings:
             raise InvalidInputError(f"n_eps must be odd (nodes halve for the error estimate), "
                                     f"got {n_eps}")
         set_(self, "n_eps", n_eps)
-        set_(self, "n_phi", check_int("n_phi", self.n_phi, minimum=0))
+        n_phi = check_int("n_phi", self.n_phi, minimum=0)
+        if n_phi and (n_phi < 8 or n_phi % 2):
+            raise InvalidInputError(f"n_phi must be 0 (automatic) or even >= 8, got {n_phi}")
+        set_(self, "n_phi", n_phi)
         n_beta = check_int("n_beta", self.n_beta, minimum=8)
         if n_beta % 2:
             raise InvalidInputError(f"n_beta must be even, got {n_beta}")
@@ -746,7 +750,9 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
                    progress: bool = True) -> FilmTable:
     """The table of a bearing: from memory, else the disk cache, else built and cached.
 
-    ``cache``: folder (default :func:`cache_directory`), or False for no disk cache.
+    ``cache``: folder (default :func:`cache_directory`), or False for no disk cache. A build
+    shows a tqdm bar and then its time, solves, nodes and check error on stderr (when stderr
+    is a terminal and ``progress``); the same numbers are in ``table.info``.
     """
     settings = TableSettings() if settings is None else settings
     if not isinstance(settings, TableSettings):
@@ -776,6 +782,13 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
         try:
             table.save(path)
         except OSError:
-            pass  # a read-only cache costs a rebuild next time, not a failure
+            path = None  # a read-only cache costs a rebuild next time, not a failure
     _memo[digest] = table
+    if progress and sys.stderr.isatty():
+        i = table.info
+        print(f"film table built in {i['build_seconds']:.1f} s ({i['n_solves']} Reynolds solves "
+              f"on {i['n_jobs']} workers, nodes {'x'.join(map(str, table.shape))}, check error "
+              f"{i['check_error_max_eps95']:.2g} up to eps 0.95)"
+              + (f", cached as {path}" if path is not None else ", not cached"),
+              file=sys.stderr)
     return table

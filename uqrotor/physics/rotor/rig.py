@@ -276,7 +276,7 @@ def _tilt_and_moment(rd: _Reader, t: dict, path: str, bearing) -> tuple[tuple, b
     if not finite and (tilted or choice is True):
         what = "tilt" if tilted else "film_moment"
         raise rd.error(f"{path}.{what}", f"needs model = \"finite\": the closed-form short "
-                       f"bearing and the film table (aligned journal) carry no moment and "
+                       f"bearing (as the aligned-journal film table) carries no moment and "
                        f"cannot see a tilt, got model {bearing.model!r} with tilt {tilt} rad "
                        f"and film_moment {choice!r}")
     if tilted and choice is False:
