@@ -688,8 +688,8 @@ class JournalBearing:
         """
         if self.model != "finite":
             raise InvalidInputError(
-                f"force_moment needs model 'finite' (the short bearing carries no moment), "
-                f"this bearing is {self.model!r}")
+                f"force_moment needs model 'finite' (the short bearing and the aligned-journal "
+                f"film table carry no moment), this bearing is {self.model!r}")
         prob = self.problem
         state = prob.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
         t = self._check_tilt(tilt)

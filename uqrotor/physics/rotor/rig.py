@@ -276,8 +276,9 @@ def _tilt_and_moment(rd: _Reader, t: dict, path: str, bearing) -> tuple[tuple, b
     if not finite and (tilted or choice is True):
         what = "tilt" if tilted else "film_moment"
         raise rd.error(f"{path}.{what}", f"needs model = \"finite\": the closed-form short "
-                       f"bearing carries no moment and cannot see a tilt, got model "
-                       f"{bearing.model!r} with tilt {tilt} rad and film_moment {choice!r}")
+                       f"bearing (as the aligned-journal film table) carries no moment and "
+                       f"cannot see a tilt, got model {bearing.model!r} with tilt {tilt} rad "
+                       f"and film_moment {choice!r}")
     if tilted and choice is False:
         raise rd.error(f"{path}.film_moment", f"must be true or \"auto\" for a tilted bush "
                        f"(tilt {tilt} rad acts through the film's tilt and moment), got false")
