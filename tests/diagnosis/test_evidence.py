@@ -81,6 +81,7 @@ CASES = [
     {"seal_stiffness": 2e3, "seal_cross_stiffness": 1.5e3, "seal_damping": 4.0,
      "seal_force_x": 5.0},
     {"bow_amplitude": 3e-5, "bow_angle": 1.0, "angle_offset[disk_x]": 0.05},
+    {"viscosity_beta": 0.08, "viscosity_factor": 1.2},  # short film: EffectiveShortFilm
 ]
 
 
@@ -93,10 +94,13 @@ def test_fast_path_reproduces_the_full_reference(laval_runs, params):
     fast = RigEvidenceModel(doc, str(LAVAL), laval_runs).predict(params)
     full = RigEvidenceModel(doc, str(LAVAL), laval_runs, linear_method="full").predict(params)
     assert fast.status == 0 and full.status == 0, (fast.message, full.message)
+    # the thermal cause's heat function is a bilinear interpolant of film solves on a
+    # 0.01 x 1 deg grid (fast path) against the exact balance (full): 1e-4 near the critical
+    rtol = 1e-4 if "viscosity_beta" in params else 1e-5
     for key in ("unbalance_response", "fixed_response", "bow_response", "dc"):
         if key == "fixed_response" and not params.get("bow_amplitude"):
             continue
-        _agree(fast, full, key, 1e-5)
+        _agree(fast, full, key, rtol)
     if math.isfinite(full.onset_speed):
         assert fast.onset_speed == pytest.approx(full.onset_speed, rel=5e-5)
         assert fast.whirl_frequency == pytest.approx(full.whirl_frequency, rel=1e-4)
@@ -180,13 +184,17 @@ def test_thermal_cause_matches_the_thermal_journal_bearing():
                                               ("disc_x", 0.7, 0.0, "")])
     p = {"viscosity_beta": 0.03, "viscosity_factor": 1.1}
     doc = _doc(JEFFCOTT)
-    a = RigEvidenceModel(doc, str(JEFFCOTT), [run]).predict(p)
-    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], linear_method="full").predict(p)
+    # the direct finite film on both sides (the tabulated default would use the film table,
+    # whose own error is tested below)
+    a = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite").predict(p)
+    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite",
+                         linear_method="full").predict(p)
     assert a.status == 0 and b.status == 0, (a.message, b.message)
     _agree(a, b, "unbalance_response", 2e-4)
     _agree(a, b, "dc", 2e-4)
     assert a.onset_speed == pytest.approx(b.onset_speed, rel=2e-4)
-    iso = RigEvidenceModel(doc, str(JEFFCOTT), [run]).predict({"viscosity_factor": 1.1})
+    iso = RigEvidenceModel(doc, str(JEFFCOTT), [run], bearing_model="finite").predict(
+        {"viscosity_factor": 1.1})
     # hotter film at speed: lower viscosity, the journal sits lower (dc more negative)
     assert a.dc[0][-1, 0] < iso.dc[0][-1, 0]
 
@@ -203,3 +211,35 @@ def test_failures_are_recorded_and_bad_names_raise(laval_runs):
     bad_probe = make_run([500.0], [("disk_x", 0.29, 10.0, "")])
     with pytest.raises(InvalidInputError, match="within 1 mm / 1 deg"):
         RigEvidenceModel(_doc(LAVAL), str(LAVAL), [bad_probe])
+
+
+def test_predictions_do_not_depend_on_the_previous_one(laval_runs):
+    """The equilibria start from the last prediction's states: a prediction after another
+    equals a fresh model's to the Newton tolerance (closed-form film: 1e-10 c)."""
+    p1 = {"viscosity_factor": 2.0, "radial_clearance[bearing1]": 6e-5}
+    p2 = {"viscosity_factor": 0.5, "pedestal_mass": 0.5, "pedestal_stiffness_x": 2e5,
+          "pedestal_stiffness_y": 2e5, "pedestal_damping_ratio": 0.1}
+    m = RigEvidenceModel(_doc(LAVAL), str(LAVAL), laval_runs)
+    m.predict(p1)
+    after = m.predict(p2)
+    fresh = RigEvidenceModel(_doc(LAVAL), str(LAVAL), laval_runs).predict(p2)
+    for key in ("unbalance_response", "dc"):
+        _agree(after, fresh, key, 1e-7)
+    assert after.onset_speed == pytest.approx(fresh.onset_speed, rel=1e-6)
+
+
+def test_tabulated_finite_films_use_the_film_table_within_its_accuracy():
+    """On the paper-004 rig the fast path evaluates the finite films through the film table
+    (``model = "table"``, issue 11); against the direct finite film (full path): the table's
+    stated accuracy, 0.5 % of the threshold, ~1 % of the 1X near the critical."""
+    run = make_run(np.linspace(1000.0, 7000.0, 9), [("bearing1_y", 0.0, 90.0, "bearing1"),
+                                                    ("disc_x", 0.7, 0.0, "")])
+    doc = _doc(JEFFCOTT)
+    fast = RigEvidenceModel(doc, str(JEFFCOTT), [run])
+    assert fast.film_models == ["table", "table"]
+    p = {"viscosity_factor": 0.8}
+    a = fast.predict(p)
+    b = RigEvidenceModel(doc, str(JEFFCOTT), [run], linear_method="full").predict(p)
+    assert a.onset_speed == pytest.approx(b.onset_speed, rel=5e-3)
+    _agree(a, b, "unbalance_response", 1e-2)
+    _agree(a, b, "dc", 1e-3)

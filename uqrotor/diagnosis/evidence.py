@@ -49,6 +49,7 @@ from uqrotor.diagnosis.causes import (
 )
 from uqrotor.diagnosis.rig_linear import RigLinearModel, point_load_shape, probe_rows
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
+from uqrotor.physics.rotor.rig import parse_rig
 from uqrotor.physics.rotor.tolerances import Tolerance, expand_tolerances
 from uqrotor.validation import check_choice
 
@@ -103,6 +104,44 @@ class Prediction:
     def success(self) -> bool:
         """True when ``status == 0``."""
         return self.status == 0
+
+
+def _isothermal(doc: dict, file: str) -> tuple[dict, dict]:
+    """The rig document with effective-temperature films made isothermal (at their supply
+    viscosity), and the parameter defaults that restore them (``viscosity_beta``)."""
+    betas = {float(t["viscosity_beta"]) for t in doc.get("bearings", [])
+             if str(t.get("thermal", "isothermal")) == "effective" and "viscosity_beta" in t}
+    if not betas:
+        return doc, {}
+    if len(betas) > 1 or any(str(t.get("thermal", "isothermal")) != "effective"
+                             for t in doc.get("bearings", [])):
+        raise InvalidInputError(f"{file}: the diagnosis needs every bearing with the same "
+                                f"effective thermal film (one viscosity_beta), got "
+                                f"{sorted(betas)}")
+    iso = copy.deepcopy(doc)
+    for t in iso["bearings"]:
+        t.pop("thermal")
+        t.pop("viscosity_beta")
+    return iso, {"viscosity_beta": betas.pop()}
+
+
+def _tabulated(doc: dict, system, file: str):
+    """The fast path's films: a finite Reynolds film becomes the film table
+    (``model = "table"``) when uqrotor has it, its finite twin kept for the heat balance;
+    other films (short, table) are kept. Returns ``(system, heat twins or None)``."""
+    from uqrotor.physics.rotor.rig import BEARING_MODELS
+
+    finite = [i for i, b in enumerate(system.bearings)
+              if getattr(b.bearing, "model", "") == "finite"]
+    if "table" not in BEARING_MODELS or not finite:
+        return system, None
+    tab = copy.deepcopy(doc)
+    for i in finite:
+        tab["bearings"][i]["model"] = "table"
+    tsys = parse_rig(tab, file=file).system
+    heat = [system.bearings[i].bearing if i in finite else None
+            for i in range(len(system.bearings))]
+    return tsys, heat
 
 
 def _run_probes(ds, rig_probes: dict, i: int) -> list[dict]:
@@ -199,6 +238,9 @@ class RigEvidenceModel:
                 if bearing_model == "short":
                     b.pop("grid", None)
         self.document = doc
+        # the fast path evaluates isothermal films by scaling: a rig that states a thermal
+        # (effective) film enters as its isothermal film plus the default viscosity_beta
+        iso, self.defaults = _isothermal(doc, self.rig_file)
         nominal = RigFacts.from_document(doc, file=self.rig_file)
         rig_probes = {p["name"]: p for p in nominal.probes}
         self.probes, self.speeds, added = [], [], []
@@ -272,7 +314,13 @@ class RigEvidenceModel:
         inside = all_s[::step]
         above = np.linspace(top, ONSET_RANGE_FACTOR * top, 7)[1:]
         self.onset_scan = np.unique(np.concatenate([inside, [top], above]))
-        self._linear = RigLinearModel(system, f.seal_node)
+        iso_system = parse_rig(iso, file=self.rig_file).system if iso is not doc else system
+        heat = None
+        if self.linear_method == "tabulated" and bearing_model is None:
+            iso_system, heat = _tabulated(iso, iso_system, self.rig_file)
+        self.film_models = [str(getattr(b.bearing, "model", "")) for b in iso_system.bearings]
+        self._linear = RigLinearModel(iso_system, f.seal_node, heat)
+        self._last_states = None  # (journal states, clearances, viscosity ratios) per speed
         self.evaluations = 0
 
     # ------------------------------------------------------------------------------------
@@ -291,7 +339,7 @@ class RigEvidenceModel:
         equilibrium, contact, thermal runaway) returns ``status`` 1 with the message,
         NaN arrays and no exception; a name or value that is not allowed raises
         InvalidInputError."""
-        p = check_parameters(dict(params or {}), self.facts)
+        p = check_parameters({**self.defaults, **dict(params or {})}, self.facts)
         self.evaluations += 1
         try:
             if self.linear_method == "full":
@@ -348,14 +396,35 @@ class RigEvidenceModel:
         fs = np.zeros((s_all.size, nb, 2))
         kb = np.zeros((s_all.size, nb, 2, 2))
         cb = np.zeros((s_all.size, nb, 2, 2))
+        prev = self._last_states if self._last_states is not None and \
+            self._last_states[0].shape == r.shape else None
         for i, w in enumerate(s_all):
-            e = lin.equilibrium(st, pre, float(w), *last)
+            start = last
+            if prev is not None:  # the last prediction's states (a fit moves in small steps)
+                # same eccentricity vector under a changed clearance
+                start = (prev[0][i] * (st.clearance / prev[1])[:, None], prev[2][i])
+                if not np.all(np.hypot(start[0][:, 0], start[0][:, 1])
+                              < 0.9 * st.clearance):
+                    start = last
+            elif i >= 2 and nb:  # linear extrapolation of the journal states along the speeds
+                t = (w - s_all[i - 1]) / (s_all[i - 1] - s_all[i - 2])
+                guess = r[i - 1] + t * (r[i - 1] - r[i - 2])
+                if np.all(np.hypot(guess[:, 0], guess[:, 1]) < 0.9 * st.clearance):
+                    start = (guess, last[1])
+            try:
+                e = lin.equilibrium(st, pre, float(w), *start)
+            except _FAILURES:
+                if start is last:
+                    raise
+                e = lin.equilibrium(st, pre, float(w), *last)
             states[float(w)] = e
             last = (e[0], e[4])
             its += e[5]
             r[i], fs[i] = e[0], e[1]
             if nb:
                 kb[i], cb[i] = np.array(e[2]), np.array(e[3])
+        mus = np.array([states[float(w)][4] for w in s_all]).reshape(s_all.size, nb)
+        self._last_states = (r.copy(), st.clearance.copy(), mus)
         # static readings of every speed at once
         rows = probe_rows(lin.z, self.probe_union, st.housings, n, self._angle_offsets(p))
         q = pre["hf"][None, :] + (fs.reshape(s_all.size, -1) + pre["k0"][None, :] * (
@@ -397,7 +466,6 @@ class RigEvidenceModel:
         return apply_parameters(self.document, params, facts=self.facts)
 
     def _predict_full(self, p: dict) -> Prediction:
-        from uqrotor.physics.rotor.rig import parse_rig
         from uqrotor.solvers.modal import linearized_matrices
 
         no_probe = {k: v for k, v in p.items() if not k.startswith("angle_offset[")}

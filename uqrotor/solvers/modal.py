@@ -7,8 +7,9 @@ speed-dependent) and the first-order form of
     A = [[0, I], [-M^-1 (K + K_b), -M^-1 (C + C_b + Omega G)]].
 
 Underdamped eigenvalues ``lambda = -zeta w_n + i w_d`` (``Im > 0``) are the modes, sorted by
-``w_d``. Critical speeds are the speeds where a damped natural frequency equals the running
-speed (1X); the stability threshold is the lowest speed where the largest real part of all
+``w_d``. Critical speeds are the speeds where the damped natural frequency of a lightly damped
+mode (``zeta <= 0.2``, :data:`CRITICAL_DAMPING_LIMIT`) equals the running speed (1X); the
+stability threshold is the lowest speed where the largest real part of all
 eigenvalues crosses zero (bracketed on the speed grid, refined by ``scipy.optimize.brentq``);
 its whirl frequency is the imaginary part of that eigenvalue.
 
@@ -47,6 +48,7 @@ __all__ = [
     "modal_analysis",
     "campbell_diagram",
     "critical_speeds",
+    "CRITICAL_DAMPING_LIMIT",
     "stability_threshold",
     "unbalance_response",
 ]
@@ -118,15 +120,20 @@ def linearized_matrices(system: RotorSystem, speed: float,
     """Return ``(M, C_total, K_total)`` at ``speed`` (rad/s), bearings linearised.
 
     ``C_total = C + C_b + speed G`` and ``K_total = K + K_b`` with the bearing coefficients at
-    ``equilibrium`` (solved here when not given).
+    ``equilibrium`` (solved here when not given): 4x4 film blocks over (x, y, tilt_x, tilt_y)
+    on the journal's (x, y, rot_x, rot_y) for moment-coupled bearings
+    (:data:`uqrotor.physics.system.FILM_FROM_ROTOR`), 2x2 on (x, y) otherwise.
     """
     m = system.mass_matrix()
     c = system.damping_matrix() + speed * system.gyroscopic_matrix()
     k = system.stiffness_matrix()
     if system.bearings:
         eq = equilibrium if equilibrium is not None else _equilibrium(system, speed)
-        c = c + system.scatter_bearing_matrices(list(eq.damping))
-        k = k + system.scatter_bearing_matrices(list(eq.stiffness))
+        # 4x4 film blocks (x, y, tilt_x, tilt_y) for moment-coupled bearings, else 2x2
+        ks, cs = (eq.bearing_blocks() if hasattr(eq, "bearing_blocks")
+                  else (list(eq.stiffness), list(eq.damping)))
+        c = c + system.scatter_bearing_matrices(cs)
+        k = k + system.scatter_bearing_matrices(ks)
     return m, c, k
 
 
@@ -282,20 +289,58 @@ def campbell_diagram(system: RotorSystem, speeds, n_modes: int = 6, *,
     return CampbellResult(s, lam, whirl.astype(str), max_re, status, msg, config_text)
 
 
-def critical_speeds(campbell: CampbellResult) -> np.ndarray:
-    """Speeds (rad/s) where a damped natural frequency crosses the 1X line.
+#: largest damping ratio of a mode whose 1X crossing is a critical speed: amplification
+#: factor AF = 1 / (2 zeta) >= 2.5, below which API 684 calls a mode critically damped (its
+#: unbalance response has no resonance peak to keep away from); docs/design/rotor_model.md
+CRITICAL_DAMPING_LIMIT = 0.2
 
-    Linear interpolation of ``w_d(Omega) - Omega`` between grid speeds, per mode index.
+
+def critical_speeds(campbell: CampbellResult, *,
+                    max_damping_ratio: float = CRITICAL_DAMPING_LIMIT,
+                    return_damping: bool = False):
+    """Speeds (rad/s) where a lightly damped mode's damped natural frequency crosses 1X.
+
+    Linear interpolation of ``w_d(Omega) - Omega`` between grid speeds, per mode index; the
+    damping ratio ``zeta = -Re(lambda) / |lambda|`` is interpolated to the crossing the same
+    way, and crossings with ``zeta > max_damping_ratio`` (heavily damped film modes, e.g. the
+    near-critically damped journal modes of a rotor on stiff shaft sections, whose response
+    shows no peak) are dropped.
+
+    Parameters
+    ----------
+    campbell : CampbellResult
+    max_damping_ratio : float, optional
+        Cut-off, default :data:`CRITICAL_DAMPING_LIMIT` (0.2: amplification factor 2.5).
+    return_damping : bool, optional
+        Also return the damping ratio at each crossing.
+
+    Returns
+    -------
+    ndarray, or (ndarray, ndarray) with ``return_damping``
+        Sorted critical speeds, rad/s (and their damping ratios).
     """
+    zmax = check_finite("max_damping_ratio", max_damping_ratio)
+    if zmax <= 0.0:
+        raise InvalidInputError(f"max_damping_ratio must be > 0, got {max_damping_ratio}")
     s = campbell.speeds
+    lam = campbell.eigenvalues
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = -lam.real / np.abs(lam)
     out = []
-    for j in range(campbell.eigenvalues.shape[1]):
-        g = campbell.eigenvalues[:, j].imag - s
+    for j in range(lam.shape[1]):
+        g = lam[:, j].imag - s
         for i in range(s.size - 1):
             a, b = g[i], g[i + 1]
             if np.isfinite(a) and np.isfinite(b) and a > 0 >= b:
-                out.append(s[i] + (s[i + 1] - s[i]) * a / (a - b))
-    return np.array(sorted(out))
+                f = a / (a - b)
+                z = zeta[i, j] + f * (zeta[i + 1, j] - zeta[i, j])
+                if z <= zmax:
+                    out.append((s[i] + (s[i + 1] - s[i]) * f, z))
+    out.sort()
+    speeds = np.array([v for v, _ in out])
+    if return_damping:
+        return speeds, np.array([z for _, z in out])
+    return speeds
 
 
 def _max_real(system: RotorSystem, speed: float, q0=None) -> tuple[float, complex, np.ndarray]:
@@ -320,7 +365,8 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         Increasing speed grid, rad/s; the threshold is bracketed on it and refined by
         ``brentq`` to a relative ``xtol``.
     n_modes : int
-        Modes kept in the Campbell data.
+        Modes kept in the Campbell data (critical speeds are searched among ``n_modes`` plus
+        two per journal bearing).
 
     Returns
     -------
@@ -330,18 +376,27 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
         first grid speed is already unstable (threshold then NaN, ``status`` 4).
     """
     system = _cached(system)
-    camp = campbell_diagram(system, speeds, n_modes, config_text=config_text)
-    crit = critical_speeds(camp)
+    # the critical speeds come from a Campbell with two extra modes per journal bearing: its
+    # heavily damped journal modes (dropped by critical_speeds) sit among the lowest damped
+    # frequencies and would otherwise push lightly damped modes out of the n_modes kept
+    # (a three-bearing rotor with n_modes = 4 kept no lightly damped mode at all)
+    n_extra = 2 * len(getattr(system, "bearings", ()) or ())
+    wide = campbell_diagram(system, speeds, n_modes + n_extra, config_text=config_text)
+    crit, crit_zeta = critical_speeds(wide, return_damping=True)
+    camp = CampbellResult(wide.speeds, wide.eigenvalues[:, :n_modes], wide.whirl[:, :n_modes],
+                          wide.max_real_part, wide.status, wide.message, wide.config_text)
     s = camp.speeds
     mr = camp.max_real_part
     idx = np.where(np.isfinite(mr) & (mr > 0))[0]
     if idx.size == 0:
         return StabilityResult(np.nan, np.nan, crit, camp, status=camp.status,
-                               message=f"stable over {s[0]:.6g}-{s[-1]:.6g} rad/s")
+                               message=f"stable over {s[0]:.6g}-{s[-1]:.6g} rad/s",
+                               critical_damping_ratios=crit_zeta)
     i = int(idx[0])
     if i == 0 or not np.isfinite(mr[i - 1]):
         return StabilityResult(np.nan, np.nan, crit, camp, status=4,
-                               message=f"unstable at the lowest speed {s[i]:.6g} rad/s")
+                               message=f"unstable at the lowest speed {s[i]:.6g} rad/s",
+                               critical_damping_ratios=crit_zeta)
     memo: dict[float, tuple[float, complex, np.ndarray]] = {}
 
     def evaluate(w: float) -> tuple[float, complex, np.ndarray]:
@@ -366,7 +421,7 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
                            status=camp.status,
                            message=f"threshold found (brentq, {info.iterations} iterations, "
                                    f"bracket {s[i - 1]:.6g}-{s[i]:.6g} rad/s)",
-                           iterations=info.iterations)
+                           iterations=info.iterations, critical_damping_ratios=crit_zeta)
 
 
 def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:

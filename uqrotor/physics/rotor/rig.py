@@ -38,13 +38,10 @@ from uqrotor.validation import check_schema, read_text_file
 __all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS",
            "RIG_KEYS"]
 
-BEARING_MODELS = ("finite", "short")
+BEARING_MODELS = ("finite", "short", "table")
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
-_SEAL_KEYS = {"name", "node", "position", "stiffness", "damping", "cross_coupled_stiffness",
-              "cross_coupled_damping", "force"}
-_BOW_KEYS = {"shape", "amplitude", "angle_deg", "position"}
 _MATERIAL_KEYS = {"youngs_modulus": "Pa", "density": "kg/m3", "poisson_ratio": "1",
                   "shear_modulus": "Pa", "name": "material name"}
 _AT_NODE = {"node": "node index", "position": "axial position z [m], at a node"}
@@ -60,7 +57,7 @@ RIG_KEYS: dict[str, dict[str, str]] = {
          "supports": "array of tables", "pedestals": "array of tables",
          "unbalances": "array of tables", "static_loads": "array of tables",
          "probes": "array of tables", "speed": "table", "seals": "array of tables",
-         "bows": "array of tables", "tolerances": "table (physics/rotor/tolerances.py)"},
+         "bows": "array of tables", "tolerances": "table"},
     "rig": {"name": "rig name", "source": "publication", "orientation": "'horizontal' or "
             "'vertical'", "gravity": "m/s2", "assumed": "list of strings"},
     "material": _MATERIAL_KEYS,
@@ -77,7 +74,10 @@ RIG_KEYS: dict[str, dict[str, str]] = {
     "pedestals": {"name": "pedestal name", "mass": "kg", "stiffness": "N/m",
                   "damping": "N s/m"},
     "bearings": {**_AT_NODE, "name": "bearing name", "pedestal": "a [[pedestals]] name",
-                 "offset": "[a_x, a_y] bush offset [m]", **BEARING_KEYS},
+                 "offset": "[a_x, a_y] bush offset [m]",
+                 "tilt": "[dx/dz, dy/dz] bush-axis tilt [rad]",
+                 "film_moment": "true, false or 'auto': couple the film moment",
+                 **BEARING_KEYS},
     "bearings.supply_holes": SUPPLY_HOLE_KEYS,
     "supports": {**_AT_NODE, "name": "support name", "stiffness": "N/m",
                  "damping": "N s/m", "rigid": "true/false", "offset": "[a_x, a_y] [m]"},
@@ -87,6 +87,12 @@ RIG_KEYS: dict[str, dict[str, str]] = {
                "relative_to_housing": "true/false"},
     "speed": {"range_rpm": "[low, high] [rpm]", "n_points": "integer >= 2",
               "operating_rpm": "rpm"},
+    "seals": {**_AT_NODE, "name": "seal name", "stiffness": "N/m (direct, pair or 2x2)",
+              "damping": "N s/m (direct, pair or 2x2)",
+              "cross_coupled_stiffness": "N/m, K = [[k, kc], [-kc, k]]",
+              "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]"},
+    "bows": {"shape": "'arc' or 'kink'", "amplitude": "m", "angle_deg": "deg, rotor frame",
+             "position": "m (arc: where amplitude is; kink: the bend)"},
 }
 
 
@@ -231,8 +237,8 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
 
     The film keys are those of a ``[bearing]`` table (:data:`uqrotor.physics.bearing.config.
     BEARING_KEYS`: ``diameter``, ``length``, ``radial_clearance``, ``viscosity`` or
-    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short", default
-    "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
+    ``lubricant``, ``layout``, ``groove_width_deg``, ``model`` ("finite" | "short" | "table",
+    default "finite"), ``grid``, ``thermal``, supply holes, ...), read by the same parser as
     ``uqrotor bearing --config``; the rig's own keys (``name``, ``node``/``position``,
     ``pedestal``, ``offset``) are ignored here. Returns
     :class:`uqrotor.physics.bearing.JournalBearing`.
@@ -241,6 +247,49 @@ def build_bearing(section: dict, *, file: str = "<dict>", key: str = "bearings")
 
     film = {k: v for k, v in section.items() if k in BEARING_KEYS}
     return bearing_from_config(film, file=file, prefix=key)
+
+
+#: ``film_moment = "auto"`` couples the film moment of finite films from this L/D on
+LONG_JOURNAL_LD = 1.0
+
+
+def _tilt_and_moment(rd: _Reader, t: dict, path: str, bearing) -> tuple[tuple, bool]:
+    """``tilt`` (bush-axis slopes dx/dz, dy/dz, rad) and the ``film_moment`` choice of one
+    ``[[bearings]]`` table (docs/design/rotor_model.md, "Journal tilt").
+
+    ``film_moment``: true, false or "auto" (default): coupled when the bush is tilted, or
+    for a finite film with L/D >= :data:`LONG_JOURNAL_LD` (without ``film_memory``, whose
+    transient film state carries no tilt); the short (closed-form) film carries no moment,
+    so a tilt or ``film_moment = true`` on it is an error.
+    """
+    tilt = rd.numbers(t, "tilt", path, default=[0.0, 0.0])
+    if not (isinstance(tilt, list) and len(tilt) == 2 and all(
+            isinstance(v, float) for v in tilt)):
+        raise rd.error(f"{path}.tilt", f"must be a pair [dx/dz, dy/dz] of bush-axis slopes "
+                       f"(rad), got {t.get('tilt')!r}")
+    choice = t.get("film_moment", "auto")
+    if choice not in (True, False, "auto"):
+        raise rd.error(f"{path}.film_moment", f"must be true, false or \"auto\", got "
+                       f"{choice!r}")
+    tilted = tilt != [0.0, 0.0]
+    finite = getattr(bearing, "model", "finite") == "finite"
+    if not finite and (tilted or choice is True):
+        what = "tilt" if tilted else "film_moment"
+        raise rd.error(f"{path}.{what}", f"needs model = \"finite\": the closed-form short "
+                       f"bearing (as the aligned-journal film table) carries no moment and "
+                       f"cannot see a tilt, got model {bearing.model!r} with tilt {tilt} rad "
+                       f"and film_moment {choice!r}")
+    if tilted and choice is False:
+        raise rd.error(f"{path}.film_moment", f"must be true or \"auto\" for a tilted bush "
+                       f"(tilt {tilt} rad acts through the film's tilt and moment), got false")
+    if choice == "auto":
+        g = bearing.geometry
+        # a transient film state (film_memory) carries no tilt: auto keeps those force-only
+        moment = tilted or (finite and g.length / g.diameter >= LONG_JOURNAL_LD
+                            and not getattr(bearing, "film_memory", False))
+    else:
+        moment = bool(choice)
+    return (tilt[0], tilt[1]), moment
 
 
 def _node(rd: _Reader, t: dict, path: str, rotor: Rotor) -> int:
@@ -364,9 +413,11 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
         if ped is not None and ped not in ped_names:
             raise rd.error(f"{path}.pedestal", f"must be one of {ped_names}, got {ped!r}")
         brg = build_bearing(t, file=file, key=path)
+        tilt, moment = _tilt_and_moment(rd, t, path, brg)
         bearings.append(_build(rd, path, BearingSupport,
                                rd.string(t, "name", path, default=f"bearing{i}"), node, brg,
-                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0]))))
+                               ped, tuple(rd.numbers(t, "offset", path, default=[0.0, 0.0])),
+                               tilt, moment))
         sections_out.append(dict(t))
 
     supports = []
@@ -399,10 +450,6 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     seals = []
     for i, t in enumerate(rd.array_of_tables(data, "seals")):
         path = f"seals[{i}]"
-        extra = sorted(set(t) - _SEAL_KEYS)
-        if extra:
-            raise rd.error(f"{path}.{extra[0]}", f"is not a seal key (allowed: "
-                                                 f"{sorted(_SEAL_KEYS)})")
         seals.append(_build(rd, path, Seal, rd.string(t, "name", path, default=f"seal{i}"),
                             _node(rd, t, path, rotor),
                             rd.numbers(t, "stiffness", path, default=0.0),
@@ -413,10 +460,6 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
     bows = []
     for i, t in enumerate(rd.array_of_tables(data, "bows")):
         path = f"bows[{i}]"
-        extra = sorted(set(t) - _BOW_KEYS)
-        if extra:
-            raise rd.error(f"{path}.{extra[0]}", f"is not a bow key (allowed: "
-                                                 f"{sorted(_BOW_KEYS)})")
         bows.append(_build(rd, path, Bow, rd.string(t, "shape", path, default="arc",
                                                      choices=BOW_SHAPES),
                            rd.number(t, "amplitude", path, nonnegative=True),
