@@ -223,8 +223,25 @@ def test_result_does_not_depend_on_the_worker_count():
         two = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=2)
     finally:
         sys.path.remove(str(HERE))
-    assert one.to_json() == two.to_json()
+    # the same result; numbers to round-off (the workers run single-threaded BLAS, the
+    # parent may not: sums in another order)
+    _same(one.to_json(), two.to_json())
     assert one.verdict == "cause" and one.cause == "damping"
+
+
+def _same(a, b, path="json"):
+    if isinstance(a, dict):
+        assert set(a) == set(b), path
+        for k in a:
+            _same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-6, abs=1e-12), path
+    else:
+        assert a == b, path
 
 
 def _shifted(runs, f):
