@@ -36,7 +36,11 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 RPM = math.pi / 30
 RIGS = {"jeffcott": "data/rigs/pietkiewicz2017_jeffcott.toml",
-        "laval": "data/rigs/decastro2008_laval.toml"}
+        "laval": "data/rigs/decastro2008_laval.toml"}  # both run with short films
+#: ramps (rad/s^2) fitted by onset = a + b sqrt(acceleration): the perturbation-seeded
+#: branch. Faster Laval ramps are seeded by the start transient of its nearly undamped mode
+#: (damping ratio ~0.002 at the 2300 rpm start), which has not decayed at the threshold
+SLOW_BRANCH = {"jeffcott": 100.0, "laval": 2.5}
 #: integrator settings per rig: the paper-002 rig's Rayleigh beta K term limits RK4 to
 #: ~2e-6 s, so HHT at 5e-5 s (as its study and tests)
 INTEGRATION = {"jeffcott": {}, "laval": {"integrator": "hht", "time_step": 5e-5}}
@@ -53,6 +57,7 @@ def cases() -> dict[str, dict]:
              "laval": [(40.0, 2300, 3500, ("seeded",)),
                        (10.0, 2300, 3200, ("seeded", "bare", "k1")),
                        (2.5, 2300, 3000, ("seeded",)),
+                       (1.25, 2300, 2900, ("seeded",)),
                        (0.625, 2300, 2800, ("seeded", "bare", "k1"))]}
     # (step rpm, [(dwell s, start rpm, stop rpm)])
     steps = {"jeffcott": (50.0, [(0.25, 4300, 5000), (0.5, 4300, 5000), (1.0, 4400, 4900),
@@ -70,6 +75,14 @@ def cases() -> dict[str, dict]:
                 "rig": rig, "protocol": "seeded", "profile": "steps", "step_rpm": step,
                 "dwell_s": dwell, "speed_start_rpm": lo, "speed_stop_rpm": hi}
     return out
+
+
+def _rig(name: str):
+    """The bundled rig with short-bearing films (the paper-004 rig file has finite films)."""
+    from uqrotor.physics.rotor.rig import load_rig
+    from uqrotor.solvers.rig_runs import with_bearing_model
+
+    return with_bearing_model(load_rig(ROOT / RIGS[name]), "short")
 
 
 def _record(ds) -> dict:
@@ -99,7 +112,6 @@ def run_case(name: str, case: dict, reanalyse: bool = False) -> dict:
     """Simulate one case and return its onset summary (cached in ``results/cases``; the
     journal record in ``results/records``, not committed, lets ``--reanalyse`` redo the
     detection without the simulation)."""
-    from uqrotor.physics.rotor.rig import load_rig
     from uqrotor.solvers.rig_runs import simulate_rig
 
     path = HERE / "results" / "cases" / f"{name}.json"
@@ -108,10 +120,10 @@ def run_case(name: str, case: dict, reanalyse: bool = False) -> dict:
         res = json.loads(path.read_text())
         if reanalyse and rec_path.exists():
             rec = dict(np.load(rec_path))
-            res.update(_summary_of(rec, load_rig(ROOT / RIGS[case["rig"]])))
+            res.update(_summary_of(rec, _rig(case["rig"])))
             path.write_text(json.dumps(res, indent=1))
         return res
-    rig = load_rig(ROOT / RIGS[case["rig"]])
+    rig = _rig(case["rig"])
     w0, w1 = case["speed_start_rpm"] * RPM, case["speed_stop_rpm"] * RPM
     kw = dict(INTEGRATION[case["rig"]])
     kw["k1"] = case["protocol"] == "k1"
@@ -137,12 +149,11 @@ def run_case(name: str, case: dict, reanalyse: bool = False) -> dict:
 
 def thresholds() -> dict[str, float]:
     """Linear threshold of each rig (short bearings), rpm."""
-    from uqrotor.physics.rotor.rig import load_rig
     from uqrotor.solvers.rig_runs import linear_threshold
 
     out = {}
     for rig, (lo, hi) in {"jeffcott": (4000, 5000), "laval": (2300, 2800)}.items():
-        st = linear_threshold(load_rig(ROOT / RIGS[rig]), np.linspace(lo, hi, 11) * RPM)
+        st = linear_threshold(_rig(rig), np.linspace(lo, hi, 11) * RPM)
         out[rig] = float(st.threshold_speed_rpm)
     return out
 
@@ -175,7 +186,9 @@ def summarise(results: dict[str, dict], thr: dict[str, float]) -> dict:
             a = np.array([r["acceleration"] for r in rows])
             y = np.array([np.nan if r["onset_speed_rpm"] is None else r["onset_speed_rpm"]
                           for r in rows], dtype=float)
-            out["extrapolation"][key] = _fit(np.sqrt(a), y, thr[rig])
+            slow = a <= SLOW_BRANCH[rig]
+            out["extrapolation"][key] = {**_fit(np.sqrt(a[slow]), y[slow], thr[rig]),
+                                         "fitted_accelerations": a[slow].tolist()}
         rows = sorted((r for r in results.values() if r["rig"] == rig
                        and r["profile"] == "steps"), key=lambda r: r["dwell_s"])
         key = f"{rig}_steps_seeded"
@@ -192,6 +205,17 @@ def summarise(results: dict[str, dict], thr: dict[str, float]) -> dict:
     return out
 
 
+def _json_safe(obj):
+    """NaN -> None (strict JSON)."""
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def plot(summary: dict) -> None:
     """figures/onset_vs_ramp_rate.png: onset minus threshold against the acceleration (ramps)
     and against the dwell (steps), both rigs."""
@@ -203,28 +227,43 @@ def plot(summary: dict) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     style = {"seeded": ("o-", "seeded (1e-3 W, default)"), "bare": ("s--", "no perturbation"),
              "k1": ("^:", "k-1 load + seeding")}
+
+    def ticks(ax, values):
+        ax.set_xscale("log")
+        ax.set_xticks(sorted(set(values)))
+        ax.set_xticklabels([f"{v:g}" for v in sorted(set(values))])
+        ax.minorticks_off()
+
     for col, rig in enumerate(RIGS):
         thr = summary["threshold_rpm"][rig]
         ax = axes[0, col]
-        a = [1.0]
+        allx = []
         for proto, (fmt, label) in style.items():
             rows = summary["series"][f"{rig}_ramp_{proto}"]
             if not rows:
                 continue
             a = [r["acceleration_rad_s2"] for r in rows]
+            allx += a
             y = [np.nan if r["onset_rpm"] is None else r["onset_rpm"] - thr for r in rows]
             ax.plot(a, y, fmt, label=label)
+            for ai, yi in zip(a, y, strict=True):
+                if not np.isfinite(yi):  # no onset within the run
+                    ax.annotate(f"{proto}: none", (ai, 1.0), xycoords=("data", "axes fraction"),
+                                textcoords="offset points", xytext=(0, -12), fontsize=7,
+                                ha="center")
         fit = summary["extrapolation"].get(f"{rig}_ramp_seeded", {})
-        if fit:
-            aa = np.geomspace(min(a) / 4, max(a), 50)
+        if fit.get("fitted_accelerations"):
+            fa = fit["fitted_accelerations"]
+            aa = np.geomspace(min(fa) / 4, max(fa), 50)
             ax.plot(aa, fit["intercept_rpm"] + fit["slope"] * np.sqrt(aa) - thr, color="0.6",
-                    lw=0.8, label="seeded fit a + b sqrt(accel)")
+                    lw=0.8, label=f"seeded fit a + b sqrt(accel): a - threshold "
+                                  f"{fit['intercept_minus_threshold_rpm']:+.0f} rpm")
         ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xscale("log")
+        ticks(ax, allx)
         ax.set_xlabel("ramp acceleration, rad/s$^2$")
         ax.set_ylabel("onset - linear threshold, rpm")
         ax.set_title(f"{rig}: linear threshold {thr:.0f} rpm (short film)")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
         ax = axes[1, col]
         rows = summary["series"][f"{rig}_steps_seeded"]
         if not rows:
@@ -233,10 +272,11 @@ def plot(summary: dict) -> None:
         y = [np.nan if r["onset_rpm"] is None else r["onset_rpm"] - thr for r in rows]
         ax.plot(d, y, "o-", label=f"steps of {rows[0]['step_rpm']:g} rpm, seeded")
         ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xscale("log")
+        ax.axhspan(0.0, rows[0]["step_rpm"], color="0.9", label="first step above threshold")
+        ticks(ax, [round(v, 2) for v in d])
         ax.set_xlabel("dwell per speed step, s")
         ax.set_ylabel("onset - linear threshold, rpm")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     (HERE / "figures").mkdir(exist_ok=True)
     fig.savefig(HERE / "figures" / "onset_vs_ramp_rate.png", dpi=120)
@@ -271,7 +311,7 @@ def main() -> None:
     results = {k: run_case(k, v, args.reanalyse) for k, v in cases().items()
                if (HERE / "results" / "cases" / f"{k}.json").exists()}
     summary = summarise(results, thresholds())
-    (HERE / "results.json").write_text(json.dumps(summary, indent=1))
+    (HERE / "results.json").write_text(json.dumps(_json_safe(summary), indent=1))
     plot(summary)
     for key, fit in summary["extrapolation"].items():
         print(key, fit)

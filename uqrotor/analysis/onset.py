@@ -61,6 +61,9 @@ __all__ = ["CLASSIFICATIONS", "InstabilityOnset", "detect_instability_onset",
 
 #: Labels used for windows and for the overall classification.
 CLASSIFICATIONS = ("none", "whirl", "whip")
+#: smallest relative speed span of the neighbour windows for a tracking slope: below it
+#: (slow ramps, steps) the window-to-window frequency scatter (~0.1 bin) would dominate
+_TRACKING_SPAN = 0.02
 _TWO_PI = 2.0 * np.pi
 
 
@@ -143,11 +146,11 @@ def classify_subsynchronous(running_frequency, subsynchronous_frequency, *,
                             max_whip_ratio: float = 0.6, neighbours: int = 2) -> np.ndarray:
     """Label sub-synchronous windows ``"whirl"``, ``"whip"`` or ``"none"`` by frequency.
 
-    Whip: locked (local ``|d f_sub / d f_run| < lock_slope`` in a run-up; any window at
-    constant speed) within ``whip_tolerance`` of ``natural_frequency`` (without one, locking
-    alone), with the running speed above about twice it (``f_sub / f_run <=
-    max_whip_ratio``). Whirl: otherwise, a ratio inside ``whirl_band``. Anything else, and NaN
-    frequencies, ``"none"``.
+    Whip: locked (local ``|d f_sub / d f_run| < lock_slope`` where the neighbour windows span
+    more than 2 % of the speed; any window at constant speed, on a slow ramp or a step)
+    within ``whip_tolerance`` of ``natural_frequency`` (without one, locking alone), with the
+    running speed above about twice it (``f_sub / f_run <= max_whip_ratio``). Whirl:
+    otherwise, a ratio inside ``whirl_band``. Anything else, and NaN frequencies, ``"none"``.
 
     Parameters
     ----------
@@ -197,9 +200,10 @@ def classify_subsynchronous(running_frequency, subsynchronous_frequency, *,
         ratio = fs[i] / fr[i]
         idx = [j for j in range(max(0, i - k), min(fr.size, i + k + 1)) if valid[j]]
         span = fr[idx].max() - fr[idx].min() if len(idx) > 1 else 0.0
-        if span > 1e-3 * fr[i]:
+        if span > _TRACKING_SPAN * fr[i]:
             locked = abs(np.polyfit(fr[idx], fs[idx], 1)[0]) < lock
-        else:  # constant speed: no tracking information; whip needs a natural frequency
+        else:  # (nearly) constant speed: a slope over a tiny speed span is the estimator's
+            # noise, not tracking; whip then needs a natural frequency to lock near
             locked = fn is not None
         if locked and near and ratio <= wmax:
             labels[i] = "whip"
