@@ -100,8 +100,12 @@ def test_short_bursts_are_not_sustained():
     x = x + np.where(burst, 1.5, 0.0) * np.cos(_sub_phase(0.47 * f_run))
     assert not detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
                                         sustain=4).detected
+    # a burst that neither grows (x2) nor lasts to the end of the record is no onset even
+    # one window at a time (issue 10: self-excited only); growth_factor 1 accepts it
+    assert not detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                        sustain=1).detected
     assert detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
-                                    sustain=1).detected
+                                    sustain=1, growth_factor=1.0).detected
 
 
 def test_classify_at_constant_speed():
@@ -304,3 +308,19 @@ def test_a_slowly_decaying_start_transient_does_not_start_an_onset():
                                  window_duration=WINDOW)
     assert g.detected and g.onset_time == pytest.approx(g.time[0])
     assert g.onset_growth_rate == pytest.approx(sigma, rel=0.05)
+
+
+def test_the_rising_half_of_a_beat_is_not_an_onset():
+    """Two decaying modes 0.5 Hz apart beat (the start transient of a rotor with split
+    horizontal and vertical modes, 40 rpm below its threshold): the amplitude rises for a
+    quarter of each 2 s beat, but no run of self-excited windows doubles it or lasts."""
+    t = np.arange(0.0, 6.0, 1.0 / FS)
+    f_run = np.full(t.size, 80.0)
+    angle = 2 * np.pi * np.cumsum(f_run) / FS
+    x = np.cos(angle) + 0.02 * np.random.default_rng(6).standard_normal(t.size)
+    env = np.exp(-0.4 * t)
+    x = x + env * (1.5 * np.cos(2 * np.pi * 37.5 * t) + 1.0 * np.cos(2 * np.pi * 38.0 * t))
+    r = detect_instability_onset(t, x, 2 * np.pi * f_run, window_duration=WINDOW,
+                                 overlap=0.75)
+    assert np.any(r.growth_rate[np.isfinite(r.growth_rate)] > 0)  # it does rise, locally
+    assert not r.detected

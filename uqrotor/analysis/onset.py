@@ -28,8 +28,10 @@ design note ``docs/design/onset.md``):
 6. the onset is the first window of the first run of ``sustain`` consecutive windows that
    pass 3-5 and over which the amplitude grows (least-squares slope of ``ln A_sub`` >= 0:
    a component that only sustains within the decay tolerance, such as the slowly decaying
-   start transient of a mode just below its threshold, does not start an onset); that slope
-   is the growth rate at the onset.
+   start transient of a mode just below its threshold, does not start an onset), and whose
+   run of self-excited windows grows the amplitude by ``growth_factor`` (2) or lasts to the
+   end of the record (the rising half of a beat between decaying modes, or a fluctuation of
+   a randomly forced mode, does neither); that slope is the growth rate at the onset.
 
 ``classification`` is the majority label of the onset run; ``whirl_onset_speed`` and
 ``whip_onset_speed`` give the first sustained run of each kind (paper 004: whirl near 4775 rpm,
@@ -212,16 +214,26 @@ def classify_subsynchronous(running_frequency, subsynchronous_frequency, *,
     return labels.astype(str)
 
 
-def _first_growing_run(mask: np.ndarray, length: int, time: np.ndarray,
-                       amp: np.ndarray) -> int | None:
-    """First ``i`` with ``mask[i:i + n]`` all True (``n = max(length, 2)``) over which the
-    least-squares slope of ``ln amp`` is >= 0: an onset starts where the component grows
-    (a run that only sustains within the decay tolerance, e.g. the slowly decaying start
-    transient of a mode near its threshold, is not one)."""
+def _first_growing_run(mask: np.ndarray, length: int, time: np.ndarray, amp: np.ndarray,
+                       growth_factor: float, run_mask: np.ndarray | None = None) -> int | None:
+    """First ``i`` that starts an onset (see :func:`detect_instability_onset`, step 6):
+    ``mask[i:i + n]`` all True (``n = max(length, 2)``), the least-squares slope of ``ln amp``
+    over them >= 0, and the run of True from ``i`` either grows the amplitude to
+    ``growth_factor x amp[i]`` or lasts to the end of the record. A slowly decaying start
+    transient (slope < 0), the rising half of a beat between two decaying modes or a
+    fluctuation of a randomly forced mode (short runs that neither grow nor last) are not
+    onsets; a growing whirl or whip and a sustained limit cycle are. ``run_mask`` (default
+    ``mask``) is the run that continues the onset (a whirl run may go on as whip)."""
+    run_mask = mask if run_mask is None else run_mask
     n = max(length, 2)
     log_a = np.log(np.where(amp > 0, amp, np.nan))
     for i in range(mask.size - n + 1):
-        if np.all(mask[i:i + n]) and _slope(time[i:i + n], log_a[i:i + n]) >= 0.0:
+        if not (np.all(mask[i:i + n]) and _slope(time[i:i + n], log_a[i:i + n]) >= 0.0):
+            continue
+        stop = i
+        while stop < run_mask.size and run_mask[stop]:
+            stop += 1
+        if stop == run_mask.size or np.max(amp[i:stop]) >= growth_factor * amp[i]:
             return i
     return None
 
@@ -305,6 +317,7 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
                              whirl_band: tuple[float, float] = (0.35, 0.55),
                              whip_tolerance: float = 0.1, lock_slope: float = 0.15,
                              max_whip_ratio: float = 0.6, decay_tolerance: float = 0.002,
+                             growth_factor: float = 2.0,
                              window: str = "hann") -> InstabilityOnset:
     """Onset speed of a self-excited sub-synchronous instability in a run-up, and its kind.
 
@@ -344,6 +357,11 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
         a faster decay is a free vibration. Default 0.002 (1.3 % amplitude loss per cycle of
         the component; the free vibration of a mode with damping ratio zeta decays by
         ``exp(-2 pi zeta)`` per cycle).
+    growth_factor : float, optional
+        An onset's run of self-excited windows must grow the amplitude by this factor, or
+        last to the end of the record (a sustained component). Default 2 (an instability
+        grows from its seed by orders of magnitude; a beat or a random fluctuation rarely
+        doubles within one run).
     window : str, optional
         Spectral window. Default ``"hann"``.
 
@@ -378,6 +396,7 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
     upper = check_range("max_ratio", max_ratio, 0.0, 1.0, low_inclusive=False)
     lower = check_range("min_ratio", min_ratio, 0.0, upper, high_inclusive=False)
     zeta_tol = check_nonnegative("decay_tolerance", decay_tolerance)
+    factor = check_range("growth_factor", growth_factor, 1.0, np.inf)
     pieces = speed_plateaus(omega)
     starts_list, n_window = [], None
     for a, b in pieces:
@@ -439,7 +458,7 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
         sustained = growth >= -zeta_tol * _TWO_PI * np.where(np.isfinite(f_sub), f_sub, 0.0)
     # a lone candidate window (no neighbour to compare with) has no growth rate: not unstable
     unstable = candidate & sustained
-    start = _first_growing_run(unstable, n_sustain, centre, a_sub)
+    start = _first_growing_run(unstable, n_sustain, centre, a_sub, factor)
     method = (f"least-squares slope of ln(sub-synchronous peak amplitude) against window "
               f"centre time over the {max(n_sustain, 2)} windows from the onset "
               f"(window {n_window / fs:.4g} s, hop {hop:.4g} s)")
@@ -456,7 +475,8 @@ def detect_instability_onset(time, displacement_x, speed, displacement_y=None, *
                 else float("nan"))
     onsets = {}
     for name in ("whirl", "whip"):
-        i = _first_growing_run(unstable & (labels == name), n_sustain, centre, a_sub)
+        i = _first_growing_run(unstable & (labels == name), n_sustain, centre, a_sub, factor,
+                               run_mask=unstable)
         onsets[name] = float("nan") if i is None else float(w_mean[i])
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.where(f_run > 0, f_sub / f_run, np.nan)
