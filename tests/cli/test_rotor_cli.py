@@ -93,22 +93,29 @@ def test_rundown_with_acceleration_sets_the_duration(capsys):
 
 
 def test_rundown_from_whip_reports_where_the_instability_ends(capsys):
-    """Paper 002 Laval rig (short bearings, horizontal): from the whip at 50 Hz (linear
-    threshold 42.7 Hz) down to 30 Hz in 2 s, HHT at 5e-5 s (the Rayleigh beta K term limits
-    RK4 to ~2e-6 s here). The whip is locked near the 22.3 Hz natural frequency and, as in the
-    study (studies/decastro2008_laval), survives below the linear threshold on the way down
-    (hysteresis) before dying out above 25 Hz."""
+    """Paper 002 Laval rig (short bearings, horizontal), HHT at 5e-5 s (the Rayleigh beta K
+    term limits RK4 to ~2e-6 s here), a stepped run-down 3600 -> 1800 rpm, 600 rpm steps held
+    1.5 s: at 3600 rpm (linear threshold 42.7 Hz = 2563 rpm) the whip grows at ~1.5 1/s,
+    locked near the 22.3 Hz natural frequency, to a ~60 um limit cycle by 3000 rpm; it
+    survives at 2400 rpm, below the threshold (hysteresis, as in studies/decastro2008_laval),
+    and dies at 1800 rpm (0.71X, decaying). (A 2-s ramp down from an equilibrium start at
+    3000 rpm, the former version of this test, only holds the start transient: the whip has
+    no time to grow.)"""
     rig = ROOT / "data" / "rigs" / "decastro2008_laval.toml"
-    rc = main(["rotor", str(rig), "--analysis", "runup", "--speed-start-rpm", "3000",
-               "--speed-stop-rpm", "1800", "--duration", "2", "--integrator", "hht",
-               "--time-step", "5e-5", "--window", "0.5", "--no-progress", "--json"])
+    rc = main(["rotor", str(rig), "--analysis", "runup", "--speed-start-rpm", "3600",
+               "--speed-stop-rpm", "1800", "--profile", "steps", "--step-rpm", "600",
+               "--dwell-s", "1.5", "--integrator", "hht", "--time-step", "5e-5",
+               "--no-progress", "--json"])
     data = json.loads(capsys.readouterr().out)
     assert rc == 0 and data["status"] == 0
     assert data["classification"] == "whip"
     assert data["natural_frequency_hz"] == pytest.approx(22.3, rel=0.01)
+    assert data["onset_speed_rpm"] == pytest.approx(3600.0)
+    assert 1.0 < data["onset_growth_rate_1_s"] < 2.5
     thr = data["linear_threshold_speed_rpm"]
     assert 2400 < thr < 2700
-    assert 1800 <= data["instability_end_speed_rpm"] < thr
+    assert 1800 < data["instability_end_speed_rpm"] < thr
+    assert data["max_eccentricity_ratio"]["bearing1"] > 0.5  # a grown limit cycle
 
 
 def test_segmented_run_equals_one_run():
