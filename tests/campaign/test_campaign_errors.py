@@ -216,6 +216,21 @@ def test_lognormal_by_median_and_cov_and_an_inert_input(tmp_path):
         load_campaign(_write(tmp_path, text.replace("inert = true", 'inert = true\npath = "x"')))
 
 
+@pytest.mark.parametrize("spelled, key, suggestion", [
+    ("medain = 0.03\ncov = 0.2", "medain", "median"),
+    ("median = 0.03\ncv = 0.2", "cv", "cov"),
+    ("mu_log = -3.5\nsigma_lg = 0.2", "sigma_lg", "sigma_log"),
+])
+def test_a_misspelled_lognormal_key_is_named_not_reported_missing(tmp_path, spelled, key,
+                                                                   suggestion):
+    text = SHORT.replace('distribution = "uniform"\nlow = 0.02\nhigh = 0.04',
+                         f'distribution = "lognormal"\n{spelled}')
+    err = _raises(_write(tmp_path, text), f"parameters.viscosity.{key}",
+                  rf"unknown key '{key}' for a lognormal distribution; did you mean "
+                  rf"'{suggestion}'\?")
+    assert "neither is given" not in str(err)
+
+
 # --------------------------------------------------------------------------------------------
 # resume: every chunk and every file the config reads, orphans of a killed final write
 # --------------------------------------------------------------------------------------------

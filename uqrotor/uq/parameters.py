@@ -371,13 +371,15 @@ def parse_parameter_space(parameters: Mapping[str, Any] | Sequence[Mapping[str, 
         allowed_keys = set(DISTRIBUTIONS[kind]) | _OPTIONAL_KEYS
         if kind == "lognormal":
             allowed_keys |= set(LOGNORMAL_ALTERNATIVES)
-            table = _lognormal_settings(key, dict(table))
+        # unknown keys first: a misspelled 'medain' is named, not reported as a missing median
         for k in table:
             if k not in allowed_keys:
                 close = difflib.get_close_matches(str(k), sorted(allowed_keys), n=1)
                 hint = f"; did you mean {close[0]!r}?" if close else ";"
                 raise ConfigError(f"unknown key {k!r} for a {kind} distribution{hint} allowed: "
                                   f"{', '.join(sorted(allowed_keys))}", key=f"{key}.{k}")
+        if kind == "lognormal":
+            table = _lognormal_settings(key, dict(table))
         settings = tuple((k, table[k]) for k in DISTRIBUTIONS[kind] if k in table)
         nominal = table.get("nominal")
         if nominal is not None:
