@@ -31,6 +31,29 @@ def test_repeated_speed_option_keeps_every_value(capsys):
     assert speeds == pytest.approx([1000, 4000, 7000], rel=1e-12)
 
 
+@pytest.mark.parametrize("argv, match", [
+    (SHORT + ["--viscosity", "0.02", "--viscosity", "0.04", "--speed-rpm", "1000"],
+     "argument --viscosity: given twice with different values (--viscosity 0.02 and "
+     "--viscosity 0.04): give it once"),
+    (SHORT + ["--viscosity", "0.02", "--speed-rpm", "1000", "--model", "finite"],
+     "argument --model: given twice with different values (--model short and --model "
+     "finite)"),
+    (["rotor", str(RIG), "--analysis", "static", "--analysis", "modal"],
+     "argument --analysis: given twice with different values"),
+])
+def test_a_repeated_single_value_option_is_refused_not_dropped(capsys, argv, match):
+    code, out, err = run(capsys, argv)
+    assert code == 2 and out == ""
+    assert match in err
+
+
+def test_a_repeated_option_with_the_same_value_drops_nothing(capsys):
+    code, out, err = run(capsys, SHORT + ["--viscosity", "0.02", "--viscosity", "0.02",
+                                          "--speed-rpm", "1000", "--model", "short", "--json"])
+    assert code == 0, err
+    assert json.loads(out)["sommerfeld_number"] == pytest.approx(0.3747, rel=1e-3)
+
+
 def test_non_convergence_exits_non_zero_with_the_residual(capsys):
     code, out, err = run(capsys, SHORT + ["--viscosity", "0.02", "--speed-rpm", "1e300"])
     assert code == 1

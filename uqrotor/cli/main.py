@@ -23,8 +23,43 @@ __all__ = ["main", "build_parser", "OneLineParser"]
 SUBCOMMANDS = ("bearing", "rotor", "campaign", "diagnose")
 
 
+#: namespace attribute holding the values of the options given so far (removed by main)
+_GIVEN = "_uqrotor_options_given"
+
+
+class _StoreOnce(argparse._StoreAction):
+    """argparse's ``store``, except that repeating an option with a *different* value is an
+    error: argparse would keep the last value and silently drop the others (issue 12: never
+    drop a value the user gave). Options that take several values say so and use
+    ``action="extend"`` (``--speed-rpm 1000 --speed-rpm 4000``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = getattr(namespace, _GIVEN, None)
+        if given is None:
+            given = {}
+            setattr(namespace, _GIVEN, given)
+        if self.dest in given and given[self.dest][1] != values:
+            first, value0 = given[self.dest]
+            raise argparse.ArgumentError(
+                self, f"given twice with different values ({first} {_shown(value0)} and "
+                      f"{option_string} {_shown(values)}): give it once")
+        given.setdefault(self.dest, (option_string, values))
+        setattr(namespace, self.dest, values)
+
+
+def _shown(values) -> str:
+    return " ".join(map(str, values)) if isinstance(values, list) else str(values)
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line (``prog: error: message``), exit 2."""
+    """An ArgumentParser whose errors are one line (``prog: error: message``), exit 2, and
+    whose single-value options refuse to be repeated with another value (:class:`_StoreOnce`;
+    argument groups share the parser's action registry)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
 
     def error(self, message):  # noqa: D102 - argparse API
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -53,6 +88,8 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if hasattr(args, _GIVEN):
+        delattr(args, _GIVEN)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
