@@ -42,8 +42,10 @@ def test_repeated_speed_option_keeps_every_value(capsys):
      "argument --analysis: given twice with different values"),
 ])
 def test_a_repeated_single_value_option_is_refused_not_dropped(capsys, argv, match):
-    code, out, err = run(capsys, argv)
-    assert code == 2 and out == ""
+    with pytest.raises(SystemExit) as info:  # argparse's exit, before any work
+        main(argv)
+    out, err = capsys.readouterr()
+    assert info.value.code == 2 and out == ""
     assert match in err
 
 
