@@ -10,6 +10,7 @@ of the issue. It is not tuned: the cases are drawn, and a failing case is a find
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -213,3 +214,22 @@ def test_acceptance_rates_on_the_virtual_rig(tmp_path):
     assert r["unknown"] == 1.0, report
     assert r["parameter_within_20pct"] >= 0.9, report
     assert r["gain_at_least_50pct"] >= 0.9, report
+
+
+@pytest.mark.slow
+def test_designed_confound_is_ambiguous_until_the_dc_readings_are_added(tmp_path):
+    """A viscosity factor of 0.72 on the Laval rig seen only through the onset (1X below the
+    critical, no dc): the causes that move the onset are equally good -> ``ambiguous``, with
+    the dc readings named as the separating measurement; with the dc readings: viscosity."""
+    from evaluate import diagnose_case, score
+
+    case = vr_cases.make_case("laval", vr_cases.CONFOUND, 0)
+    first, _ = diagnose_case(case, tmp_path / "without_dc", workers=2)
+    assert first.verdict == "ambiguous", first.summary
+    assert "viscosity" in first.ambiguous_with, first.summary
+    assert "dc gap" in (first.separating_measurement or ""), first.separating_measurement
+    case.measurement["dc"] = True
+    second, _ = diagnose_case(case, tmp_path / "with_dc", workers=2)
+    outcome = score(dataclasses.replace(case, cause="viscosity"), second)
+    assert second.verdict == "cause" and second.cause == "viscosity", second.summary
+    assert outcome.parameters_ok is not False

@@ -75,7 +75,7 @@ RIGS: dict[str, dict[str, Any]] = {
         "planes": [{"position": 0.4, "housing": "bearing2"}, {"position": 0.2, "housing": ""}],
         "probes": [("bearing2_x", 0, 0.0, "bearing2"), ("bearing2_y", 0, 90.0, "bearing2"),
                    ("disc1_x", 1, 0.0, ""), ("disc1_y", 1, 90.0, "")],
-        "bins": RPM * np.r_[300.0, 400.0, 500.0, np.arange(900.0, 11701.0, 400.0)],
+        "bins": RPM * np.r_[900.0, 1100.0, 1300.0, np.arange(1700.0, 11701.0, 400.0)],
         "run": {"settle_min": 0.3, "settle_max": 3.0, "ramp_time": 0.3, "record_revs": 16},
         "ambient": 0.02,
         "trial": {"mass_radius": 2.0e-5, "angle_deg": 120.0, "position": 0.6},
@@ -85,6 +85,14 @@ RIGS: dict[str, dict[str, Any]] = {
 
 EFFECTS = ("none", "viscosity", "thermal", "clearance", "support", "seal", "bow",
            "probe_angle", "misalignment", "unknown")
+#: the designed confound (Laval rig): a viscosity factor of 0.72 raises the onset by about
+#: 5 %, as a clearance 1.25 times larger or a negative seal cross-coupling would; with 1X
+#: only below the critical (no information on the films) and no dc readings, only the onset
+#: tells: the causes that move it are equally good. The dc readings (the static centreline)
+#: separate them: a clearance change scales the journal's path, a viscosity change moves it
+#: along the same curve, a seal does not move it.
+CONFOUND = "confound"
+CONFOUND_X1_MAX = TWO_PI * 11.5
 
 
 @dataclass
@@ -145,14 +153,15 @@ def _seal_threshold(rig: str) -> float:
 
 def make_case(rig: str, cause: str, seed: int) -> Case:
     """Draw one case (deterministic in ``(rig, cause, seed)``)."""
-    if rig not in RIGS or cause not in EFFECTS:
+    if rig not in RIGS or cause not in (*EFFECTS, CONFOUND):
         raise ValueError(f"unknown rig {rig!r} or cause {cause!r}")
     if cause == "misalignment" and rig != "three_bearing":
         raise ValueError("misalignment needs the statically indeterminate three-bearing rig")
     setup = RIGS[rig]
     doc = rig_document(rig)
     tol = _tolerance_half_widths(doc)
-    ss = np.random.SeedSequence([seed, EFFECTS.index(cause), list(RIGS).index(rig)])
+    code = EFFECTS.index(cause) if cause in EFFECTS else len(EFFECTS)
+    ss = np.random.SeedSequence([seed, code, list(RIGS).index(rig)])
     rng = np.random.default_rng(ss)
     bearings = [str(b["name"]) for b in doc["bearings"]]
     inside = 0.7
@@ -240,6 +249,10 @@ def make_case(rig: str, cause: str, seed: int) -> Case:
         ox, oy = spec.offsets.get(mid, (0.0, 0.0))
         spec.offsets[mid] = (ox, oy + dy)
         checks[f"offset_y[{mid}]"] = {"true": oy + dy, "nominal": 0.0, "scale": "linear"}
+    elif cause == CONFOUND:
+        spec.viscosity_factor *= 0.72
+        checks["viscosity_factor"] = {"true": spec.viscosity_factor, "nominal": 1.0,
+                                      "scale": "log"}
     elif cause == "unknown":
         frac = float(rng.uniform(0.3, 0.6))
         spec.radial_force = {"position": setup["effect_position"],
@@ -247,6 +260,9 @@ def make_case(rig: str, cause: str, seed: int) -> Case:
                              "angle_deg": float(rng.uniform(0.0, 360.0)),
                              "speed_ref": float(setup["bins"][-1])}
     meas = _measurement_draw(rng, setup, cause, tol)
+    if cause == CONFOUND:
+        meas.update(file_form={"format": "nc"}, missing_probe="", x1_max_speed=CONFOUND_X1_MAX,
+                    dc=False)
     truth_name = f"{rig}-{cause}-{seed}"
     if cause == "probe_angle":
         # the rig itself is nominal: the truth of the nominal case of the same seed

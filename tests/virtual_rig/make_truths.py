@@ -20,7 +20,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from cases import EFFECTS, RIGS, case_set, rig_document  # noqa: E402
+from cases import CONFOUND, EFFECTS, RIGS, case_set, make_case, rig_document  # noqa: E402
 
 TRUTH_DIR = HERE / "truths"
 
@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--tables", action="store_true", help="build missing film tables first")
     p.add_argument("--rigs", nargs="*", default=list(RIGS))
-    p.add_argument("--causes", nargs="*", default=list(EFFECTS))
+    p.add_argument("--causes", nargs="*", default=[*EFFECTS, CONFOUND])
     p.add_argument("--seeds", nargs="*", type=int, default=[0])
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--force", action="store_true", help="recompute existing truths")
@@ -66,7 +66,9 @@ def main(argv=None) -> int:
             load_table(b.get("layout", "full"), float(b["length"]) / float(b["diameter"]),
                        float(b.get("groove_width_deg", 20.0)), build=True)
     todo, names = [], set()
-    for c in case_set(a.rigs, a.causes, a.seeds):
+    extra = [make_case("laval", CONFOUND, s) for s in a.seeds] if "laval" in a.rigs and \
+        CONFOUND in a.causes else []
+    for c in case_set(a.rigs, [x for x in a.causes if x != CONFOUND], a.seeds) + extra:
         if c.truth_name in names or (not a.force and truth_path(c.truth_name).is_file()):
             continue
         names.add(c.truth_name)

@@ -15,11 +15,16 @@ file. What it adds:
 * Gaussian noise of the stated 1-sigma (in-phase and quadrature parts of the 1X, dc,
   sub-synchronous frequency, onset speed);
 * a missing probe (a quarter of the cases): its columns are NaN in every run;
-* the onset speed: the truth run's estimate from the growth rates of the sub-synchronous
-  amplitude over its dwells (:func:`runs.growth_onset`), plus Gaussian noise of a quarter
-  of the local bin spacing; the stated 1-sigma is half the bin spacing (the estimate's own
-  error is part of it); NaN when the run stays stable; the run's readings end where the
-  truth run tripped;
+* optionally (the designed confound) 1X readings only up to ``x1_max_speed`` and no dc;
+* the onset speed: the truth's own linear stability threshold (its reduced model and
+  film table, seal and pedestals included: where a slow run-up with ambient excitation
+  starts to whirl) plus Gaussian noise of ``NOISE_ONSET`` of the speed, which is also the
+  stated 1-sigma, when the run reached it and whirled (else NaN: no onset in the range).
+  The run-ups' own onset estimates are kept in the truth for the record: a level crossing
+  was 6-9 % late on the Laval rig and the dwell growth-rate estimate
+  (:func:`runs.growth_onset`) scattered by +-1.5 bins between two runs of one rig, so a data
+  reduction of that quality would need a stated noise of 3-5 %;
+* the readings end where the truth run tripped;
 * sub-synchronous frequency where its amplitude exceeds ``SUBSYNC_FLOOR`` x the 1X noise.
 """
 
@@ -37,6 +42,7 @@ from uqrotor.diagnosis.measurement import run_dataset, write_run
 
 SUBSYNC_FLOOR = 5.0
 NOISE_SUBSYNC_FREQ = 0.3           # Hz
+NOISE_ONSET = 0.015                # of the onset speed
 
 
 def _probe_reading(truth: xr.Dataset, run: int, plane: int, angle: float, key: str):
@@ -85,20 +91,24 @@ def measured_runs(truth: xr.Dataset, case: Case) -> list[xr.Dataset]:
                                                axis=1) > SUBSYNC_FLOOR * s1)
         freq = np.where(found, freq + NOISE_SUBSYNC_FREQ * rng.standard_normal(n), np.nan)
         amp_meas = np.where(found[:, None], amp_sub, np.nan)
-        onset = float(truth["onset_growth"].values[r])
-        spacing = np.interp(onset if math.isfinite(onset) else speed[-1], speed[1:],
-                            np.diff(speed))
-        noise_onset = 0.5 * spacing
-        if math.isfinite(onset):
-            onset = onset + 0.25 * spacing * rng.standard_normal()
+        thr = float(truth.attrs["threshold"])
+        if int(truth["onset_seen"].values[r]):
+            noise_onset = NOISE_ONSET * thr
+            onset = thr + noise_onset * rng.standard_normal()
+        else:
+            onset, noise_onset = math.nan, NOISE_ONSET * float(speed[-1])
+        if meas.get("x1_max_speed") is not None:
+            x1[speed > meas["x1_max_speed"] * (1 + 1e-9)] = np.nan
         missing = meas.get("missing_probe", "")
         if missing:
             j = [p[0] for p in probes].index(missing)
             x1[:, j] = np.nan
             dc[:, j] = np.nan
             amp_meas[:, j] = np.nan
+        with_dc = meas.get("dc", True)
         ds = run_dataset(
-            speed, specs, x1, noise_1x=s1, dc_gap=dc, noise_dc_gap=sdc,
+            speed, specs, x1, noise_1x=s1, dc_gap=dc if with_dc else None,
+            noise_dc_gap=sdc if with_dc else None,
             subsync_freq=freq if np.any(np.isfinite(freq)) else None,
             subsync_amp=amp_meas if np.any(np.isfinite(freq)) else None,
             noise_subsync_freq=NOISE_SUBSYNC_FREQ if np.any(np.isfinite(freq)) else None,

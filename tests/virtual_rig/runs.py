@@ -85,11 +85,12 @@ def growth_onset(speed: np.ndarray, amp: np.ndarray, growth: np.ndarray,
     """Onset speed of a stepped run from the sub-synchronous growth rates of its dwells.
 
     Below the threshold the ambient-driven whirl mode is a stationary response: its fitted
-    growth rate is noise about zero. A dwell counts as growing when its rate exceeds
-    ``max(2 g_n, 0.25 g_max)`` (``g_n`` 1.5 x the median absolute rate of the dwells with a
-    sub-synchronous component of at least 0.1 um, ``g_max`` the largest rate); the run has an
-    onset only if its largest sub-synchronous amplitude is at least 10 times the ambient one
-    (the median over the dwells that do not grow). The first unstable dwell ``u`` is the
+    growth rate is noise about zero. Only dwells with a sub-synchronous component of at least
+    0.1 um count (below it the rate is numerical noise). A dwell counts as growing when its
+    rate exceeds ``max(2 g_n, 0.25 g_max)`` (``g_n`` 1.5 x their median absolute rate,
+    ``g_max`` the largest) and its amplitude 3 times the ambient one (the median over the
+    dwells that do not grow); the run has an onset only if its largest sub-synchronous
+    amplitude is at least 10 times the ambient one. The first unstable dwell ``u`` is the
     first of two consecutive growing dwells; the growth rate is fitted as linear in the speed
     over the dwells ``u`` to ``u + 2`` that have not saturated (amplitude below
     ``saturation``) and extrapolated to zero, the result kept between dwell ``u - 2`` and
@@ -99,10 +100,13 @@ def growth_onset(speed: np.ndarray, amp: np.ndarray, growth: np.ndarray,
     if ok.sum() < 4:
         return math.nan, math.nan
     big = ok & (amp >= 1e-7)
-    g_n = 1.5 * float(np.median(np.abs(growth[big]))) if big.any() else 0.0
-    thr = max(2.0 * g_n, 0.25 * float(np.nanmax(growth[ok])), 1e-6)
-    grows = ok & (growth > thr)
-    ambient = float(np.median(amp[ok & ~grows])) if np.any(ok & ~grows) else math.nan
+    if not big.any():
+        return math.nan, math.nan
+    g_n = 1.5 * float(np.median(np.abs(growth[big])))
+    thr = max(2.0 * g_n, 0.25 * float(np.nanmax(growth[big])), 1e-6)
+    ambient = float(np.median(amp[big & (growth <= thr)])) if np.any(
+        big & (growth <= thr)) else float(np.median(amp[big]))
+    grows = big & (growth > thr) & (amp > 3.0 * ambient)
     if not (np.nanmax(amp[ok]) >= 10.0 * ambient):
         return math.nan, ambient
     hits = [k for k in range(growth.size - 1) if grows[k] and (grows[k + 1] or not ok[k + 1])]
@@ -134,6 +138,8 @@ def run_case(doc: dict, spec: TruthSpec, *, planes: list[dict], speed_bins: np.n
     lo, hi = opts.pop("settle_min"), opts.pop("settle_max")
     rate = truth.decay_rates(speed_bins)
     settle = np.clip(np.where(rate > 0, 8.0 / np.maximum(rate, 1e-9), lo), lo, hi)
+    top = float(np.max(speed_bins))
+    threshold = truth.threshold(np.linspace(0.25 * top, 1.1 * top, 69))
     parts = []
     meta = []
     for k, r in enumerate(runs):
@@ -143,6 +149,13 @@ def run_case(doc: dict, spec: TruthSpec, *, planes: list[dict], speed_bins: np.n
         amp = np.sqrt(np.nansum(np.abs(tr["sub"]) ** 2, axis=1))
         amp[~np.isfinite(tr["x1"][:, 0])] = np.nan
         onset, floor = growth_onset(speed_bins, amp, tr["growth"], 0.3 * c_min)
+        done = np.isfinite(tr["x1"][:, 0])
+        top_run = float(speed_bins[done][-1]) if done.any() else 0.0
+        whirl = bool(np.nanmax(np.where(done, amp, 0.0)) >= 10.0 * floor) if math.isfinite(
+            floor) else False
+        # the onset the run reports: the truth's threshold if the run reached it and whirled
+        seen = bool(math.isfinite(threshold) and (top_run >= threshold or res["status"] == 2)
+                    and whirl)
         n_p = len(planes)
         ds = xr.Dataset(
             {"x1_re": (("speed", "plane", "axis"), tr["x1"].real.reshape(-1, n_p, 2)),
@@ -152,7 +165,8 @@ def run_case(doc: dict, spec: TruthSpec, *, planes: list[dict], speed_bins: np.n
              "sub_im": (("speed", "plane", "axis"), tr["sub"].imag.reshape(-1, n_p, 2)),
              "sub_freq": (("speed",), tr["sub_freq"]),
              "growth_rate": (("speed",), tr["growth"]),
-             "onset_growth": ((), onset), "subsync_floor": ((), floor)},
+             "onset_growth": ((), onset), "subsync_floor": ((), floor),
+             "onset_seen": ((), int(seen))},
             coords={"speed": speed_bins}).expand_dims(run=[r["name"]])
         parts.append(ds)
         meta.append({"name": r["name"], "added": r["added"], "status": int(res["status"]),
@@ -165,6 +179,7 @@ def run_case(doc: dict, spec: TruthSpec, *, planes: list[dict], speed_bins: np.n
         "uqrotor_schema": SCHEMA, "planes": json.dumps(planes), "runs": json.dumps(meta),
         "labels": json.dumps(labels), "spec": json.dumps(spec.to_dict()),
         "run_options": json.dumps(run_options),
+        "threshold": threshold,
         "mode_frequencies_hz": json.dumps(truth.mode_frequencies_hz.tolist()),
         "thermal_rise_top_K": json.dumps(getattr(truth, "thermal_rise", np.zeros((1, 1)))
                                          [:, -1].tolist()),

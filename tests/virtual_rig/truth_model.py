@@ -427,9 +427,24 @@ class TruthRig:
                 "dwells": np.array(dwells), "status": status, "steps": steps,
                 "newton_max": newton, "record_revs": record_revs}
 
-    def decay_rates(self, speeds) -> np.ndarray:
+    def max_real_parts(self, speeds) -> np.ndarray:
+        """Largest real part [1/s] of the linearised truth's eigenvalues at each speed."""
+        return -self.decay_rates(speeds, signed=True)
+
+    def threshold(self, speeds) -> float:
+        """Linear stability threshold [rad/s] of the truth on the grid ``speeds`` (linear
+        interpolation of the largest real part between grid speeds; NaN if stable)."""
+        w = np.asarray(speeds, dtype=float)
+        re = self.max_real_parts(w)
+        for k in range(1, w.size):
+            if re[k - 1] < 0 <= re[k]:
+                return float(w[k - 1] + (w[k] - w[k - 1]) * (-re[k - 1]) / (re[k] - re[k - 1]))
+        return float("nan")
+
+    def decay_rates(self, speeds, signed: bool = False) -> np.ndarray:
         """Slowest decay rate [1/s] of the linearised truth at each speed (the smallest
-        ``-Re lambda`` over the decaying modes; 0 when a mode is unstable)."""
+        ``-Re lambda`` over the decaying modes; 0 when a mode is unstable, or the negative
+        largest real part with ``signed``)."""
         out = []
         z = None
         n = self.n
@@ -443,7 +458,7 @@ class TruthRig:
             mi = np.linalg.inv(self.M)
             a = np.block([[np.zeros((n, n)), np.eye(n)], [-mi @ k, -mi @ c]])
             re = np.linalg.eigvals(a).real
-            out.append(0.0 if re.max() >= 0 else float(-re.max()))
+            out.append(float(-re.max()) if signed or re.max() < 0 else 0.0)
         return np.array(out)
 
     def linear_check(self, w: float) -> np.ndarray:
