@@ -125,7 +125,7 @@ def test_seal_rig_keys_build_the_matrices_and_the_static_force():
     df = s.static_force() - base.static_force()
     assert df[j] == 120.0 and np.count_nonzero(df) == 1
     doc["seals"][0]["swirl"] = 0.5
-    with pytest.raises(ConfigError, match=r"seals\[0\].swirl.*not a seal key"):
+    with pytest.raises(ConfigError, match=r"seals\[0\].swirl\] is not a \[\[seals\]\] key"):
         parse_rig(doc)
 
 

@@ -20,17 +20,34 @@ from uqrotor.uq.config_paths import get_path, is_number, numeric_paths
 from uqrotor.uq.designs import DESIGN_METHODS, Design, create_design
 from uqrotor.uq.parameters import ParameterSpace, parse_parameter_space
 from uqrotor.uq.polynomial_chaos import PCE_METHODS, basis_size
+from uqrotor.validation import check_keys, read_text_file
 
-_SECTIONS = {
-    "campaign": {"name", "seed", "output", "chunk_size", "workers", "scheduler",
-                 "description", "sample_timeout"},
-    "model": {"name", "config"},
+#: every section of a campaign config and its keys with their meaning (units); ``None``: the
+#: section's tables are checked by their own parser ([parameters.<name>])
+_SECTIONS: dict[str, dict[str, str] | None] = {
+    "campaign": {"name": "campaign name", "seed": "root SeedSequence entropy, integer >= 0",
+                 "output": "netCDF file, relative to the config", "chunk_size":
+                 "samples per checkpoint file", "workers": "local processes",
+                 "scheduler": "Dask scheduler (only with --trust-config-scheduler)",
+                 "description": "free text", "sample_timeout": "wall-clock budget per sample "
+                 "[s]"},
+    "model": {"name": "registered model", "config": "the model's config table"},
     "parameters": None,
-    "correlation": {"parameters", "matrix"},
-    "design": {"method", "samples", "order", "rule", "morris_levels"},
-    "statistics": {"quantiles", "convergence_points", "deterministic"},
-    "pce": {"method", "order", "max_order", "q_norm", "qois", "selection", "convergence"},
-    "sensitivity": {"n_bootstrap", "confidence"},
+    "correlation": {"parameters": "names of the uncertain parameters", "matrix":
+                    "Gaussian-copula correlation matrix [-]"},
+    "design": {"method": "mc, lhs, sobol, halton, saltelli, morris, quadrature, sparse_grid",
+               "samples": "runs (saltelli: base size N)", "order": "quadrature order",
+               "rule": "chaospy quadrature rule", "morris_levels": "Morris grid levels",
+               "replicates": "independent scramblings of a saltelli design"},
+    "statistics": {"quantiles": "probability levels in (0, 1)", "convergence_points":
+                   "points of the convergence curves", "deterministic":
+                   "also run the nominal inputs"},
+    "pce": {"method": "least_squares, lars, omp, quadrature", "order": "total degree",
+            "max_order": "largest degree tried", "q_norm": "hyperbolic truncation in (0, 1]",
+            "qois": "QoIs to expand", "selection": "loo or cv", "convergence":
+            "refit on the first N runs"},
+    "sensitivity": {"n_bootstrap": "bootstrap resamples", "confidence":
+                    "interval level in (0, 1)"},
 }
 
 
@@ -43,7 +60,8 @@ class _PathModel:
         self.outputs = getattr(inner, "outputs", None)
 
     def evaluate(self, params: Mapping[str, float], rng: np.random.Generator) -> dict:
-        return self.inner.evaluate({self.paths[k]: v for k, v in params.items()}, rng)
+        return self.inner.evaluate({self.paths[k]: v for k, v in params.items()
+                                    if k in self.paths}, rng)
 
 
 @dataclass
@@ -102,7 +120,8 @@ class Campaign:
     def build_model(self) -> _PathModel:
         """The registered model wrapped to receive parameters by name."""
         inner = MODELS[self.model_name].factory(copy.deepcopy(self.model_config))
-        return _PathModel(inner, {p.name: p.path for p in self.space.parameters})
+        return _PathModel(inner, {p.name: p.path for p in self.space.parameters
+                                  if not p.inert})
 
     def inputs(self) -> dict[str, np.ndarray]:
         """``{name: (n,) values}`` of every parameter at the design points."""
@@ -140,6 +159,60 @@ def _check_writable(output: Path, file) -> None:
                    "campaign.output")
 
 
+def _memory_bytes() -> int:
+    """Physical memory of this machine, bytes (16 GiB where the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return 16 * 2**30
+
+
+def _fmt_bytes(b: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if b < 1024 or unit == "PiB":
+            return f"{b:.3g} {unit}"
+        b /= 1024
+    return f"{b:.3g} PiB"  # pragma: no cover
+
+
+def _check_design_fits(method: str, n_samples: int, order: int | None, d: int, n_qoi: int,
+                       file) -> None:
+    """Refuse a design whose arrays cannot fit in memory, before allocating them.
+
+    A run holds about ``8 (5 d + 2 n_qoi + 16)`` bytes (unit and physical design points, the
+    input table, the QoIs and status of its dataset, the sorting and merging copies); the
+    design must fit in half of the physical memory.
+    """
+    if method in ("quadrature", "sparse_grid"):
+        if method == "sparse_grid":
+            return  # Smolyak grids grow far slower than the tensor rule
+        runs, key, given = float(order + 1) ** d, "design.order", order
+    else:
+        factor = {"saltelli": d + 2, "morris": d + 1}.get(method, 1)
+        runs, key, given = float(n_samples) * factor, "design.samples", n_samples
+    per_run = 8.0 * (5 * d + 2 * max(n_qoi, 1) + 16)
+    budget = 0.5 * _memory_bytes()
+    if runs * per_run > budget:
+        if key == "design.order":
+            limit, what = max(int((budget / per_run) ** (1.0 / d)) - 1, 0), "order"
+        else:
+            limit, what = int(budget / per_run / (runs / given)), "samples"
+        raise _err(f"{what} must be small enough for the design to fit in memory (at most "
+                   f"about {limit:,} for this {method} design in {d} parameters), got "
+                   f"{given:,}: {runs:.3g} runs need about {_fmt_bytes(runs * per_run)}, "
+                   f"this machine has {_fmt_bytes(2 * budget)}", file, key)
+
+
+def _model_error(exc: InvalidInputError, config: Mapping) -> tuple[str, str]:
+    """(message, key) of a model's validation error: a message that starts with a config key
+    (``"bearing_model must be ..."``, ``"onset.overlap must ..."``) points at that key."""
+    msg = str(exc)
+    name = msg.split(" ", 1)[0]
+    if " " in msg and get_path(config, name):
+        return msg.split(" ", 1)[1], f"model.config.{name}"
+    return msg, "model.config"
+
+
 def _support_low(p) -> float:
     """Lower end of a parameter's support (lognormal: 0 excluded, so reported as tiny)."""
     v = p.value
@@ -162,7 +235,9 @@ def _min_pce_samples(pce: dict, d: int) -> tuple[int, str]:
 
 def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str | None = None,
                   workers: int | None = None, scheduler: str | None = None,
-                  base_dir: str | os.PathLike | None = None) -> Campaign:
+                  base_dir: str | os.PathLike | None = None,
+                  trust_config_scheduler: bool = False,
+                  scheduler_option: str = "--scheduler") -> Campaign:
     """Read and validate a campaign config; nothing runs.
 
     Parameters
@@ -174,9 +249,16 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     workers : int, optional
         Overrides ``[campaign] workers`` (CLI ``--workers``).
     scheduler : str, optional
-        Overrides ``[campaign] scheduler`` (CLI ``--scheduler``).
+        Dask scheduler address (``tcp://host:port``) or ``local:N`` (a local cluster of N
+        worker processes): CLI ``--scheduler`` or ``UQROTOR_SCHEDULER``.
     base_dir : path-like, optional
         Folder relative paths resolve from (default: the config's folder, else the cwd).
+    trust_config_scheduler : bool
+        Use ``[campaign] scheduler`` of the file (CLI ``--trust-config-scheduler``). Without
+        it such a key is an error: the runner sends code to that address and unpickles what
+        comes back, so a config from someone else must not choose it.
+    scheduler_option : str
+        Name of the option that gave ``scheduler`` (for messages).
 
     Returns
     -------
@@ -195,27 +277,20 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     else:
         path = Path(source)
         file = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError(f"config file could not be read: {exc.strerror}", file=file
-                              ) from None
+        text = read_text_file(path, "campaign config")
         try:
             cfg = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"invalid TOML: {exc}", file=file) from None
         base = Path(base_dir) if base_dir is not None else path.resolve().parent
+    check_keys(cfg, {k: "" for k in _SECTIONS}, file=file,
+               what="section of a campaign config (unknown section)")
     for section, table in cfg.items():
-        if section not in _SECTIONS:
-            raise _err(f"unknown section; allowed: {', '.join(_SECTIONS)}", file, section)
         if not isinstance(table, Mapping):
             raise _err("must be a table", file, section)
         allowed = _SECTIONS[section]
         if allowed is not None:
-            for k in table:
-                if k not in allowed:
-                    raise _err(f"unknown key; allowed: {', '.join(sorted(allowed))}", file,
-                               f"{section}.{k}")
+            check_keys(table, allowed, file=file, path=section, what=f"[{section}] key")
     for section in ("model", "parameters", "design"):
         if section not in cfg:
             raise _err("section is required", file, section)
@@ -231,10 +306,29 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
         raise _err(f"workers must be an integer >= 1, got {n_workers!r}", file,
                    "campaign.workers")
-    sched = scheduler if scheduler is not None else (camp.get("scheduler") or None)
-    if sched is not None and not isinstance(sched, str):
-        raise _err(f"scheduler must be an address string, got {sched!r}", file,
-                   "campaign.scheduler")
+    sched = scheduler
+    if sched is None and camp.get("scheduler"):
+        if not trust_config_scheduler:
+            raise _err(f"scheduler is not taken from a config file unless you pass "
+                       f"--trust-config-scheduler, got {camp['scheduler']!r}: uqrotor sends "
+                       "code to, and unpickles results from, that address, so a config from "
+                       "someone else could run code on your machine; give --scheduler ADDRESS "
+                       "(or UQROTOR_SCHEDULER) yourself, or delete the key", file,
+                       "campaign.scheduler")
+        sched = camp["scheduler"]
+        if not isinstance(sched, str):
+            raise _err(f"scheduler must be an address string, got {sched!r}", file,
+                       "campaign.scheduler")
+    if sched is not None:
+        from uqrotor.uq.runner import parse_scheduler
+
+        try:
+            parse_scheduler(sched, scheduler_option if scheduler is not None
+                            else "[campaign] scheduler")
+        except InvalidInputError as exc:
+            if scheduler is not None:
+                raise
+            raise _err(str(exc), file, "campaign.scheduler") from None
     out = Path(output if output is not None else camp.get("output", f"{name}.nc"))
     if not out.is_absolute():
         out = (Path.cwd() if output is not None else base) / out
@@ -253,24 +347,37 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
     user = model.get("config", {})
     if not isinstance(user, Mapping):
         raise _err("must be a table", file, "model.config")
-    model_config = copy.deepcopy(dict(entry.defaults))
-    for k, v in user.items():
-        if k not in model_config:
-            raise _err(f"unknown key for model {model_name!r}; allowed: "
-                       f"{', '.join(sorted(model_config))}", file, f"model.config.{k}")
-        model_config[k] = v
+    # every value checked, and the model built once, before any sample (README's promise)
+    model_config: dict = {}
+    try:
+        model_config = entry.config(model_name, user)
+        probe = entry.factory(copy.deepcopy(model_config))
+    except ConfigError as exc:
+        raise exc.with_file(file) from None
+    except InvalidInputError as exc:
+        raise _err(*_model_error(exc, model_config), file) from None
 
     try:
         space = parse_parameter_space(cfg["parameters"], cfg.get("correlation"))
     except ConfigError as exc:
-        raise ConfigError(str(exc), file=file) from None
+        raise exc.with_file(file) from None
     allowed_paths = numeric_paths(model_config)
     for p in space.parameters:
+        if p.inert:
+            continue
         found = get_path(model_config, p.path)
         if not found or not all(is_number(v) for v in found):
             shown = ", ".join(allowed_paths[:20]) + (", ..." if len(allowed_paths) > 20 else "")
-            raise _err(f"path must reach numbers of the {model_name!r} model config, got "
-                       f"{p.path!r}; allowed: {shown}", file, f"parameters.{p.name}.path")
+            head, leaf = p.path.split(".")[0], p.path.split(".")[-1]
+            hint = (f" ({leaf!r} is the former spelling: give {entry.renamed[leaf]})"
+                    if leaf in entry.renamed else "")
+            empty = [k for k, v in model_config.items() if v in ({}, [])]
+            if "." in p.path and (head not in model_config or head in empty):
+                have = [k for k in model_config if k not in empty]
+                hint += f" (no {head!r} in this config; it has {', '.join(have)})"
+            rig = f" of rig {model_config['rig']!r}" if "rig" in model_config else ""
+            raise _err(f"path must reach numbers of the {model_name!r} model config{rig}, got "
+                       f"{p.path!r}{hint}; allowed: {shown}", file, f"parameters.{p.name}.path")
         if any(p.path == q or p.path.split(".")[-1] == q.split(".")[-1]
                for q in entry.positive):
             low = _support_low(p)
@@ -292,10 +399,18 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
         n_samples = _get_int(des, "samples", None, 2 if method != "morris" else 1, file,
                              "design")
         order = None
+    replicates = _get_int(des, "replicates", 1, 1, file, "design")
+    if replicates > 1 and method != "saltelli":
+        raise _err(f"replicates must be 1 for method {method!r} (independent scramblings "
+                   f"give Sobol-index intervals of 'saltelli' designs), got {replicates}", file,
+                   "design.replicates")
+    _check_design_fits(method, n_samples * replicates, order, space.dimension,
+                       len(getattr(probe, "outputs", None) or {}), file)
     try:
         design = create_design(space, method, n_samples, seed=seed, order=order,
                                rule=str(des.get("rule", "gaussian")),
-                               morris_levels=des.get("morris_levels", 4))
+                               morris_levels=des.get("morris_levels", 4),
+                               replicates=replicates)
     except InvalidInputError as exc:
         raise _err(str(exc), file, "design") from None
 
@@ -344,7 +459,6 @@ def load_campaign(source: str | os.PathLike | Mapping[str, Any], *, output: str 
             if design.size < need:
                 raise _err(f"samples must be >= {need} ({why}), got {design.size}", file,
                            "design.samples")
-        probe = MODELS[model_name].factory(copy.deepcopy(model_config))
         known = list(getattr(probe, "outputs", None) or {})
         if pce["qois"] is not None:
             if not isinstance(pce["qois"], list) or not all(isinstance(q, str)

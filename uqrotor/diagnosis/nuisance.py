@@ -54,7 +54,8 @@ __all__ = [
     "KIND_1X_RE", "KIND_1X_IM", "KIND_DC", "KIND_ONSET", "KIND_WHIRL", "KIND_NAMES",
     "SLOW_ROLL_MODES", "UnbalanceRange", "Observations", "NuisanceLayout",
     "ProfileResult", "slow_roll_mask", "added_unbalance", "collect_observations",
-    "nuisance_layout", "design", "profile_nuisances", "whiten", "BlockWhitener",
+    "nuisance_layout", "design", "speed_scale_column", "profile_nuisances", "whiten",
+    "BlockWhitener",
     "DenseWhitener",
 ]
 
@@ -230,6 +231,11 @@ class Observations:
     run_names: list[str]
     probe_names: list[list[str]]
     notes: list[str] = field(default_factory=list)
+    extra_variance: np.ndarray = None
+
+    def __post_init__(self) -> None:
+        if self.extra_variance is None:
+            self.extra_variance = np.zeros(self.n_rows)
 
     @property
     def n_raw(self) -> int:
@@ -246,20 +252,37 @@ class Observations:
 
     @property
     def covariance(self) -> np.ndarray:
-        """Dense noise covariance of the transformed rows, ``T diag(sigma^2) T^T``."""
-        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray()
+        """Dense covariance of the transformed rows, ``T diag(sigma^2) T^T`` plus the
+        accuracy floor on the diagonal."""
+        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray() \
+            + np.diag(self.extra_variance)
 
     @property
     def row_variance(self) -> np.ndarray:
-        """Noise variance of each transformed row."""
+        """Variance of each transformed row: noise, slow-roll subtraction, accuracy floor."""
         g = self.rows["group"]
         c = np.where(g >= 0, self.group_c[np.maximum(g, 0)], 0.0)
-        return self.rows["sigma"] ** 2 * (1.0 + c)
+        return self.rows["sigma"] ** 2 * (1.0 + c) + self.extra_variance
+
+    def set_accuracy_floor(self, raw_prediction: np.ndarray, relative_sd: float) -> None:
+        """Add ``(relative_sd |X|)^2 / 2`` to the variance of each part of every 1X row,
+        ``X`` the complex reading of ``raw_prediction`` (raw rows) at that speed and probe:
+        the model's own accuracy, isotropic in the complex plane."""
+        pred = np.asarray(raw_prediction, dtype=float)
+        mag2 = np.zeros(self.n_raw)
+        key = self.run * 10_000_000 + self.speed_index * 1000 + self.probe
+        is1x = np.isin(self.kind, (KIND_1X_RE, KIND_1X_IM))
+        labels, inv = np.unique(key[is1x], return_inverse=True)
+        sums = np.bincount(inv, weights=pred[is1x] ** 2, minlength=labels.size)
+        mag2[is1x] = sums[inv]
+        raw_var = 0.5 * relative_sd ** 2 * mag2
+        self.extra_variance = raw_var[self.rows["raw_index"]]
 
     def whitener(self, rows=None) -> BlockWhitener:
         """Whitening operator of the transformed rows ``rows`` (default all)."""
         idx = np.arange(self.n_rows) if rows is None else np.asarray(rows, dtype=int)
-        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c)
+        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c,
+                             self.extra_variance[idx])
 
 
 def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
@@ -397,6 +420,7 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
     rows = {k: v[keep_rows] for k, v in obs.items()}
     rows["sigma"] = sig_a[keep_rows]
     rows["group"] = np.array(row_group, dtype=int)
+    rows["raw_index"] = keep_rows
     group_c = np.zeros(len(group_of))
     for key, g in group_of.items():
         group_c[g] = 1.0 / groups[key].size
@@ -418,7 +442,7 @@ class NuisanceLayout:
         kg m), ``s[run1,probe_a]_real`` (slow roll, m), ``d[run1,probe_a]`` (dc reference,
         m).
     kind : list of str
-        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``.
+        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``, ``"probe_angle"``.
     run_of, probe_of, plane_of : (m,) int ndarray
         Run, probe and model plane of each column (-1 where it does not apply).
     part : (m,) int ndarray
@@ -435,6 +459,8 @@ class NuisanceLayout:
         The rig's stated unbalance at those planes [kg m].
     added : list of (n_plane,) complex ndarray
         Per run the known added unbalance at every model plane [kg m].
+    angle_probes : list of str
+        Probes whose sensing-angle tolerance is a linear nuisance (kind ``"probe_angle"``).
     """
 
     names: list[str]
@@ -449,6 +475,7 @@ class NuisanceLayout:
     residual_planes: list[int]
     stated: np.ndarray
     added: list[np.ndarray]
+    angle_probes: list[str] = field(default_factory=list)
 
     @property
     def size(self) -> int:
@@ -472,7 +499,9 @@ def _plane_index(planes: np.ndarray, z: float, what: str) -> int:
 
 
 def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Observations,
-                    unbalance_range: UnbalanceRange | None = None) -> NuisanceLayout:
+                    unbalance_range: UnbalanceRange | None = None,
+                    angle_tolerances: dict[str, float] | None = None,
+                    model_speed_sd: float | None = None) -> NuisanceLayout:
     """The nuisance columns and priors for a rig, its model planes and its runs.
 
     Parameters
@@ -486,6 +515,14 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
     unbalance_range : UnbalanceRange, optional
         Stated range of the residual unbalance (default :class:`UnbalanceRange()`); a plane
         whose stated unbalance is zero, or a zero range, gives a flat prior.
+    angle_tolerances : dict, optional
+        ``{probe name: sd [rad]}``: the probe's sensing angle is a linear nuisance
+        ``angle_offset[p]`` with this Gaussian prior (a reading turns with its axis as
+        ``cos d r + sin d r_perp ~ r + d r_perp``, the ``r_perp`` of :func:`design`).
+    model_speed_sd : float, optional
+        Relative standard deviation of the model's speed scale (its natural frequencies and
+        onset known only to this accuracy): a linear nuisance ``model_speed_scale`` with
+        this Gaussian prior, column :func:`design`'s ``scale``.
     """
     rng = unbalance_range or UnbalanceRange()
     planes = np.asarray(planes, dtype=float)
@@ -536,17 +573,28 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
         for p in np.unique(obs.rows["probe"][dc & (obs.rows["run"] == r)]):
             add(f"d[{obs.run_names[r]},{obs.probe_names[r][p]}]", "dc_reference", 0.0, True,
                 r, int(p))
+    if model_speed_sd:
+        prec_blocks.append((len(names), np.array([[1.0 / model_speed_sd]])))
+        add("model_speed_scale", "model_scale", 0.0, False)
+    angle_probes = []
+    for name, sd in (angle_tolerances or {}).items():
+        if not any(name in pn for pn in obs.probe_names):
+            continue
+        prec_blocks.append((len(names), np.array([[1.0 / sd]])))
+        add(f"angle_offset[{name}]", "probe_angle", 0.0, False)
+        angle_probes.append(name)
     m = len(names)
     rows = []
     for start, block in prec_blocks:
-        full = np.zeros((2, m))
-        full[:, start:start + 2] = block
+        full = np.zeros((block.shape[0], m))
+        full[:, start:start + block.shape[1]] = block
         rows.append(full)
     prec = np.vstack(rows) if rows else np.zeros((0, m))
     return NuisanceLayout(names, kinds, np.array(run_of, int), np.array(probe_of, int),
                           np.array(plane_of, int), np.array(part, int),
                           np.array(mean, float), prec, np.array(flat, bool), res_planes,
-                          np.array([stated[j] for j in res_planes], complex), added)
+                          np.array([stated[j] for j in res_planes], complex), added,
+                          angle_probes)
 
 
 def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
@@ -554,7 +602,7 @@ def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
 
 
 def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
-           linear_responses: list | None = None
+           linear_responses: list | None = None, perp=None, scale=None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Raw prediction ``f`` and nuisance design ``A`` (raw rows) of one model prediction.
 
@@ -574,6 +622,13 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
         Per linear cause amplitude a list over runs of (n_speed, n_probe) complex responses
         per unit complex amplitude (``bow_response``): two columns of ``L`` each (real,
         imaginary part of the amplitude).
+    perp : object, optional
+        The prediction with every sensing axis turned by +90 deg (at the nominal rig): the
+        derivative of the readings with respect to a probe's angle, the columns of the
+        ``probe_angle`` nuisances (at the stated unbalance).
+    scale : (n_raw,) ndarray, optional
+        Column of the ``model_speed_scale`` nuisance (:func:`speed_scale_column` at the
+        stated unbalance).
 
     Returns
     -------
@@ -616,6 +671,24 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
     for j in layout.columns("dc_reference"):
         a[(kind == KIND_DC) & (obs.run == layout.run_of[j])
           & (obs.probe == layout.probe_of[j]), j] = 1.0
+    if scale is not None:
+        for j in layout.columns("model_scale"):
+            a[:, j] = scale
+    if perp is not None:
+        for j in layout.columns("probe_angle"):
+            pname = layout.names[j][len("angle_offset["):-1]
+            for r, names in enumerate(obs.probe_names):
+                if pname not in names:
+                    continue
+                p = names.index(pname)
+                total = layout.added[r].astype(complex).copy()
+                total[layout.residual_planes] += layout.stated
+                z = (np.asarray(perp.fixed_response[r])[:, p]
+                     + np.asarray(perp.unbalance_response[r])[:, p, :] @ total)
+                rows = np.flatnonzero(is1x & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = _parts(z[obs.speed_index[rows]], kind[rows])
+                rows = np.flatnonzero((kind == KIND_DC) & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = np.asarray(perp.dc[r])[obs.speed_index[rows], p]
     onset = float(pred.onset_speed)
     whirl = float(pred.whirl_frequency)
     for i in np.flatnonzero(kind == KIND_ONSET):
@@ -633,26 +706,32 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
 
 
 class BlockWhitener:
-    """``Sigma^-1/2`` of rows whose covariance is ``sigma_i^2`` on the diagonal plus, within
-    each slow-roll group, ``sigma^2 c 1 1^T`` (the subtraction's common error).
+    """``Sigma^-1/2`` of rows whose covariance is ``s_i^2`` on the diagonal (noise plus the
+    model's accuracy floor) plus, within each slow-roll group, ``b^2 1 1^T`` (the
+    subtraction's common error, ``b^2 = sigma^2 / n_sr``).
 
-    Within a group of ``n`` rows, ``(I + c 1 1^T)^-1/2 = I - (1 - 1 / sqrt(1 + c n)) P``
-    with ``P = 1 1^T / n``: O(n), exact.
+    With ``g = b / s`` per row: ``Sigma = S (I + g g^T) S`` and ``(I + g g^T)^-1/2 = I - (1 -
+    1 / sqrt(1 + |g|^2)) g g^T / |g|^2``: O(n), exact.
     """
 
-    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray):
-        self.sigma = np.asarray(sigma, dtype=float)
+    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray,
+                 extra_variance: np.ndarray | None = None):
+        sig = np.asarray(sigma, dtype=float)
+        ev = np.zeros_like(sig) if extra_variance is None else np.asarray(extra_variance, float)
+        self.sigma = np.sqrt(sig ** 2 + ev)
         g = np.asarray(group, dtype=int)
         sel = np.flatnonzero(g >= 0)
         self.n = self.sigma.size
         if sel.size:
             labels, inv = np.unique(g[sel], return_inverse=True)
-            counts = np.bincount(inv).astype(float)
-            alpha = 1.0 - 1.0 / np.sqrt(1.0 + group_c[labels] * counts)
-            # x -> x - M diag(alpha / n_g) M^T x, M the (row, group) indicator
-            m = sp.csr_matrix((np.ones(sel.size), (sel, inv)), shape=(self.n, labels.size))
-            self._m = m
-            self._w = alpha / counts
+            gvec = np.zeros(self.n)
+            gvec[sel] = sig[sel] * np.sqrt(group_c[labels][inv]) / self.sigma[sel]
+            norm2 = np.bincount(inv, weights=gvec[sel] ** 2)
+            beta = 1.0 - 1.0 / np.sqrt(1.0 + norm2)
+            # x -> x - ghat beta ghat^T x per group: M (rows x groups) holds ghat
+            ghat = gvec[sel] / np.sqrt(norm2[inv])
+            self._m = sp.csr_matrix((ghat, (sel, inv)), shape=(self.n, labels.size))
+            self._w = beta
         else:
             self._m = None
 
@@ -661,8 +740,8 @@ class BlockWhitener:
         x = np.asarray(x, dtype=float)
         z = x / (self.sigma if x.ndim == 1 else self.sigma[:, None])
         if self._m is not None:
-            mean = self._m.T @ z
-            z = z - self._m @ (mean * (self._w if z.ndim == 1 else self._w[:, None]))
+            proj = self._m.T @ z
+            z = z - self._m @ (proj * (self._w if z.ndim == 1 else self._w[:, None]))
         return z
 
 
@@ -684,6 +763,31 @@ class DenseWhitener:
 
     def apply(self, x: np.ndarray) -> np.ndarray:
         return scipy.linalg.solve_triangular(self.chol, x, lower=True, check_finite=False)
+
+
+def speed_scale_column(obs: Observations, layout: NuisanceLayout, nominal, shifted,
+                       delta: float, *, onset_cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """Derivative of the raw rows with respect to a relative speed-scale error ``e`` of the
+    model (the truth's natural frequencies ``(1 + e)`` times the model's).
+
+    The truth's reading at speed ``w`` is then about the model's at ``w / (1 + e)``:
+    ``d/de = -w df/dw``, taken as ``-(f(w (1 + delta)) - f(w)) / delta`` from ``shifted``, the
+    model's prediction at the runs' speeds times ``1 + delta``; the onset and the whirl
+    frequency scale with ``1 + e`` (their value; 0 for a stable model). The 1X part is
+    linear in the residual unbalance, so the column is returned as ``(c0, cu)``: the column
+    at unbalance ``beta_u`` is ``c0 + cu @ beta_u`` (``cu``: one column per unbalance
+    nuisance).
+    """
+    f0, a0, _ = design(obs, layout, nominal, onset_cap=onset_cap)
+    f1, a1, _ = design(obs, layout, shifted, onset_cap=onset_cap)
+    ucols = layout.columns("unbalance")
+    c0 = -(f1 - f0) / delta
+    cu = -(a1[:, ucols] - a0[:, ucols]) / delta
+    onset = float(nominal.onset_speed)
+    whirl = float(nominal.whirl_frequency)
+    c0[obs.kind == KIND_ONSET] = onset if math.isfinite(onset) else 0.0
+    c0[obs.kind == KIND_WHIRL] = whirl if math.isfinite(whirl) else 0.0
+    return c0, cu
 
 
 def whiten(covariance: np.ndarray) -> DenseWhitener:

@@ -15,6 +15,8 @@ from uqrotor.kernels.integrators import (
 )
 from uqrotor.physics.loads import (
     K1RandomLoad,
+    RandomForce,
+    RotatingLoad,
     SpeedProfile,
 )
 from uqrotor.solvers.stepper import run_rotor_hht, run_rotor_rk4
@@ -45,16 +47,23 @@ STATUS_MESSAGES = {
 # --------------------------------------------------------------------------------------------
 # simulation
 # --------------------------------------------------------------------------------------------
-def _draw_sequences(model: TransientModel, rng, duration: float, dt: float):
+def _draw_sequences(model: TransientModel, rng, duration: float, dt: float,
+                    perturbation_rng=None):
+    """Draw the factor sequence of every random rotating load, in the order of
+    ``model.rotating_loads``: k-1 loads from ``rng``, :class:`RandomForce` loads from
+    ``perturbation_rng`` (default ``rng``)."""
     sequences = []
     for r in model.rotating_loads:
-        if isinstance(r, K1RandomLoad):
-            if not isinstance(rng, np.random.Generator):
+        if isinstance(r, K1RandomLoad | RandomForce):
+            gen = perturbation_rng if isinstance(r, RandomForce) and (
+                perturbation_rng is not None) else rng
+            if not isinstance(gen, np.random.Generator):
+                name = ("perturbation_rng or rng" if isinstance(r, RandomForce) else "rng")
                 raise InvalidInputError(
-                    "rng must be a numpy.random.Generator when the model has a K1RandomLoad, "
-                    f"got {rng!r}")
+                    f"{name} must be a numpy.random.Generator when the model has a "
+                    f"{type(r).__name__}, got {gen!r}")
             n_up, interval = r.n_updates(duration, dt)
-            sequences.append(r.draw(n_up, rng, update_interval=interval))
+            sequences.append(r.draw(n_up, gen, update_interval=interval))
         else:
             sequences.append(None)
     return sequences
@@ -65,7 +74,7 @@ def _pack_loads(model: TransientModel, sequences):
                        ).reshape(-1, 2)
     unb_moment = np.array([u.moment for u in model.unbalances], dtype=float)
     unb_phase = np.array([u.phase for u in model.unbalances], dtype=float)
-    bases = [r.load if isinstance(r, K1RandomLoad) else r for r in model.rotating_loads]
+    bases = [r if isinstance(r, RotatingLoad) else r.load for r in model.rotating_loads]
     rot_dof = np.array([[b.dof_x, b.dof_y] for b in bases], dtype=np.int64).reshape(-1, 2)
     rot_mag = np.array([b.magnitude for b in bases], dtype=float)
     rot_moment = np.array([b.unbalance_moment for b in bases], dtype=float)
@@ -87,7 +96,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                        save_every: int = 1, method: str = "auto", contact_ratio: float = 0.98,
                        seed_entropy: int | None = None, integrator: str = "rk4",
                        hht_alpha: float = 0.0, newton_tolerance: float | None = None,
-                       max_newton: int = 20) -> TransientResult:
+                       max_newton: int = 20,
+                       perturbation_rng: np.random.Generator | None = None) -> TransientResult:
     """Integrate the nonlinear rotor-bearing equations with a fixed step.
 
     ``integrator="rk4"`` (default): explicit classical RK4, bearing forces at every stage.
@@ -117,7 +127,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     save_every : int, optional
         Store every ``save_every``-th step (>= 1). Default 1.
     method : {"auto", "numba", "python"}, optional
-        ``"auto"``: numba when every bearing has ``short_bearing_parameters()``.
+        ``"auto"``: numba when every bearing has ``short_bearing_parameters()`` or is a
+        film-table bearing (``JournalBearing(model="table")``) whose table reaches
+        ``contact_ratio`` (a stage beyond the table then counts as contact).
     contact_ratio : float, optional
         Eccentricity ratio that counts as contact, (0, 1]. Default 0.98.
     seed_entropy : int, optional
@@ -131,6 +143,10 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         HHT Newton convergence on ``max |dq|``, m. Default 1e-9 x the smallest clearance.
     max_newton : int, optional
         HHT Newton iteration limit per step; exceeding it ends the run with status 1.
+    perturbation_rng : numpy.random.Generator, optional
+        Generator of the :class:`~uqrotor.physics.loads.RandomForce` draws (the seeding
+        perturbation), default ``rng``: a separate stream keeps the perturbation the same
+        with and without a k-1 load.
 
     Returns
     -------
@@ -178,16 +194,24 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
                                     f"{initial_state!r}") from None
         q0 = check_array_finite("initial_state q0", q0, shape=(n,))
         v0 = check_array_finite("initial_state v0", v0, shape=(n,))
-    short = all(_short_parameters(a.bearing) is not None for a in model.bearings)
+    short = all(_short_parameters(a.bearing) is not None
+                or _table_parameters(a.bearing, contact_ratio) is not None
+                for a in model.bearings)
     if method == "numba" and not short:
-        raise InvalidInputError("method must be 'python' or 'auto' when a bearing has no "
-                                "short_bearing_parameters(), got 'numba'")
+        raise InvalidInputError(
+            "method must be 'python' or 'auto' when a bearing has no "
+            "short_bearing_parameters() and is no film-table bearing whose table reaches the "
+            f"contact ratio {contact_ratio:g}, got 'numba'")
     use_numba = method == "numba" or (method == "auto" and short)
     if integrator == "hht" and not use_numba and not all(
             callable(getattr(a.bearing, "coefficients_at", None)) for a in model.bearings):
         raise InvalidInputError("integrator must be 'rk4' when a bearing has no "
                                 "coefficients_at(x, y, speed), got 'hht'")
     film = [_has_film_memory(a.bearing) for a in model.bearings]
+    if any(film) and getattr(model, "moment_coupled", False):
+        raise InvalidInputError(
+            "bearings with film_memory cannot run with moment-coupled films (rotation DOFs): "
+            "the transient film state carries no tilt; set film_moment = false")
     if any(film):
         if integrator != "rk4":
             raise InvalidInputError(
@@ -198,7 +222,7 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
             raise InvalidInputError(
                 "bearings with film_memory must be distinct objects (each carries its own "
                 "film content), got one object at several attachments")
-    sequences = _draw_sequences(model, rng, n_steps * dt, dt)
+    sequences = _draw_sequences(model, rng, n_steps * dt, dt, perturbation_rng)
     packed = _pack_loads(model, sequences)
     newton = {}
     if any(film):
@@ -262,27 +286,69 @@ def _short_parameters(bearing) -> tuple[float, float, float, float] | None:
     return None
 
 
-def _bearing_arrays(model):
+def _table_parameters(bearing, contact_ratio):
+    """``(FilmTable, (radius, length, clearance, viscosity))`` of a film-table bearing whose
+    table reaches ``contact_ratio`` (so the kernels never leave it before contact), else
+    None. Builds (or loads) the table on first use."""
+    if getattr(bearing, "model", None) != "table" or getattr(bearing, "table_film", None) is None:
+        return None
+    table = bearing.table_film.table
+    if table.eps_max < contact_ratio:
+        return None
+    g = bearing.geometry
+    return table, (float(g.radius), float(g.length), float(g.radial_clearance),
+                   float(bearing.problem.viscosity.flat[0]))
+
+
+def _bearing_arrays(model, contact_ratio=0.98):
+    """Bearing DOFs, ``[radius, length, clearance, viscosity]``, bush centres and the film
+    tables (index per bearing, -1 for short bearings; packed ``tab_i, tab_p, tab_f``)."""
+    from uqrotor.kernels.film_table import TI_SIZE, TP_SIZE
+
     brg_dof = np.array([[a.dof_x, a.dof_y, a.housing_dof_x, a.housing_dof_y]
                         for a in model.bearings], dtype=np.int64).reshape(-1, 4)
-    brg_param = np.array([_short_parameters(a.bearing) for a in model.bearings],
-                         dtype=float).reshape(-1, 4)
+    params, index, tables = [], [], []
+    for a in model.bearings:
+        short = _short_parameters(a.bearing)
+        if short is not None:
+            params.append(short)
+            index.append(-1)
+            continue
+        table, par = _table_parameters(a.bearing, contact_ratio)
+        params.append(par)
+        ids = [id(t) for t in tables]
+        if id(table) not in ids:
+            tables.append(table)
+            ids.append(id(table))
+        index.append(ids.index(id(table)))
+    brg_param = np.array(params, dtype=float).reshape(-1, 4)
     brg_centre = np.array([a.centre for a in model.bearings], dtype=float).reshape(-1, 2)
-    return brg_dof, brg_param, brg_centre
+    tab_i = np.zeros((max(len(tables), 1), TI_SIZE), dtype=np.int64)
+    tab_p = np.zeros((max(len(tables), 1), TP_SIZE))
+    parts, pos = [], 0
+    for k, t in enumerate(tables):
+        ti, tp, tf = t.packed
+        tab_i[k] = ti
+        tab_i[k, [4, 5, 6, 7, 11, 12, 13]] += pos  # offsets into the shared tab_f
+        tab_p[k] = tp
+        parts.append(tf)
+        pos += tf.size
+    tab_f = np.concatenate(parts) if parts else np.zeros(1)
+    return (brg_dof, brg_param, brg_centre, np.array(index, dtype=np.int64), tab_i, tab_p,
+            tab_f)
 
 
 def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed,
                    alpha, newton_tolerance, max_newton):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
-    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
+    brg = _bearing_arrays(model, contact_ratio)
     (t, q, v, fb, fac, _, status, steps, event_time, newton_max,
      newton_total) = hht_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio, alpha,
         newton_tolerance, max_newton, model.mass, model.stiffness, model.damping,
         model.gyroscopic, model.static_force, unb_dof, unb_moment, unb_phase, rot_dof,
-        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, brg_dof, brg_param,
-        brg_centre, profile.as_array())
+        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return ((t, q, v, fb, fac, status, steps, event_time),
             {"max": int(newton_max), "total": int(newton_total)})
 
@@ -290,11 +356,10 @@ def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_rati
 def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
     (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
      rot_interval) = packed
-    brg_dof, brg_param, brg_centre = _bearing_arrays(model)
+    brg = _bearing_arrays(model, contact_ratio)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
         model.mass_inverse, model.stiffness, model.damping, model.gyroscopic,
         model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment,
-        rot_phase, rot_factor, rot_interval, brg_dof, brg_param, brg_centre,
-        profile.as_array())
+        rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return t, q, v, fb, fac, status, steps, event_time
