@@ -76,6 +76,10 @@ def _refined(doc: dict, factor: int) -> dict:
     out.pop("tolerances", None)
     out.pop("seals", None)
     out.pop("bows", None)
+    for b in out.get("bearings", []):     # the FE system only: the truth has its own films
+        b["model"] = "short"
+        b.pop("grid", None)
+        b["layout"] = "full"
     return out
 
 
