@@ -196,10 +196,8 @@ def test_measurement_layer_files_read_back(tmp_path):
 
 # ----------------------------------------------------------------------------- acceptance
 
-#: the diagnosing rigs use uqrotor's film table (model = "table", 120x30 grid): the tables of
-#: the plain bearings are committed (tests/virtual_rig/model_tables, ~0.1 MB each) and copied
-#: into a temporary UQROTOR_CACHE, so CI does not rebuild them (minutes each)
-MODEL_TABLES = HERE / "model_tables"
+#: the diagnosing rigs use uqrotor's film table (model = "table", 120x30 grid), built into a
+#: temporary UQROTOR_CACHE at first use (10-20 s per bearing type)
 #: the CI set (the engine takes 1-2 min per case on one core today, see the final report);
 #: UQROTOR_VIRTUAL_RIG=full runs every case of seeds 0 and 1 (benchmarks/bench_diagnosis.py
 #: prints the confusion matrix of the same set)
@@ -210,11 +208,8 @@ CI_CASES = [("laval", "none"), ("laval", "viscosity"), ("laval", "support"),
 @pytest.fixture(scope="module")
 def model_cache(tmp_path_factory):
     import os
-    import shutil
 
     cache = tmp_path_factory.mktemp("film_tables")
-    for f in MODEL_TABLES.glob("*.npz"):
-        shutil.copy(f, cache / f.name)
     old = os.environ.get("UQROTOR_CACHE")
     os.environ["UQROTOR_CACHE"] = str(cache)
     yield cache

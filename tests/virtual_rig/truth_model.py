@@ -58,7 +58,7 @@ class TruthSpec:
     unbalances: list[dict] | None = None          # actual residual: position, mass_radius,
     thermal: dict | None = None                   # {"dT_top": K, "feed": ...}
     pedestals: dict[str, dict] | None = None      # bearing -> m1, k1x, k1y, m2, k2x, k2y, zeta
-    seal: dict | None = None                      # position, K, C, swirl
+    seal: dict | None = None                      # position, K, C, swirl[, force_x]
     bow: dict | None = None                       # amplitude, angle_deg
     offsets: dict[str, tuple[float, float]] = field(default_factory=dict)
     radial_force: dict | None = None              # position, force, angle_deg, speed_ref
@@ -226,6 +226,9 @@ class TruthRig:
             self.k_seal0 = rows.T @ (kd * np.eye(2)) @ rows
             self.k_seal1 = rows.T @ (sw * cd * np.array([[0.0, 1.0], [-1.0, 0.0]])) @ rows
             self.c_seal = rows.T @ (cd * np.eye(2)) @ rows
+            # a lip seal's reaction (paper 000): a static horizontal force on the rotor
+            self.f_static = self.f_static + rows.T @ np.array(
+                [float(spec.seal.get("force_x", 0.0)), 0.0])
         # bow
         self.f_bow = np.zeros(n, dtype=complex)
         self.f_bowd = np.zeros(n, dtype=complex)
