@@ -58,7 +58,7 @@ class TruthSpec:
     unbalances: list[dict] | None = None          # actual residual: position, mass_radius,
     thermal: dict | None = None                   # {"dT_top": K, "feed": ...}
     pedestals: dict[str, dict] | None = None      # bearing -> m1, k1x, k1y, m2, k2x, k2y, zeta
-    seal: dict | None = None                      # position, K, C, swirl
+    seal: dict | None = None                      # position, K, C, swirl[, force_x]
     bow: dict | None = None                       # amplitude, angle_deg
     offsets: dict[str, tuple[float, float]] = field(default_factory=dict)
     radial_force: dict | None = None              # position, force, angle_deg, speed_ref
@@ -76,6 +76,10 @@ def _refined(doc: dict, factor: int) -> dict:
     out.pop("tolerances", None)
     out.pop("seals", None)
     out.pop("bows", None)
+    for b in out.get("bearings", []):     # the FE system only: the truth has its own films
+        b["model"] = "short"
+        b.pop("grid", None)
+        b["layout"] = "full"
     return out
 
 
@@ -222,6 +226,9 @@ class TruthRig:
             self.k_seal0 = rows.T @ (kd * np.eye(2)) @ rows
             self.k_seal1 = rows.T @ (sw * cd * np.array([[0.0, 1.0], [-1.0, 0.0]])) @ rows
             self.c_seal = rows.T @ (cd * np.eye(2)) @ rows
+            # a lip seal's reaction (paper 000): a static horizontal force on the rotor
+            self.f_static = self.f_static + rows.T @ np.array(
+                [float(spec.seal.get("force_x", 0.0)), 0.0])
         # bow
         self.f_bow = np.zeros(n, dtype=complex)
         self.f_bowd = np.zeros(n, dtype=complex)
@@ -427,9 +434,24 @@ class TruthRig:
                 "dwells": np.array(dwells), "status": status, "steps": steps,
                 "newton_max": newton, "record_revs": record_revs}
 
-    def decay_rates(self, speeds) -> np.ndarray:
+    def max_real_parts(self, speeds) -> np.ndarray:
+        """Largest real part [1/s] of the linearised truth's eigenvalues at each speed."""
+        return -self.decay_rates(speeds, signed=True)
+
+    def threshold(self, speeds) -> float:
+        """Linear stability threshold [rad/s] of the truth on the grid ``speeds`` (linear
+        interpolation of the largest real part between grid speeds; NaN if stable)."""
+        w = np.asarray(speeds, dtype=float)
+        re = self.max_real_parts(w)
+        for k in range(1, w.size):
+            if re[k - 1] < 0 <= re[k]:
+                return float(w[k - 1] + (w[k] - w[k - 1]) * (-re[k - 1]) / (re[k] - re[k - 1]))
+        return float("nan")
+
+    def decay_rates(self, speeds, signed: bool = False) -> np.ndarray:
         """Slowest decay rate [1/s] of the linearised truth at each speed (the smallest
-        ``-Re lambda`` over the decaying modes; 0 when a mode is unstable)."""
+        ``-Re lambda`` over the decaying modes; 0 when a mode is unstable, or the negative
+        largest real part with ``signed``)."""
         out = []
         z = None
         n = self.n
@@ -443,7 +465,7 @@ class TruthRig:
             mi = np.linalg.inv(self.M)
             a = np.block([[np.zeros((n, n)), np.eye(n)], [-mi @ k, -mi @ c]])
             re = np.linalg.eigvals(a).real
-            out.append(0.0 if re.max() >= 0 else float(-re.max()))
+            out.append(float(-re.max()) if signed or re.max() < 0 else 0.0)
         return np.array(out)
 
     def linear_check(self, w: float) -> np.ndarray:
