@@ -79,15 +79,22 @@ def test_bundled_table_forces_at_new_random_states(rigs):
     assert np.median(errs) <= 5e-4, np.median(errs)
 
 
-def test_linear_threshold_matches_the_direct_film(rigs):
-    """Rotor stability threshold (kinetostatic equilibrium and bearing coefficients at every
-    grid speed, then the refinement) with the table within 0.5 % of the direct finite film
-    (measured 4331 vs 4325 rpm; the short film gives 4490)."""
+@pytest.fixture(scope="module")
+def thresholds(rigs):
+    """Linear stability of the table rig and of the direct-finite rig on the rig's speed grid
+    (the CLI's defaults: 6 modes)."""
     table, finite = rigs
     lo, hi = table.speed_range
     speeds = np.linspace(lo, hi, table.n_speeds)
-    st = linear_threshold(table, speeds)
-    sf = linear_threshold(finite, speeds)
+    return linear_threshold(table, speeds, n_modes=6), linear_threshold(finite, speeds,
+                                                                        n_modes=6)
+
+
+def test_linear_threshold_matches_the_direct_film(thresholds):
+    """Rotor stability threshold (kinetostatic equilibrium and bearing coefficients at every
+    grid speed, then the refinement) with the table within 0.5 % of the direct finite film
+    (measured 4331 vs 4325 rpm; the short film gives 4490)."""
+    st, sf = thresholds
     assert st.threshold_speed_rpm == pytest.approx(sf.threshold_speed_rpm, rel=5e-3)
     assert st.whirl_frequency == pytest.approx(sf.whirl_frequency, rel=5e-3)
 
@@ -159,14 +166,21 @@ def test_runup_onset_matches_the_direct_film(rigs):
     assert out[0]["onset_speed_rpm"] == pytest.approx(out[1]["onset_speed_rpm"], rel=1e-2)
 
 
-def test_cli_bearing_model_table_serves_every_analysis(rigs, capsys):
+def test_cli_bearing_model_table_serves_every_analysis(thresholds, capsys):
     """``uqrotor rotor RIG --analysis stability --bearing-model table``: the override reaches
-    the linear analyses too (threshold 4331 rpm with the table, 4325 with the direct film)."""
+    the linear analyses too (threshold 4331 rpm with the table, 4325 with the direct film).
+    The CLI's threshold is the table rig's to round-off and not the direct film's (the rig
+    file's own model): within 0.5 % of the direct film alone would pass with the option
+    ignored."""
     import json
 
     from uqrotor.cli.main import main
 
+    st, sf = thresholds
     rc = main(["rotor", RIG, "--analysis", "stability", "--bearing-model", "table", "--json"])
     data = json.loads(capsys.readouterr().out)
     assert rc == 0
-    assert data["threshold_speed_rpm"] == pytest.approx(4325.3, rel=5e-3)  # the direct film
+    assert data["threshold_speed_rpm"] == pytest.approx(st.threshold_speed_rpm, rel=1e-9)
+    gap = abs(st.threshold_speed_rpm - sf.threshold_speed_rpm)
+    assert gap > 5e-4 * sf.threshold_speed_rpm  # measured 0.14 %: distinguishable
+    assert abs(data["threshold_speed_rpm"] - sf.threshold_speed_rpm) > 0.5 * gap
