@@ -141,3 +141,73 @@ def test_rotor_out_path_checked_before_computing(capsys, tmp_path):
     code, _, err = run(capsys, ["rotor", str(RIG), "--analysis", "static", "--out",
                                 str(tmp_path / "x.txt")])
     assert code == 2 and "--out must end in .nc" in err
+
+
+# --------------------------------------------------------------------------------------------
+# options the chosen analysis or film model does not use are refused, not silently ignored
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("extra, match", [
+    (["--analysis", "stability", "--k1"], "--k1 must not be given for --analysis stability "
+                                          "(it is used by --analysis transient and runup only)"),
+    (["--analysis", "static", "--n-speeds", "7"],
+     "--n-speeds must not be given for --analysis static (it is used by --analysis stability "
+     "and unbalance only), got 7"),
+    (["--analysis", "unbalance", "--n-modes", "4"], "--n-modes must not be given for "
+                                                    "--analysis unbalance"),
+    (["--analysis", "modal", "--duration", "2"], "--duration must not be given for --analysis "
+                                                 "modal"),
+    (["--analysis", "transient", "--speed-start-rpm", "3000"],
+     "--speed-start-rpm must not be given for --analysis transient (it is used by --analysis "
+     "runup only)"),
+    (["--analysis", "runup", "--k1-percent", "10"],
+     "--k1-percent must not be given without --k1 (it sets the k-1 random load), got 10.0"),
+])
+def test_rotor_options_the_analysis_does_not_use_are_refused(capsys, extra, match):
+    code, out, err = run(capsys, ["rotor", str(RIG), *extra])
+    assert code == 2 and out == ""  # before any work
+    assert match in err and len(err.strip().splitlines()) == 1
+
+
+def test_rotor_options_the_analysis_uses_are_accepted(capsys):
+    code, out, err = run(capsys, ["rotor", str(RIG), "--analysis", "stability", "--n-modes",
+                                  "4", "--n-speeds", "8", "--json", "--no-progress"])
+    assert code == 0, err
+    assert json.loads(out)["status"] == 0
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--cavitation", "none"], "--cavitation (cavitation) must be 'reynolds' for model 'short'"),
+    (["--layout", "two-axial-groove", "--cavitation", "jfo"],
+     "--cavitation (cavitation) must be 'reynolds' for model 'short'"),
+    (["--supply-pressure", "1e5"], "and cavitation_pressure must be 0 for model 'short'"),
+    (["--viscosity-beta", "0.03"], "--viscosity-beta (viscosity_beta) must be given only with "
+                                   "thermal 'effective' or 'thd'"),
+    (["--supply-temperature", "50"], "--supply-temperature must be given only with an oil law"),
+])
+def test_bearing_options_the_film_model_does_not_use_are_refused(capsys, extra, match):
+    code, out, err = run(capsys, SHORT + ["--viscosity", "0.02", "--speed-rpm", "3000", *extra])
+    assert code == 2 and out == ""
+    assert match in err and "internal error" not in err
+
+
+def test_an_oil_law_makes_the_supply_temperature_count(capsys):
+    """With a catalogue oil the supply temperature sets the viscosity (hotter: thinner oil,
+    larger eccentricity); with --viscosity and --viscosity-beta (an exponential law through
+    the given viscosity at the supply) it sets the temperatures the thermal film reports."""
+    base = SHORT[:SHORT.index("--model")]
+    rows = []
+    for t in ("40", "60"):
+        code, out, err = run(capsys, base + ["--lubricant", "ISO-VG-32", "--speed-rpm", "3000",
+                                             "--supply-temperature", t, "--json"])
+        assert code == 0, err
+        rows.append(json.loads(out))
+    assert rows[1]["eccentricity_ratio"] > rows[0]["eccentricity_ratio"] + 0.05
+    rows = []
+    for t in ("40", "60"):
+        code, out, err = run(capsys, SHORT + ["--viscosity", "0.02", "--speed-rpm", "3000",
+                                              "--viscosity-beta", "0.03", "--thermal",
+                                              "effective", "--supply-temperature", t, "--json"])
+        assert code == 0, err
+        rows.append(json.loads(out))
+    assert rows[1]["max_temperature_C"] - rows[0]["max_temperature_C"] == pytest.approx(
+        20.0, rel=1e-9)

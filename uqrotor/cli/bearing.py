@@ -66,7 +66,10 @@ OPTION_NAMES = {"diameter": "--diameter", "length": "--length",
                 "model": "--model", "grid": "--grid", "cavitation": "--cavitation",
                 "load": "--load", "speed": "--speed-rpm",
                 "thermal": "--thermal", "lubricant": "--lubricant", "beta": "--viscosity-beta",
-                "supply_temperature": "--supply-temperature", "tilt": "--tilt-rad"}
+                "supply_temperature": "--supply-temperature", "tilt": "--tilt-rad",
+                "viscosity_beta": "--viscosity-beta",
+                "supply_temperature_C": "--supply-temperature",
+                "supply_pressure": "--supply-pressure"}
 
 
 def grid_text(text: str) -> str:
@@ -236,6 +239,16 @@ def run(args) -> int:
                  "lubricant": args.lubricant,
                  "supply_temperature_C": args.supply_temperature,
                  "viscosity_beta": args.viscosity_beta}
+    has_law = any(k in table or overrides[k] is not None
+                  for k in ("lubricant", "viscosity_beta"))
+    if not has_law and (args.supply_temperature is not None or "supply_temperature_C" in table):
+        value = (args.supply_temperature if args.supply_temperature is not None
+                 else table["supply_temperature_C"])
+        where = "--supply-temperature" if args.supply_temperature is not None else \
+            f"{file}: [bearing.supply_temperature_C]"
+        raise InvalidInputError(
+            f"{where} must be given only with an oil law (--lubricant, or --viscosity-beta "
+            f"with a thermal model): at a constant viscosity it changes nothing, got {value}")
     needed = ["diameter", "length", "radial_clearance"]
     if "lubricant" not in table and overrides["lubricant"] is None:
         needed.append("viscosity")

@@ -23,8 +23,17 @@ __all__ = ["main", "build_parser", "OneLineParser"]
 SUBCOMMANDS = ("bearing", "rotor", "campaign", "diagnose")
 
 
-#: namespace attribute holding the values of the options given so far (removed by main)
+#: namespace attribute recording the options given so far, ``{dest: (option, value)}``;
+#: :func:`main` hands it to the subcommand as ``args.options_given`` (``{dest: option}``)
 _GIVEN = "_uqrotor_options_given"
+
+
+def _given(namespace) -> dict:
+    given = getattr(namespace, _GIVEN, None)
+    if given is None:
+        given = {}
+        setattr(namespace, _GIVEN, given)
+    return given
 
 
 class _StoreOnce(argparse._StoreAction):
@@ -34,10 +43,7 @@ class _StoreOnce(argparse._StoreAction):
     ``action="extend"`` (``--speed-rpm 1000 --speed-rpm 4000``)."""
 
     def __call__(self, parser, namespace, values, option_string=None):
-        given = getattr(namespace, _GIVEN, None)
-        if given is None:
-            given = {}
-            setattr(namespace, _GIVEN, given)
+        given = _given(namespace)
         if self.dest in given and given[self.dest][1] != values:
             first, value0 = given[self.dest]
             raise argparse.ArgumentError(
@@ -45,6 +51,22 @@ class _StoreOnce(argparse._StoreAction):
                       f"{option_string} {_shown(values)}): give it once")
         given.setdefault(self.dest, (option_string, values))
         setattr(namespace, self.dest, values)
+
+
+class _StoreTrueRecorded(argparse._StoreTrueAction):
+    """``store_true`` that records the option as given (``args.options_given``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        _given(namespace).setdefault(self.dest, (option_string, True))
+        super().__call__(parser, namespace, values, option_string)
+
+
+class _ExtendRecorded(argparse._ExtendAction):
+    """``extend`` that records the option as given (``args.options_given``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        _given(namespace).setdefault(self.dest, (option_string, values))
+        super().__call__(parser, namespace, values, option_string)
 
 
 def _shown(values) -> str:
@@ -60,6 +82,8 @@ class OneLineParser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self.register("action", None, _StoreOnce)
         self.register("action", "store", _StoreOnce)
+        self.register("action", "store_true", _StoreTrueRecorded)
+        self.register("action", "extend", _ExtendRecorded)
 
     def error(self, message):  # noqa: D102 - argparse API
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -88,8 +112,11 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    given = getattr(args, _GIVEN, {})
     if hasattr(args, _GIVEN):
         delattr(args, _GIVEN)
+    # which options the user gave (a subcommand refuses those its analysis does not use)
+    args.options_given = {dest: option for dest, (option, _) in given.items()}
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

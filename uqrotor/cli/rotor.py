@@ -55,6 +55,43 @@ _PROFILES = ("ramp", "steps")
 _BEARING_MODELS = ("finite", "short", "table")
 
 
+#: options that only some analyses use (argparse dest -> those analyses); --speed-rpm,
+#: --bearing-model, --out, --json and --no-progress apply to every analysis
+_ONLY_FOR = {
+    "n_speeds": ("stability", "unbalance"),
+    "n_modes": ("modal", "stability"),
+    **{dest: ("transient", "runup") for dest in (
+        "duration", "time_step", "output_step", "integrator", "k1", "k1_percent",
+        "k1_interval", "seed", "perturbation", "perturbation_interval",
+        "natural_frequency_hz", "location", "window")},
+    **{dest: ("runup",) for dest in (
+        "speed_start_rpm", "speed_stop_rpm", "acceleration", "profile", "step_rpm",
+        "dwell_s")},
+}
+#: options that only act together with another one (dest -> (needed dest, its option))
+_NEEDS = {"k1_percent": ("k1", "--k1"), "k1_interval": ("k1", "--k1")}
+
+
+def _refuse_unused_options(args) -> None:
+    """An option the chosen analysis does not use is an error, not silently ignored (issue
+    12). Needs ``args.options_given`` (set by :func:`uqrotor.cli.main.main`); a namespace
+    built by hand skips the check."""
+    given = getattr(args, "options_given", None)
+    if not given:
+        return
+    for dest, option in given.items():
+        used_by = _ONLY_FOR.get(dest)
+        if used_by is not None and args.analysis not in used_by:
+            raise InvalidInputError(
+                f"{option} must not be given for --analysis {args.analysis} (it is used by "
+                f"--analysis {' and '.join(used_by)} only), got {getattr(args, dest)}")
+        needed = _NEEDS.get(dest)
+        if needed is not None and needed[0] not in given:
+            raise InvalidInputError(
+                f"{option} must not be given without {needed[1]} (it sets the k-1 random "
+                f"load), got {getattr(args, dest)}")
+
+
 def _check_protocol_options(args) -> None:
     """Fill the seeding defaults (uqrotor.physics.loads) once an analysis runs."""
     from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL
@@ -443,6 +480,7 @@ def run(args) -> int:
         from uqrotor.validation import check_output_path
 
         check_output_path("--out", args.out, (".nc",))
+    _refuse_unused_options(args)
     _check_protocol_options(args)
     rig = _apply_bearing_model(load_rig(args.config), args)
     summary, ds = ANALYSES[args.analysis](rig, args)

@@ -108,6 +108,7 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
                           key=f"{prefix}.viscosity")
     key = prefix
     try:
+        _check_oil_keys(data)
         geo_args = {k: data[k] for k in _GEOMETRY if k in data}
         if "groove_angles_deg" in geo_args:
             geo_args["groove_angles_deg"] = tuple(geo_args["groove_angles_deg"])
@@ -152,6 +153,19 @@ def bearing_from_config(table: dict[str, Any], *, file: str | None = None,
         if key == prefix and name in BEARING_KEYS and " " in msg:
             key, msg = f"{prefix}.{name}", msg.split(" ", 1)[1]
         raise ConfigError(msg, file=file, key=key) from None
+
+
+def _check_oil_keys(data) -> None:
+    """``viscosity_beta`` acts only through a thermal model (an isothermal film runs at the
+    supply viscosity): without one it is refused, not silently ignored. (A
+    ``supply_temperature_C`` beside a constant viscosity is kept harmless here, because
+    callers derive isothermal tables from thermal ones; ``uqrotor bearing`` refuses it.)"""
+    thermal = data.get("thermal", "isothermal")
+    if "viscosity_beta" in data and thermal in (None, "isothermal"):
+        raise InvalidInputError(
+            f"viscosity_beta must be given only with thermal 'effective' or 'thd' (an "
+            f"isothermal film runs at the supply viscosity), got {data['viscosity_beta']!r} "
+            f"with thermal {thermal!r}")
 
 
 def _supply_temperature(data) -> float:

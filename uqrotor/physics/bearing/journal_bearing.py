@@ -281,7 +281,8 @@ class JournalBearing:
         None: the lubricant's viscosity at the supply temperature.
     model : {'finite', 'short', 'table'}
         ``finite``: Reynolds equation by projected SOR on ``grid``; ``short``: Ocvirk's
-        closed form (pi-film, squeeze terms), ignores grooves and holes; ``table``: the
+        closed form (pi-film, squeeze terms), ignores grooves and holes (cavitation
+        'reynolds' and zero supply and cavitation pressures only); ``table``: the
         ``finite`` film on ``grid`` from a cached dimensionless force table
         (:mod:`uqrotor.physics.bearing.film_table`; aligned journal, constant or
         ``effective`` viscosity, cavitation 'reynolds' or 'none', zero supply and cavitation
@@ -396,6 +397,16 @@ class JournalBearing:
                 f"cavitation must be 'reynolds' or 'none' with thermal model "
                 f"{self.thermal_model.name!r} (the energy equation uses the Reynolds film), got "
                 "'jfo'")
+        if self.model == "short":  # what the closed form cannot represent is refused
+            if cavitation != "reynolds":
+                raise InvalidInputError(
+                    f"cavitation must be 'reynolds' for model 'short' (Ocvirk's closed form "
+                    f"is the pi film: the negative pressures dropped), got {cavitation!r}")
+            if geometry.supply_pressure != 0.0 or geometry.cavitation_pressure != 0.0:
+                raise InvalidInputError(
+                    f"supply_pressure and cavitation_pressure must be 0 for model 'short' (the "
+                    f"closed form has no pressure boundary condition to carry them), got "
+                    f"{geometry.supply_pressure:g} and {geometry.cavitation_pressure:g} Pa")
         if isinstance(grid, str):
             grid = parse_grid(grid)
         self.grid = grid if grid is not None else default_grid(geometry)
