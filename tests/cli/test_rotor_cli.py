@@ -277,3 +277,23 @@ def test_table_is_a_third_bearing_model_choice():
     assert args.bearing_model == "table"
     rig = with_bearing_model(load_rig(JEFFCOTT), "table")
     assert {b.bearing.model for b in rig.system.bearings} == {"table"}
+
+
+def test_static_summary_of_a_tilted_bush_shows_the_film_tilt_moment_and_edge(capsys,
+                                                                             tmp_path):
+    """A rig with a tilted bush (issue 10 sec. 3): the static summary reports what the tilt
+    changes at that bearing (film tilt = shaft slope - bush tilt, film moment, the largest
+    eccentricity along the bearing); an aligned bearing's entry stays as before."""
+    rig = tmp_path / "tilted.toml"
+    rig.write_text(JEFFCOTT.read_text().replace(
+        'name = "bearing1"\nposition = 0.0', 'name = "bearing1"\nposition = 0.0\n'
+        'tilt = [0.0, 1.5e-3]', 1))
+    rc = main(["rotor", str(rig), "--analysis", "static", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    b1, b2 = data["bearings"]["bearing1"], data["bearings"]["bearing2"]
+    # the shaft's own sag slope at the journal is -0.28 mrad (rotor_model.md)
+    assert b1["film_tilt_rad"][1] == pytest.approx(-0.28e-3 - 1.5e-3, rel=0.02)
+    assert b1["edge_eccentricity_ratio"] > b1["eccentricity_ratio"] + 0.2
+    assert abs(b1["moment_N_m"][0]) > 1.0  # N m: restoring the tilt (test_rotor_tilt.py)
+    assert "moment_N_m" not in b2

@@ -139,13 +139,20 @@ def _static(rig: Rig, args):
     from uqrotor.solvers.equilibrium import solve_equilibrium
 
     eq = solve_equilibrium(rig.system, _single_speed(rig, args), config_text=rig.config_text)
+    bearings = {name: {"eccentricity_ratio": float(eq.eccentricity_ratio[i]),
+                       "attitude_angle_deg": float(np.degrees(eq.attitude_angle[i])),
+                       "journal_position_m": eq.journal_position[i].tolist(),
+                       "force_N": eq.bearing_force[i].tolist()}
+                for i, name in enumerate(eq.bearing_names)}
+    for i, name in enumerate(eq.bearing_names):
+        if eq.moment_coupled[i]:  # a tilted / moment-coupled film: what the tilt changes
+            bearings[name].update({
+                "film_tilt_rad": eq.journal_tilt[i].tolist(),
+                "moment_N_m": eq.bearing_moment[i].tolist(),
+                "edge_eccentricity_ratio": float(eq.edge_eccentricity_ratio[i])})
     summary = {
         "speed_rpm": eq.speed / _RPM,
-        "bearings": {name: {"eccentricity_ratio": float(eq.eccentricity_ratio[i]),
-                            "attitude_angle_deg": float(np.degrees(eq.attitude_angle[i])),
-                            "journal_position_m": eq.journal_position[i].tolist(),
-                            "force_N": eq.bearing_force[i].tolist()}
-                     for i, name in enumerate(eq.bearing_names)},
+        "bearings": bearings,
         "max_deflection_m": float(np.max(np.hypot(*eq.node_displacement().T))),
         "iterations": eq.iterations, "residual": eq.residual,
     }
