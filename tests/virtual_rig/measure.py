@@ -19,7 +19,9 @@ file. What it adds:
 * the onset speed: the truth's own linear stability threshold (its reduced model and
   film table, seal and pedestals included: where a slow run-up with ambient excitation
   starts to whirl) plus Gaussian noise of ``NOISE_ONSET`` of the speed, which is also the
-  stated 1-sigma, when the run reached it and whirled (else NaN: no onset in the range).
+  stated 1-sigma, when the run reached it and whirled, or tripped (the orbit reached the
+  trip eccentricity: an instability no data reduction misses) above the threshold (else NaN:
+  no onset in the range).
   The run-ups' own onset estimates are kept in the truth for the record: a level crossing
   was 6-9 % late on the Laval rig and the dwell growth-rate estimate
   (:func:`runs.growth_onset`) scattered by +-1.5 bins between two runs of one rig, so a data
@@ -92,7 +94,9 @@ def measured_runs(truth: xr.Dataset, case: Case) -> list[xr.Dataset]:
         freq = np.where(found, freq + NOISE_SUBSYNC_FREQ * rng.standard_normal(n), np.nan)
         amp_meas = np.where(found[:, None], amp_sub, np.nan)
         thr = float(truth.attrs["threshold"])
-        if int(truth["onset_seen"].values[r]):
+        tripped = int(info.get("status", 0)) == 2 and math.isfinite(thr) and \
+            float(info.get("top_speed", 0.0)) >= thr
+        if int(truth["onset_seen"].values[r]) or tripped:
             noise_onset = NOISE_ONSET * thr
             onset = thr + noise_onset * rng.standard_normal()
         else:
