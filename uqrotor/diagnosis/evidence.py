@@ -88,6 +88,12 @@ class Prediction:
     message : str
     iterations : int
         Newton iterations of the equilibria, summed over speeds (convergence record).
+    journal_orbit : list of ndarray (n_speed, n_bearing), or None
+        m: per run the 1X orbit size ``sqrt(|X|^2 + |Y|^2)`` of each journal relative to its
+        housing under the run's stated plus added unbalance (an upper bound of the orbit's
+        major semi-axis); None when the forward model does not provide it.
+    film_gap : list of ndarray (n_speed, n_bearing), or None
+        m: per run the static minimum film gap ``c - |e|`` of each bearing.
     """
 
     unbalance_response: list = field(default_factory=list)
@@ -99,6 +105,8 @@ class Prediction:
     status: int = 0
     message: str = "ok"
     iterations: int = 0
+    journal_orbit: list | None = None
+    film_gap: list | None = None
 
     @property
     def success(self) -> bool:
@@ -448,8 +456,12 @@ class RigEvidenceModel:
         for extra in (fb, fr):
             if extra is not None:
                 rhs.append(np.broadcast_to(extra[None, :, None], (s_all.size, n, 1)))
-        y = rows[None] @ np.linalg.solve(d, np.concatenate(rhs, axis=2))
+        sol = np.linalg.solve(d, np.concatenate(rhs, axis=2))
+        y = rows[None] @ sol
         unb = y[:, :, :npl]
+        orbit = self._journal_orbits(st, sol[:, :, :npl])
+        gap = st.clearance[None, :] - np.hypot(r[:, :, 0], r[:, :, 1]) if nb else \
+            np.zeros((s_all.size, 0))
         k = npl
         bow = None
         if fb is not None:
@@ -457,7 +469,26 @@ class RigEvidenceModel:
             k += 1
         fixed = y[:, :, k] if fr is not None else np.zeros(y.shape[:2], dtype=complex)
         onset, whirl, msg = lin.onset(st, pre, self.onset_scan, states)
-        return self._split(unb, fixed, bow, dc, p, onset, whirl, msg, its)
+        pred = self._split(unb, fixed, bow, dc, p, onset, whirl, msg, its)
+        pred.journal_orbit = [orbit[r][idx] for r, idx in enumerate(self._run_index)]
+        pred.film_gap = [gap[idx] for idx in self._run_index]
+        return pred
+
+    def _journal_orbits(self, st, sol_unb: np.ndarray) -> list[np.ndarray]:
+        """Per run the 1X journal orbit size relative to the housing (m) under the stated
+        plus the run's added unbalance, from the unbalance columns of the solve
+        (``sol_unb``: (n_speed, n_dof, n_plane) per unit complex unbalance)."""
+        out = []
+        jx, jy = st.journal[:, 0], st.journal[:, 1]
+        rel = np.stack([sol_unb[:, jx, :], sol_unb[:, jy, :]], axis=2)  # (s, b, 2, pl)
+        for i, (hx, hy) in enumerate(st.housing):
+            if hx >= 0:
+                rel[:, i, 0] -= sol_unb[:, hx, :]
+                rel[:, i, 1] -= sol_unb[:, hy, :]
+        for added in self.added_unbalance:
+            xy = rel @ (self.stated_unbalance + added)              # (s, b, 2)
+            out.append(np.sqrt(np.sum(np.abs(xy) ** 2, axis=2)))
+        return out
 
     # ------------------------------------------------------------------------------------
     def extended_document(self, params: Mapping[str, float]) -> dict:

@@ -203,6 +203,11 @@ class RunLikelihood:
     model_amplitude_sd : float, optional
         Relative accuracy of the model's 1X readings (an isotropic complex error of this
         relative size added to each reading's noise, from the nominal prediction).
+    film_linearity : bool
+        Add the linearised film's error at large orbits (1X sd ``1.5 (a/h)^2 |X|``, dc sd
+        ``0.75 a^2/h``: :meth:`~uqrotor.diagnosis.nuisance.Observations.
+        set_linearity_floor`) from the nominal prediction's journal orbits (a forward
+        model without ``journal_orbit`` skips it). Default True.
     """
 
     def __init__(self, model, runs, rig_document: dict, *, slow_roll: str = "estimate",
@@ -211,8 +216,9 @@ class RunLikelihood:
                  angle_tolerances: dict[str, float] | None = None,
                  model_speed_sd: float | None = None, shifted_model=None,
                  speed_shift: float = SPEED_SHIFT,
-                 model_amplitude_sd: float | None = None):
+                 model_amplitude_sd: float | None = None, film_linearity: bool = True):
         self.model = model
+        self.orbit_ratio = None
         self.runs = list(runs)
         self.obs = collect_observations(self.runs, slow_roll=slow_roll,
                                         use_above_onset=use_above_onset)
@@ -263,6 +269,17 @@ class RunLikelihood:
             f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
             self.obs.set_accuracy_floor(f_raw + a_raw @ np.nan_to_num(self.layout.prior_mean),
                                         float(model_amplitude_sd))
+        if film_linearity and getattr(nominal, "journal_orbit", None) is not None:
+            f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
+            q, dc = [], []
+            for orbit, gap in zip(nominal.journal_orbit, nominal.film_gap, strict=True):
+                h = np.maximum(np.asarray(gap, dtype=float), 1e-12)
+                a = np.asarray(orbit, dtype=float)
+                q.append(np.max(a / h, axis=1, initial=0.0))
+                dc.append(np.max(a * a / h, axis=1, initial=0.0))
+            self.obs.set_linearity_floor(f_raw + a_raw @ np.nan_to_num(
+                self.layout.prior_mean), q, dc)
+            self.orbit_ratio = q
         f, a, _ = self._rows(nominal, 0)
         self._support = np.abs(a) > 0          # (n_rows, m): which rows a nuisance touches
         self._nominal_design = a

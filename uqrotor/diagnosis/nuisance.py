@@ -74,6 +74,16 @@ SLOW_ROLL_MODES = ("estimate", "fit")
 #: speeds taken as slow roll when a run does not say (``slow_roll_max_rpm``)
 DEFAULT_SLOW_ROLL_SPEEDS = 3
 #: whirl-frequency datum: the median sub-synchronous frequency over the speeds up to this
+#: film linearity (:meth:`Observations.set_linearity_floor`): a film force expanded about the
+#: static state in the orbit size ``a`` over the gap ``h`` has its cubic term (the 1X error of
+#: the linearised coefficients) of relative size ~ ``(a/h)^2`` and its quadratic term (a dc
+#: shift the static equilibrium misses) of size ~ ``a^2 / h``; for a film law ``h^-n`` the
+#: factors are ``(n+1)(n+2)/8`` and ``(n+1)/4``. A journal bearing's stiffness grows like
+#: ``h^-1`` to ``h^-2`` between moderate and high eccentricity (n = 1-2: 0.75-1.5 and
+#: 0.5-0.75); the round values below sit in those ranges. Their sign depends on the orbit's
+#: shape and the film, so they enter as zero-mean model errors of these standard deviations
+LINEARITY_1X = 1.0
+LINEARITY_DC = 0.5
 #: factor above the measured onset (the linear threshold's frequency is that of the onset)
 WHIRL_WINDOW = 1.1
 
@@ -286,6 +296,42 @@ class Observations:
         raw_var = 0.5 * relative_sd ** 2 * mag2
         self.extra_variance = raw_var[self.rows["raw_index"]]
 
+    def set_linearity_floor(self, raw_prediction: np.ndarray, orbit_ratio: list,
+                            dc_shift: list, kappa_1x: float = LINEARITY_1X,
+                            kappa_dc: float = LINEARITY_DC) -> None:
+        """Add the linearised film's own error to the variance (on top of
+        :meth:`set_accuracy_floor`): per run and speed, with ``q = a / h`` the largest
+        journal orbit over its film gap and ``a^2 / h`` (m) the largest quadratic dc
+        term over the bearings, a 1X reading ``X`` gets the isotropic complex sd
+        ``kappa_1x q^2 |X|`` and a dc reading the sd ``kappa_dc a^2 / h`` (docs/design/
+        diagnosis_runs.md, "film linearity").
+
+        Parameters
+        ----------
+        raw_prediction : (n_raw,) ndarray
+            The nominal model's raw rows (1X parts, m).
+        orbit_ratio, dc_shift : list of (n_speed,) ndarray
+            Per run ``max_b a_b / h_b`` (-) and ``max_b a_b^2 / h_b`` (m).
+        """
+        pred = np.asarray(raw_prediction, dtype=float)
+        var = np.zeros(self.n_raw)
+        has = self.speed_index >= 0
+        q = np.zeros(self.n_raw)
+        dcs = np.zeros(self.n_raw)
+        for r in range(len(orbit_ratio)):
+            sel = has & (self.run == r)
+            q[sel] = np.nan_to_num(np.asarray(orbit_ratio[r])[self.speed_index[sel]])
+            dcs[sel] = np.nan_to_num(np.asarray(dc_shift[r])[self.speed_index[sel]])
+        is1x = np.isin(self.kind, (KIND_1X_RE, KIND_1X_IM))
+        key = self.run * 10_000_000 + self.speed_index * 1000 + self.probe
+        labels, inv = np.unique(key[is1x], return_inverse=True)
+        mag2 = np.zeros(self.n_raw)
+        mag2[is1x] = np.bincount(inv, weights=pred[is1x] ** 2, minlength=labels.size)[inv]
+        var[is1x] = 0.5 * (kappa_1x * q[is1x] ** 2) ** 2 * mag2[is1x]
+        isdc = self.kind == KIND_DC
+        var[isdc] = (kappa_dc * dcs[isdc]) ** 2
+        self.extra_variance = self.extra_variance + var[self.rows["raw_index"]]
+
     def whitener(self, rows=None) -> BlockWhitener:
         """Whitening operator of the transformed rows ``rows`` (default all)."""
         idx = np.arange(self.n_rows) if rows is None else np.asarray(rows, dtype=int)
@@ -363,13 +409,18 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
             if math.isfinite(onset) and "subsync_freq" in run.variables:
                 f = np.asarray(run["subsync_freq"].values, dtype=float)
                 window = (speeds >= onset * (1 - 1e-9)) & (speeds <= WHIRL_WINDOW * onset)
-                vals = f[window & np.isfinite(f)]
-                if vals.size == 0:   # the first readings after the onset
-                    after = np.flatnonzero((speeds >= onset * (1 - 1e-9)) & np.isfinite(f))
-                    vals = f[after[:3]]
-                if vals.size:
-                    add(float(np.median(vals)),
-                        _scalar_noise(run, "noise_subsync_freq", "Hz") / math.sqrt(vals.size),
+                sel = np.flatnonzero(window & np.isfinite(f))
+                if sel.size == 0:   # the first readings after the onset
+                    sel = np.flatnonzero((speeds >= onset * (1 - 1e-9)) & np.isfinite(f))[:3]
+                if sel.size:
+                    # the model's whirl frequency is the one at its own onset; an oil whirl's
+                    # frequency tracks the speed, so the readings' speeds above the measured
+                    # onset and the onset's own error are part of the reading's error (a
+                    # whip's locked frequency would not move: conservative for it)
+                    f_med = float(np.median(f[sel]))
+                    drift = f_med * (float(np.median(speeds[sel])) - onset) / onset
+                    s_f = _scalar_noise(run, "noise_subsync_freq", "Hz") / math.sqrt(sel.size)
+                    add(f_med, math.sqrt(s_f ** 2 + drift ** 2 + (f_med * s_on / onset) ** 2),
                         r, -1, -1, KIND_WHIRL)
     obs_y = np.array(y, dtype=float)
     obs = dict(run=np.array(run_i, int), speed_index=np.array(spd, int),

@@ -224,22 +224,42 @@ def _scored(lik: RunLikelihood, views: Views, f_train, f_all, linear=()):
 
 
 def _gain(test: View, before, after, fitted: str, tested: str) -> dict:
-    """Gain on the tested data with a paired bootstrap interval over its speeds."""
-    b2 = before.residual[:test.n_data] ** 2
-    a2 = after.residual[:test.n_data] ** 2
-    frac = 1.0 - after.chi2 / before.chi2 if before.chi2 > 0 else math.nan
-    groups, inv = np.unique(test.groups, return_inverse=True)
+    """Gain on the tested data with a paired bootstrap interval over its speeds.
+
+    The gain is the fraction of the nominal model's *excess* misfit on the tested data that
+    the fit removes, ``(chi2_before - chi2_after) / (chi2_before - e)``, where ``e`` is the
+    misfit a correct model leaves, ``min(chi2_after, dof)`` (``dof`` = tested rows minus the
+    nuisances profiled on them): the same measure as the explained fraction on all data.
+    A fit that brings the unfitted run down to its noise level has a gain of 1; the noise
+    part of the misfit, which no model can remove, does not count against it. Without an
+    excess (``chi2_before <= e``) it is the plain ratio ``1 - chi2_after / chi2_before``.
+    """
+    n = test.n_data
+    b2 = before.residual[:n] ** 2
+    a2 = after.residual[:n] ** 2
+    dof = max(1, n - int(test.free.size))
+
+    def frac_of(sb, sa, e):
+        # a nominal misfit already at the noise level (no excess): the plain chi2 ratio,
+        # which keeps the sign (a fit that makes the tested run worse is a contradiction)
+        floor = np.minimum(sa, e)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return (sb - sa) / np.where(sb > floor, sb - floor, sb)
+
+    frac = float(frac_of(np.float64(before.chi2), np.float64(after.chi2), float(dof))) \
+        if before.chi2 > 0 else math.nan
+    groups, inv = np.unique(test.groups[:n], return_inverse=True)
     gb = np.bincount(inv, weights=b2, minlength=groups.size)
     ga = np.bincount(inv, weights=a2, minlength=groups.size)
+    cnt = np.bincount(inv, minlength=groups.size).astype(float)
     rng = np.random.default_rng(_BOOT_SEED)
     idx = rng.integers(0, groups.size, size=(N_BOOTSTRAP, groups.size))
     sb, sa = gb[idx].sum(axis=1), ga[idx].sum(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        boot = 1.0 - sa / sb
+    boot = frac_of(sb, sa, dof / n * cnt[idx].sum(axis=1))
     boot = boot[np.isfinite(boot)]
     lo, hi = (np.quantile(boot, [0.025, 0.975]) if boot.size else (math.nan, math.nan))
     return {"fitted_run": fitted, "tested_run": tested, "chi2_before": float(before.chi2),
-            "chi2_after": float(after.chi2), "fraction": float(frac),
+            "chi2_after": float(after.chi2), "dof": int(dof), "fraction": float(frac),
             "interval": [float(lo), float(hi)]}
 
 
