@@ -582,8 +582,9 @@ def _misalignment(f: RigFacts) -> list[Cause]:
             Parameter(f"offset_y[{b}]", "m", -10 * c, 10 * c, "linear", a0[1],
                       f"vertical bush offset of {b}")),
             options={"bearing": b},
-            notes=("bush tilt is not a parameter (journal tilt in the rotor, issue 10, is "
-                   "not in this build)",)))
+            notes=("misalignment is fitted as bush offsets (load share, centreline, "
+                   "coefficients); a bush tilt (rig key 'tilt', the rotor's film moments) is "
+                   "not a parameter of the diagnosis' fast forward model",)))
     return out
 
 

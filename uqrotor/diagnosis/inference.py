@@ -740,6 +740,18 @@ def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
     else:
         x0 = np.array([to_unit(p, p.start) for p in nl])
         x_start = _starts(nl, x0) if multistart else [np.clip(x0, 0, 1)]
+        # a nominal outside the prior (a rigid pedestal: stiffness inf) is approached at the
+        # nearest bound: start there too, so that the fit can always get back to (nearly)
+        # the nominal model and is never scored worse than it for a bad basin
+        limit = x0.copy()
+        for i, p in enumerate(nl):
+            nom = float(getattr(p, "nominal", math.nan))
+            if nom > p.upper:
+                limit[i] = 1.0
+            elif nom < p.lower:
+                limit[i] = 0.0
+        if multistart and all(np.max(np.abs(limit - o)) > 1e-9 for o in x_start):
+            x_start.append(limit)
     costs = [float(np.sum(fun(x) ** 2)) for x in x_start]
     order = np.argsort(costs, kind="stable")
     # one local fit from the best start (a second start from the next-best basin converged
