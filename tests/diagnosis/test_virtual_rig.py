@@ -252,20 +252,26 @@ def test_acceptance_rates_on_the_virtual_rig(tmp_path, model_cache):
 
 
 @pytest.mark.slow
-def test_designed_confound_is_ambiguous_until_the_dc_readings_are_added(tmp_path,
-                                                                      model_cache):
-    """A viscosity factor of 0.72 on the Laval rig seen only through the onset (1X below the
-    critical, no dc): the causes that move the onset are equally good -> ``ambiguous``, with
-    the dc readings named as the separating measurement; with the dc readings: viscosity."""
+def test_designed_confound_is_ambiguous_until_the_separating_measurement_is_added(
+        tmp_path, model_cache):
+    """A viscosity factor of 0.6 on the Laval rig seen only through the onset (1X below
+    11.5 Hz, far below the critical, and no dc): the causes that move the onset are equally
+    good -> ``ambiguous``, naming as the separating measurement one the runs lack (the dc
+    readings, or the 1X through the critical); with that measurement added: viscosity."""
     from evaluate import diagnose_case, score
 
     case = vr_cases.make_case("laval", vr_cases.CONFOUND, 0)
-    first, _ = diagnose_case(case, tmp_path / "without_dc", workers=2)
+    first, _ = diagnose_case(case, tmp_path / "without", workers=2)
     assert first.verdict == "ambiguous", first.summary
     assert "viscosity" in first.ambiguous_with, first.summary
-    assert "dc gap" in (first.separating_measurement or ""), first.separating_measurement
-    case.measurement["dc"] = True
-    second, _ = diagnose_case(case, tmp_path / "with_dc", workers=2)
+    sep = first.separating_measurement or ""
+    assert sep.startswith("add "), sep            # a measurement the runs do not have
+    if "dc gap" in sep:
+        case.measurement["dc"] = True
+    else:
+        assert "1X of probe" in sep and "rpm" in sep, sep   # the unmeasured speed range
+        case.measurement["x1_max_speed"] = None
+    second, _ = diagnose_case(case, tmp_path / "with", workers=2)
     outcome = score(dataclasses.replace(case, cause="viscosity"), second)
-    assert second.verdict == "cause" and second.cause == "viscosity", second.summary
+    assert second.verdict == "cause" and second.cause == "viscosity", (sep, second.summary)
     assert outcome.parameters_ok is not False

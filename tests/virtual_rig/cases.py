@@ -250,7 +250,7 @@ def make_case(rig: str, cause: str, seed: int) -> Case:
         spec.offsets[mid] = (ox, oy + dy)
         checks[f"offset_y[{mid}]"] = {"true": oy + dy, "nominal": 0.0, "scale": "linear"}
     elif cause == CONFOUND:
-        spec.viscosity_factor *= 0.72
+        spec.viscosity_factor *= 0.6
         checks["viscosity_factor"] = {"true": spec.viscosity_factor, "nominal": 1.0,
                                       "scale": "log"}
     elif cause == "unknown":

@@ -414,13 +414,19 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
                     sel = np.flatnonzero((speeds >= onset * (1 - 1e-9)) & np.isfinite(f))[:3]
                 if sel.size:
                     # the model's whirl frequency is the one at its own onset; an oil whirl's
-                    # frequency tracks the speed, so the readings' speeds above the measured
-                    # onset and the onset's own error are part of the reading's error (a
-                    # whip's locked frequency would not move: conservative for it)
+                    # frequency tracks the speed (df/dOmega = f/Omega), a whip's is locked
+                    # (0): the readings' own slope, clipped to that range (tracking with one
+                    # reading), carries the readings' speeds above the measured onset and
+                    # the onset's own error into the reading's error
                     f_med = float(np.median(f[sel]))
-                    drift = f_med * (float(np.median(speeds[sel])) - onset) / onset
+                    track = f_med / onset
+                    slope = track
+                    if sel.size >= 2 and np.ptp(speeds[sel]) > 0:
+                        slope = float(np.clip(np.polyfit(speeds[sel], f[sel], 1)[0], 0.0,
+                                              track))
+                    drift = slope * (float(np.median(speeds[sel])) - onset)
                     s_f = _scalar_noise(run, "noise_subsync_freq", "Hz") / math.sqrt(sel.size)
-                    add(f_med, math.sqrt(s_f ** 2 + drift ** 2 + (f_med * s_on / onset) ** 2),
+                    add(f_med, math.sqrt(s_f ** 2 + drift ** 2 + (slope * s_on) ** 2),
                         r, -1, -1, KIND_WHIRL)
     obs_y = np.array(y, dtype=float)
     obs = dict(run=np.array(run_i, int), speed_index=np.array(spd, int),

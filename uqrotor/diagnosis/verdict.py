@@ -169,6 +169,24 @@ def _predicted_1x(lik: RunLikelihood, c: CandidateResult, r: int, u_extra=None):
     return z, pred
 
 
+def _nested(a: CandidateResult, b: CandidateResult) -> bool:
+    """One candidate is the other with parameters added (thermal: viscosity + beta)."""
+    pa, pb = set(a.model_params), set(b.model_params)
+    return pa <= pb or pb <= pa
+
+
+def _equally_good(other: CandidateResult, best: CandidateResult) -> bool:
+    """``other`` explains the data as well as ``best``: BIC within :data:`AMBIGUITY`, or,
+    for two different physics (not nested), a fit at least as good (chi2 within
+    :data:`AMBIGUITY`) that BIC put behind only for its parameter count. Parsimony decides
+    between a model and the same model with more parameters; it is no evidence for one
+    physics over another (a lip seal's static force and a bush offset give a journal the same
+    static reaction)."""
+    if other.bic - best.bic < AMBIGUITY:
+        return True
+    return (not _nested(other, best)) and other.chi2 - best.chi2 < AMBIGUITY
+
+
 def separating_measurement(lik: RunLikelihood, a: CandidateResult, b: CandidateResult
                            ) -> tuple[str, list[dict]]:
     """The measurement whose predictions differ most between two fitted candidates.
@@ -194,13 +212,22 @@ def separating_measurement(lik: RunLikelihood, a: CandidateResult, b: CandidateR
                            else np.full(run.sizes["probe"], run.attrs.get(
                                "noise_1x", _DEFAULT_NOISE["1x"])), dtype=float).reshape(-1)
         noise = np.broadcast_to(noise, (za.shape[1],))
-        measured_probe = np.isfinite(np.asarray(run["amp_1x"].values)).any(axis=0)
+        have = np.isfinite(np.asarray(run["amp_1x"].values))
+        rpm = np.asarray(run["speed"].values, dtype=float) * 30 / math.pi
         for p, pname in enumerate(obs.probe_names[r]):
             d = za[:, p] - zb[:, p]
             d = d - d.mean()
-            rows.append({"measurement": f"1X of probe {pname} in {obs.run_names[r]}",
-                         "separation_sigma": float(np.max(np.abs(d)) / noise[p]),
-                         "measured": bool(measured_probe[p])})
+            sep = np.abs(d) / noise[p]
+            at = have[:, p]
+            if at.any():
+                rows.append({"measurement": f"1X of probe {pname} in {obs.run_names[r]}",
+                             "separation_sigma": float(np.max(sep[at])), "measured": True})
+            if (~at).any():   # speeds the probe did not read (a missing probe, a range)
+                lo, hi = float(rpm[~at].min()), float(rpm[~at].max())
+                where = "" if at.sum() == 0 else f" at {lo:.0f}-{hi:.0f} rpm"
+                rows.append({"measurement": f"1X of probe {pname} in {obs.run_names[r]}"
+                                            f"{where}",
+                             "separation_sigma": float(np.max(sep[~at])), "measured": False})
         has_dc = "dc_gap" in run.variables and np.isfinite(run["dc_gap"].values).any()
         s_dc = float(run.attrs.get("noise_dc_gap", _DEFAULT_NOISE["dc"]))
         dd = np.asarray(pa.dc[r]) - np.asarray(pb.dc[r])
@@ -422,7 +449,7 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
                        f"leaves chi2/dof {best.chi2 / max(best.dof, 1):.3g}; remaining "
                        f"residual (RMS / sigma) {_kind_text(best)}")
         else:
-            close = [r for r in supported[1:] if r.bic - best.bic < AMBIGUITY]
+            close = [r for r in supported[1:] if _equally_good(r, best)]
             params, gain = best.parameters, best.gain
             if close:
                 verdict = "ambiguous"
