@@ -9,9 +9,9 @@ times and the ``python -c pass`` baseline. Targets: ``uqrotor --help`` and ``uqr
 
 Building the parser imports no numpy, numba, scipy or xarray (each subcommand imports what it
 runs when it runs; ``tests/cli/test_cli_startup.py`` checks the import graph). The one-speed
-bearing run pays for numpy, numba (which imports scipy.linalg for its BLAS check), the cached
-Reynolds kernels the short model's post-processing uses (friction power, side flow) and the
-solve itself.
+short-bearing run imports numpy only: its operating point is closed-form
+(``uqrotor.physics.bearing.ocvirk``; no numba, no Reynolds grid). The short run against a
+finite one: ``benchmarks/bench_cli_startup.py``; numbers in ``docs/design/cli.md``.
 """
 
 from __future__ import annotations

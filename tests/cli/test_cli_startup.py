@@ -76,3 +76,25 @@ def test_help_gives_the_units_of_physical_options(capsys):
         assert needle in text, needle
     text = help_of("campaign", "run")
     assert "local:N" in text and "--trust-config-scheduler" in text and "unpickled" in text
+
+
+def test_one_speed_short_bearing_run_imports_no_numba_scipy_or_xarray():
+    """The static short model runs on closed forms (``physics.bearing.ocvirk``): a one-speed
+    ``uqrotor bearing --model short`` loads numpy only (issue 12; its timing is in
+    ``benchmarks/bench_cli_startup.py``). The run's own output is checked too, so the test
+    cannot pass on a run that failed early."""
+    code = (
+        "import sys, io, contextlib\n"
+        "from uqrotor.cli.main import main\n"
+        "out = io.StringIO()\n"
+        "with contextlib.redirect_stdout(out):\n"
+        "    rc = main(['bearing', '--model', 'short', '--diameter', '0.1', '--length', '0.05',\n"
+        "               '--clearance', '1e-4', '--viscosity', '0.02', '--load', '2000',\n"
+        "               '--speed-rpm', '3000', '--json'])\n"
+        "import json\n"
+        "d = json.loads(out.getvalue())\n"
+        "assert rc == 0 and d['converged'] and 0.41 < d['eccentricity_ratio'] < 0.42, d\n"
+        f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "numpy", f"a one-speed short run imported {out}"

@@ -13,57 +13,55 @@ journal_bearing     JournalBearing: force, equilibrium (thermal, tilt), coeffici
 misalignment        tilt from end offsets, film thickness, minimum film, load at fixed eps
 coefficients        dimensionless coefficients, load frame, Lund stability
 config              [bearing] TOML tables
+ocvirk              closed forms of the static short (Ocvirk) bearing, numba-free
 ==================  ==========================================================================
 """
 
-from uqrotor.physics.bearing.coefficients import (
-    LundStability,
-    dimensionless_coefficients,
-    load_frame,
-    lund_stability,
-    to_load_frame,
-)
-from uqrotor.physics.bearing.geometry import LAYOUTS, BearingGeometry, SupplyHole
-from uqrotor.physics.bearing.grid import Grid, default_grid, parse_grid
-from uqrotor.physics.bearing.journal_bearing import (
-    MODELS,
-    JournalBearing,
-    OperatingPoint,
-    film_outputs,
-    sommerfeld_number,
-    threshold_crossing,
-)
-from uqrotor.physics.bearing.lubricant import (
-    CATALOGUE,
-    ExponentialLaw,
-    Lubricant,
-    ViscosityLaw,
-    VogelLaw,
-    WaltherLaw,
-    get_lubricant,
-    user_oil,
-)
-from uqrotor.physics.bearing.misalignment import (
-    film_thickness,
-    load_at,
-    minimum_film,
-    tilt_from_end_offsets,
-)
-from uqrotor.physics.bearing.reynolds import (
-    CAVITATION_MODELS,
-    ReynoldsProblem,
-    ReynoldsSolution,
-)
-from uqrotor.physics.bearing.thermal import (
-    THERMAL_MODELS,
-    EffectiveTemperatureModel,
-    IsothermalModel,
-    THDModel,
-    ThermalModel,
-    ThermalSolution,
-    ThermalSolver,
-    make_thermal_model,
-)
+# Lazy exports (PEP 562): importing one submodule (the short model's config, geometry, closed
+# forms) does not import the Reynolds and energy kernels, i.e. numba (issue 12).
+_EXPORTS = {
+    'LundStability': 'coefficients',
+    'dimensionless_coefficients': 'coefficients',
+    'load_frame': 'coefficients',
+    'lund_stability': 'coefficients',
+    'to_load_frame': 'coefficients',
+    'LAYOUTS': 'geometry',
+    'BearingGeometry': 'geometry',
+    'SupplyHole': 'geometry',
+    'Grid': 'grid',
+    'default_grid': 'grid',
+    'parse_grid': 'grid',
+    'MODELS': 'journal_bearing',
+    'JournalBearing': 'journal_bearing',
+    'OperatingPoint': 'journal_bearing',
+    'film_outputs': 'journal_bearing',
+    'sommerfeld_number': 'journal_bearing',
+    'threshold_crossing': 'journal_bearing',
+    'CATALOGUE': 'lubricant',
+    'ExponentialLaw': 'lubricant',
+    'Lubricant': 'lubricant',
+    'ViscosityLaw': 'lubricant',
+    'VogelLaw': 'lubricant',
+    'WaltherLaw': 'lubricant',
+    'get_lubricant': 'lubricant',
+    'user_oil': 'lubricant',
+    'film_thickness': 'misalignment',
+    'load_at': 'misalignment',
+    'minimum_film': 'misalignment',
+    'tilt_from_end_offsets': 'misalignment',
+    'CAVITATION_MODELS': 'reynolds',
+    'ReynoldsProblem': 'reynolds',
+    'ReynoldsSolution': 'reynolds',
+    'THERMAL_MODELS': 'thermal',
+    'EffectiveTemperatureModel': 'thermal',
+    'IsothermalModel': 'thermal',
+    'THDModel': 'thermal',
+    'ThermalModel': 'thermal',
+    'ThermalSolution': 'thermal',
+    'ThermalSolver': 'thermal',
+    'make_thermal_model': 'thermal',
+}
+
 
 __all__ = [
     "CATALOGUE",
@@ -107,3 +105,18 @@ __all__ = [
     "threshold_crossing",
     "to_load_frame",
 ]
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -30,16 +30,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
-from uqrotor.kernels.reynolds import axial_weights, striated_fill
-from uqrotor.kernels.short_bearing import (
-    short_bearing_coefficients,
-    short_bearing_equilibrium,
-    short_bearing_force,
-)
+from uqrotor.physics.bearing import ocvirk
 from uqrotor.physics.bearing.coefficients import (
     LundStability,
     dimensionless_coefficients,
@@ -47,9 +43,8 @@ from uqrotor.physics.bearing.coefficients import (
     lund_stability,
 )
 from uqrotor.physics.bearing.geometry import BearingGeometry
-from uqrotor.physics.bearing.grid import Grid, default_grid, parse_grid
+from uqrotor.physics.bearing.grid import Grid, build_boundary, default_grid, parse_grid
 from uqrotor.physics.bearing.lubricant import KELVIN, Lubricant, get_lubricant
-from uqrotor.physics.bearing.reynolds import ReynoldsProblem, ReynoldsSolution
 from uqrotor.physics.bearing.thermal import (
     ThermalModel,
     ThermalSolution,
@@ -57,6 +52,13 @@ from uqrotor.physics.bearing.thermal import (
     make_thermal_model,
 )
 from uqrotor.validation import check_choice, check_finite, check_positive
+
+if TYPE_CHECKING:
+    from uqrotor.physics.bearing.reynolds import ReynoldsProblem, ReynoldsSolution
+
+# The numba kernels (Reynolds, short-bearing squeeze film, energy) are imported where they are
+# used: the static short model runs on the closed forms of ``ocvirk`` and a one-speed
+# ``uqrotor bearing --model short`` never loads numba (issue 12, docs/design/cli.md).
 
 __all__ = ["MODELS", "OperatingPoint", "JournalBearing", "sommerfeld_number",
            "threshold_crossing"]
@@ -71,6 +73,19 @@ MAX_EQUILIBRIUM_ECCENTRICITY = 0.995
 REFINE_ECCENTRICITY = 0.85
 #: Sommerfeld-number range the equilibrium search is validated on (tests/validation)
 VALIDATED_SOMMERFELD = (0.01, 20.0)
+
+
+def _check_solver_options(tolerance, max_iterations, force_tolerance) -> float:
+    """The Reynolds solver options as :class:`ReynoldsProblem` checks them (for the short
+    model, which builds its problem only on demand); returns the tolerance."""
+    tolerance = check_positive("tolerance", tolerance)
+    if not tolerance < 1e-2:
+        raise InvalidInputError(f"tolerance must be < 0.01, got {tolerance}")
+    check_positive("max_iterations", max_iterations)
+    force_tolerance = tolerance if force_tolerance is None else force_tolerance
+    if not check_positive("force_tolerance", force_tolerance) < 1e-2:
+        raise InvalidInputError(f"force_tolerance must be < 0.01, got {force_tolerance}")
+    return tolerance
 
 
 def sommerfeld_number(viscosity, speed, length, diameter, clearance, load) -> float:
@@ -412,15 +427,26 @@ class JournalBearing:
         self.grid = grid if grid is not None else default_grid(geometry)
         if not isinstance(self.grid, Grid):
             raise InvalidInputError(f"grid must be a Grid or 'MxN' text, got {grid!r}")
-        # the finite problem is built for both models: the short model uses its grid and
-        # post-processing for friction power and side flow
-        self.problem = ReynoldsProblem(geometry, self.grid, viscosity, cavitation=cavitation,
-                                       tolerance=tolerance, max_iterations=max_iterations,
-                                       force_tolerance=force_tolerance)
-        if self.model != "finite" and np.ndim(viscosity) != 0:
-            raise InvalidInputError(
-                f"viscosity must be a constant for model {self.model!r}, got a field")
-        self.tolerance = self.problem.tolerance
+        self._problem = None
+        self._problem_args = dict(viscosity=viscosity, cavitation=cavitation,
+                                  tolerance=tolerance, max_iterations=max_iterations,
+                                  force_tolerance=force_tolerance)
+        if self.model == "short":
+            # closed forms (ocvirk): the Reynolds problem on the grid is built on first use of
+            # `problem` only (the static short model does not need it; issue 12)
+            if np.ndim(viscosity) != 0:
+                raise InvalidInputError(
+                    f"viscosity must be a constant for model {self.model!r}, got a field")
+            self._viscosity0 = check_positive("viscosity", viscosity, "Pa s")
+            self.tolerance = _check_solver_options(tolerance, max_iterations, force_tolerance)
+        else:
+            from uqrotor.physics.bearing.reynolds import ReynoldsProblem
+
+            self._problem = ReynoldsProblem(geometry, self.grid, **self._problem_args)
+            if self.model != "finite" and np.ndim(viscosity) != 0:
+                raise InvalidInputError(
+                    f"viscosity must be a constant for model {self.model!r}, got a field")
+            self.tolerance = self._problem.tolerance
         # the default grid is refined (2x in both directions) for equilibria beyond
         # REFINE_ECCENTRICITY, where the pressure peak narrows (bearing_numerics.md)
         self._refinable = (grid is None and self.model == "finite" and np.ndim(viscosity) == 0
@@ -464,6 +490,24 @@ class JournalBearing:
 
     # -- basic properties ---------------------------------------------------------------
     @property
+    def problem(self) -> ReynoldsProblem:
+        """The Reynolds problem on ``grid`` (for the short model built on first use: its
+        static operating point runs on closed forms)."""
+        if self._problem is None:
+            from uqrotor.physics.bearing.reynolds import ReynoldsProblem
+
+            self._problem = ReynoldsProblem(self.geometry, self.grid, **self._problem_args)
+        return self._problem
+
+    def _short_viscosity(self) -> float:
+        """The short model's film viscosity [Pa s] (force, coefficients, closed forms): the
+        problem's once it is built (a thermal solver given ``problem`` may change it), else
+        the constructor's."""
+        if self._problem is None:
+            return self._viscosity0
+        return float(self._problem.viscosity.flat[0])
+
+    @property
     def radial_clearance(self) -> float:
         """Radial clearance c [m]."""
         return self.geometry.radial_clearance
@@ -471,6 +515,10 @@ class JournalBearing:
     @property
     def viscosity(self) -> float:
         """Mean viscosity [Pa s]."""
+        if self.model == "short" and self._problem is None:
+            # the mean of the nodal field, rounding included, as when the problem was always
+            # built: the equilibrium position starts from it (bit-identical answers)
+            return float(np.mean(np.full(self.grid.shape, self._viscosity0)))
         return float(np.mean(self.problem.viscosity))
 
     def __repr__(self) -> str:
@@ -527,10 +575,11 @@ class JournalBearing:
             raise InvalidInputError(f"{bad} must be finite, got {vals[names.index(bad)]}")
         self._check_position(x, y)
         if self.model == "short":
+            from uqrotor.kernels.short_bearing import short_bearing_force
+
             g = self.geometry
-            mu = float(self.problem.viscosity.flat[0])
             return short_bearing_force(x, y, vx, vy, speed, g.radius, g.length,
-                                       g.radial_clearance, mu)
+                                       g.radial_clearance, self._short_viscosity())
         if self.model == "table":
             from uqrotor.physics.bearing.table_film import table_force
 
@@ -749,10 +798,11 @@ class JournalBearing:
         return k, c
 
     def _short_coefficients(self, x, y, vx, vy, speed):
+        from uqrotor.kernels.short_bearing import short_bearing_coefficients
+
         g = self.geometry
-        mu = float(self.problem.viscosity.flat[0])
         return short_bearing_coefficients(x, y, vx, vy, speed, g.radius, g.length,
-                                          g.radial_clearance, mu)
+                                          g.radial_clearance, self._short_viscosity())
 
     # -- equilibrium --------------------------------------------------------------------
     def _load_vector(self, load) -> np.ndarray:
@@ -769,10 +819,10 @@ class JournalBearing:
     def _short_guess(self, w_vec, speed, viscosity_scale=1.0):
         """Short-bearing equilibrium for the load direction (rotation invariant model)."""
         g = self.geometry
-        mu = float(np.mean(self.problem.viscosity)) * viscosity_scale
+        mu = self.viscosity * viscosity_scale
         wmag = float(np.hypot(*w_vec))
-        eps, att, xd, yd, _, _ = short_bearing_equilibrium(wmag, speed, g.radius, g.length,
-                                                           g.radial_clearance, mu)
+        eps, att, xd, yd, _, _ = ocvirk.equilibrium(wmag, speed, g.radius, g.length,
+                                                    g.radial_clearance, mu)
         # rotate the downward-load solution onto the actual load direction
         u = w_vec / wmag
         rot = np.array([[-u[1], -u[0]], [u[0], -u[1]]])  # maps (0,-1) to u
@@ -818,7 +868,7 @@ class JournalBearing:
         if self.thermal is not None and self.thermal_model.active:
             self.thermal.reset()
             self.problem.set_viscosity(self.thermal.supply_viscosity)
-        mu_mean = float(np.mean(self.problem.viscosity))
+        mu_mean = self.viscosity
         s_num = sommerfeld_number(mu_mean, omega, g.length, g.diameter, g.radial_clearance,
                                   wmag)
         if self.model == "short":
@@ -1019,18 +1069,38 @@ class JournalBearing:
         return k4, c4
 
     def _short_equilibrium(self, w_vec, omega, s_num) -> OperatingPoint:
-        q = self._short_guess(w_vec, omega)
-        x, y = float(q[0]), float(q[1])
-        kmat, cmat = self._short_coefficients(x, y, 0.0, 0.0, omega)
-        f = np.array(self.force(x, y, 0.0, 0.0, omega))
+        """Closed-form (Ocvirk) operating point: no grid solve, no numba (``ocvirk``).
+
+        Equilibrium from the quartic (bisection, ``iterations``), the residual from the
+        closed-form static force, analytic coefficients, friction power, side flow and peak
+        pressure; the pressure field on the grid nodes is for figures.
+        """
+        g = self.geometry
+        c = g.radial_clearance
+        mu = self._short_viscosity()
         wmag = float(np.hypot(*w_vec))
+        eps, _, xd, yd, it, bracket = ocvirk.equilibrium(wmag, omega, g.radius, g.length, c,
+                                                         self.viscosity)
+        u = w_vec / wmag
+        rot = np.array([[-u[1], -u[0]], [u[0], -u[1]]])  # maps (0,-1) to u
+        q = rot @ np.array([xd, yd])
+        x, y = float(q[0]), float(q[1])
+        f_r, f_t = ocvirk.static_force(eps, omega, g.radius, g.length, c, mu)
+        e_r = q / float(np.hypot(x, y))
+        f = f_r * e_r + f_t * np.array([-e_r[1], e_r[0]])
         rnorm = float(np.hypot(*(f + w_vec))) / wmag
-        p = short_pressure_field(self.problem, x, y, omega)
-        post = film_outputs(self.problem, p, q, omega)
-        h = self.problem.geometry.radial_clearance * (1.0 - np.hypot(x, y) /
-                                                       self.radial_clearance)
+        kmat, cmat = ocvirk.coefficients(eps, w_vec, omega, c)
+        post = {"friction_torque": ocvirk.friction_torque(eps, omega, g.radius, g.length, c, mu),
+                "side_flow": ocvirk.side_flow(eps, omega, g.radius, g.length, c)}
+        post["friction_power"] = post["friction_torque"] * omega
+        n = self.grid.n_axial
+        z = -0.5 * g.length + np.arange(n) * (g.length / (n - 1))
+        p = ocvirk.pressure_field(build_boundary(g, self.grid).theta, z, x, y, omega, g.length,
+                                  c, mu)
+        pmax = ocvirk.max_pressure(eps, omega, g.length, c, mu)
         return self._operating_point(w_vec, omega, s_num, q, kmat, cmat, post,
-                                     rnorm < 1e-8, 0, 0, rnorm, p, float(p.max()), h)
+                                     bracket <= 1e-15 and rnorm < 1e-8, it, 0, rnorm, p, pmax,
+                                     c * (1.0 - eps))
 
     def _operating_point(self, w_vec, omega, s_num, q, kmat, cmat, post, converged, it,
                          sweeps, rnorm, pressure, pmax, hmin) -> OperatingPoint:
@@ -1083,13 +1153,8 @@ def threshold_crossing(points: list[OperatingPoint]) -> float:
 def short_pressure_field(problem: ReynoldsProblem, x, y, speed) -> np.ndarray:
     """Short-bearing (Ocvirk) pi-film pressure on the problem's grid [Pa]."""
     g = problem.geometry
-    th = problem.theta[:, None]
-    z = problem.z[None, :]
-    mu = float(problem.viscosity.flat[0])
-    h = g.radial_clearance - x * np.cos(th) - y * np.sin(th)
-    dhdth = x * np.sin(th) - y * np.cos(th)
-    p = 6.0 * mu * (0.5 * speed * dhdth) * (z**2 - 0.25 * g.length**2) / h**3
-    return np.maximum(p, 0.0)
+    return ocvirk.pressure_field(problem.theta, problem.z, x, y, speed, g.length,
+                                 g.radial_clearance, float(problem.viscosity.flat[0]))
 
 
 def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
@@ -1107,6 +1172,8 @@ def film_outputs(problem: ReynoldsProblem, pressure, q, speed, *,
     of a mass-conserving (JFO) solution (n_theta, n_axial), used as the fill everywhere with
     ``cavitated_shear='striated'``.
     """
+    from uqrotor.kernels.reynolds import axial_weights, striated_fill
+
     check_choice("cavitated_shear", cavitated_shear, ("striated", "full"))
     g = problem.geometry
     m, n = pressure.shape

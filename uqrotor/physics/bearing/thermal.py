@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uqrotor.errors import ConvergenceError, InvalidInputError
-from uqrotor.kernels import energy as ke
 from uqrotor.physics.bearing.lubricant import Lubricant
 from uqrotor.validation import check_choice, check_nonnegative, check_positive
 
@@ -342,6 +341,8 @@ class ThermalSolver:
 
     def film_state(self, pressure) -> np.ndarray:
         """Boolean field: True where the film is cavitated (same rule as ``film_outputs``)."""
+        from uqrotor.kernels import energy as ke  # numba: only when a film is heated
+
         prob = self.problem
         if prob.cavitation != "reynolds":
             return np.zeros(pressure.shape, dtype=bool)
@@ -426,6 +427,8 @@ class ThermalSolver:
         from the last temperature field). ``effective``: the heat-balance temperature.
         Raises ConvergenceError if the energy solve does not converge.
         """
+        from uqrotor.kernels import energy as ke  # numba: only when a film is heated
+
         prob = self.problem
         state = self._state(x, y, speed, tilt)
         cav_mode = 1 if prob.cavitation == "reynolds" else 0
@@ -466,6 +469,8 @@ class ThermalSolver:
 
     def flows(self, pressure, state, cav_mode):
         """Dissipation [W], inlet flow and side flow [m^3/s] of a pressure field."""
+        from uqrotor.kernels import energy as ke  # numba: only when a film is heated
+
         prob = self.problem
         m, n = prob.grid.shape
         w = self._work
