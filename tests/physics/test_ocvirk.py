@@ -139,3 +139,17 @@ def test_short_operating_point_runs_on_the_closed_forms():
     b.problem.set_viscosity(0.04)
     assert b.viscosity == pytest.approx(0.04, rel=1e-14)
     assert b.equilibrium(2000.0, omega).eccentricity_ratio < eps
+
+
+def test_an_unresolvable_load_equation_is_an_arithmetic_error():
+    # S ~ 1e-299: the quartic's root is not resolved in floating point (before: a division
+    # by zero in Lund's criterion); the CLI reports an ArithmeticError as "broke down
+    # numerically" (tests/cli/test_cli_errors.py). S ~ 1e-3 stays an ordinary point.
+    b = JournalBearing.from_dimensions(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                                       viscosity=1e-300, model="short")
+    with pytest.raises(ArithmeticError, match="not resolved in floating point"):
+        b.equilibrium(1373.0, 314.0)
+    b = JournalBearing.from_dimensions(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                                       viscosity=2e-5, model="short")
+    op = b.equilibrium(1373.0, 314.0)
+    assert op.converged and 1e-4 < op.sommerfeld_number < 1e-2

@@ -1079,6 +1079,16 @@ class JournalBearing:
         c = g.radial_clearance
         mu = self._short_viscosity()
         wmag = float(np.hypot(*w_vec))
+        ss = 2.0 * g.radius * omega * self.viscosity * g.length ** 3 / (8.0 * c * c * wmag)
+        if not (math.pi ** 2 + 16.0) * ss * ss > 1e-12:
+            # near eps = 1 the quartic is (1 - eps^2)^4 - (pi^2 + 16) ss^2: a load term below
+            # ~500x its evaluation's rounding (2e-15) leaves the root unresolved, i.e. past
+            # what floats represent (S below ~6e-8 (D/L)^2; an ArithmeticError, as the grid
+            # path's division by zero was)
+            raise FloatingPointError(
+                f"short-bearing equilibrium: the load equation is not resolved in floating "
+                f"point at the Sommerfeld number S = {s_num:.3g} ((pi^2 + 16) S_s^2 = "
+                f"{(math.pi ** 2 + 16.0) * ss * ss:.3g} <= 1e-12)")
         eps, _, xd, yd, it, bracket = ocvirk.equilibrium(wmag, omega, g.radius, g.length, c,
                                                          self.viscosity)
         u = w_vec / wmag
