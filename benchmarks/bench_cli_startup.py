@@ -18,37 +18,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
-import shutil
-import subprocess
 import sys
-import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_cli import _cli, best, run_once  # noqa: E402  (one subprocess timer for both)
 
 GEOMETRY = ["--diameter", "0.1", "--length", "0.05", "--clearance", "1e-4",
             "--viscosity", "0.02", "--load", "2000", "--speed-rpm", "3000"]
-
-
-def _cli() -> list[str]:
-    exe = shutil.which("uqrotor", path=os.path.dirname(sys.executable)) or shutil.which("uqrotor")
-    return [exe] if exe else [sys.executable, "-m", "uqrotor.cli.main"]
-
-
-def run_once(cmd: list[str]) -> tuple[float, float]:
-    """(wall s, CPU s) of one run of ``cmd`` in a fresh process (output discarded)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr}")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu
-
-
-def best(cmd: list[str], repeat: int) -> tuple[float, float]:
-    """The run with the smallest wall time: (wall, CPU)."""
-    return min((run_once(cmd) for _ in range(repeat)), key=lambda r: r[0])
 
 
 def main() -> None:

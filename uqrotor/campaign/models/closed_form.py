@@ -18,20 +18,14 @@ GRAVITY = 9.80665  # m/s^2, standard gravity (same constant as physics.bearing.c
 
 
 def _short_bearing_dimensionless(eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """Ocvirk K c/W and B c Omega/W in Lund's frame (x_L along the load) (closed_forms.md)."""
-    e2 = eps * eps
-    pi2 = math.pi**2
-    h0 = (pi2 * (1 - e2) + 16 * e2) ** -1.5
-    s = math.sqrt(1 - e2)
-    a_uu = 4 * h0 * (pi2 * (2 - e2) + 16 * e2)
-    a_uv = h0 * math.pi * (pi2 * (1 - e2) ** 2 - 16 * e2**2) / (eps * s)
-    a_vu = -h0 * math.pi * (pi2 * (1 - e2) * (1 + 2 * e2) + 32 * e2 * (1 + e2)) / (eps * s)
-    a_vv = 4 * h0 * (pi2 * (1 + 2 * e2) + 32 * e2 * (1 + e2) / (1 - e2))
-    b_uu = 2 * math.pi * h0 * s * (pi2 * (1 + 2 * e2) - 16 * e2) / eps
-    b_uv = -8 * h0 * (pi2 * (1 + 2 * e2) - 16 * e2)
-    b_vv = 2 * math.pi * h0 * (pi2 * (1 - e2) ** 2 + 48 * e2) / (eps * s)
-    # Lund x_L = v (load direction), y_L = u: K_L = [[a_vv, a_vu], [a_uv, a_uu]]
-    return (np.array([[a_vv, a_vu], [a_uv, a_uu]]), np.array([[b_vv, b_uv], [b_uv, b_uu]]))
+    """Ocvirk K c/W and B c Omega/W in Lund's frame with ``y_L`` along closed_forms.md's ``u``
+    (:func:`uqrotor.physics.bearing.ocvirk.dimensionless_coefficients` mirrored in ``y_L``:
+    the cross terms change sign; Lund's threshold and whirl ratio do not)."""
+    from uqrotor.physics.bearing.ocvirk import dimensionless_coefficients
+
+    k, b = dimensionless_coefficients(eps)
+    mirror = np.diag([1.0, -1.0])
+    return mirror @ k @ mirror, mirror @ b @ mirror
 
 
 class ShortBearingModel:
