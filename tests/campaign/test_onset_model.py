@@ -88,7 +88,8 @@ def test_registered_and_config_errors(tmp_path):
     assert "onset_growth_rate" in model.outputs
     assert model.outputs["onset_growth_rate"].units == "1/s"
     cfg.write_text(cfg.read_text().replace("duration = 1.0", "bogus = 1.0"))
-    with pytest.raises(ConfigError, match=r"model.config.onset.bogus\] unknown key"):
+    with pytest.raises(ConfigError,
+                       match=r"model.config.onset.bogus\] is not a key of model 'onset'"):
         load_campaign(cfg).build_model()
     with pytest.raises(InvalidInputError, match="onset.profile"):
         OnsetModel({"onset": {"profile": "sine"}})

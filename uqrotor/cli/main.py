@@ -23,8 +23,67 @@ __all__ = ["main", "build_parser", "OneLineParser"]
 SUBCOMMANDS = ("bearing", "rotor", "campaign", "diagnose")
 
 
+#: namespace attribute recording the options given so far, ``{dest: (option, value)}``;
+#: :func:`main` hands it to the subcommand as ``args.options_given`` (``{dest: option}``)
+_GIVEN = "_uqrotor_options_given"
+
+
+def _given(namespace) -> dict:
+    given = getattr(namespace, _GIVEN, None)
+    if given is None:
+        given = {}
+        setattr(namespace, _GIVEN, given)
+    return given
+
+
+class _StoreOnce(argparse._StoreAction):
+    """argparse's ``store``, except that repeating an option with a *different* value is an
+    error: argparse would keep the last value and silently drop the others (issue 12: never
+    drop a value the user gave). Options that take several values say so and use
+    ``action="extend"`` (``--speed-rpm 1000 --speed-rpm 4000``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = _given(namespace)
+        if self.dest in given and given[self.dest][1] != values:
+            first, value0 = given[self.dest]
+            raise argparse.ArgumentError(
+                self, f"given twice with different values ({first} {_shown(value0)} and "
+                      f"{option_string} {_shown(values)}): give it once")
+        given.setdefault(self.dest, (option_string, values))
+        setattr(namespace, self.dest, values)
+
+
+class _StoreTrueRecorded(argparse._StoreTrueAction):
+    """``store_true`` that records the option as given (``args.options_given``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        _given(namespace).setdefault(self.dest, (option_string, True))
+        super().__call__(parser, namespace, values, option_string)
+
+
+class _ExtendRecorded(argparse._ExtendAction):
+    """``extend`` that records the option as given (``args.options_given``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        _given(namespace).setdefault(self.dest, (option_string, values))
+        super().__call__(parser, namespace, values, option_string)
+
+
+def _shown(values) -> str:
+    return " ".join(map(str, values)) if isinstance(values, list) else str(values)
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line (``prog: error: message``), exit 2."""
+    """An ArgumentParser whose errors are one line (``prog: error: message``), exit 2, and
+    whose single-value options refuse to be repeated with another value (:class:`_StoreOnce`;
+    argument groups share the parser's action registry)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _StoreOnce)
+        self.register("action", "store", _StoreOnce)
+        self.register("action", "store_true", _StoreTrueRecorded)
+        self.register("action", "extend", _ExtendRecorded)
 
     def error(self, message):  # noqa: D102 - argparse API
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -53,6 +112,11 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    given = getattr(args, _GIVEN, {})
+    if hasattr(args, _GIVEN):
+        delattr(args, _GIVEN)
+    # which options the user gave (a subcommand refuses those its analysis does not use)
+    args.options_given = {dest: option for dest, (option, _) in given.items()}
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

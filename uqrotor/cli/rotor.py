@@ -55,6 +55,43 @@ _PROFILES = ("ramp", "steps")
 _BEARING_MODELS = ("finite", "short", "table")
 
 
+#: options that only some analyses use (argparse dest -> those analyses); --speed-rpm,
+#: --bearing-model, --out, --json and --no-progress apply to every analysis
+_ONLY_FOR = {
+    "n_speeds": ("stability", "unbalance"),
+    "n_modes": ("modal", "stability"),
+    **{dest: ("transient", "runup") for dest in (
+        "duration", "time_step", "output_step", "integrator", "k1", "k1_percent",
+        "k1_interval", "seed", "perturbation", "perturbation_interval",
+        "natural_frequency_hz", "location", "window")},
+    **{dest: ("runup",) for dest in (
+        "speed_start_rpm", "speed_stop_rpm", "acceleration", "profile", "step_rpm",
+        "dwell_s")},
+}
+#: options that only act together with another one (dest -> (needed dest, its option))
+_NEEDS = {"k1_percent": ("k1", "--k1"), "k1_interval": ("k1", "--k1")}
+
+
+def _refuse_unused_options(args) -> None:
+    """An option the chosen analysis does not use is an error, not silently ignored (issue
+    12). Needs ``args.options_given`` (set by :func:`uqrotor.cli.main.main`); a namespace
+    built by hand skips the check."""
+    given = getattr(args, "options_given", None)
+    if not given:
+        return
+    for dest, option in given.items():
+        used_by = _ONLY_FOR.get(dest)
+        if used_by is not None and args.analysis not in used_by:
+            raise InvalidInputError(
+                f"{option} must not be given for --analysis {args.analysis} (it is used by "
+                f"--analysis {' and '.join(used_by)} only), got {getattr(args, dest)}")
+        needed = _NEEDS.get(dest)
+        if needed is not None and needed[0] not in given:
+            raise InvalidInputError(
+                f"{option} must not be given without {needed[1]} (it sets the k-1 random "
+                f"load), got {getattr(args, dest)}")
+
+
 def _check_protocol_options(args) -> None:
     """Fill the seeding defaults (uqrotor.physics.loads) once an analysis runs."""
     from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL
@@ -102,13 +139,20 @@ def _static(rig: Rig, args):
     from uqrotor.solvers.equilibrium import solve_equilibrium
 
     eq = solve_equilibrium(rig.system, _single_speed(rig, args), config_text=rig.config_text)
+    bearings = {name: {"eccentricity_ratio": float(eq.eccentricity_ratio[i]),
+                       "attitude_angle_deg": float(np.degrees(eq.attitude_angle[i])),
+                       "journal_position_m": eq.journal_position[i].tolist(),
+                       "force_N": eq.bearing_force[i].tolist()}
+                for i, name in enumerate(eq.bearing_names)}
+    for i, name in enumerate(eq.bearing_names):
+        if eq.moment_coupled[i]:  # a tilted / moment-coupled film: what the tilt changes
+            bearings[name].update({
+                "film_tilt_rad": eq.journal_tilt[i].tolist(),
+                "moment_N_m": eq.bearing_moment[i].tolist(),
+                "edge_eccentricity_ratio": float(eq.edge_eccentricity_ratio[i])})
     summary = {
         "speed_rpm": eq.speed / _RPM,
-        "bearings": {name: {"eccentricity_ratio": float(eq.eccentricity_ratio[i]),
-                            "attitude_angle_deg": float(np.degrees(eq.attitude_angle[i])),
-                            "journal_position_m": eq.journal_position[i].tolist(),
-                            "force_N": eq.bearing_force[i].tolist()}
-                     for i, name in enumerate(eq.bearing_names)},
+        "bearings": bearings,
         "max_deflection_m": float(np.max(np.hypot(*eq.node_displacement().T))),
         "iterations": eq.iterations, "residual": eq.residual,
     }
@@ -360,8 +404,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--analysis", required=True, choices=sorted(ANALYSES),
                    help="analysis to run")
     p.add_argument("--speed-rpm", type=positive_float, nargs="+", action="extend",
-                   default=None, help="one speed (static, modal, transient) or LOW HIGH "
-                                      "(stability, unbalance), rpm")
+                   default=None, metavar="RPM",
+                   help="one speed (static, modal, transient) or LOW HIGH (stability, "
+                        "unbalance), rev/min; repeating the option adds values")
     p.add_argument("--n-speeds", type=int, default=None, help="speed grid points")
     p.add_argument("--n-modes", type=int, default=6, help="modes to report")
     g = p.add_argument_group("transient and runup")
@@ -442,6 +487,7 @@ def run(args) -> int:
         from uqrotor.validation import check_output_path
 
         check_output_path("--out", args.out, (".nc",))
+    _refuse_unused_options(args)
     _check_protocol_options(args)
     rig = _apply_bearing_model(load_rig(args.config), args)
     summary, ds = ANALYSES[args.analysis](rig, args)

@@ -23,7 +23,15 @@ residual unbalance     per unbalance plane of the rig (its ``[[unbalances]]``) a
                        run's known trial weight is *added* to it (``u + u_added[r]``).
 dc reference ``d``     per run and probe an unknown constant of the gap reading (gap
                        voltages are relative): a flat-prior linear nuisance.
+sensing angle          per probe with a stated angle tolerance: ``angle_offset[p]``, linear
+                       (column: the readings with the axis turned by 90 deg), Gaussian prior
+model speed scale      ``model_speed_scale``: the model's natural frequencies and onset known
+                       to a relative sd (column ``-w df/dw`` from a speed-shifted
+                       prediction, :func:`speed_scale_column`), Gaussian prior
 =====================  ====================================================================
+
+The model's own 1X accuracy is a variance floor (:meth:`Observations.set_accuracy_floor`),
+whitened exactly with the slow-roll covariance by :class:`BlockWhitener`.
 
 Everything is linear in the nuisances: the prediction of the observation vector is
 ``f(theta) + A(theta) beta`` with ``beta = (u, s, d)``, so for given cause parameters
@@ -54,7 +62,9 @@ __all__ = [
     "KIND_1X_RE", "KIND_1X_IM", "KIND_DC", "KIND_ONSET", "KIND_WHIRL", "KIND_NAMES",
     "SLOW_ROLL_MODES", "UnbalanceRange", "Observations", "NuisanceLayout",
     "ProfileResult", "slow_roll_mask", "added_unbalance", "collect_observations",
-    "nuisance_layout", "design", "profile_nuisances", "whiten",
+    "nuisance_layout", "design", "speed_scale_column", "profile_nuisances", "whiten",
+    "BlockWhitener",
+    "DenseWhitener",
 ]
 
 KIND_1X_RE, KIND_1X_IM, KIND_DC, KIND_ONSET, KIND_WHIRL = range(5)
@@ -75,20 +85,39 @@ class UnbalanceRange:
     Attributes
     ----------
     magnitude : float
-        Relative half-width of the magnitude range (0.1 = +-10 %).
+        Relative half-width of the magnitude range (0.1 = +-10 %), or its relative standard
+        deviation when ``magnitude_distribution`` is ``"normal"``.
     angle : float
-        Half-width of the angle range [rad].
+        Half-width of the angle range [rad] (or its standard deviation).
+    magnitude_distribution, angle_distribution : str
+        ``"uniform"`` (default) or ``"normal"``.
 
     Each half-width ``a`` of a uniform range becomes a Gaussian prior of the same variance,
-    ``sigma = a / sqrt(3)``, radial (magnitude) and tangential (angle x magnitude).
+    ``sigma = a / sqrt(3)``, radial (magnitude) and tangential (angle x magnitude). The
+    default, when the rig's ``[tolerances]`` do not state it (``unbalance_mass_radius``,
+    ``unbalance_phase_deg``), is +-50 % and +-30 deg: a residual unbalance is rarely known
+    better.
     """
 
     magnitude: float = 0.5
     angle: float = math.radians(30.0)
+    magnitude_distribution: str = "uniform"
+    angle_distribution: str = "uniform"
 
     def __post_init__(self) -> None:
         check_nonnegative("unbalance magnitude range", self.magnitude)
         check_nonnegative("unbalance angle range", self.angle, "rad")
+        check_choice("unbalance magnitude distribution", self.magnitude_distribution,
+                     ("uniform", "normal"))
+        check_choice("unbalance angle distribution", self.angle_distribution,
+                     ("uniform", "normal"))
+
+    @property
+    def sd(self) -> tuple[float, float]:
+        """Relative radial and angular standard deviations of the prior."""
+        r = self.magnitude / (math.sqrt(3) if self.magnitude_distribution == "uniform" else 1)
+        t = self.angle / (math.sqrt(3) if self.angle_distribution == "uniform" else 1)
+        return r, t
 
 
 def slow_roll_mask(run: xr.Dataset) -> np.ndarray:
@@ -170,9 +199,11 @@ class Observations:
         ``(n_rows, n_raw)``: the likelihood's rows are ``transform @ raw`` (estimate mode:
         the slow-roll mean subtracted per run, probe and part, slow-roll rows dropped).
     rows : dict of (n_rows,) ndarray
-        ``run``, ``speed_index``, ``probe``, ``kind`` of each transformed row.
-    covariance : (n_rows, n_rows) ndarray
-        Noise covariance of the transformed rows, ``T diag(sigma^2) T^T``.
+        ``run``, ``speed_index``, ``probe``, ``kind`` of each transformed row, its reading's
+        noise ``sigma`` and its slow-roll ``group`` (-1 for none).
+    group_c : (n_groups,) ndarray
+        ``1 / n_sr`` of each slow-roll group (run, probe, part): the transformed rows of a
+        group have the covariance ``sigma^2 (I + group_c 1 1^T)``.
     fitted_slow_roll : list of (run, probe)
         Probes whose slow roll is a fitted nuisance (``slow_roll="fit"``, or a probe
         without a reading at the slow-roll speeds).
@@ -198,7 +229,7 @@ class Observations:
     slow_roll: np.ndarray
     transform: sp.csr_matrix
     rows: dict[str, np.ndarray]
-    covariance: np.ndarray
+    group_c: np.ndarray
     slow_roll_mode: str
     fitted_slow_roll: list[tuple[int, int]]
     slow_roll_masks: list[np.ndarray]
@@ -208,6 +239,11 @@ class Observations:
     run_names: list[str]
     probe_names: list[list[str]]
     notes: list[str] = field(default_factory=list)
+    extra_variance: np.ndarray = None
+
+    def __post_init__(self) -> None:
+        if self.extra_variance is None:
+            self.extra_variance = np.zeros(self.n_rows)
 
     @property
     def n_raw(self) -> int:
@@ -221,6 +257,40 @@ class Observations:
     def y_rows(self) -> np.ndarray:
         """The transformed observation vector."""
         return self.transform @ self.y
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """Dense covariance of the transformed rows, ``T diag(sigma^2) T^T`` plus the
+        accuracy floor on the diagonal."""
+        return (self.transform @ sp.diags(self.sigma ** 2) @ self.transform.T).toarray() \
+            + np.diag(self.extra_variance)
+
+    @property
+    def row_variance(self) -> np.ndarray:
+        """Variance of each transformed row: noise, slow-roll subtraction, accuracy floor."""
+        g = self.rows["group"]
+        c = np.where(g >= 0, self.group_c[np.maximum(g, 0)], 0.0)
+        return self.rows["sigma"] ** 2 * (1.0 + c) + self.extra_variance
+
+    def set_accuracy_floor(self, raw_prediction: np.ndarray, relative_sd: float) -> None:
+        """Add ``(relative_sd |X|)^2 / 2`` to the variance of each part of every 1X row,
+        ``X`` the complex reading of ``raw_prediction`` (raw rows) at that speed and probe:
+        the model's own accuracy, isotropic in the complex plane."""
+        pred = np.asarray(raw_prediction, dtype=float)
+        mag2 = np.zeros(self.n_raw)
+        key = self.run * 10_000_000 + self.speed_index * 1000 + self.probe
+        is1x = np.isin(self.kind, (KIND_1X_RE, KIND_1X_IM))
+        labels, inv = np.unique(key[is1x], return_inverse=True)
+        sums = np.bincount(inv, weights=pred[is1x] ** 2, minlength=labels.size)
+        mag2[is1x] = sums[inv]
+        raw_var = 0.5 * relative_sd ** 2 * mag2
+        self.extra_variance = raw_var[self.rows["raw_index"]]
+
+    def whitener(self, rows=None) -> BlockWhitener:
+        """Whitening operator of the transformed rows ``rows`` (default all)."""
+        idx = np.arange(self.n_rows) if rows is None else np.asarray(rows, dtype=int)
+        return BlockWhitener(self.rows["sigma"][idx], self.rows["group"][idx], self.group_c,
+                             self.extra_variance[idx])
 
 
 def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
@@ -332,6 +402,8 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
             for p in np.unique(obs["probe"][(obs["run"] == r) & is1x]):
                 fitted.append((r, int(p)))
     out = 0
+    group_of: dict[tuple[int, int, int], int] = {}
+    row_group = []
     for i in range(n_raw):
         if drop[i]:
             continue
@@ -344,14 +416,24 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
             t_rows.extend([out] * g.size)
             t_cols.extend(g.tolist())
             t_vals.extend([-1.0 / g.size] * g.size)
+            if np.any(sig_a[g] != sig_a[i]):   # pragma: no cover - noise is per probe
+                raise InvalidInputError("noise_1x must be the same at every speed of a probe")
+            row_group.append(group_of.setdefault(key, len(group_of)))
+        else:
+            row_group.append(-1)
         keep_rows.append(i)
         out += 1
     transform = sp.csr_matrix((t_vals, (t_rows, t_cols)), shape=(out, n_raw))
     keep_rows = np.array(keep_rows, dtype=int)
     rows = {k: v[keep_rows] for k, v in obs.items()}
-    cov = (transform @ sp.diags(sig_a ** 2) @ transform.T).toarray()
+    rows["sigma"] = sig_a[keep_rows]
+    rows["group"] = np.array(row_group, dtype=int)
+    rows["raw_index"] = keep_rows
+    group_c = np.zeros(len(group_of))
+    for key, g in group_of.items():
+        group_c[g] = 1.0 / groups[key].size
     return Observations(obs_y, sig_a, obs["run"], obs["speed_index"], obs["probe"],
-                        obs["kind"], slow, transform, rows, cov, slow_roll, fitted, masks,
+                        obs["kind"], slow, transform, rows, group_c, slow_roll, fitted, masks,
                         onsets, tops, used,
                         [str(run.attrs.get("run", f"run{r}")) for r, run in enumerate(runs)],
                         [[str(v) for v in run["probe"].values] for run in runs], notes)
@@ -368,7 +450,7 @@ class NuisanceLayout:
         kg m), ``s[run1,probe_a]_real`` (slow roll, m), ``d[run1,probe_a]`` (dc reference,
         m).
     kind : list of str
-        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``.
+        ``"unbalance"``, ``"slow_roll"``, ``"dc_reference"``, ``"probe_angle"``.
     run_of, probe_of, plane_of : (m,) int ndarray
         Run, probe and model plane of each column (-1 where it does not apply).
     part : (m,) int ndarray
@@ -385,6 +467,8 @@ class NuisanceLayout:
         The rig's stated unbalance at those planes [kg m].
     added : list of (n_plane,) complex ndarray
         Per run the known added unbalance at every model plane [kg m].
+    angle_probes : list of str
+        Probes whose sensing-angle tolerance is a linear nuisance (kind ``"probe_angle"``).
     """
 
     names: list[str]
@@ -399,6 +483,7 @@ class NuisanceLayout:
     residual_planes: list[int]
     stated: np.ndarray
     added: list[np.ndarray]
+    angle_probes: list[str] = field(default_factory=list)
 
     @property
     def size(self) -> int:
@@ -422,7 +507,9 @@ def _plane_index(planes: np.ndarray, z: float, what: str) -> int:
 
 
 def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Observations,
-                    unbalance_range: UnbalanceRange | None = None) -> NuisanceLayout:
+                    unbalance_range: UnbalanceRange | None = None,
+                    angle_tolerances: dict[str, float] | None = None,
+                    model_speed_sd: float | None = None) -> NuisanceLayout:
     """The nuisance columns and priors for a rig, its model planes and its runs.
 
     Parameters
@@ -436,6 +523,14 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
     unbalance_range : UnbalanceRange, optional
         Stated range of the residual unbalance (default :class:`UnbalanceRange()`); a plane
         whose stated unbalance is zero, or a zero range, gives a flat prior.
+    angle_tolerances : dict, optional
+        ``{probe name: sd [rad]}``: the probe's sensing angle is a linear nuisance
+        ``angle_offset[p]`` with this Gaussian prior (a reading turns with its axis as
+        ``cos d r + sin d r_perp ~ r + d r_perp``, the ``r_perp`` of :func:`design`).
+    model_speed_sd : float, optional
+        Relative standard deviation of the model's speed scale (its natural frequencies and
+        onset known only to this accuracy): a linear nuisance ``model_speed_scale`` with
+        this Gaussian prior, column :func:`design`'s ``scale``.
     """
     rng = unbalance_range or UnbalanceRange()
     planes = np.asarray(planes, dtype=float)
@@ -468,7 +563,7 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
     for j in res_planes:
         u0 = stated[j]
         mag = abs(u0)
-        sr, st = rng.magnitude * mag / math.sqrt(3), rng.angle * mag / math.sqrt(3)
+        sr, st = rng.sd[0] * mag, rng.sd[1] * mag
         free = mag == 0 or sr <= 0 or st <= 0
         if not free:
             c, s = u0.real / mag, u0.imag / mag
@@ -486,17 +581,28 @@ def nuisance_layout(rig_document: dict, planes, runs: list[xr.Dataset], obs: Obs
         for p in np.unique(obs.rows["probe"][dc & (obs.rows["run"] == r)]):
             add(f"d[{obs.run_names[r]},{obs.probe_names[r][p]}]", "dc_reference", 0.0, True,
                 r, int(p))
+    if model_speed_sd:
+        prec_blocks.append((len(names), np.array([[1.0 / model_speed_sd]])))
+        add("model_speed_scale", "model_scale", 0.0, False)
+    angle_probes = []
+    for name, sd in (angle_tolerances or {}).items():
+        if not any(name in pn for pn in obs.probe_names):
+            continue
+        prec_blocks.append((len(names), np.array([[1.0 / sd]])))
+        add(f"angle_offset[{name}]", "probe_angle", 0.0, False)
+        angle_probes.append(name)
     m = len(names)
     rows = []
     for start, block in prec_blocks:
-        full = np.zeros((2, m))
-        full[:, start:start + 2] = block
+        full = np.zeros((block.shape[0], m))
+        full[:, start:start + block.shape[1]] = block
         rows.append(full)
     prec = np.vstack(rows) if rows else np.zeros((0, m))
     return NuisanceLayout(names, kinds, np.array(run_of, int), np.array(probe_of, int),
                           np.array(plane_of, int), np.array(part, int),
                           np.array(mean, float), prec, np.array(flat, bool), res_planes,
-                          np.array([stated[j] for j in res_planes], complex), added)
+                          np.array([stated[j] for j in res_planes], complex), added,
+                          angle_probes)
 
 
 def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
@@ -504,7 +610,7 @@ def _parts(z: np.ndarray, kind: np.ndarray) -> np.ndarray:
 
 
 def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
-           linear_responses: list | None = None
+           linear_responses: list | None = None, perp=None, scale=None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Raw prediction ``f`` and nuisance design ``A`` (raw rows) of one model prediction.
 
@@ -524,6 +630,13 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
         Per linear cause amplitude a list over runs of (n_speed, n_probe) complex responses
         per unit complex amplitude (``bow_response``): two columns of ``L`` each (real,
         imaginary part of the amplitude).
+    perp : object, optional
+        The prediction with every sensing axis turned by +90 deg (at the nominal rig): the
+        derivative of the readings with respect to a probe's angle, the columns of the
+        ``probe_angle`` nuisances (at the stated unbalance).
+    scale : (n_raw,) ndarray, optional
+        Column of the ``model_speed_scale`` nuisance (:func:`speed_scale_column` at the
+        stated unbalance).
 
     Returns
     -------
@@ -566,6 +679,24 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
     for j in layout.columns("dc_reference"):
         a[(kind == KIND_DC) & (obs.run == layout.run_of[j])
           & (obs.probe == layout.probe_of[j]), j] = 1.0
+    if scale is not None:
+        for j in layout.columns("model_scale"):
+            a[:, j] = scale
+    if perp is not None:
+        for j in layout.columns("probe_angle"):
+            pname = layout.names[j][len("angle_offset["):-1]
+            for r, names in enumerate(obs.probe_names):
+                if pname not in names:
+                    continue
+                p = names.index(pname)
+                total = layout.added[r].astype(complex).copy()
+                total[layout.residual_planes] += layout.stated
+                z = (np.asarray(perp.fixed_response[r])[:, p]
+                     + np.asarray(perp.unbalance_response[r])[:, p, :] @ total)
+                rows = np.flatnonzero(is1x & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = _parts(z[obs.speed_index[rows]], kind[rows])
+                rows = np.flatnonzero((kind == KIND_DC) & (obs.run == r) & (obs.probe == p))
+                a[rows, j] = np.asarray(perp.dc[r])[obs.speed_index[rows], p]
     onset = float(pred.onset_speed)
     whirl = float(pred.whirl_frequency)
     for i in np.flatnonzero(kind == KIND_ONSET):
@@ -582,17 +713,94 @@ def design(obs: Observations, layout: NuisanceLayout, pred, *, onset_cap: float,
     return f, a, lin
 
 
-def whiten(covariance: np.ndarray) -> np.ndarray:
-    """Lower Cholesky factor ``L`` of a covariance (``L L^T = C``); rows are whitened by
-    ``solve_triangular(L, x, lower=True)``."""
-    c = np.asarray(covariance, dtype=float)
-    jitter = 0.0
-    for _ in range(6):
-        try:
-            return scipy.linalg.cholesky(c + jitter * np.eye(c.shape[0]), lower=True)
-        except np.linalg.LinAlgError:
-            jitter = max(jitter * 100, 1e-12 * float(np.max(np.diag(c))))
-    raise InvalidInputError("the observation covariance is not positive definite")
+class BlockWhitener:
+    """``Sigma^-1/2`` of rows whose covariance is ``s_i^2`` on the diagonal (noise plus the
+    model's accuracy floor) plus, within each slow-roll group, ``b^2 1 1^T`` (the
+    subtraction's common error, ``b^2 = sigma^2 / n_sr``).
+
+    With ``g = b / s`` per row: ``Sigma = S (I + g g^T) S`` and ``(I + g g^T)^-1/2 = I - (1 -
+    1 / sqrt(1 + |g|^2)) g g^T / |g|^2``: O(n), exact.
+    """
+
+    def __init__(self, sigma: np.ndarray, group: np.ndarray, group_c: np.ndarray,
+                 extra_variance: np.ndarray | None = None):
+        sig = np.asarray(sigma, dtype=float)
+        ev = np.zeros_like(sig) if extra_variance is None else np.asarray(extra_variance, float)
+        self.sigma = np.sqrt(sig ** 2 + ev)
+        g = np.asarray(group, dtype=int)
+        sel = np.flatnonzero(g >= 0)
+        self.n = self.sigma.size
+        if sel.size:
+            labels, inv = np.unique(g[sel], return_inverse=True)
+            gvec = np.zeros(self.n)
+            gvec[sel] = sig[sel] * np.sqrt(group_c[labels][inv]) / self.sigma[sel]
+            norm2 = np.bincount(inv, weights=gvec[sel] ** 2)
+            beta = 1.0 - 1.0 / np.sqrt(1.0 + norm2)
+            # x -> x - ghat beta ghat^T x per group: M (rows x groups) holds ghat
+            ghat = gvec[sel] / np.sqrt(norm2[inv])
+            self._m = sp.csr_matrix((ghat, (sel, inv)), shape=(self.n, labels.size))
+            self._w = beta
+        else:
+            self._m = None
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        """Whitened ``x`` ((n,) or (n, k))."""
+        x = np.asarray(x, dtype=float)
+        z = x / (self.sigma if x.ndim == 1 else self.sigma[:, None])
+        if self._m is not None:
+            proj = self._m.T @ z
+            z = z - self._m @ (proj * (self._w if z.ndim == 1 else self._w[:, None]))
+        return z
+
+
+class DenseWhitener:
+    """``Sigma^-1/2`` by the lower Cholesky factor of a dense covariance."""
+
+    def __init__(self, covariance: np.ndarray):
+        c = np.asarray(covariance, dtype=float)
+        jitter = 0.0
+        for _ in range(6):
+            try:
+                self.chol = scipy.linalg.cholesky(c + jitter * np.eye(c.shape[0]), lower=True)
+                break
+            except np.linalg.LinAlgError:
+                jitter = max(jitter * 100, 1e-12 * float(np.max(np.diag(c))))
+        else:
+            raise InvalidInputError("the observation covariance is not positive definite")
+        self.n = c.shape[0]
+
+    def apply(self, x: np.ndarray) -> np.ndarray:
+        return scipy.linalg.solve_triangular(self.chol, x, lower=True, check_finite=False)
+
+
+def speed_scale_column(obs: Observations, layout: NuisanceLayout, nominal, shifted,
+                       delta: float, *, onset_cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """Derivative of the raw rows with respect to a relative speed-scale error ``e`` of the
+    model (the truth's natural frequencies ``(1 + e)`` times the model's).
+
+    The truth's reading at speed ``w`` is then about the model's at ``w / (1 + e)``:
+    ``d/de = -w df/dw``, taken as ``-(f(w (1 + delta)) - f(w)) / delta`` from ``shifted``, the
+    model's prediction at the runs' speeds times ``1 + delta``; the onset and the whirl
+    frequency scale with ``1 + e`` (their value; 0 for a stable model). The 1X part is
+    linear in the residual unbalance, so the column is returned as ``(c0, cu)``: the column
+    at unbalance ``beta_u`` is ``c0 + cu @ beta_u`` (``cu``: one column per unbalance
+    nuisance).
+    """
+    f0, a0, _ = design(obs, layout, nominal, onset_cap=onset_cap)
+    f1, a1, _ = design(obs, layout, shifted, onset_cap=onset_cap)
+    ucols = layout.columns("unbalance")
+    c0 = -(f1 - f0) / delta
+    cu = -(a1[:, ucols] - a0[:, ucols]) / delta
+    onset = float(nominal.onset_speed)
+    whirl = float(nominal.whirl_frequency)
+    c0[obs.kind == KIND_ONSET] = onset if math.isfinite(onset) else 0.0
+    c0[obs.kind == KIND_WHIRL] = whirl if math.isfinite(whirl) else 0.0
+    return c0, cu
+
+
+def whiten(covariance: np.ndarray) -> DenseWhitener:
+    """A whitening operator for a dense covariance (:class:`DenseWhitener`)."""
+    return DenseWhitener(covariance)
 
 
 @dataclass
@@ -625,15 +833,14 @@ class ProfileResult:
         return self.residual[:self.n_data]
 
 
-def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndarray,
+def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, whitener,
                       prior_mean: np.ndarray | None = None,
                       prior_sqrt_precision: np.ndarray | None = None) -> ProfileResult:
     """Generalised least squares for the linear nuisances ``beta`` with Gaussian priors.
 
-    Minimises ``|L^-1 (y - f - A beta)|^2 + |R (beta - beta0)|^2`` in closed form (the
-    augmented system solved by ``lstsq``), where ``L`` is the Cholesky factor of the noise
-    (+ tolerance band) covariance and ``R`` the prior's square-root precision (rows; flat
-    nuisances have none).
+    Minimises ``|W (y - f - A beta)|^2 + |R (beta - beta0)|^2`` in closed form (the
+    augmented system solved by ``lstsq``), where ``W = Sigma^-1/2`` whitens the noise and
+    ``R`` is the prior's square-root precision (rows; flat nuisances have none).
 
     Parameters
     ----------
@@ -641,8 +848,9 @@ def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndar
         Observations and the prediction without the nuisances.
     a : (n, m) ndarray
         Design of the nuisances.
-    chol : (n, n) ndarray
-        Lower Cholesky factor of the covariance of ``y``.
+    whitener : BlockWhitener or DenseWhitener
+        ``Sigma^-1/2`` of the covariance of ``y`` (:meth:`Observations.whitener`,
+        :func:`whiten`).
     prior_mean : (m,) ndarray, optional
     prior_sqrt_precision : (q, m) ndarray, optional
 
@@ -651,10 +859,10 @@ def profile_nuisances(y: np.ndarray, f: np.ndarray, a: np.ndarray, chol: np.ndar
     ProfileResult
     """
     n, m = a.shape
-    r0 = scipy.linalg.solve_triangular(chol, y - f, lower=True, check_finite=False)
+    r0 = whitener.apply(y - f)
     if m == 0:
         return ProfileResult(np.zeros(0), np.zeros((0, 0)), r0, n)
-    aw = scipy.linalg.solve_triangular(chol, a, lower=True, check_finite=False)
+    aw = whitener.apply(a)
     if prior_sqrt_precision is not None and prior_sqrt_precision.shape[0]:
         rp = prior_sqrt_precision
         b0 = rp @ (prior_mean if prior_mean is not None else np.zeros(m))

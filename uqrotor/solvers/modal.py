@@ -120,15 +120,20 @@ def linearized_matrices(system: RotorSystem, speed: float,
     """Return ``(M, C_total, K_total)`` at ``speed`` (rad/s), bearings linearised.
 
     ``C_total = C + C_b + speed G`` and ``K_total = K + K_b`` with the bearing coefficients at
-    ``equilibrium`` (solved here when not given).
+    ``equilibrium`` (solved here when not given): 4x4 film blocks over (x, y, tilt_x, tilt_y)
+    on the journal's (x, y, rot_x, rot_y) for moment-coupled bearings
+    (:data:`uqrotor.physics.system.FILM_FROM_ROTOR`), 2x2 on (x, y) otherwise.
     """
     m = system.mass_matrix()
     c = system.damping_matrix() + speed * system.gyroscopic_matrix()
     k = system.stiffness_matrix()
     if system.bearings:
         eq = equilibrium if equilibrium is not None else _equilibrium(system, speed)
-        c = c + system.scatter_bearing_matrices(list(eq.damping))
-        k = k + system.scatter_bearing_matrices(list(eq.stiffness))
+        # 4x4 film blocks (x, y, tilt_x, tilt_y) for moment-coupled bearings, else 2x2
+        ks, cs = (eq.bearing_blocks() if hasattr(eq, "bearing_blocks")
+                  else (list(eq.stiffness), list(eq.damping)))
+        c = c + system.scatter_bearing_matrices(cs)
+        k = k + system.scatter_bearing_matrices(ks)
     return m, c, k
 
 
@@ -420,14 +425,19 @@ def stability_threshold(system: RotorSystem, speeds, n_modes: int = 6, *,
 
 
 def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") -> UnbalanceResult:
-    """Steady 1X response to the system's unbalances over ``speeds`` (rad/s).
+    """Steady 1X response to the system's unbalances and residual bows over ``speeds``
+    (rad/s).
 
-    Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0`` at each speed with ``f0`` from
-    :meth:`RotorSystem.unbalance_force_shape` and the bearings linearised at the
-    equilibrium of that speed.
+    Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0 + f_bow`` at each speed with
+    ``f0`` from :meth:`RotorSystem.unbalance_force_shape`, the bow forcing ``f_bow =
+    K_shaft Q_bow`` (:meth:`RotorSystem.bow_force_shape`, zero without ``bows``) and the
+    bearings linearised at the equilibrium of that speed. ``Q`` is the shaft's actual
+    (bowed) position, what the probes read.
     """
     s = _speeds(speeds)
     f0 = system.unbalance_force_shape()
+    bow = getattr(system, "bows", ())
+    fb = system.bow_force_shape() if bow else np.zeros_like(f0)
     nn = system.rotor.n_nodes
     resp = np.full((s.size, nn, 2), np.nan + 0j)
     probes = np.full((s.size, len(system.probes)), np.nan + 0j)
@@ -443,7 +453,7 @@ def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") ->
         if eq is not None:
             q0 = eq.displacement
         m, c, k = linearized_matrices(system, w, eq)
-        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0)
+        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0 + fb)
         resp[i] = q[: 4 * nn].reshape(nn, 4)[:, :2]
         probes[i] = pv @ q
     msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"

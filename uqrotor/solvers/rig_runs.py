@@ -110,7 +110,8 @@ def rig_transient_model(rig: Rig, *, k1: bool = False, k1_percent: float = 20.0,
         loads = [K1RandomLoad(RotatingLoad(u.dof_x, u.dof_y, 0.0, u.moment, u.phase),
                               max_percent=k1_percent, update_interval=k1_interval)
                  for u in model.unbalances]
-        model = model.with_loads(unbalances=[], rotating_loads=loads)
+        # a residual bow's rotating loads (already in the model) stay deterministic
+        model = model.with_loads(unbalances=[], rotating_loads=[*model.rotating_loads, *loads])
     if perturbation > 0.0:
         extra, _ = seeding_perturbation(model, perturbation, perturbation_interval)
         model = model.with_loads(rotating_loads=[*model.rotating_loads, *extra])
@@ -420,6 +421,12 @@ def simulate_rig(rig: Rig, *, speed_start: float, speed_stop: float | None = Non
     out.attrs.update({"status": int(status), "message": message, "n_steps": int(steps),
                       "success": int(status == 0), "segments": len(parts),
                       **{k: v for k, v in protocol.items()}})
+    films = [b.bearing.table_film for b in rig.system.bearings
+             if getattr(b.bearing, "table_film", None) is not None]
+    if films:
+        # film-table bearings: which tables, and how many calls the direct solve served
+        out.attrs["film_tables"] = " ".join(f.table.digest for f in films)
+        out.attrs["film_table_fallbacks"] = int(sum(sum(f.fallbacks.values()) for f in films))
     return SimulationOutcome(out, int(status), message, int(steps), dt, res.integrator,
                              res.method, protocol)
 

@@ -27,7 +27,8 @@ QoI                                 units   meaning
 
 Config (``[model.config]``): everything of the ``"rotor"`` model (rig tables and parameter
 paths such as ``"bearings.*.radial_clearance"``, ``bearing_model``, default ``"short"``: the
-closed-form film is the only one cheap enough for ensembles of run-ups) plus an ``onset``
+closed-form film; ``"table"``: the finite-length film from its cached force table, about
+1.5x the short film's cost per run-up, docs/design/film_table.md) plus an ``onset``
 table: ``speed_start_rpm``, ``speed_stop_rpm``, ``profile`` (``"ramp"`` over ``duration`` s,
 or ``"steps"`` of ``step_rpm`` held ``dwell_s`` each, paper 004's procedure), ``time_step``
 (s, 0 = automatic), ``k1`` (bool), ``k1_percent``, ``perturbation`` (the seeding broadband
@@ -48,8 +49,8 @@ from typing import Any
 
 import numpy as np
 
-from uqrotor.campaign.models.rotor import ROTOR_DEFAULTS, RotorModel
-from uqrotor.errors import ConfigError
+from uqrotor.campaign.models.registry import ConfigKey
+from uqrotor.campaign.models.rotor import _BASE_DEFAULTS, ROTOR_DEFAULTS, ROTOR_KEYS, RotorModel
 from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL, SPEED_PROFILES
 from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
 from uqrotor.validation import check_choice, check_nonnegative, check_positive, check_range
@@ -70,6 +71,30 @@ _ONSET_TABLE = {"speed_start_rpm": 3500.0, "speed_stop_rpm": 6800.0, "profile": 
 #: default ``[model.config]`` of the ``"onset"`` campaign model
 ONSET_DEFAULTS = {**copy.deepcopy(ROTOR_DEFAULTS), "bearing_model": "short",
                   "onset": copy.deepcopy(_ONSET_TABLE)}
+
+#: meaning, units and check of the ``onset`` table (the rest: :data:`ROTOR_KEYS`)
+ONSET_KEYS = {
+    **ROTOR_KEYS,
+    "onset": ConfigKey("run-up and detection table: " + ", ".join(_ONSET_TABLE), "table"),
+    "onset.speed_start_rpm": ConfigKey("run-up start speed [rev/min]"),
+    "onset.speed_stop_rpm": ConfigKey("run-up stop speed [rev/min]"),
+    "onset.profile": ConfigKey("speed profile: 'ramp' over duration, or 'steps' of step_rpm "
+                               "held dwell_s", "choice", tuple(SPEED_PROFILES)),
+    "onset.duration": ConfigKey("run-up duration [s] (ramp profile)"),
+    "onset.step_rpm": ConfigKey("speed step [rev/min] (steps profile)"),
+    "onset.dwell_s": ConfigKey("time held at each step [s] (steps profile)"),
+    "onset.perturbation": ConfigKey("seeding broadband force, RMS over the rotor weight per "
+                                    "bearing [-], 0 = none", "nonnegative"),
+    "onset.perturbation_interval": ConfigKey("seeding force update interval [s]"),
+    "onset.time_step": ConfigKey("time step [s], 0: automatic", "nonnegative"),
+    "onset.k1": ConfigKey("k-1 random load", "boolean"),
+    "onset.k1_percent": ConfigKey("k-1 range [%]"),
+    "onset.location": ConfigKey("bearing whose journal orbit is analysed", "string"),
+    "onset.window_duration": ConfigKey("detection window [s]"),
+    "onset.overlap": ConfigKey("window overlap, in [0, 1) [-]", "nonnegative"),
+    "onset.near_onset_rpm": ConfigKey("speed span above the onset [rev/min]"),
+    "onset.h2_speeds_rpm": ConfigKey("speeds of the window amplitudes [rev/min]", "list"),
+}
 
 
 def onset_qois(ds, o, near_onset_rpm: float, h2_speeds_rpm, location: str) -> dict:
@@ -135,18 +160,13 @@ class OnsetModel(RotorModel):
     it. A run-up that fails (contact, non-finite state) returns its status and NaN QoIs.
     """
 
+    NAME, KEYS = "onset", ONSET_KEYS
+    BASE_DEFAULTS = {**_BASE_DEFAULTS, "bearing_model": "short",
+                     "onset": copy.deepcopy(_ONSET_TABLE)}
+
     def __init__(self, config: dict):
-        cfg = copy.deepcopy(dict(config))
-        table = copy.deepcopy(_ONSET_TABLE)
-        user = cfg.pop("onset", {}) or {}
-        for k in user:
-            if k not in _ONSET_TABLE:
-                raise ConfigError(f"unknown key; allowed: {', '.join(sorted(_ONSET_TABLE))}",
-                                  key=f"model.config.onset.{k}")
-        table.update(user)
-        super().__init__(cfg)
-        self.config["onset"] = table
-        r = table
+        super().__init__(config)
+        r = self.config["onset"]
         self._w0 = check_positive("onset.speed_start_rpm", r["speed_start_rpm"], "rpm") * _RPM
         self._w1 = check_positive("onset.speed_stop_rpm", r["speed_stop_rpm"], "rpm") * _RPM
         check_choice("onset.profile", r["profile"], SPEED_PROFILES)
@@ -220,6 +240,7 @@ def _register() -> None:
     from uqrotor.campaign import register_model
 
     register_model("onset", OnsetModel, defaults=ONSET_DEFAULTS, replace=True,
+                   keys=ONSET_KEYS, resolve=OnsetModel.resolve,
                    positive={"radial_clearance", "viscosity", "diameter", "length",
                              "outer_diameter", "youngs_modulus", "density"},
                    description="rig file -> seeded run-up, ramp or steps (deterministic or "

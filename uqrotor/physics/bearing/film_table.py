@@ -27,6 +27,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import time
 import warnings
 from dataclasses import asdict, dataclass
@@ -55,12 +56,14 @@ __all__ = [
 ]
 
 #: bumped whenever the tabulated quantity, the variables or the build rule change
-TABLE_VERSION = 1
+TABLE_VERSION = 2
 #: the table's ``tolerance`` holds up to this eccentricity ratio, ``top_tolerance`` above
 ACCURACY_ECCENTRICITY = 0.95
-#: steady channels: friction torque, side flow, inlet flow, dissipation, peak pressure
+#: steady channels: friction torque, side flow (end-row Poiseuille flow, as the operating
+#: point's), inlet flow, dissipation, peak pressure, leakage (the energy equation's end-face
+#: outflow, as the thermal heat balance's)
 STEADY_CHANNELS = ("friction_torque", "side_flow", "inlet_flow", "dissipation",
-                   "max_pressure")
+                   "max_pressure", "leakage")
 _REF_VISCOSITY = 1.0  # Pa s of the reference solves (scales out)
 #: the steady outputs use this many times the force table's eps intervals
 STEADY_REFINEMENT = 4
@@ -87,8 +90,8 @@ class TableSettings:
         The same for 0.95 < eps < ``eps_max``, where the Reynolds grid itself resolves the
         narrow pressure peak poorly and its solution ripples with the journal angle.
     n_eps, n_phi, n_beta : int
-        Initial node counts (``n_eps`` odd >= 7; ``n_phi`` 0: one node per grid cell of
-        the symmetry period, at least 8; ``n_beta`` even >= 8).
+        Initial node counts (``n_eps`` odd >= 7; ``n_phi`` even >= 8, or 0: one node per
+        grid cell of the symmetry period, at least 8; ``n_beta`` even >= 8).
     max_nodes : int
         Node budget; the build stops refining there (the measured error is recorded and a
         warning names it).
@@ -124,7 +127,10 @@ class TableSettings:
             raise InvalidInputError(f"n_eps must be odd (nodes halve for the error estimate), "
                                     f"got {n_eps}")
         set_(self, "n_eps", n_eps)
-        set_(self, "n_phi", check_int("n_phi", self.n_phi, minimum=0))
+        n_phi = check_int("n_phi", self.n_phi, minimum=0)
+        if n_phi and (n_phi < 8 or n_phi % 2):
+            raise InvalidInputError(f"n_phi must be 0 (automatic) or even >= 8, got {n_phi}")
+        set_(self, "n_phi", n_phi)
         n_beta = check_int("n_beta", self.n_beta, minimum=8)
         if n_beta % 2:
             raise InvalidInputError(f"n_beta must be even, got {n_beta}")
@@ -297,11 +303,12 @@ def _steady_point(setup, eps, phi):
         p, sweeps = np.zeros(prob.grid.shape), 0  # concentric, no squeeze: no pressure
     post = film_outputs(prob, p, (x, y), 1.0)
     cav = 1 if prob.cavitation == "reynolds" else 0
-    dis, q_in, _ = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
+    dis, q_in, q_side = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
     mu = _REF_VISCOSITY
     return np.array([post["friction_torque"] * c / (mu * L * r**3),
                      post["side_flow"] / (c * r * r), q_in / (c * r * r),
-                     dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r)]), sweeps
+                     dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r),
+                     q_side / (c * r * r)]), sweeps
 
 
 def _solve_steady(setup, points):
@@ -401,7 +408,7 @@ class FilmTable:
         ``f = (F_r, F_t) / (mu s L R^3 / c^2)`` at the nodes.
     steady_u : ndarray
         ``u`` nodes of the steady outputs (:data:`STEADY_REFINEMENT` x denser).
-    steady_values : ndarray (n_steady_u, n_phi, 5)
+    steady_values : ndarray (n_steady_u, n_phi, 6)
         :data:`STEADY_CHANNELS` at ``beta = 0`` per unit spin: torque ``T c / (mu omega L
         R^3)``, flows ``Q / (omega c R^2)``, dissipation ``P c / (mu omega^2 L R^3)``, peak
         pressure ``p c^2 / (mu omega R^2)``.
@@ -506,8 +513,9 @@ class FilmTable:
 
     def steady(self, eps, phi, omega, viscosity, radius, length, clearance) -> dict:
         """Steady-film outputs at ``(eps, phi)`` [-, rad] and spin ``omega`` [rad/s]:
-        ``friction_torque`` [N m], ``friction_power`` [W], ``side_flow``, ``inlet_flow``
-        [m^3/s], ``dissipation`` [W], ``max_pressure`` [Pa]."""
+        ``friction_torque`` [N m], ``friction_power`` [W], ``side_flow``, ``inlet_flow``,
+        ``leakage`` [m^3/s], ``dissipation`` [W], ``max_pressure`` [Pa] (see
+        :data:`STEADY_CHANNELS`)."""
         out = np.empty(len(STEADY_CHANNELS))
         st = kt.table_steady(self._ti, self._tp, self._tf, float(eps), float(phi), out)
         if st != kt.STATUS_OK:
@@ -519,7 +527,8 @@ class FilmTable:
         return {"friction_torque": torque, "friction_power": torque * w,
                 "side_flow": out[1] * w * c * r * r, "inlet_flow": out[2] * w * c * r * r,
                 "dissipation": out[3] * mu * w * w * L * r**3 / c,
-                "max_pressure": out[4] * mu * w * r * r / (c * c)}
+                "max_pressure": out[4] * mu * w * r * r / (c * c),
+                "leakage": out[5] * w * c * r * r}
 
     # -- persistence ---------------------------------------------------------------------------
     def save(self, path) -> Path:
@@ -741,9 +750,15 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
                    progress: bool = True) -> FilmTable:
     """The table of a bearing: from memory, else the disk cache, else built and cached.
 
-    ``cache``: folder (default :func:`cache_directory`), or False for no disk cache.
+    ``cache``: folder (default :func:`cache_directory`), or False for no disk cache. A build
+    shows a tqdm bar and then its time, solves, nodes and check error on stderr (when stderr
+    is a terminal and ``progress``); the same numbers are in ``table.info``.
     """
     settings = TableSettings() if settings is None else settings
+    if not isinstance(settings, TableSettings):
+        raise InvalidInputError(f"settings must be a TableSettings, got {settings!r}")
+    if cache is not None and cache is not False and not isinstance(cache, (str, os.PathLike)):
+        raise InvalidInputError(f"cache must be a folder path, None or False, got {cache!r}")
     check_tabulable(geometry, cavitation)
     key = table_key(geometry, grid, cavitation, solver_tolerance, settings)
     digest = _hash(key)
@@ -767,6 +782,13 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
         try:
             table.save(path)
         except OSError:
-            pass  # a read-only cache costs a rebuild next time, not a failure
+            path = None  # a read-only cache costs a rebuild next time, not a failure
     _memo[digest] = table
+    if progress and sys.stderr.isatty():
+        i = table.info
+        print(f"film table built in {i['build_seconds']:.1f} s ({i['n_solves']} Reynolds solves "
+              f"on {i['n_jobs']} workers, nodes {'x'.join(map(str, table.shape))}, check error "
+              f"{i['check_error_max_eps95']:.2g} up to eps 0.95)"
+              + (f", cached as {path}" if path is not None else ", not cached"),
+              file=sys.stderr)
     return table

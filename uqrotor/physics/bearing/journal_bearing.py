@@ -281,7 +281,8 @@ class JournalBearing:
         None: the lubricant's viscosity at the supply temperature.
     model : {'finite', 'short', 'table'}
         ``finite``: Reynolds equation by projected SOR on ``grid``; ``short``: Ocvirk's
-        closed form (pi-film, squeeze terms), ignores grooves and holes; ``table``: the
+        closed form (pi-film, squeeze terms), ignores grooves and holes (cavitation
+        'reynolds' and zero supply and cavitation pressures only); ``table``: the
         ``finite`` film on ``grid`` from a cached dimensionless force table
         (:mod:`uqrotor.physics.bearing.film_table`; aligned journal, constant or
         ``effective`` viscosity, cavitation 'reynolds' or 'none', zero supply and cavitation
@@ -396,6 +397,16 @@ class JournalBearing:
                 f"cavitation must be 'reynolds' or 'none' with thermal model "
                 f"{self.thermal_model.name!r} (the energy equation uses the Reynolds film), got "
                 "'jfo'")
+        if self.model == "short":  # what the closed form cannot represent is refused
+            if cavitation != "reynolds":
+                raise InvalidInputError(
+                    f"cavitation must be 'reynolds' for model 'short' (Ocvirk's closed form "
+                    f"is the pi film: the negative pressures dropped), got {cavitation!r}")
+            if geometry.supply_pressure != 0.0 or geometry.cavitation_pressure != 0.0:
+                raise InvalidInputError(
+                    f"supply_pressure and cavitation_pressure must be 0 for model 'short' (the "
+                    f"closed form has no pressure boundary condition to carry them), got "
+                    f"{geometry.supply_pressure:g} and {geometry.cavitation_pressure:g} Pa")
         if isinstance(grid, str):
             grid = parse_grid(grid)
         self.grid = grid if grid is not None else default_grid(geometry)
@@ -661,6 +672,75 @@ class JournalBearing:
         sol = self.problem.solve(x, y, vx, vy, speed)
         return self._finite_coefficients(sol, x, y, vx, vy, speed)
 
+    # -- tilted journal: film force and moment (the rotor's moment-coupled bearings) ------
+    def force_moment(self, x, y, vx=0.0, vy=0.0, speed=0.0, *, tilt=(0.0, 0.0),
+                     tilt_rate=(0.0, 0.0)) -> tuple[float, float, float, float]:
+        """Film force and moment ``(Fx, Fy, Mx, My)`` [N, N m] on a tilted journal.
+
+        The fast path of :meth:`force` with the journal axis ``(x + tilt_x z, y + tilt_y z)``
+        (``z`` from the mid-plane, frames.md); moments about the mid-plane centre, about +x
+        and +y. Finite model only (the closed-form short bearing carries no moment).
+
+        Parameters
+        ----------
+        x, y : float
+            Mid-plane journal centre relative to the bush centre [m].
+        vx, vy : float
+            Its velocity [m/s].
+        speed : float
+            Spin speed [rad/s].
+        tilt, tilt_rate : (float, float)
+            Journal axis slopes (dx/dz, dy/dz) relative to the bush axis [rad] and their
+            rates [rad/s].
+
+        Raises ContactError when the journal touches the bush anywhere along its length
+        (``|tilt| >= c / (L/2)`` or an end eccentricity >= 1), ConvergenceError when the
+        SOR fails, InvalidInputError for model 'short' or non-finite input.
+        """
+        if self.model != "finite":
+            raise InvalidInputError(
+                f"force_moment needs model 'finite' (the short bearing and the aligned-journal "
+                f"film table carry no moment), this bearing is {self.model!r}")
+        prob = self.problem
+        state = prob.state_vector(x, y, vx, vy, speed, tilt, tilt_rate)
+        t = self._check_tilt(tilt)
+        eps = self._eps_max((state[0], state[1]), t)
+        if not eps < 1.0:
+            raise ContactError(
+                f"eccentricity ratio at a bearing end must be < 1, got {eps:.6g} (journal at "
+                f"x = {x:g} m, y = {y:g} m, tilt = {tuple(t)} rad)")
+        cold = prob._warm is None
+        p = prob.initial_pressure() if cold else prob._warm
+        fx, fy, mx, my, it, res, status, hmin = prob._kernel(p, state, cold, fast=True)
+        if status != 0:
+            prob.reset_warm_start()
+            sol = prob.solve(x, y, vx, vy, speed, tilt=tuple(t), tilt_rate=tuple(tilt_rate),
+                             warm_start=False)
+            return (float(sol.force[0]), float(sol.force[1]), float(sol.moment[0]),
+                    float(sol.moment[1]))
+        prob._warm = p
+        return fx, fy, mx, my
+
+    def coefficients_tilt_at(self, x, y, speed, *, tilt=(0.0, 0.0), vx=0.0, vy=0.0,
+                             tilt_rate=(0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+        """4x4 stiffness and damping over ``q = (x, y, tilt_x, tilt_y)`` at a journal state.
+
+        Generalised film forces ``Q = (Fx, Fy, My, -Mx)`` (conjugate to ``q``: ``tilt_x`` is
+        a rotation about +y, ``tilt_y`` one about -x), ``K = -dQ/dq`` [N/m, N/rad, N m/m,
+        N m/rad], ``C = -dQ/dq'``; exact derivatives of the discrete solution (as
+        :attr:`OperatingPoint.stiffness_tilt`). The upper-left 2x2 blocks are
+        :meth:`coefficients_at`. Finite model only; arguments as :meth:`force_moment`.
+        """
+        if self.model != "finite":
+            raise InvalidInputError(
+                f"coefficients_tilt_at needs model 'finite' (the short bearing carries no "
+                f"moment), this bearing is {self.model!r}")
+        t = self._check_tilt(tilt)
+        self._check_position(x, y)
+        sol = self.problem.solve(x, y, vx, vy, speed, tilt=tuple(t), tilt_rate=tuple(tilt_rate))
+        return self._tilt_coefficients(sol, (x, y), speed, t, velocity=(vx, vy),
+                                       tilt_rate=tilt_rate)
+
     def _finite_coefficients(self, sol, x, y, vx, vy, speed, tilt=(0.0, 0.0)):
         derivs, _, _ = self.problem.perturbations(sol, x, y, vx, vy, speed, tilt=tilt,
                                                   n_pert=4)
@@ -922,11 +1002,14 @@ class JournalBearing:
                                              where=f" at speed {omega:g} rad/s")
         return state["q"], sol, state["newton"], state["rnorm"], tsol
 
-    def _tilt_coefficients(self, sol, q, omega, tilt):
+    def _tilt_coefficients(self, sol, q, omega, tilt, velocity=(0.0, 0.0),
+                           tilt_rate=(0.0, 0.0)):
         """4x4 stiffness and damping over (x, y, tilt_x, tilt_y), generalised forces
         (Fx, Fy, My, -Mx)."""
-        d, _, _ = self.problem.perturbations(sol, q[0], q[1], 0.0, 0.0, omega,
-                                             tilt=(float(tilt[0]), float(tilt[1])), n_pert=8)
+        d, _, _ = self.problem.perturbations(sol, q[0], q[1], velocity[0], velocity[1], omega,
+                                             tilt=(float(tilt[0]), float(tilt[1])),
+                                             tilt_rate=(float(tilt_rate[0]),
+                                                        float(tilt_rate[1])), n_pert=8)
         # d[k, :] = d(Fx, Fy, Mx, My)/dq_k, q = x, y, vx, vy, tx, ty, vtx, vty
         gen = np.stack([d[:, 0], d[:, 1], d[:, 3], -d[:, 2]], axis=1)  # (8, 4): dQ_i/dq_k
         pos = [0, 1, 4, 5]
