@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 import tomllib
 from pathlib import Path
@@ -40,6 +41,33 @@ CAMPAIGNS = ("det_seeds", "k1_seeds", "det_inputs", "k1_inputs")
 def results_dir(bearing_model: str | None) -> Path:
     """``results/`` for the TOMLs' short film, ``results_<model>/`` otherwise."""
     return HERE / ("results" if bearing_model is None else f"results_{bearing_model}")
+
+
+def cpu_seconds() -> float:
+    """CPU seconds (user + system) of this process, of its reaped children and of its live
+    descendants (the loky workers, read from ``/proc``; Linux), so that the difference over a
+    campaign is the CPU it cost whatever the pool did meanwhile."""
+    t = os.times()
+    total = t.user + t.system + t.children_user + t.children_system
+    tick = os.sysconf("SC_CLK_TCK")
+    parent, times = {}, {}
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            f = (d / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parent[int(d.name)] = int(f[1])
+        times[int(d.name)] = (int(f[11]) + int(f[12])) / tick  # utime, stime
+    me = os.getpid()
+    for pid in times:
+        p = parent.get(pid)
+        while p is not None and p > 1 and p != me:
+            p = parent.get(p)
+        if p == me:
+            total += times[pid]
+    return total
 
 
 def campaign(name: str, bearing_model: str | None):
@@ -65,14 +93,20 @@ def main() -> None:
     tpath = out / "timings.json"
     timings = json.loads(tpath.read_text()) if tpath.exists() else {}
     for name in args.only:
-        t = time.perf_counter()
+        load0, cpu0, t = os.getloadavg()[0], cpu_seconds(), time.perf_counter()
         ds = run_campaign(campaign(name, args.bearing_model), workers=args.workers,
                           resume=args.resume, progress=False)
-        timings[name] = time.perf_counter() - t
+        wall, cpu = time.perf_counter() - t, cpu_seconds() - cpu0
+        n = int(ds.sizes["sample"])
+        timings[name] = {"wall_s": wall, "cpu_s": cpu, "samples": n,
+                         "cpu_s_per_runup": cpu / n, "workers": args.workers,
+                         "loadavg_1min_start": load0, "loadavg_1min_end": os.getloadavg()[0],
+                         "resumed": args.resume}
         on = ds["onset_speed_rpm"].values
-        print(f"{name}: {int(np.sum(ds['status'].values == 0))}/{ds.sizes['sample']} ok, "
+        print(f"{name}: {int(np.sum(ds['status'].values == 0))}/{n} ok, "
               f"onset {np.nanmean(on):.0f} +- {np.nanstd(on):.0f} rpm "
-              f"({timings[name]:.0f} s, {args.workers} workers)", flush=True)
+              f"({wall:.0f} s wall, {cpu / n:.0f} CPU s per run-up, {args.workers} workers)",
+              flush=True)
         tpath.write_text(json.dumps(timings, indent=1))
 
 
