@@ -194,15 +194,17 @@ def _figures(ds: dict, fig: Path, thr_nom: float, thr: np.ndarray) -> None:
 
 
 def film_difference(short: dict, other: dict, res_short: Path, res_other: Path) -> dict:
-    """Per ensemble: the other film minus the short film (onset, growth rate), unpaired
-    statistics (the same seeds and inputs, but the film changes every trajectory)."""
+    """Per ensemble: the other film minus the short film (onset, whip onset, growth rate,
+    h/2 amplitudes), unpaired statistics and the per-sample difference (sample ``i`` has the
+    same inputs, perturbation and k-1 seeds in both films; the film changes the trajectory)."""
     out = {"linear_threshold_nominal_rpm": other["linear_threshold_nominal_rpm"]
            - short["linear_threshold_nominal_rpm"]}
     for k in LABELS:
         if k in short["ensembles"] and k in other["ensembles"]:
             a, b = open_results(res_short / f"{k}.nc"), open_results(res_other / f"{k}.nc")
-            out[k] = {q: _cmp(_values(a, q, 1.0), _values(b, q, 1.0), True)
-                      for q in ("onset_speed_rpm", "whip_onset_speed_rpm", "onset_growth_rate")}
+            out[k] = {q: _cmp(_values(a, q, QOIS[q][1]), _values(b, q, QOIS[q][1]), True)
+                      for q in ("onset_speed_rpm", "whip_onset_speed_rpm", "onset_growth_rate",
+                                "h2_amplitude_5000rpm", "h2_amplitude_5500rpm")}
     return out
 
 
