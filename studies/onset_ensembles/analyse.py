@@ -140,11 +140,13 @@ def analyse(res: Path, fig: Path, bearing_model: str) -> dict:
             cli(["campaign", "compare", _rel(res / f"{a}.nc"), _rel(res / f"{b}.nc"),
                  "--labels", la, lb, "--qoi", *q,
                  "--out", _rel(HERE / f"compare_{a}_vs_{b}{tag}.md")])
-    _figures(ds, fig, thr_nom, thr)
+    _figures(ds, fig, thr_nom, thr, bearing_model)
     return out
 
 
-def _figures(ds: dict, fig: Path, thr_nom: float, thr: np.ndarray) -> None:
+def _figures(ds: dict, fig: Path, thr_nom: float, thr: np.ndarray, film: str) -> None:
+    """Onset histograms, h/2 amplitudes, onset vs clearance; the v1 (unseeded, short-film)
+    means are marked beside the short-film ensembles only."""
     colours = dict(zip(LABELS, ("C3", "C0", "C2", "C1"), strict=True))
     v1 = json.loads((HERE / "v1_unseeded" / "results.json").read_text())
     f, ax = plt.subplots(1, 2, figsize=(12, 4.2))
@@ -156,14 +158,14 @@ def _figures(ds: dict, fig: Path, thr_nom: float, thr: np.ndarray) -> None:
         ax[0].hist(_values(d, "onset_speed_rpm", 1.0), bins=bins, alpha=0.45,
                    color=colours[k], label=LABELS[k])
     ax[0].axvline(thr_nom, color="g", ls=":", label=f"linear threshold {thr_nom:.0f}")
-    for k, ls in (("det_inputs", "--"), ("k1_inputs", "-.")):
+    for k, ls in (("det_inputs", "--"), ("k1_inputs", "-.")) if film == "short" else ():
         m = v1["ensembles"][k]["onset_speed_rpm"]["mean"]
         ax[0].axvline(m, color="0.4", ls=ls, lw=0.9,
                       label=f"v1 (unseeded) {k} mean {m:.0f}")
     ax[0].set_xlabel("onset speed, rpm")
     ax[0].set_ylabel("samples")
     ax[0].legend(fontsize=7)
-    ax[0].set_title("onset speed, 24 run-ups each, matched seeding")
+    ax[0].set_title(f"onset speed, 24 run-ups each, matched seeding ({film} film)")
     for j, k in enumerate(ds):
         for i, qq in enumerate(("h2_amplitude_5000rpm", "h2_amplitude_5500rpm")):
             v = _values(ds[k], qq, 1e6)
@@ -208,6 +210,31 @@ def film_difference(short: dict, other: dict, res_short: Path, res_other: Path) 
     return out
 
 
+def film_figure(res_short: Path, res_other: Path, fig: Path, thr_short: float,
+                thr_other: float, film: str) -> None:
+    """Per sample: onset with ``film`` against onset with the short film, the four ensembles
+    (sample ``i`` has the same inputs and seeds in both), with the shift of the nominal linear
+    threshold."""
+    colours = dict(zip(LABELS, ("C3", "C0", "C2", "C1"), strict=True))
+    f, ax = plt.subplots(figsize=(5.5, 5))
+    for k in LABELS:
+        if (res_short / f"{k}.nc").exists() and (res_other / f"{k}.nc").exists():
+            a = _values(open_results(res_short / f"{k}.nc"), "onset_speed_rpm", 1.0)
+            b = _values(open_results(res_other / f"{k}.nc"), "onset_speed_rpm", 1.0)
+            ax.scatter(a, b, s=12, color=colours[k], label=LABELS[k])
+    lim = np.array([4300.0, 5300.0])
+    ax.plot(lim, lim, "k-", lw=0.8, label="same onset")
+    ax.plot(lim, lim + thr_other - thr_short, "g:",
+            label=f"shifted by the threshold change {thr_other - thr_short:+.0f} rpm")
+    ax.set_xlabel("onset, short film, rpm")
+    ax.set_ylabel(f"onset, {film} film, rpm")
+    ax.legend(fontsize=7)
+    ax.set_title("the film's effect on the onset, per run-up")
+    f.tight_layout()
+    f.savefig(fig / "film_difference_onset.png", dpi=120)
+    plt.close(f)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bearing-model", default=None)
@@ -221,6 +248,8 @@ def main() -> None:
         short = json.loads((HERE / "results.json").read_text())
         out["film_difference_vs_short"] = film_difference(short, out, HERE / "results",
                                                           HERE / f"results_{m}")
+        film_figure(HERE / "results", HERE / f"results_{m}", HERE / f"figures_{m}",
+                    short["linear_threshold_nominal_rpm"], out["linear_threshold_nominal_rpm"], m)
         (HERE / f"results_{m}.json").write_text(json.dumps(out, indent=1, default=float))
     for name, r in out["comparisons"].items():
         v = r.get("onset_speed_rpm")
