@@ -125,6 +125,9 @@ __all__ = [
     "apply_parameters",
     "split_name",
     "probe_spec",
+    "start_points",
+    "SUPPORT_START_FREQUENCIES",
+    "SUPPORT_START_RATIOS",
 ]
 
 #: m/s^2
@@ -221,6 +224,12 @@ class Cause:
         Rig facts of the cause (``node`` of a seal, ``bearing`` of a misalignment, ...).
     default : bool
         In the default library (:func:`causes_for` ``only_default=True``).
+    nests : tuple of (str, dict)
+        Causes this one contains as a special case: ``(name, {parameter: value})``, it
+        reduces to cause ``name`` at these values of its extra parameters (``thermal`` at
+        ``viscosity_beta = 0`` is ``viscosity``). The verdict names the richer cause over
+        the one it nests only when the extra parameters earn their BIC
+        (:mod:`uqrotor.diagnosis.verdict`).
     """
 
     name: str
@@ -233,6 +242,7 @@ class Cause:
     linear: tuple[str, ...] = ()
     options: dict = field(default_factory=dict)
     default: bool = True
+    nests: tuple = ()
 
     @property
     def parameter_names(self) -> list[str]:
@@ -475,7 +485,8 @@ def _thermal(f: RigFacts) -> Cause:
         Parameter("viscosity_factor", "1", 0.25, 4.0, "log", 1.0,
                   "factor on the supply viscosity"),
         Parameter("viscosity_beta", "1/K", 0.0, 0.1, "linear", beta0,
-                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s))")))
+                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s))")),
+        nests=(("viscosity", {"viscosity_beta": beta0}),))
 
 
 def _clearance(f: RigFacts) -> Cause:
@@ -533,12 +544,77 @@ def _support(f: RigFacts) -> list[Cause]:
     if not f.journal:
         return [Cause("support", "support", spec.description, (), False,
                       "the rig has no journal bearings")]
-    out = [Cause("support", "support", spec.description, tuple(_support_params(f, "", None)))]
+    share = f.rotor_mass / max(1, len(f.journal))
+    out = [Cause("support", "support", spec.description, tuple(_support_params(f, "", None)),
+                 options={"journal_share": share})]
     one = CAUSES["support_one"]
     for b in f.journal:
         out.append(Cause(f"support[{b}]", "support_one", f"{one.description} {b}",
-                         tuple(_support_params(f, f"[{b}]", b)), options={"bearing": b},
-                         default=False))
+                         tuple(_support_params(f, f"[{b}]", b)),
+                         options={"bearing": b, "journal_share": share}, default=False))
+    return out
+
+
+#: housing-mode frequencies of the support start design, x the top measured speed, and the
+#: vertical / horizontal frequency ratios (a pedestal is usually stiffer vertically)
+SUPPORT_START_FREQUENCIES = (0.25, 0.4, 0.55, 0.7, 0.85, 1.0, 1.3)
+SUPPORT_START_RATIOS = (1.0, 2.0)
+
+
+def start_points(cause: Cause, speed_max: float) -> list[dict[str, float]]:
+    """Physically placed start points of a cause's fit, besides the generic design.
+
+    A pedestal's signature is its housing mode: wherever that mode sits relative to the
+    running range decides the shape of every Bode plot, and the chi2 over stiffnesses of
+    1e4-1e10 N/m has one basin per ordering of the housing and rotor modes. A generic
+    design in the prior box (log stiffness) lands in the wrong basin (issue 9: the Laval rig's
+    33 Hz two-mass pedestals were fitted as a 0.1 kg, 0.65 MN/m housing, chi2 518 000 instead
+    of 876 from a start near the truth). The support causes therefore start from housing
+    modes placed in the measured range: mass the journal's share of the rotor, horizontal
+    frequency :data:`SUPPORT_START_FREQUENCIES` x ``speed_max``, vertical
+    :data:`SUPPORT_START_RATIOS` x that, damping ratio 0.05. Other causes: none (their
+    generic design covers their prior).
+
+    Parameters
+    ----------
+    cause : Cause
+    speed_max : float
+        Top measured speed [rad/s].
+
+    Returns
+    -------
+    list of dict
+        ``{parameter name: value}`` inside the cause's bounds.
+    """
+    if cause.kind not in ("support", "support_one") or not cause.applicable:
+        return []
+    if not (math.isfinite(speed_max) and speed_max > 0):
+        raise InvalidInputError(f"speed_max must be a positive speed [rad/s], got {speed_max}")
+    share = float(cause.options.get("journal_share", math.nan))
+    by_kind = {}
+    for p in cause.parameters:
+        base = p.name.split("[")[0]
+        by_kind[base] = p
+    need = ("pedestal_mass", "pedestal_stiffness_x", "pedestal_stiffness_y",
+            "pedestal_damping_ratio")
+    if not math.isfinite(share) or any(n not in by_kind for n in need):
+        return []
+
+    def clip(p, v):
+        return float(min(max(v, p.lower), p.upper))
+
+    out = []
+    m = clip(by_kind["pedestal_mass"], share)
+    for fr in SUPPORT_START_FREQUENCIES:
+        for ratio in SUPPORT_START_RATIOS:
+            w = fr * speed_max
+            out.append({by_kind["pedestal_mass"].name: m,
+                        by_kind["pedestal_stiffness_x"].name: clip(
+                            by_kind["pedestal_stiffness_x"], m * w ** 2),
+                        by_kind["pedestal_stiffness_y"].name: clip(
+                            by_kind["pedestal_stiffness_y"], m * (ratio * w) ** 2),
+                        by_kind["pedestal_damping_ratio"].name: clip(
+                            by_kind["pedestal_damping_ratio"], 0.05)})
     return out
 
 

@@ -467,6 +467,28 @@ def _fill(res: CandidateResult, lik, cause_names, fit, allv, base_all, k, tolera
     res.residual_by_probe = lik.probe_breakdown(allv, ev)
 
 
+def _first_fit(lik: RunLikelihood, cause, view: View, *, standard_errors: bool):
+    """A cause's first fit: :func:`fit_cause` with its generic multi-start design, plus the
+    cause's physically placed starts (:func:`uqrotor.diagnosis.causes.start_points`, e.g.
+    housing modes across the measured speed range) when it has them: every start is scored
+    on ``view`` and the local fit runs from the best one with the generic budget."""
+    from uqrotor.diagnosis.causes import start_points
+    from uqrotor.diagnosis.inference import _starts
+
+    top = max(float(np.max(np.asarray(r["speed"].values, dtype=float))) for r in lik.runs)
+    extra = start_points(cause, top)
+    if not extra:
+        return fit_cause(lik, cause, view, standard_errors=standard_errors)
+    linear = tuple(getattr(cause, "linear", ()))
+    nl = [p for p in cause.parameters if p.name not in linear]
+    x0 = np.array([to_unit(p, p.start) for p in nl])
+    design = [{p.name: from_unit(p, xi) for p, xi in zip(nl, x, strict=True)}
+              for x in _starts(nl, x0)] + extra
+    best = min(design, key=lambda st: _penalised_cost(lik, view, st, {}, linear))
+    return fit_cause(lik, cause, view, start=best, max_nfev=4 + 2 * len(nl),
+                     standard_errors=standard_errors)
+
+
 def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
                    tolerances: dict[str, Tolerance], significance: float) -> CandidateResult:
     """Screening fit of one applicable cause (the toleranced parameters at nominal): fit on
@@ -478,7 +500,7 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
                           notes=list(getattr(cause, "notes", ())))
     k = len(cause.parameters)
     try:
-        f_train = fit_cause(lik, cause, train, standard_errors=allv is train)
+        f_train = _first_fit(lik, cause, train, standard_errors=allv is train)
         nfev = f_train.nfev
         if allv is train:
             f_all = f_train
@@ -509,6 +531,17 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
     return res
 
 
+def _penalised_cost(lik: RunLikelihood, view: View, params: dict[str, float],
+                    penalty: dict[str, tuple[float, float]], linear=()) -> float:
+    """chi2 of ``params`` on ``view`` plus the tolerance penalty (inf when the model fails):
+    the score of a start point."""
+    ev = lik.evaluate(view, params, linear=tuple(linear))
+    if ev.status != 0 or not math.isfinite(ev.chi2):
+        return math.inf
+    return float(ev.chi2 + sum(((params[n] - mu) / sd) ** 2
+                               for n, (mu, sd) in penalty.items() if n in params))
+
+
 def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Baseline,
             tolerances: dict[str, Tolerance], significance: float) -> None:
     """Refit a screened candidate jointly with the toleranced parameters (penalised by their
@@ -526,18 +559,29 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     pen = {n: v for n, v in _penalty(tolerances).items() if n not in own}
     tol_train = {n: v for n, v in base.tol.train.params.items() if n not in own}
     tol_all = {n: v for n, v in base.tol.all.params.items() if n not in own}
-    start = {**tol_train, **res.params}
-    for name in linear:
-        start.pop(name, None)
+    # two starts: the toleranced parameters where the baseline put them (often at the edge
+    # of their box: the baseline pushes them to mimic the cause) and at their nominal (where
+    # the cause was screened); the cheaper one (penalised chi2 on the fitted view) is used
+    nominal = {p.name: p.nominal for p in extra}
+    starts = [{**tol_train, **res.params}, {**nominal, **res.params}]
+    for st in starts:
+        for name in linear:
+            st.pop(name, None)
+    start = min(starts, key=lambda st: _penalised_cost(lik, train, st, pen, linear))
     k = len(cause.parameters)
     nj = len(joint.parameters) - len(linear)
-    f_train = fit_cause(lik, joint, train, start=start, penalty=pen, max_nfev=4 + nj,
+    budget = 4 + 2 * nj
+    f_train = fit_cause(lik, joint, train, start=start, penalty=pen, max_nfev=budget,
                         standard_errors=allv is train)
     if allv is train:
         f_all = f_train
     else:
-        start_all = {**tol_all, **{n: v for n, v in f_train.params.items() if n in own}}
-        f_all = fit_cause(lik, joint, allv, start=start_all, penalty=pen)
+        # from the fitted-run optimum, with the toleranced parameters both where the
+        # baseline's all-runs fit put them and where the fitted-run fit did
+        own_train = {n: v for n, v in f_train.params.items() if n in own}
+        starts = [{**tol_all, **own_train}, dict(f_train.params)]
+        start_all = min(starts, key=lambda st: _penalised_cost(lik, allv, st, pen, linear))
+        f_all = fit_cause(lik, joint, allv, start=start_all, penalty=pen, max_nfev=budget)
     res.nfev += f_train.nfev + (0 if allv is train else f_all.nfev)
     if f_all.evaluation.status != 0 or not math.isfinite(f_all.chi2):
         res.notes.append("the refit with the toleranced parameters failed: "
