@@ -120,3 +120,41 @@ def test_bad_parameter_names_and_values_are_errors():
         apply_parameters(doc, {"pedestal_stiffness_x": 1e6})
     with pytest.raises(InvalidInputError, match="quantity\\[entity\\]"):
         split_name("a[b")
+
+
+def test_support_starts_place_the_housing_mode_across_the_measured_range():
+    """The support causes' start design: housing modes sqrt(k / m) at the stated fractions
+    of the top speed (vertical at the stated ratios), inside the prior; no starts for
+    causes whose generic design covers their prior; a bad speed is an error."""
+    from uqrotor.diagnosis.causes import (
+        SUPPORT_START_FREQUENCIES,
+        SUPPORT_START_RATIOS,
+        start_points,
+    )
+
+    lib = _by_name(causes_for(_doc(LAVAL)))
+    w_top = 2 * math.pi * 60.0
+    pts = start_points(lib["support"], w_top)
+    assert len(pts) == len(SUPPORT_START_FREQUENCIES) * len(SUPPORT_START_RATIOS)
+    bounds = {p.name: (p.lower, p.upper) for p in lib["support"].parameters}
+    got = set()
+    for q in pts:
+        assert set(q) == set(bounds)
+        for k, v in q.items():
+            assert bounds[k][0] <= v <= bounds[k][1]
+        wx = math.sqrt(q["pedestal_stiffness_x"] / q["pedestal_mass"])
+        wy = math.sqrt(q["pedestal_stiffness_y"] / q["pedestal_mass"])
+        got.add((round(wx / w_top, 6), round(wy / wx, 6)))
+    assert got == {(round(f, 6), round(r, 6)) for f in SUPPORT_START_FREQUENCIES
+                   for r in SUPPORT_START_RATIOS}
+    assert start_points(lib["viscosity"], w_top) == []
+    with pytest.raises(InvalidInputError, match="speed_max"):
+        start_points(lib["support"], -1.0)
+
+
+def test_thermal_nests_viscosity():
+    """thermal at viscosity_beta = 0 (the rig's isothermal film) is the viscosity cause: the
+    verdict's nested rule needs that stated."""
+    lib = _by_name(causes_for(_doc(LAVAL)))
+    assert lib["thermal"].nests == (("viscosity", {"viscosity_beta": 0.0}),)
+    assert lib["viscosity"].nests == ()

@@ -275,3 +275,98 @@ def test_a_model_speed_error_within_the_model_accuracy_is_not_a_finding():
     big = diagnose_likelihood(lik({"stiffness_factor": 1.10}, 0.005), causes)
     assert big.verdict == "cause" and big.cause == "stiffness"
     assert big.parameters[0]["interval"][0] <= 1.10 <= big.parameters[0]["interval"][1]
+
+
+def _nesting_causes():
+    """stiffness, damping, and a richer cause that is ``stiffness`` at damping_factor = 1."""
+    from uqrotor.diagnosis.causes import Cause, Parameter
+
+    rich = Cause("stiffness_damping", "stiffness_damping", "stiffness and damping factors", (
+        Parameter("stiffness_factor", "1", 0.25, 4.0, "log", 1.0, ""),
+        Parameter("damping_factor", "1", 0.2, 5.0, "log", 1.0, "")),
+        nests=(("stiffness", {"damping_factor": 1.0}),))
+    return _causes(["stiffness", "damping"]) + [rich]
+
+
+def test_a_richer_cause_is_named_over_the_one_it_nests_only_when_its_extra_parameter_earns_it():
+    """A cause that contains another (thermal contains viscosity at beta = 0): with a
+    stiffness change only, the richer fit's extra parameter is not needed and the nested
+    cause is named (the richer one's reason says so); with a damping change as well, spread
+    over the whole speed range, the richer cause is named."""
+    causes = _nesting_causes()
+    d = diagnose_likelihood(_case({"stiffness_factor": 1.08}), causes)
+    assert d.verdict == "cause" and d.cause == "stiffness", d.summary
+    rich = next(c for c in d.candidates if c.name == "stiffness_damping")
+    assert not rich.supported and "not needed beyond stiffness" in rich.reason, rich.reason
+    d2 = diagnose_likelihood(_case({"stiffness_factor": 1.08, "damping_factor": 0.8}), causes)
+    assert d2.verdict == "cause" and d2.cause == "stiffness_damping", d2.summary
+    rich = next(c for c in d2.candidates if c.name == "stiffness_damping")
+    assert any("BIC advantage over stiffness" in n for n in rich.notes)
+
+
+def _stub_likelihood(res_simple, res_rich, speeds):
+    """A likelihood-shaped stub: two fits' whitened residuals over rows of two runs at the
+    same speeds (run, speed index, kind 0), plus one onset row per run."""
+    from types import SimpleNamespace
+
+    n_s = len(speeds)
+    run = np.r_[np.zeros(n_s, int), np.ones(n_s, int), 0, 1]
+    si = np.r_[np.arange(n_s), np.arange(n_s), -1, -1]
+    kind = np.r_[np.zeros(2 * n_s, int), 3, 3]
+    res = {"simple": np.asarray(res_simple, float), "rich": np.asarray(res_rich, float)}
+
+    def evaluate(view, params, linear=()):
+        return SimpleNamespace(status=0, residual=res[params["which"]])
+
+    ds = SimpleNamespace(values=np.asarray(speeds, float))
+    lik = SimpleNamespace(evaluate=evaluate,
+                          obs=SimpleNamespace(rows={"run": run, "speed_index": si,
+                                                    "kind": kind}),
+                          runs=[{"speed": ds}, {"speed": ds}])
+    view = SimpleNamespace(n_data=run.size, rows=np.arange(run.size))
+    return lik, view
+
+
+def test_nested_evidence_removes_the_most_influential_speed():
+    """The jackknife of the nested rule, by hand: the richer fit gains 30 in chi2 at one
+    speed (both runs together) and 0.5 at every other speed; with N = 22 rows and one
+    extra parameter the advantage is 30 + 9 x 0.5 - ln 22 and the jackknifed advantage
+    drops the one speed's 30."""
+    from uqrotor.diagnosis.selection import CandidateResult
+    from uqrotor.diagnosis.verdict import AMBIGUITY, _nested_rule, nested_evidence
+
+    speeds = np.linspace(50.0, 300.0, 10)
+    gain = np.full(10, 0.25)                # per run: 0.5 per speed over the two runs
+    gain[6] = 15.0                          # 30 at speed 6
+    rich = np.ones(22)
+    simple = np.ones(22)
+    simple[:10] = simple[10:20] = np.sqrt(1.0 + gain)
+    lik, view = _stub_likelihood(simple, rich, speeds)
+    a = CandidateResult("a", "a", "", "fitted", supported=True, params={"which": "simple"},
+                        n_parameters=1, bic=0.0)
+    b = CandidateResult("b", "b", "", "fitted", supported=True, params={"which": "rich"},
+                        n_parameters=2, bic=-10.0)
+    ev = nested_evidence(lik, view, b, a)
+    assert ev["advantage"] == pytest.approx(30.0 + 4.5 - math.log(22))
+    assert ev["jackknifed"] == pytest.approx(4.5 - math.log(22))
+    assert ev["group"] == pytest.approx(speeds[6])
+    assert ev["jackknifed"] < AMBIGUITY
+    from uqrotor.diagnosis.causes import Cause, Parameter
+
+    ca = Cause("a", "a", "", (Parameter("x", "1", 0.5, 2.0, "log", 1.0, ""),))
+    cb = Cause("b", "b", "", (Parameter("x", "1", 0.5, 2.0, "log", 1.0, ""),
+                              Parameter("y", "1", 0.5, 2.0, "log", 1.0, "")),
+               nests=(("a", {"y": 1.0}),))
+    pairs = _nested_rule(lik, view, [a, b], [ca, cb], 10.0)
+    assert not b.supported and a.supported and not pairs
+    assert f"{speeds[6] * 30 / math.pi:.0f} rpm" in b.reason
+    # the same total advantage spread over every speed survives the jackknife
+    gain = np.full(10, 1.725)
+    simple = np.ones(22)
+    simple[:10] = simple[10:20] = np.sqrt(1.0 + gain)
+    lik, view = _stub_likelihood(simple, rich, speeds)
+    b.supported, b.reason = True, ""
+    ev = nested_evidence(lik, view, b, a)
+    assert ev["jackknifed"] == pytest.approx(ev["advantage"] - 2 * 1.725) and \
+        ev["jackknifed"] >= 10.0
+    assert not _nested_rule(lik, view, [a, b], [ca, cb], 10.0) and b.supported

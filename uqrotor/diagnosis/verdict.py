@@ -29,6 +29,18 @@ Verdict:
 * ``ambiguous``: a second supported candidate within :data:`AMBIGUITY` of the best BIC: both
   are named, with the measurement whose predictions differ most between them
   (:func:`separating_measurement`);
+* **nested candidates** (``Cause.nests``: ``thermal`` is ``viscosity`` at ``viscosity_beta =
+  0``): the richer one is named over the one it contains only when its extra parameters
+  earn what any cause must earn over the nominal model: a BIC advantage of at least
+  ``significance`` over the nested cause, *after removing the one speed (or the one onset
+  / whirl reading) that contributes most to it* (a jackknife, :func:`nested_evidence`). A
+  speed-dependent viscosity changes every speed of a wide range; an advantage carried by a
+  single speed - in the virtual rig's laval-viscosity-0 case one bin at the lightly damped
+  (Q about 25) rotor mode, where the linear model's form error is largest - is a model
+  error, not a finding. Jackknifed advantage below :data:`AMBIGUITY`: the richer cause is
+  not supported (its extra parameter is not needed; with it at its nested value the BIC
+  is simply worse by ``k ln N``); between :data:`AMBIGUITY` and ``significance`` with the
+  nested cause supported: ``ambiguous``, both named;
 * ``cause``: the best supported candidate, its parameters +- intervals.
 
 The candidate fits run in parallel (joblib, ``workers``); each fit is deterministic, so the
@@ -59,7 +71,7 @@ from uqrotor.validation import check_int, check_range
 
 __all__ = ["SIGNIFICANCE", "AMBIGUITY", "ADEQUACY_P", "EXPLAINED_FRACTION", "VERDICTS",
            "CandidateResult", "RunDiagnosis", "diagnose_likelihood", "separating_measurement",
-           "json_safe"]
+           "json_safe", "nested_evidence"]
 
 SIGNIFICANCE = 10.0
 AMBIGUITY = 2.0
@@ -257,6 +269,96 @@ def separating_measurement(lik: RunLikelihood, a: CandidateResult, b: CandidateR
             f"{pick['separation_sigma']:.3g} sigma there{extra}"), rows
 
 
+def nested_evidence(lik: RunLikelihood, view, rich: CandidateResult, simple: CandidateResult,
+                    linear_rich=(), linear_simple=()) -> dict:
+    """BIC advantage of a cause over one it nests, with and without its most influential
+    speed.
+
+    Both fits are evaluated on ``view`` (all rows, the scoring view); each row's chi2
+    difference ``r_simple^2 - r_rich^2`` is summed per speed (the same speed of every run
+    together: a model-form error at a speed is common to the runs) and per onset / whirl
+    reading kind. ``advantage = sum - (k_rich - k_simple) ln N``; ``jackknifed`` subtracts
+    the largest positive group sum (no refit: the richer fit, pulled towards that group,
+    keeps its advantage elsewhere at most).
+
+    Returns
+    -------
+    dict
+        ``advantage``, ``jackknifed``, ``group`` (the removed speed [rad/s] or reading
+        kind, None when no group adds to the advantage), ``group_share`` (its part of the
+        chi2 difference).
+    """
+    from uqrotor.diagnosis.nuisance import KIND_NAMES
+
+    n = view.n_data
+    ev_r = lik.evaluate(view, {**rich.tolerance_params, **rich.params},
+                        linear=tuple(linear_rich))
+    ev_s = lik.evaluate(view, {**simple.tolerance_params, **simple.params},
+                        linear=tuple(linear_simple))
+    if ev_r.status != 0 or ev_s.status != 0:
+        return {"advantage": simple.bic - rich.bic, "jackknifed": math.nan, "group": None,
+                "group_share": math.nan}
+    diff = ev_s.residual[:n] ** 2 - ev_r.residual[:n] ** 2
+    rr = lik.obs.rows
+    run, si, kind = rr["run"][view.rows], rr["speed_index"][view.rows], rr["kind"][view.rows]
+    keys = []
+    for r, k, q in zip(run, si, kind, strict=True):
+        if k >= 0:
+            keys.append(("speed", round(float(lik.runs[int(r)]["speed"].values[int(k)]), 6)))
+        else:
+            keys.append(("kind", KIND_NAMES[int(q)]))
+    groups = {}
+    for key, d in zip(keys, diff, strict=True):
+        groups[key] = groups.get(key, 0.0) + float(d)
+    total = float(diff.sum())
+    advantage = total - (rich.n_parameters - simple.n_parameters) * math.log(n)
+    key, top = max(groups.items(), key=lambda kv: kv[1])
+    if top <= 0:
+        return {"advantage": advantage, "jackknifed": advantage, "group": None,
+                "group_share": 0.0}
+    return {"advantage": advantage, "jackknifed": advantage - top,
+            "group": key[1], "group_share": top / total if total > 0 else math.inf}
+
+
+def _nested_rule(lik: RunLikelihood, view, results: list[CandidateResult], causes,
+                 significance: float) -> dict[str, str]:
+    """Apply the nested-candidate rule (module docstring) in place; returns the ambiguous
+    pairs ``{name: partner}`` (both directions)."""
+    by_name = {r.name: r for r in results}
+    cause_of = {c.name: c for c in causes}
+    pairs = {}
+    for rich in results:
+        c = cause_of.get(rich.name)
+        if c is None or not rich.supported:
+            continue
+        for simple_name, at in getattr(c, "nests", ()):
+            simple = by_name.get(simple_name)
+            if simple is None or simple.status != "fitted":
+                continue
+            ev = nested_evidence(lik, view, rich, simple, getattr(c, "linear", ()),
+                                 getattr(cause_of.get(simple_name), "linear", ()))
+            dj = ev["jackknifed"]
+            where = ""
+            if ev["group"] is not None:
+                g = ev["group"]
+                where = (f" without the {g * 30 / math.pi:.0f} rpm readings"
+                         if isinstance(g, float) else f" without the {g} reading")
+                where += f" ({100 * ev['group_share']:.0f} % of the chi2 difference)"
+            extra = ", ".join(f"{k} = {v:g}" for k, v in at.items())
+            text = (f"BIC advantage over {simple_name} (this cause at {extra}) "
+                    f"{ev['advantage']:.1f}, {dj:.1f}{where}")
+            rich.notes.append(text)
+            if not math.isfinite(dj) or dj >= significance:
+                continue
+            if dj < AMBIGUITY:
+                rich.supported = False
+                why = (f"not needed beyond {simple_name}: {text} < {AMBIGUITY:g}")
+                rich.reason = f"{rich.reason}; {why}" if rich.reason else why
+            elif simple.supported:
+                pairs[rich.name], pairs[simple_name] = simple_name, rich.name
+    return pairs
+
+
 def _parallel(fn, items, workers: int):
     if workers <= 1 or len(items) <= 1:
         return [fn(it) for it in items]
@@ -386,6 +488,7 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
         else:
             results.append(CandidateResult(c.name, c.kind, c.description, "skipped",
                                            reason=c.reason or "not applicable to this rig"))
+    nested_pairs = _nested_rule(lik, views.all_s, results, applicable, significance)
     supported = sorted([r for r in results if r.supported], key=lambda r: r.bic)
     base_ok = baseline.adequacy_p >= ADEQUACY_P or (
         band_check is not None and band_check["adequacy_p"] >= ADEQUACY_P)
@@ -422,13 +525,18 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
                        f"leaves chi2/dof {best.chi2 / max(best.dof, 1):.3g}; remaining "
                        f"residual (RMS / sigma) {_kind_text(best)}")
         else:
-            close = [r for r in supported[1:] if r.bic - best.bic < AMBIGUITY]
+            close = [r for r in supported[1:] if r.bic - best.bic < AMBIGUITY
+                     or nested_pairs.get(best.name) == r.name]
             params, gain = best.parameters, best.gain
             if close:
                 verdict = "ambiguous"
                 amb = [best.name, close[0].name]
                 sep, _ = separating_measurement(lik, best, close[0])
-                summary = (f"{best.name} and {close[0].name} explain the data equally well "
+                how = ("equally well" if nested_pairs.get(best.name) != close[0].name else
+                       "alike: the richer one's extra parameter is not established (BIC "
+                       "advantage below the significance once its most influential speed "
+                       "is removed)")
+                summary = (f"{best.name} and {close[0].name} explain the data {how} "
                            f"(delta BIC {best.delta_bic:.1f} and {close[0].delta_bic:.1f}); to "
                            f"separate them: {sep}")
             else:
