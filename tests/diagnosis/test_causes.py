@@ -158,3 +158,18 @@ def test_thermal_nests_viscosity():
     lib = _by_name(causes_for(_doc(LAVAL)))
     assert lib["thermal"].nests == (("viscosity", {"viscosity_beta": 0.0}),)
     assert lib["viscosity"].nests == ()
+
+
+def test_soft_pedestal_bound_scales_down_for_a_light_rig():
+    """The pedestal stiffness prior reaches 1e4 N/m, and for a rig so light that 1e4 N/m
+    still holds its housing mode well above its slow roll, 0.01 k_ref (the whole rotor on
+    its pedestals at 0.1 x the first pinned frequency)."""
+    from uqrotor.diagnosis.causes import RigFacts, support_stiffness_lower
+
+    light = RigFacts.from_document(_doc(ROOT / "data/measurements/rigs/virtual_laval.toml"))
+    assert light.k_ref < 1e6
+    assert support_stiffness_lower(light) == pytest.approx(0.01 * light.k_ref)
+    sup = _by_name(causes_for(light))["support"]
+    assert sup.parameters[1].lower == pytest.approx(0.01 * light.k_ref)
+    heavy = RigFacts.from_document(_doc(JEFFCOTT))
+    assert heavy.k_ref >= 1e6 and support_stiffness_lower(heavy) == 1e4

@@ -23,7 +23,9 @@ cause                parameters                             units    prior (tran
                      bearing ``b``                                   clipped to c/R <= 0.02
 ``support``          ``pedestal_mass``,                     kg       [0.02, 5] x rotor mass
                                                                      per bearing (log)
-                     ``pedestal_stiffness_x``, ``_y``       N/m      [1e4, 1e10] (log)
+                     ``pedestal_stiffness_x``, ``_y``       N/m      [k_lo, 1e10] (log),
+                                                                     k_lo = min(1e4, 0.01
+                                                                     k_ref)
                      ``pedestal_damping_ratio``             1        [0.005, 0.5] (log)
 ``support[b]``       the same four, ``...[b]``, one         (same)   (same); not in the
                      bearing's housing only                          default library
@@ -126,6 +128,8 @@ __all__ = [
     "split_name",
     "probe_spec",
     "start_points",
+    "support_stiffness_lower",
+    "SUPPORT_STIFFNESS_FLOOR",
     "SUPPORT_START_FREQUENCIES",
     "SUPPORT_START_RATIOS",
 ]
@@ -513,6 +517,27 @@ def _clearance(f: RigFacts) -> Cause:
     return Cause("clearance", "clearance", spec.description, tuple(params), notes=tuple(notes))
 
 
+#: lower bound of a pedestal stiffness: 1e4 N/m (issue 9), or for a light rig the stiffness
+#: that puts the whole rotor on its pedestals at 0.1 x its first (pinned) frequency,
+#: ``0.01 k_ref``, if that is lower (a softer housing has its mode below any slow roll)
+SUPPORT_STIFFNESS_FLOOR = 1e4
+
+
+def support_stiffness_lower(f: RigFacts) -> float:
+    """Lower prior bound of the pedestal stiffnesses [N/m]:
+    ``min(SUPPORT_STIFFNESS_FLOOR, 0.01 k_ref)``.
+
+    1e4 N/m reaches the soft pedestals of machines (issue 9 sec. 4) but not those of a
+    laboratory rotor of a few kg: the virtual Laval rig (2.9 kg, ``k_ref`` 5.7e4 N/m) draws
+    housing modes at 0.35-0.8 of its top speed, i.e. series stiffnesses down to about
+    6e3 N/m, which a 1e4 bound calls implausible. ``0.01 k_ref`` (``k_ref = M omega_1^2``)
+    is the stiffness at which the whole rotor mass on its pedestals has its mode at 0.1 x
+    the rotor's first pinned frequency: softer still, the housing mode lies below any
+    slow-roll speed and the data cannot see it. Rigs with ``k_ref >= 1e6`` N/m keep 1e4.
+    """
+    return float(min(SUPPORT_STIFFNESS_FLOOR, 0.01 * f.k_ref))
+
+
 def _support_params(f: RigFacts, suffix: str, bearing: str | None) -> list[Parameter]:
     share = f.rotor_mass / max(1, len(f.journal))
     ped = f.pedestals.get(bearing) if bearing else (
@@ -527,12 +552,13 @@ def _support_params(f: RigFacts, suffix: str, bearing: str | None) -> list[Param
         cc = c * np.eye(2) if c.ndim == 0 else (np.diag(c) if c.ndim == 1 else c)
         z0 = float(cc[0, 0] / (2 * math.sqrt(kx0 * m0))) if kx0 > 0 else 0.0
     where = f"of bearing {bearing}" if bearing else "of every bearing"
+    k_lo = support_stiffness_lower(f)
     return [
         Parameter(f"pedestal_mass{suffix}", "kg", 0.02 * share, 5.0 * share, "log", m0,
                   f"pedestal (housing) modal mass {where}"),
-        Parameter(f"pedestal_stiffness_x{suffix}", "N/m", 1e4, 1e10, "log", kx0,
+        Parameter(f"pedestal_stiffness_x{suffix}", "N/m", k_lo, 1e10, "log", kx0,
                   f"horizontal pedestal stiffness {where}"),
-        Parameter(f"pedestal_stiffness_y{suffix}", "N/m", 1e4, 1e10, "log", ky0,
+        Parameter(f"pedestal_stiffness_y{suffix}", "N/m", k_lo, 1e10, "log", ky0,
                   f"vertical pedestal stiffness {where}"),
         Parameter(f"pedestal_damping_ratio{suffix}", "1", 0.005, 0.5, "log", z0,
                   f"damping ratio of the housing mode {where} (c = 2 zeta sqrt(k m))"),
