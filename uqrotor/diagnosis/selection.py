@@ -531,6 +531,14 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
     return res
 
 
+#: iterations of the joint refit with the toleranced parameters, ``a + b n`` on the fitted
+#: view and ``c + d n`` on all rows (n its nonlinear parameters): ``(a, b, c, d)``. More
+#: buys nothing (laval-viscosity-0: (4, 2, 4, 2) scored chi2 1063.5 / 1024.2 for viscosity /
+#: thermal at 1.7x the model runs, (4, 1, 2, 0) 1051.0 / 1016.3: the fits optimise the views
+#: without the speed-scale nuisance, the scores include it); the start is what matters
+REFINE_ITERATIONS = (4, 1, 2, 0)
+
+
 def _penalised_cost(lik: RunLikelihood, view: View, params: dict[str, float],
                     penalty: dict[str, tuple[float, float]], linear=()) -> float:
     """chi2 of ``params`` on ``view`` plus the tolerance penalty (inf when the model fails):
@@ -570,7 +578,7 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     start = min(starts, key=lambda st: _penalised_cost(lik, train, st, pen, linear))
     k = len(cause.parameters)
     nj = len(joint.parameters) - len(linear)
-    budget = 4 + 2 * nj
+    budget = REFINE_ITERATIONS[0] + REFINE_ITERATIONS[1] * nj
     f_train = fit_cause(lik, joint, train, start=start, penalty=pen, max_nfev=budget,
                         standard_errors=allv is train)
     if allv is train:
@@ -581,7 +589,8 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
         own_train = {n: v for n, v in f_train.params.items() if n in own}
         starts = [{**tol_all, **own_train}, dict(f_train.params)]
         start_all = min(starts, key=lambda st: _penalised_cost(lik, allv, st, pen, linear))
-        f_all = fit_cause(lik, joint, allv, start=start_all, penalty=pen, max_nfev=budget)
+        f_all = fit_cause(lik, joint, allv, start=start_all, penalty=pen,
+                          max_nfev=REFINE_ITERATIONS[2] + REFINE_ITERATIONS[3] * nj)
     res.nfev += f_train.nfev + (0 if allv is train else f_all.nfev)
     if f_all.evaluation.status != 0 or not math.isfinite(f_all.chi2):
         res.notes.append("the refit with the toleranced parameters failed: "
