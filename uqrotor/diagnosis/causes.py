@@ -23,7 +23,9 @@ cause                parameters                             units    prior (tran
                      bearing ``b``                                   clipped to c/R <= 0.02
 ``support``          ``pedestal_mass``,                     kg       [0.02, 5] x rotor mass
                                                                      per bearing (log)
-                     ``pedestal_stiffness_x``, ``_y``       N/m      [1e4, 1e10] (log)
+                     ``pedestal_stiffness_x``, ``_y``       N/m      [k_lo, 1e10] (log),
+                                                                     k_lo = min(1e4, 0.01
+                                                                     k_ref)
                      ``pedestal_damping_ratio``             1        [0.005, 0.5] (log)
 ``support[b]``       the same four, ``...[b]``, one         (same)   (same); not in the
                      bearing's housing only                          default library
@@ -125,6 +127,11 @@ __all__ = [
     "apply_parameters",
     "split_name",
     "probe_spec",
+    "start_points",
+    "support_stiffness_lower",
+    "SUPPORT_STIFFNESS_FLOOR",
+    "SUPPORT_START_FREQUENCIES",
+    "SUPPORT_START_RATIOS",
 ]
 
 #: m/s^2
@@ -221,6 +228,12 @@ class Cause:
         Rig facts of the cause (``node`` of a seal, ``bearing`` of a misalignment, ...).
     default : bool
         In the default library (:func:`causes_for` ``only_default=True``).
+    nests : tuple of (str, dict)
+        Causes this one contains as a special case: ``(name, {parameter: value})``, it
+        reduces to cause ``name`` at these values of its extra parameters (``thermal`` at
+        ``viscosity_beta = 0`` is ``viscosity``). The verdict names the richer cause over
+        the one it nests only when the extra parameters earn their BIC
+        (:mod:`uqrotor.diagnosis.verdict`).
     """
 
     name: str
@@ -233,6 +246,7 @@ class Cause:
     linear: tuple[str, ...] = ()
     options: dict = field(default_factory=dict)
     default: bool = True
+    nests: tuple = ()
 
     @property
     def parameter_names(self) -> list[str]:
@@ -475,7 +489,8 @@ def _thermal(f: RigFacts) -> Cause:
         Parameter("viscosity_factor", "1", 0.25, 4.0, "log", 1.0,
                   "factor on the supply viscosity"),
         Parameter("viscosity_beta", "1/K", 0.0, 0.1, "linear", beta0,
-                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s))")))
+                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s))")),
+        nests=(("viscosity", {"viscosity_beta": beta0}),))
 
 
 def _clearance(f: RigFacts) -> Cause:
@@ -502,6 +517,27 @@ def _clearance(f: RigFacts) -> Cause:
     return Cause("clearance", "clearance", spec.description, tuple(params), notes=tuple(notes))
 
 
+#: lower bound of a pedestal stiffness: 1e4 N/m (issue 9), or for a light rig the stiffness
+#: that puts the whole rotor on its pedestals at 0.1 x its first (pinned) frequency,
+#: ``0.01 k_ref``, if that is lower (a softer housing has its mode below any slow roll)
+SUPPORT_STIFFNESS_FLOOR = 1e4
+
+
+def support_stiffness_lower(f: RigFacts) -> float:
+    """Lower prior bound of the pedestal stiffnesses [N/m]:
+    ``min(SUPPORT_STIFFNESS_FLOOR, 0.01 k_ref)``.
+
+    1e4 N/m reaches the soft pedestals of machines (issue 9 sec. 4) but not those of a
+    laboratory rotor of a few kg: the virtual Laval rig (2.9 kg, ``k_ref`` 5.7e4 N/m) draws
+    housing modes at 0.35-0.8 of its top speed, i.e. series stiffnesses down to about
+    6e3 N/m, which a 1e4 bound calls implausible. ``0.01 k_ref`` (``k_ref = M omega_1^2``)
+    is the stiffness at which the whole rotor mass on its pedestals has its mode at 0.1 x
+    the rotor's first pinned frequency: softer still, the housing mode lies below any
+    slow-roll speed and the data cannot see it. Rigs with ``k_ref >= 1e6`` N/m keep 1e4.
+    """
+    return float(min(SUPPORT_STIFFNESS_FLOOR, 0.01 * f.k_ref))
+
+
 def _support_params(f: RigFacts, suffix: str, bearing: str | None) -> list[Parameter]:
     share = f.rotor_mass / max(1, len(f.journal))
     ped = f.pedestals.get(bearing) if bearing else (
@@ -516,12 +552,13 @@ def _support_params(f: RigFacts, suffix: str, bearing: str | None) -> list[Param
         cc = c * np.eye(2) if c.ndim == 0 else (np.diag(c) if c.ndim == 1 else c)
         z0 = float(cc[0, 0] / (2 * math.sqrt(kx0 * m0))) if kx0 > 0 else 0.0
     where = f"of bearing {bearing}" if bearing else "of every bearing"
+    k_lo = support_stiffness_lower(f)
     return [
         Parameter(f"pedestal_mass{suffix}", "kg", 0.02 * share, 5.0 * share, "log", m0,
                   f"pedestal (housing) modal mass {where}"),
-        Parameter(f"pedestal_stiffness_x{suffix}", "N/m", 1e4, 1e10, "log", kx0,
+        Parameter(f"pedestal_stiffness_x{suffix}", "N/m", k_lo, 1e10, "log", kx0,
                   f"horizontal pedestal stiffness {where}"),
-        Parameter(f"pedestal_stiffness_y{suffix}", "N/m", 1e4, 1e10, "log", ky0,
+        Parameter(f"pedestal_stiffness_y{suffix}", "N/m", k_lo, 1e10, "log", ky0,
                   f"vertical pedestal stiffness {where}"),
         Parameter(f"pedestal_damping_ratio{suffix}", "1", 0.005, 0.5, "log", z0,
                   f"damping ratio of the housing mode {where} (c = 2 zeta sqrt(k m))"),
@@ -533,12 +570,77 @@ def _support(f: RigFacts) -> list[Cause]:
     if not f.journal:
         return [Cause("support", "support", spec.description, (), False,
                       "the rig has no journal bearings")]
-    out = [Cause("support", "support", spec.description, tuple(_support_params(f, "", None)))]
+    share = f.rotor_mass / max(1, len(f.journal))
+    out = [Cause("support", "support", spec.description, tuple(_support_params(f, "", None)),
+                 options={"journal_share": share})]
     one = CAUSES["support_one"]
     for b in f.journal:
         out.append(Cause(f"support[{b}]", "support_one", f"{one.description} {b}",
-                         tuple(_support_params(f, f"[{b}]", b)), options={"bearing": b},
-                         default=False))
+                         tuple(_support_params(f, f"[{b}]", b)),
+                         options={"bearing": b, "journal_share": share}, default=False))
+    return out
+
+
+#: housing-mode frequencies of the support start design, x the top measured speed, and the
+#: vertical / horizontal frequency ratios (a pedestal is usually stiffer vertically)
+SUPPORT_START_FREQUENCIES = (0.25, 0.4, 0.55, 0.7, 0.85, 1.0, 1.3)
+SUPPORT_START_RATIOS = (1.0, 2.0)
+
+
+def start_points(cause: Cause, speed_max: float) -> list[dict[str, float]]:
+    """Physically placed start points of a cause's fit, besides the generic design.
+
+    A pedestal's signature is its housing mode: wherever that mode sits relative to the
+    running range decides the shape of every Bode plot, and the chi2 over stiffnesses of
+    1e4-1e10 N/m has one basin per ordering of the housing and rotor modes. A generic
+    design in the prior box (log stiffness) lands in the wrong basin (issue 9: the Laval rig's
+    33 Hz two-mass pedestals were fitted as a 0.1 kg, 0.65 MN/m housing, chi2 518 000 instead
+    of 876 from a start near the truth). The support causes therefore start from housing
+    modes placed in the measured range: mass the journal's share of the rotor, horizontal
+    frequency :data:`SUPPORT_START_FREQUENCIES` x ``speed_max``, vertical
+    :data:`SUPPORT_START_RATIOS` x that, damping ratio 0.05. Other causes: none (their
+    generic design covers their prior).
+
+    Parameters
+    ----------
+    cause : Cause
+    speed_max : float
+        Top measured speed [rad/s].
+
+    Returns
+    -------
+    list of dict
+        ``{parameter name: value}`` inside the cause's bounds.
+    """
+    if cause.kind not in ("support", "support_one") or not cause.applicable:
+        return []
+    if not (math.isfinite(speed_max) and speed_max > 0):
+        raise InvalidInputError(f"speed_max must be a positive speed [rad/s], got {speed_max}")
+    share = float(cause.options.get("journal_share", math.nan))
+    by_kind = {}
+    for p in cause.parameters:
+        base = p.name.split("[")[0]
+        by_kind[base] = p
+    need = ("pedestal_mass", "pedestal_stiffness_x", "pedestal_stiffness_y",
+            "pedestal_damping_ratio")
+    if not math.isfinite(share) or any(n not in by_kind for n in need):
+        return []
+
+    def clip(p, v):
+        return float(min(max(v, p.lower), p.upper))
+
+    out = []
+    m = clip(by_kind["pedestal_mass"], share)
+    for fr in SUPPORT_START_FREQUENCIES:
+        for ratio in SUPPORT_START_RATIOS:
+            w = fr * speed_max
+            out.append({by_kind["pedestal_mass"].name: m,
+                        by_kind["pedestal_stiffness_x"].name: clip(
+                            by_kind["pedestal_stiffness_x"], m * w ** 2),
+                        by_kind["pedestal_stiffness_y"].name: clip(
+                            by_kind["pedestal_stiffness_y"], m * (ratio * w) ** 2),
+                        by_kind["pedestal_damping_ratio"].name: clip(
+                            by_kind["pedestal_damping_ratio"], 0.05)})
     return out
 
 
