@@ -216,13 +216,9 @@ def test_result_json_and_skipped_candidates():
 
 
 def test_result_does_not_depend_on_the_worker_count():
-    sys.path.insert(0, str(HERE))          # the loky workers import the stand-in by name
-    try:
-        causes = _causes(["damping", "stiffness", "probe_angle[p0]"])
-        one = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=1)
-        two = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=2)
-    finally:
-        sys.path.remove(str(HERE))
+    causes = _causes(["damping", "stiffness", "probe_angle[p0]"])
+    one = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=1)
+    two = diagnose_likelihood(_case({"damping_factor": 0.7}), causes, workers=2)
     # the same result; numbers to round-off (the workers run single-threaded BLAS, the
     # parent may not: sums in another order)
     _same(one.to_json(), two.to_json())

@@ -20,8 +20,9 @@ file. What it adds:
   film table, seal and pedestals included: where a slow run-up with ambient excitation
   starts to whirl) plus Gaussian noise of ``NOISE_ONSET`` of the speed, which is also the
   stated 1-sigma, when the run reached it and whirled, or tripped (the orbit reached the
-  trip eccentricity: an instability no data reduction misses) above the threshold (else NaN:
-  no onset in the range).
+  trip eccentricity: an instability no data reduction misses) above the threshold, or dwelt
+  above it with a growing sub-synchronous component (positive growth rate, amplitude 3 x
+  the ambient floor) (else NaN: no onset in the range).
   The run-ups' own onset estimates are kept in the truth for the record: a level crossing
   was 6-9 % late on the Laval rig and the dwell growth-rate estimate
   (:func:`runs.growth_onset`) scattered by +-1.5 bins between two runs of one rig, so a data
@@ -96,7 +97,16 @@ def measured_runs(truth: xr.Dataset, case: Case) -> list[xr.Dataset]:
         thr = float(truth.attrs["threshold"])
         tripped = int(info.get("status", 0)) == 2 and math.isfinite(thr) and \
             float(info.get("top_speed", 0.0)) >= thr
-        if int(truth["onset_seen"].values[r]) or tripped:
+        # a dwell above the threshold whose sub-synchronous motion grew out of the ambient
+        # level (positive growth rate, 3 x the floor): the run whirled, even if the dwell was
+        # too short for the truth's 10 x criterion
+        growth = truth["growth_rate"].values[r][ok]
+        floor = float(truth["subsync_floor"].values[r])
+        amp_s = np.sqrt(np.nansum(np.abs(truth["sub_re"].values[r][ok] + 1j * truth[
+            "sub_im"].values[r][ok]) ** 2, axis=(1, 2)))
+        grew = bool(math.isfinite(thr) and math.isfinite(floor) and np.any(
+            (speed > thr) & np.isfinite(growth) & (growth > 0) & (amp_s >= 3.0 * floor)))
+        if int(truth["onset_seen"].values[r]) or tripped or grew:
             noise_onset = NOISE_ONSET * thr
             onset = thr + noise_onset * rng.standard_normal()
         else:
