@@ -89,9 +89,9 @@ class Prediction:
     iterations : int
         Newton iterations of the equilibria, summed over speeds (convergence record).
     journal_orbit : list of ndarray (n_speed, n_bearing), or None
-        m: per run the 1X orbit size ``sqrt(|X|^2 + |Y|^2)`` of each journal relative to its
-        housing under the run's stated plus added unbalance (an upper bound of the orbit's
-        major semi-axis); None when the forward model does not provide it.
+        m: per run the 1X orbit's semi-major axis ``sqrt((|X|^2 + |Y|^2 + |X^2 + Y^2|) / 2)``
+        of each journal relative to its housing under the run's stated plus added unbalance;
+        None when the forward model does not provide it.
     film_gap : list of ndarray (n_speed, n_bearing), or None
         m: per run the static minimum film gap ``c - |e|`` of each bearing.
     """
@@ -487,7 +487,10 @@ class RigEvidenceModel:
                 rel[:, i, 1] -= sol_unb[:, hy, :]
         for added in self.added_unbalance:
             xy = rel @ (self.stated_unbalance + added)              # (s, b, 2)
-            out.append(np.sqrt(np.sum(np.abs(xy) ** 2, axis=2)))
+            # semi-major axis of the ellipse x = Re(X e^{iwt}), y = Re(Y e^{iwt})
+            p2 = np.sum(np.abs(xy) ** 2, axis=2)
+            q2 = np.abs(np.sum(xy ** 2, axis=2))
+            out.append(np.sqrt(0.5 * (p2 + q2)))
         return out
 
     # ------------------------------------------------------------------------------------
