@@ -655,7 +655,10 @@ class FitResult:
 
 def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
     """Multi-start design in [0, 1]^k: the nominal (or the prior's middle), points along
-    each axis, and for k >= 2 four Halton points (unscrambled, deterministic)."""
+    each axis, for k >= 2 four Halton points (unscrambled, deterministic), and, when a
+    parameter's nominal lies outside its prior (a rigid pedestal: stiffness inf), the
+    nominal's limit at the nearest bound: so that a fit can always get back to (nearly) the
+    nominal model it contains and is never scored worse than it for a bad basin."""
     k = len(params)
     pts = [x0]
     if k == 1:
@@ -667,6 +670,14 @@ def _starts(params, x0: np.ndarray) -> list[np.ndarray]:
                 p[i] = q
                 pts.append(p)
         pts += list(qmc.Halton(k, scramble=False).random(5)[1:])
+    limit = np.array(x0, dtype=float)
+    for i, p in enumerate(params):
+        nom = float(getattr(p, "nominal", math.nan))
+        if nom > p.upper:
+            limit[i] = 1.0
+        elif nom < p.lower:
+            limit[i] = 0.0
+    pts.append(limit)
     out = []
     for p in pts:
         if all(np.max(np.abs(p - o)) > 1e-9 for o in out):
@@ -740,18 +751,6 @@ def fit_cause(lik: RunLikelihood, cause, view: View, *, fixed_beta=None,
     else:
         x0 = np.array([to_unit(p, p.start) for p in nl])
         x_start = _starts(nl, x0) if multistart else [np.clip(x0, 0, 1)]
-        # a nominal outside the prior (a rigid pedestal: stiffness inf) is approached at the
-        # nearest bound: start there too, so that the fit can always get back to (nearly)
-        # the nominal model and is never scored worse than it for a bad basin
-        limit = x0.copy()
-        for i, p in enumerate(nl):
-            nom = float(getattr(p, "nominal", math.nan))
-            if nom > p.upper:
-                limit[i] = 1.0
-            elif nom < p.lower:
-                limit[i] = 0.0
-        if multistart and all(np.max(np.abs(limit - o)) > 1e-9 for o in x_start):
-            x_start.append(limit)
     costs = [float(np.sum(fun(x) ** 2)) for x in x_start]
     order = np.argsort(costs, kind="stable")
     # one local fit from the best start (a second start from the next-best basin converged
