@@ -201,9 +201,11 @@ def test_measurement_layer_files_read_back(tmp_path):
 
 #: the diagnosing rigs use uqrotor's film table (model = "table", 120x30 grid), built into a
 #: temporary UQROTOR_CACHE at first use (10-20 s per bearing type)
-#: the CI set (the engine takes 1-2 min per case on one core today, see the final report);
-#: UQROTOR_VIRTUAL_RIG=full runs every case of seeds 0 and 1 (benchmarks/bench_diagnosis.py
-#: prints the confusion matrix of the same set)
+#: the CI set: 6 cases (10-30 s each on one core). It is a subset: on the whole set of 56
+#: cases the rates are below the targets (61 % right cause; docs/design/diagnosis_runs.md
+#: sec. 2.7 says which causes fail and why). UQROTOR_VIRTUAL_RIG=full runs every case of
+#: seeds 0 and 1 here (and fails); benchmarks/bench_diagnosis.py prints their confusion
+#: matrix
 CI_CASES = [("laval", "none"), ("laval", "viscosity"), ("laval", "support"),
             ("laval", "unknown"), ("three_bearing", "none"), ("three_bearing", "misalignment")]
 
