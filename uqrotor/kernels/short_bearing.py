@@ -46,6 +46,8 @@ import math
 import numpy as np
 from numba import njit
 
+from uqrotor.physics.bearing.ocvirk import equilibrium as _ocvirk_equilibrium
+
 __all__ = ["short_bearing_force", "short_bearing_coefficients", "short_bearing_equilibrium"]
 
 
@@ -143,55 +145,10 @@ def short_bearing_coefficients(x, y, vx, vy, omega, radius, length, clearance, v
     return k, c
 
 
-@njit(cache=True)
-def _sommerfeld_quartic(e2, ss2):
-    """Left side of the short-bearing quartic in ``e2 = eps^2`` (closed_forms.md)."""
-    pi2 = math.pi * math.pi
-    return (((e2 - 4.0) * e2 + (6.0 - ss2 * (16.0 - pi2))) * e2 - (4.0 + pi2 * ss2)) * e2 + 1.0
-
-
-@njit(cache=True)
-def short_bearing_equilibrium(load, omega, radius, length, clearance, viscosity):
-    """Static equilibrium of a short (Ocvirk, pi-film) bearing under a downward load.
-
-    Solves the quartic in ``eps^2`` of ``closed_forms.md`` (root in (0, 1)) by bisection,
-    which brackets the unique root: the quartic is +1 at ``eps^2 = 0`` and
-    ``-(pi^2 + 16) S_s^2 < 0`` at ``eps^2 = 1``.
-
-    Parameters
-    ----------
-    load : float
-        Static load magnitude W (N), acting along -y (gravity); must be > 0.
-    omega : float
-        Spin speed (rad/s), > 0.
-    radius, length, clearance : float
-        Journal radius R, bearing length L, radial clearance c (m).
-    viscosity : float
-        Dynamic viscosity (Pa s).
-
-    Returns
-    -------
-    (eps, attitude, x, y, iterations, residual) : tuple
-        Eccentricity ratio, attitude angle (rad, from the load line to the line of centres in
-        the rotation sense), journal centre position in the global frame (m), bisection
-        iterations and the final bracket width in ``eps^2`` (converged when <= 1e-15).
-    """
-    ss = 2.0 * radius * omega * viscosity * length ** 3 / (8.0 * clearance ** 2 * load)
-    ss2 = ss * ss
-    lo = 0.0
-    hi = 1.0
-    iterations = 0
-    while hi - lo > 1e-15 and iterations < 200:
-        mid = 0.5 * (lo + hi)
-        if _sommerfeld_quartic(mid, ss2) > 0.0:
-            lo = mid
-        else:
-            hi = mid
-        iterations += 1
-    e2 = 0.5 * (lo + hi)
-    eps = math.sqrt(e2)
-    attitude = math.atan2(math.pi * math.sqrt(1.0 - e2), 4.0 * eps)
-    # load direction (0, -1); line of centres rotated by +attitude (rotation sense) from it
-    x = clearance * eps * math.sin(attitude)
-    y = -clearance * eps * math.cos(attitude)
-    return eps, attitude, x, y, iterations, hi - lo
+#: the static equilibrium (bisection on the quartic in ``eps^2``, closed_forms.md), compiled
+#: from the plain-Python closed form :func:`uqrotor.physics.bearing.ocvirk.equilibrium`: one
+#: source for the numba kernel (transients, rotor equilibria) and the numba-free CLI path
+#: (``(eps, attitude, x, y, iterations, residual)``: eccentricity ratio, attitude angle from
+#: the load line to the line of centres in the rotation sense [rad], journal centre [m],
+#: bisection iterations, final bracket width in ``eps^2``, converged when <= 1e-15)
+short_bearing_equilibrium = njit(cache=True)(_ocvirk_equilibrium)

@@ -25,8 +25,9 @@ __all__ = ["equilibrium", "static_force", "dimensionless_coefficients", "coeffic
 def equilibrium(load, omega, radius, length, clearance, viscosity):
     """Static equilibrium under a downward load: the quartic in ``eps^2`` of closed_forms.md.
 
-    The same bisection, in the same floating-point operations, as the kernel
-    :func:`uqrotor.kernels.short_bearing.short_bearing_equilibrium` (identical results).
+    Plain Python that numba also compiles: the kernel
+    :func:`uqrotor.kernels.short_bearing.short_bearing_equilibrium` is this function under
+    ``njit`` (one source; only numba-compatible constructs here).
 
     Parameters
     ----------
