@@ -182,9 +182,11 @@ def _predicted_1x(lik: RunLikelihood, c: CandidateResult, r: int, u_extra=None):
 
 
 def _nested(a: CandidateResult, b: CandidateResult) -> bool:
-    """One candidate is the other with parameters added (thermal: viscosity + beta)."""
+    """The same physics: one candidate is the other with parameters added (thermal:
+    viscosity + beta), or both are of one kind (``support`` and ``support[b]``: all
+    pedestals alike or one; ``probe_angle[p]`` of two probes)."""
     pa, pb = set(a.model_params), set(b.model_params)
-    return pa <= pb or pb <= pa
+    return a.kind == b.kind or pa <= pb or pb <= pa
 
 
 def _equally_good(other: CandidateResult, best: CandidateResult) -> bool:
