@@ -366,3 +366,49 @@ def test_nested_evidence_removes_the_most_influential_speed():
     assert ev["jackknifed"] == pytest.approx(ev["advantage"] - 2 * 1.725) and \
         ev["jackknifed"] >= 10.0
     assert not _nested_rule(lik, view, [a, b], [ca, cb], 10.0) and b.supported
+
+
+def test_gain_is_the_fraction_of_the_excess_misfit_removed():
+    """(chi2_before - chi2_after) / (chi2_before - min(chi2_after, dof)): a fit down to
+    the noise level gains 1, half-way 0.5; without an excess the plain ratio (sign kept)."""
+    from types import SimpleNamespace
+
+    from uqrotor.diagnosis.selection import _gain
+
+    n = 100
+    test = SimpleNamespace(n_data=n, free=np.arange(0), groups=np.arange(n))
+
+    def ev(chi2):
+        return SimpleNamespace(residual=np.full(n, math.sqrt(chi2 / n)), chi2=chi2)
+
+    assert _gain(test, ev(300.0), ev(90.0), "a", "b")["fraction"] == pytest.approx(1.0)
+    assert _gain(test, ev(300.0), ev(200.0), "a", "b")["fraction"] == pytest.approx(0.5)
+    worse = _gain(test, ev(80.0), ev(90.0), "a", "b")
+    assert worse["fraction"] == pytest.approx(1 - 90.0 / 80.0)
+    assert worse["interval"][1] < 0
+
+
+def test_equally_good_fits_of_different_physics_are_ambiguous():
+    """BIC within 2, or (different physics) chi2 within 2 whatever the parameter count;
+    for the same physics (nested, or one kind) only BIC counts."""
+    from uqrotor.diagnosis.selection import CandidateResult
+    from uqrotor.diagnosis.verdict import _equally_good
+
+    def cand(name, kind, params, chi2, k):
+        return CandidateResult(name, kind, "", "fitted", chi2=chi2,
+                               bic=chi2 + k * math.log(500.0), params=params)
+
+    best = cand("misalignment", "misalignment", {"offset_x[b]": 0.0, "offset_y[b]": 0.0},
+                100.0, 2)
+    seal = cand("seal", "seal", {"seal_stiffness": 0.0, "seal_cross_stiffness": 0.0,
+                                 "seal_damping": 0.0, "seal_force_x": 0.0}, 98.6, 4)
+    assert seal.bic - best.bic > 2 and _equally_good(seal, best)
+    visc = cand("viscosity", "viscosity", {"viscosity_factor": 1.0}, 100.0, 1)
+    thermal = cand("thermal", "thermal", {"viscosity_factor": 1.0, "viscosity_beta": 0.0},
+                   99.0, 2)
+    assert not _equally_good(thermal, visc)          # nested: its extra parameter must pay
+    one = cand("support[b1]", "support", {"pedestal_mass[b1]": 1.0}, 99.5, 4)
+    alike = cand("support", "support", {"pedestal_mass": 1.0}, 100.0, 4 - 1)
+    assert one.bic - alike.bic > 2 and not _equally_good(one, alike)   # one kind: BIC
+    far = cand("clearance", "clearance", {"radial_clearance[b]": 1e-4}, 130.0, 1)
+    assert not _equally_good(far, best)

@@ -256,3 +256,47 @@ def test_bad_inputs_name_the_field():
                           model.planes, runs, obs)
     with pytest.raises(InvalidInputError, match="slow_roll"):
         N.collect_observations(runs, slow_roll="subtract")
+
+
+def test_linearity_floor_is_the_expansion_error_of_the_orbit():
+    """1X rows get the isotropic variance (q^2 |X|)^2 / 2 per part (kappa_1x = 1), dc rows
+    (0.5 a^2/h)^2; no orbit, no floor; it adds to what is there."""
+    runs = [S.empty_run("r")]
+    model = S.StandinEvidenceModel(runs)
+    ds = S.synthesize(model, runs, {}, unbalance=U_TRUE, slow_roll=SLOW)[0]
+    obs = N.collect_observations([ds])
+    n_s = ds.sizes["speed"]
+    x = np.zeros(obs.n_raw)
+    is1x = np.isin(obs.kind, (N.KIND_1X_RE, N.KIND_1X_IM))
+    x[is1x] = 3e-6                                         # |X| = 3 um sqrt(2) per reading
+    before = obs.extra_variance.copy()
+    obs.set_linearity_floor(x, [np.zeros(n_s)], [np.zeros(n_s)])
+    np.testing.assert_array_equal(obs.extra_variance, before)
+    obs.set_linearity_floor(x, [np.full(n_s, 0.3)], [np.full(n_s, 2e-6)])
+    rows = obs.rows
+    k = rows["kind"]
+    one_x = np.isin(k, (N.KIND_1X_RE, N.KIND_1X_IM))
+    expect_1x = 0.5 * (0.3 ** 2) ** 2 * (2 * 3e-6 ** 2)
+    np.testing.assert_allclose(obs.extra_variance[one_x], expect_1x, rtol=1e-12)
+    np.testing.assert_allclose(obs.extra_variance[k == N.KIND_DC], (0.5 * 2e-6) ** 2,
+                               rtol=1e-12)
+    assert np.all(obs.extra_variance[k == N.KIND_ONSET] == 0.0)
+
+
+def _whirl_sigma(freq_of_rpm):
+    run = S.empty_run("r", speeds_rpm=np.linspace(1000.0, 5000.0, 41), onset=300.0)
+    rpm = run["speed_rpm"].values
+    run["subsync_freq"].values[:] = np.where(run["speed"].values >= 300.0,
+                                             freq_of_rpm(rpm), np.nan)
+    obs = N.collect_observations([run])
+    return float(obs.sigma[obs.kind == N.KIND_WHIRL][0])
+
+
+def test_whirl_reading_error_follows_the_readings_slope():
+    """A tracking whirl (f = 0.47 x speed) carries its drift over the window and the onset's
+    error; a locked whip (constant f) only its stated noise over sqrt(n)."""
+    tracking = _whirl_sigma(lambda rpm: 0.47 * rpm / 60)
+    locked = _whirl_sigma(lambda rpm: 0 * rpm + 20.0)
+    n = 3                                   # readings within 1.1 x the onset (300 rad/s)
+    assert locked == pytest.approx(0.3 / math.sqrt(n), rel=1e-9)
+    assert tracking > 3 * locked

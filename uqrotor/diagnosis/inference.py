@@ -204,8 +204,8 @@ class RunLikelihood:
         Relative accuracy of the model's 1X readings (an isotropic complex error of this
         relative size added to each reading's noise, from the nominal prediction).
     film_linearity : bool
-        Add the linearised film's error at large orbits (1X sd ``1.5 (a/h)^2 |X|``, dc sd
-        ``0.75 a^2/h``: :meth:`~uqrotor.diagnosis.nuisance.Observations.
+        Add the linearised film's error at large orbits (1X sd ``1.0 (a/h)^2 |X|``, dc sd
+        ``0.5 a^2/h``: :meth:`~uqrotor.diagnosis.nuisance.Observations.
         set_linearity_floor`) from the nominal prediction's journal orbits (a forward
         model without ``journal_orbit`` skips it). Default True.
     """
