@@ -377,15 +377,10 @@ class RigFacts:
 
         ``bearing_model`` overrides every bearing's film model (as the forward model does).
         """
-        from uqrotor.physics.rotor.rig import parse_rig
+        from uqrotor.physics.rotor.rig import parse_rig, set_bearing_model
         from uqrotor.solvers.rig_runs import rigid_support_frequency
 
-        doc = copy.deepcopy(dict(document))
-        if bearing_model is not None:
-            for b in doc.get("bearings", []):
-                b["model"] = bearing_model
-                if bearing_model == "short":
-                    b.pop("grid", None)
+        doc = set_bearing_model(copy.deepcopy(dict(document)), bearing_model)
         rig = parse_rig(doc, file=file)
         system = rig.system
         z = system.rotor.node_positions

@@ -49,7 +49,7 @@ from uqrotor.diagnosis.causes import (
 )
 from uqrotor.diagnosis.rig_linear import RigLinearModel, point_load_shape, probe_rows
 from uqrotor.errors import ContactError, ConvergenceError, EquilibriumError, InvalidInputError
-from uqrotor.physics.rotor.rig import parse_rig
+from uqrotor.physics.rotor.rig import parse_rig, set_bearing_model
 from uqrotor.physics.rotor.tolerances import Tolerance, expand_tolerances
 from uqrotor.validation import check_choice
 
@@ -239,12 +239,7 @@ class RigEvidenceModel:
                                     "none")
         self.rig_file = str(rig_file)
         self.bearing_model = bearing_model
-        doc = copy.deepcopy(dict(rig_document))
-        if bearing_model is not None:
-            for b in doc.get("bearings", []):
-                b["model"] = bearing_model
-                if bearing_model == "short":
-                    b.pop("grid", None)
+        doc = set_bearing_model(copy.deepcopy(dict(rig_document)), bearing_model)
         self.document = doc
         # the fast path evaluates isothermal films by scaling: a rig that states a thermal
         # (effective) film enters as its isothermal film plus the default viscosity_beta

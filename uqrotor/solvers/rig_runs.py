@@ -41,7 +41,7 @@ from uqrotor.physics.loads import (
     RotatingLoad,
     SpeedProfile,
 )
-from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, parse_rig
+from uqrotor.physics.rotor.rig import BEARING_MODELS, Rig, parse_rig, set_bearing_model
 from uqrotor.validation import check_choice, check_int, check_nonnegative, check_positive
 
 __all__ = ["with_bearing_model", "rig_transient_model", "seeding_perturbation",
@@ -74,11 +74,7 @@ def with_bearing_model(rig: Rig, model: str | None) -> Rig:
     if not rig.config_text:
         raise InvalidInputError("rig must carry its config_text to change the bearing model, "
                                 "got an empty one")
-    data = tomllib.loads(rig.config_text)
-    for b in data.get("bearings", []):
-        b["model"] = model
-        if model == "short":
-            b.pop("grid", None)
+    data = set_bearing_model(tomllib.loads(rig.config_text), model)
     return parse_rig(data, file=rig.file, config_text=rig.config_text)
 
 

@@ -19,7 +19,13 @@ import numpy as np
 
 from uqrotor.campaign.models.registry import ConfigKey, check_config, merge_config
 from uqrotor.errors import ConfigError, ConvergenceError, InvalidInputError
-from uqrotor.physics.rotor.rig import BEARING_MODELS, RIG_KEYS, Rig, parse_rig
+from uqrotor.physics.rotor.rig import (
+    BEARING_MODELS,
+    RIG_KEYS,
+    Rig,
+    parse_rig,
+    set_bearing_model,
+)
 from uqrotor.solvers.rig_runs import (
     linear_threshold,
     onset_summary,
@@ -391,10 +397,7 @@ class RotorModel:
                 b["tilt"] = tilt
             if self.film_moment is not None:
                 b["film_moment"] = self.film_moment
-            if model is not None:
-                b["model"] = model
-                if model == "short":
-                    b.pop("grid", None)
+        set_bearing_model(doc, model)
         rig = parse_rig(doc, file=str(_rig_path(self.rig_file)), config_text=self._text)
         return rig, c
 

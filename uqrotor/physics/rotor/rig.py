@@ -36,9 +36,22 @@ from uqrotor.physics.system import STANDARD_GRAVITY, RotorSystem
 from uqrotor.validation import check_schema, read_text_file
 
 __all__ = ["Rig", "load_rig", "parse_rig", "build_bearing", "BEARING_MODELS", "LAYOUTS",
+           "set_bearing_model",
            "RIG_KEYS"]
 
 BEARING_MODELS = ("finite", "short", "table")
+
+
+def set_bearing_model(document: dict, model: str | None) -> dict:
+    """Give every ``[[bearings]]`` table of a rig ``document`` the film ``model`` (in place;
+    ``None`` leaves it as it is). ``"short"`` drops the grid (the closed form has none);
+    ``"table"`` keeps it (the table reproduces that grid's film). Returns ``document``."""
+    if model is not None:
+        for b in document.get("bearings", []):
+            b["model"] = model
+            if model == "short":
+                b.pop("grid", None)
+    return document
 LAYOUTS = ("full", "two-axial-groove")
 ORIENTATIONS = ("horizontal", "vertical")
 
