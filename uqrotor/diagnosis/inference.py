@@ -218,7 +218,6 @@ class RunLikelihood:
                  speed_shift: float = SPEED_SHIFT,
                  model_amplitude_sd: float | None = None, film_linearity: bool = True):
         self.model = model
-        self.orbit_ratio = None
         self.runs = list(runs)
         self.obs = collect_observations(self.runs, slow_roll=slow_roll,
                                         use_above_onset=use_above_onset)
@@ -265,21 +264,21 @@ class RunLikelihood:
             self._scale_rows = (np.asarray(t @ c0), np.asarray(t @ cu), ucols,
                                 int(self.layout.columns("model_scale")[0]))
             self._shifted = (nominal, shifted, speed_shift)
+        linearity = film_linearity and getattr(nominal, "journal_orbit", None) is not None
+        if model_amplitude_sd or linearity:
+            # the nominal model's raw rows at the stated nuisances: the floors' |X|
+            f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
+            raw = f_raw + a_raw @ np.nan_to_num(self.layout.prior_mean)
         if model_amplitude_sd:
-            f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
-            self.obs.set_accuracy_floor(f_raw + a_raw @ np.nan_to_num(self.layout.prior_mean),
-                                        float(model_amplitude_sd))
-        if film_linearity and getattr(nominal, "journal_orbit", None) is not None:
-            f_raw, a_raw, _ = design(self.obs, self.layout, nominal, onset_cap=self.onset_cap)
+            self.obs.set_accuracy_floor(raw, float(model_amplitude_sd))
+        if linearity:
             q, dc = [], []
             for orbit, gap in zip(nominal.journal_orbit, nominal.film_gap, strict=True):
                 h = np.maximum(np.asarray(gap, dtype=float), 1e-12)
                 a = np.asarray(orbit, dtype=float)
                 q.append(np.max(a / h, axis=1, initial=0.0))
                 dc.append(np.max(a * a / h, axis=1, initial=0.0))
-            self.obs.set_linearity_floor(f_raw + a_raw @ np.nan_to_num(
-                self.layout.prior_mean), q, dc)
-            self.orbit_ratio = q
+            self.obs.set_linearity_floor(raw, q, dc)
         f, a, _ = self._rows(nominal, 0)
         self._support = np.abs(a) > 0          # (n_rows, m): which rows a nuisance touches
         self._nominal_design = a
