@@ -368,6 +368,9 @@ class RigFacts:
     interior: list[str]         # interior journal bearings (statically indeterminate rig)
     seal_node: int
     pedestals: dict[str, dict]  # bearing -> its pedestal table (existing)
+    #: rad/s: where the seal cause states its cross-coupling (the nominal onset speed; set by
+    #: the forward model, :class:`uqrotor.diagnosis.evidence.RigEvidenceModel`)
+    seal_reference_speed: float = math.nan
 
     @classmethod
     def from_document(cls, document: Mapping, *, file: str = "<dict>",
@@ -582,7 +585,15 @@ SUPPORT_START_FREQUENCIES = (0.25, 0.4, 0.55, 0.7, 0.85, 1.0, 1.3)
 SUPPORT_START_RATIOS = (1.0, 2.0)
 
 
-def start_points(cause: Cause, speed_max: float) -> list[dict[str, float]]:
+#: seal starts: cross-coupled stiffness at the reference speed, fractions of ``k_ref``
+SEAL_START_CROSS = (0.02, 0.05, 0.1, 0.2)
+#: seal starts: the swirl ratio that ties the damping to the cross-coupling
+#: (``kc = f C Omega``; an annular seal's inlet swirl is about half the surface speed)
+SEAL_START_SWIRL = 0.5
+
+
+def start_points(cause: Cause, speed_max: float,
+                 reference_speed: float = math.nan) -> list[dict[str, float]]:
     """Physically placed start points of a cause's fit, besides the generic design.
 
     A pedestal's signature is its housing mode: wherever that mode sits relative to the
@@ -593,20 +604,32 @@ def start_points(cause: Cause, speed_max: float) -> list[dict[str, float]]:
     of 876 from a start near the truth). The support causes therefore start from housing
     modes placed in the measured range: mass the journal's share of the rotor, horizontal
     frequency :data:`SUPPORT_START_FREQUENCIES` x ``speed_max``, vertical
-    :data:`SUPPORT_START_RATIOS` x that, damping ratio 0.05. Other causes: none (their
-    generic design covers their prior).
+    :data:`SUPPORT_START_RATIOS` x that, damping ratio 0.05.
+
+    A seal's cross-coupling destabilises and its damping stabilises: with the damping at
+    its nominal 0 a cross-coupled stiffness large enough to move the 1X pulls the onset far
+    below the measured one, and the fit stalls there (issue 9: a Laval seal fitted with
+    ``C = 0`` and the onset 20 % low, chi2 4841 against 494 at the truth). The seal starts
+    therefore pair each cross-coupling :data:`SEAL_START_CROSS` x ``k_ref`` (at
+    ``reference_speed``) with the damping of an annular seal of swirl ratio
+    :data:`SEAL_START_SWIRL`, ``C = kc / (f Omega_ref)``. Other causes: none (their generic
+    design covers their prior).
 
     Parameters
     ----------
     cause : Cause
     speed_max : float
         Top measured speed [rad/s].
+    reference_speed : float
+        The seal cause's reference speed [rad/s] (NaN: no seal starts).
 
     Returns
     -------
     list of dict
         ``{parameter name: value}`` inside the cause's bounds.
     """
+    if cause.kind == "seal" and cause.applicable:
+        return _seal_starts(cause, reference_speed)
     if cause.kind not in ("support", "support_one") or not cause.applicable:
         return []
     if not (math.isfinite(speed_max) and speed_max > 0):
@@ -639,6 +662,28 @@ def start_points(cause: Cause, speed_max: float) -> list[dict[str, float]]:
     return out
 
 
+def _seal_starts(cause: Cause, reference_speed: float) -> list[dict[str, float]]:
+    k_ref = float(cause.options.get("k_ref", math.nan))
+    if not (math.isfinite(reference_speed) and reference_speed > 0 and math.isfinite(k_ref)):
+        return []
+    par = {p.name: p for p in cause.parameters}
+    need = ("seal_stiffness", "seal_cross_stiffness", "seal_damping", "seal_force_x")
+    if any(n not in par for n in need):
+        return []
+
+    def clip(name, v):
+        return float(min(max(v, par[name].lower), par[name].upper))
+
+    out = []
+    for frac in SEAL_START_CROSS:
+        kc = clip("seal_cross_stiffness", frac * k_ref)
+        out.append({"seal_stiffness": 0.0, "seal_cross_stiffness": kc,
+                    "seal_damping": clip("seal_damping",
+                                         kc / (SEAL_START_SWIRL * reference_speed)),
+                    "seal_force_x": 0.0})
+    return out
+
+
 def _seal(f: RigFacts) -> Cause:
     spec = CAUSES["seal"]
     k, m, w = f.k_ref, f.rotor_mass, f.weight
@@ -647,12 +692,13 @@ def _seal(f: RigFacts) -> Cause:
         Parameter("seal_stiffness", "N/m", -0.3 * k, 0.5 * k, "linear", 0.0,
                   "direct seal stiffness"),
         Parameter("seal_cross_stiffness", "N/m", -0.3 * k, 0.3 * k, "linear", 0.0,
-                  "cross-coupled seal stiffness K = [[k, kc], [-kc, k]]"),
+                  "cross-coupled seal stiffness K = [[k, kc], [-kc, k]] at the nominal "
+                  "onset speed, growing in proportion to the speed"),
         Parameter("seal_damping", "N s/m", 0.0, 0.6 * math.sqrt(k * m), "linear", 0.0,
                   "direct seal damping"),
         Parameter("seal_force_x", "N", -0.5 * w, 0.5 * w, "linear", 0.0,
                   "horizontal static force of the seal on the rotor")),
-        options={"node": f.seal_node, "position": z},
+        options={"node": f.seal_node, "position": z, "k_ref": k},
         notes=(f"seal element at node {f.seal_node} (z = {z:.4g} m)",))
 
 
@@ -905,10 +951,16 @@ def apply_parameters(rig_document: Mapping, params: Mapping[str, float], *,
     # seal
     seal_keys = ("seal_stiffness", "seal_cross_stiffness", "seal_damping", "seal_force_x")
     if any(p.get(k, 0.0) != 0.0 for k in seal_keys):
+        kc = p.get("seal_cross_stiffness", 0.0)
+        if kc != 0.0 and not f.seal_reference_speed > 0:
+            raise InvalidInputError(
+                "seal_cross_stiffness is stated at the facts' seal_reference_speed, which "
+                f"must be > 0 rad/s, got {f.seal_reference_speed} (build the facts through "
+                "RigEvidenceModel)")
         doc.setdefault("seals", []).append({
             "name": "seal_found", "node": int(f.seal_node),
             "stiffness": p.get("seal_stiffness", 0.0),
-            "cross_coupled_stiffness": p.get("seal_cross_stiffness", 0.0),
+            "cross_coupled_stiffness_per_speed": kc / f.seal_reference_speed if kc else 0.0,
             "damping": p.get("seal_damping", 0.0),
             "force": [p.get("seal_force_x", 0.0), 0.0]})
     # bow

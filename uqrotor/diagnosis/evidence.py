@@ -232,7 +232,8 @@ class RigEvidenceModel:
     """
 
     def __init__(self, rig_document: Mapping, rig_file: str, runs: Sequence, *,
-                 bearing_model: str | None = None, linear_method: str = "tabulated"):
+                 bearing_model: str | None = None, linear_method: str = "tabulated",
+                 seal_reference_speed: float | None = None):
         self.linear_method = check_choice("linear_method", linear_method, LINEAR_METHODS)
         if not runs:
             raise InvalidInputError("runs must hold at least one measurement/2 dataset, got "
@@ -325,6 +326,28 @@ class RigEvidenceModel:
         self._linear = RigLinearModel(iso_system, f.seal_node, heat)
         self._last_states = None  # (journal states, clearances, viscosity ratios) per speed
         self.evaluations = 0
+        ref = (self._reference_speed() if seal_reference_speed is None
+               else float(seal_reference_speed))
+        if not (math.isfinite(ref) and ref > 0):
+            raise InvalidInputError(f"seal_reference_speed must be a finite speed > 0 rad/s, "
+                                    f"got {ref}")
+        self.seal_reference_speed = ref
+        self._linear.seal_reference_speed = ref
+        self.facts.seal_reference_speed = ref
+
+    def _reference_speed(self) -> float:
+        """The speed at which the ``seal`` cause states its cross-coupled stiffness (rad/s):
+        the nominal rig's linear onset speed (the speed where a seal's cross-coupling
+        matters), or the top measured speed when the nominal rig is stable over the onset
+        scan or cannot be solved there."""
+        top = float(self._all_speeds[-1])
+        lin = self._linear
+        try:
+            st = lin.structure(check_parameters(dict(self.defaults), self.facts))
+            onset, _, _ = lin.onset(st, lin.prepare(st), self.onset_scan, {})
+        except _FAILURES:
+            return top
+        return float(onset) if math.isfinite(onset) and onset > 0 else top
 
     # ------------------------------------------------------------------------------------
     def parameter_names(self) -> list[str]:
@@ -430,12 +453,18 @@ class RigEvidenceModel:
         self._last_states = (r.copy(), st.clearance.copy(), mus)
         # static readings of every speed at once
         rows = probe_rows(lin.z, self.probe_union, st.housings, n, self._angle_offsets(p))
-        q = pre["hf"][None, :] + (fs.reshape(s_all.size, -1) + pre["k0"][None, :] * (
-            r.reshape(s_all.size, -1) + st.offsets.ravel()[None, :])) @ pre["HB"].T
+        if st.k1 is None:
+            q = pre["hf"][None, :] + (fs.reshape(s_all.size, -1) + pre["k0"][None, :] * (
+                r.reshape(s_all.size, -1) + st.offsets.ravel()[None, :])) @ pre["HB"].T
+        else:  # a speed-dependent stiffness: one static factorisation per speed
+            q = np.array([lin.static_state(st, pre, r[i], fs[i], float(w))
+                          for i, w in enumerate(s_all)])
         dc = q @ rows.T
         # responses: one stacked complex solve for all speeds and right-hand sides
         w = s_all[:, None, None]
         d = (st.k[None] - w * w * st.m[None] + 1j * w * (st.c[None] + w * st.g[None]))
+        if st.k1 is not None:
+            d = d + w * st.k1[None]
         zb = kb + 1j * s_all[:, None, None, None] * cb
         for i, (j, h) in enumerate(zip(st.journal[:, 0], st.housing[:, 0], strict=True)):
             d[:, j:j + 2, j:j + 2] += zb[:, i]

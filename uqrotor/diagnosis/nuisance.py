@@ -86,6 +86,11 @@ LINEARITY_1X = 1.0
 LINEARITY_DC = 0.5
 #: factor above the measured onset (the linear threshold's frequency is that of the onset)
 WHIRL_WINDOW = 1.1
+#: a speed below the measured onset where some probe reads a sub-synchronous amplitude
+#: larger than this times its 1X already whirls (the onset reading is late, or a whirl
+#: precursor has grown): its 1X and dc readings are a limit cycle's, not the linear forced
+#: response, and are not used (a dc 10 sigma off at such a speed on the virtual Jeffcott rig)
+WHIRL_DOMINANT = 1.0
 
 
 @dataclass(frozen=True)
@@ -383,6 +388,19 @@ def collect_observations(runs: list[xr.Dataset], *, slow_roll: str = "estimate",
                 notes.append(f"{name}: 1X and dc readings above the measured onset "
                              f"{onset * 30 / math.pi:.0f} rpm not used ({int((~keep).sum())} "
                              "speeds)")
+        if "subsync_amp" in run.variables and not use_above_onset:
+            a_sub = np.asarray(run["subsync_amp"].values, dtype=float)
+            a_1x = np.asarray(run["amp_1x"].values, dtype=float)
+            with np.errstate(invalid="ignore"):
+                whirl = np.any(a_sub > WHIRL_DOMINANT * a_1x, axis=1)
+            drop = keep & whirl
+            if drop.any():
+                keep = keep & ~whirl
+                notes.append(f"{name}: 1X and dc readings not used at "
+                             f"{', '.join(f'{w * 30 / math.pi:.0f}' for w in speeds[drop])} "
+                             f"rpm, where a sub-synchronous whirl larger than {WHIRL_DOMINANT:g}"
+                             " x the 1X is measured (the rotor whirls there: a forced linear "
+                             "response does not describe it)")
         used.append(keep)
         x = np.asarray(run["amp_1x"].values, dtype=float) * np.exp(
             -1j * np.asarray(run["phase_1x"].values, dtype=float))

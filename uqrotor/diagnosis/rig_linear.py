@@ -257,6 +257,9 @@ class Structure:
         Viscosity-temperature coefficient of the thermal cause (1/K; 0: isothermal).
     housings : dict
         Bearing name -> pedestal (dof x, dof y) or None.
+    k1 : ndarray (n, n) or None
+        Stiffness per rad/s of spin speed (a seal's speed-proportional cross-coupling): the
+        stiffness at ``Omega`` is ``k + Omega k1``; None when nothing depends on speed.
     """
 
     m: np.ndarray
@@ -272,10 +275,15 @@ class Structure:
     clearance: np.ndarray
     beta: float
     housings: dict
+    k1: np.ndarray | None = None
 
     @property
     def n(self) -> int:
         return self.m.shape[0]
+
+    def stiffness_at(self, speed: float) -> np.ndarray:
+        """Structural stiffness (no films) at spin speed ``speed`` (rad/s), N/m."""
+        return self.k if self.k1 is None else self.k + speed * self.k1
 
     def scatter(self, blocks, out: np.ndarray | None = None) -> np.ndarray:
         """Global matrix of per-bearing 2x2 blocks (journal - housing coupling), added to
@@ -313,12 +321,18 @@ class RigLinearModel:
         The nominal rig (its bearings are evaluated by scaling).
     seal_node : int
         Node of the ``seal`` cause's element.
+    seal_reference_speed : float
+        rad/s: the speed at which the ``seal`` cause's ``seal_cross_stiffness`` is stated;
+        the cross-coupling grows in proportion to the speed (``kc(Omega) = seal_cross_stiffness
+        Omega / seal_reference_speed``, the annular seal's swirl model). NaN: a
+        cross-coupled seal parameter is refused.
     rig_viscosity : float
         Viscosity of the rig's films at the supply temperature [Pa s] (``viscosity_factor``
         multiplies it).
     """
 
-    def __init__(self, system, seal_node: int = 0, heat_bearings=None):
+    def __init__(self, system, seal_node: int = 0, heat_bearings=None,
+                 seal_reference_speed: float = math.nan):
         coupled = [b.name for b in system.bearings if getattr(b, "moment", False)]
         if coupled:
             raise InvalidInputError(
@@ -335,6 +349,7 @@ class RigLinearModel:
                 "linear_method='full'")
         self.system = system
         self.seal_node = int(seal_node)
+        self.seal_reference_speed = float(seal_reference_speed)
         heat = list(heat_bearings) if heat_bearings is not None else [None] * len(
             system.bearings)
         self.films = [Film(b.bearing, h) for b, h in zip(system.bearings, heat, strict=True)]
@@ -346,6 +361,7 @@ class RigLinearModel:
         self._c0 = bare.damping_matrix()
         self._g0 = bare.gyroscopic_matrix()
         self._f0 = bare.static_force()
+        self._k10 = bare.speed_stiffness_matrix() if bare.has_speed_stiffness else None
         self._ks0 = system.rotor.stiffness_matrix()
         self.z = system.rotor.node_positions
         self.n_rotor = system.rotor.n_dof
@@ -381,7 +397,10 @@ class RigLinearModel:
         g = np.zeros((n, n))
         ks = np.zeros((n, n))
         f = np.zeros(n)
+        k1 = np.zeros((n, n))
         nr = self.n_rotor
+        if self._k10 is not None:
+            k1[:nr, :nr] = self._k10
         m[:nr, :nr], k[:nr, :nr], c[:nr, :nr] = self._m0, self._k0, self._c0
         g[:nr, :nr], ks[:nr, :nr], f[:nr] = self._g0, self._ks0, self._f0
         for i, ped in enumerate(peds):
@@ -393,10 +412,18 @@ class RigLinearModel:
         seal = (p.get("seal_stiffness", 0.0), p.get("seal_cross_stiffness", 0.0),
                 p.get("seal_damping", 0.0), p.get("seal_force_x", 0.0))
         if any(v != 0.0 for v in seal):
-            s = Seal("seal_found", self.seal_node, seal[0], seal[2],
-                     cross_coupled_stiffness=seal[1], force=(seal[3], 0.0))
+            kc1 = 0.0
+            if seal[1] != 0.0:
+                if not self.seal_reference_speed > 0:
+                    raise InvalidInputError(
+                        "seal_cross_stiffness needs the model's seal_reference_speed (rad/s, "
+                        f"> 0), got {self.seal_reference_speed}")
+                kc1 = seal[1] / self.seal_reference_speed
+            s = Seal("seal_found", self.seal_node, seal[0], seal[2], force=(seal[3], 0.0),
+                     cross_coupled_stiffness_per_speed=kc1)
             j = DOF_PER_NODE * self.seal_node
             k[j:j + 2, j:j + 2] += s.stiffness
+            k1[j:j + 2, j:j + 2] += s.speed_stiffness
             c[j:j + 2, j:j + 2] += s.damping
             f[j:j + 2] += s.force
         nb = len(sysm.bearings)
@@ -414,7 +441,8 @@ class RigLinearModel:
         housings = {b.name: (tuple(housing[i]) if housing[i, 0] >= 0 else None)
                     for i, b in enumerate(sysm.bearings)}
         return Structure(m, k, c, g, ks, f, journal, housing, offsets, visc, clear,
-                         float(p.get("viscosity_beta", 0.0)), housings)
+                         float(p.get("viscosity_beta", 0.0)), housings,
+                         k1 if np.any(k1) else None)
 
     # -------------------------------------------------------------------- equilibrium
     def _films(self, st: Structure, r: np.ndarray, speed: float, mu: np.ndarray):
@@ -428,19 +456,32 @@ class RigLinearModel:
             cs.append(ci)
         return fs, ks, cs
 
-    def prepare(self, st: Structure) -> dict:
-        """Speed-independent factorisations: ``H = (K + B k0 B^T)^-1`` and the condensed
-        terms of the equilibrium."""
+    def prepare(self, st: Structure, speed: float = 0.0) -> dict:
+        """Factorisations of the static problem: ``H = (K + B k0 B^T)^-1`` and the condensed
+        terms of the equilibrium (speed-independent unless the structure has a
+        speed-dependent stiffness ``k1``: then at ``speed``, and :meth:`at_speed` gives the
+        factorisation of another speed)."""
         b = st.incidence()
         nb = len(self.films)
         scale = float(np.linalg.norm(st.f)) + 1.0
         k0 = np.repeat(scale / (0.3 * st.clearance), 2)
-        a = st.k + b @ (k0[:, None] * b.T)
+        a = st.stiffness_at(speed) + b @ (k0[:, None] * b.T)
         lu = scipy.linalg.lu_factor(a)
         hb = scipy.linalg.lu_solve(lu, b)
         hf = scipy.linalg.lu_solve(lu, st.f)
         return {"B": b, "k0": k0, "lu": lu, "HB": hb, "G": b.T @ hb, "rf": b.T @ hf,
-                "hf": hf, "nb": nb}
+                "hf": hf, "nb": nb, "speed": float(speed), "by_speed": {}}
+
+    def at_speed(self, st: Structure, pre: dict, speed: float) -> dict:
+        """``pre`` itself for a speed-independent structure, else the factorisation at
+        ``speed`` (memoised in ``pre``)."""
+        if st.k1 is None or float(speed) == pre["speed"]:
+            return pre
+        memo = pre["by_speed"]
+        key = float(speed)
+        if key not in memo:
+            memo[key] = self.prepare(st, key)
+        return memo[key]
 
     def equilibrium(self, st: Structure, pre: dict, speed: float, r0=None, mu0=None,
                     max_iterations: int = 60):
@@ -449,6 +490,7 @@ class RigLinearModel:
 
         Raises EquilibriumError (no convergence, contact) and ConvergenceError (thermal).
         """
+        pre = self.at_speed(st, pre, speed)
         nb = pre["nb"]
         # mu0 only seeds the thermal fixed point; isothermal films have the structure's
         mu = st.viscosity_factor.copy() if mu0 is None or st.beta <= 0 else np.array(
@@ -555,8 +597,11 @@ class RigLinearModel:
                                f"(last change {np.max(np.abs(h)):.3g} in ln mu)",
                                iterations=40, residual=float(np.max(np.abs(h))))
 
-    def static_state(self, st: Structure, pre: dict, r: np.ndarray, fs: np.ndarray):
-        """Global static displacement ``q`` (m) for journal states ``r`` and film forces."""
+    def static_state(self, st: Structure, pre: dict, r: np.ndarray, fs: np.ndarray,
+                     speed: float = 0.0):
+        """Global static displacement ``q`` (m) for journal states ``r`` and film forces at
+        ``speed`` (rad/s; matters for a speed-dependent stiffness only)."""
+        pre = self.at_speed(st, pre, speed)
         return pre["hf"] + pre["HB"] @ (fs.ravel() + pre["k0"] * (r.ravel()
                                                                   + st.offsets.ravel()))
 
@@ -572,7 +617,7 @@ class RigLinearModel:
 
     def dynamic_matrix(self, st: Structure, speed: float, ks, cs) -> np.ndarray:
         """``K_t - Omega^2 M + i Omega C_t`` at ``speed``."""
-        kt = st.scatter(ks, st.k - speed * speed * st.m)
+        kt = st.scatter(ks, st.stiffness_at(speed) - speed * speed * st.m)
         ct = st.scatter(cs, st.c + speed * st.g)
         return kt + 1j * speed * ct
 
@@ -594,6 +639,7 @@ class RigLinearModel:
         if red is None or red["key"] != key:
             b = st.incidence()
             red = {"key": key, "K": t.T @ st.k @ t, "C": t.T @ st.c @ t,
+                   "K1": None if st.k1 is None else t.T @ st.k1 @ t,
                    "G": t.T @ st.g @ t, "Minv": np.linalg.inv(t.T @ st.m @ t),
                    "BT": b.T @ t, "t": t}
             self._red = red
@@ -609,6 +655,8 @@ class RigLinearModel:
             kb[2 * i:2 * i + 2, 2 * i:2 * i + 2] = ki
             cb[2 * i:2 * i + 2, 2 * i:2 * i + 2] = ci
         kt = red["K"] + bt.T @ kb @ bt
+        if red["K1"] is not None:
+            kt = kt + speed * red["K1"]
         ct = red["C"] + speed * red["G"] + bt.T @ cb @ bt
         n = kt.shape[0]
         a = np.zeros((2 * n, 2 * n))

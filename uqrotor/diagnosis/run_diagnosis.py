@@ -241,7 +241,8 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
         if model_speed_sd:
             shifted = RigEvidenceModel(doc, file, [_speed_shifted(d) for d in datasets],
                                        bearing_model=bearing_model,
-                                       linear_method=linear_method)
+                                       linear_method=linear_method,
+                                       seal_reference_speed=model.seal_reference_speed)
     elif model_speed_sd:
         shifted = shifted_model
         if shifted is None:
@@ -266,7 +267,7 @@ def diagnose_runs(rig_file, runs, *, causes=None, fit_run=None, holdout: float =
                       if c in chosen), *result.notes]
     if extended_rig is not None and result.verdict == "cause":
         result.extended_rig = str(_write_extended(doc, file, result, Path(extended_rig),
-                                                  probes))
+                                                  probes, getattr(model, "facts", None)))
     elif extended_rig is not None:
         result.notes.append(f"no extended rig written: the verdict is {result.verdict!r}")
     return result
@@ -292,7 +293,8 @@ def check_output_path(path: Path, what: str) -> None:
         raise InvalidInputError(f"{what} folder {parent} is not writable")
 
 
-def _write_extended(doc: dict, file: str, result: RunDiagnosis, path: Path, probes) -> Path:
+def _write_extended(doc: dict, file: str, result: RunDiagnosis, path: Path, probes,
+                    facts=None) -> Path:
     """The nominal rig plus the found cause as ordinary rig keys (the cause library's
     :func:`~uqrotor.diagnosis.causes.apply_parameters`, written by ``extend.py``)."""
     best = result.best
@@ -301,4 +303,5 @@ def _write_extended(doc: dict, file: str, result: RunDiagnosis, path: Path, prob
 
     note = "runs " + ", ".join(result.run_names)
     return Path(extend.write_extended_rig(path, doc, params, cause=best.name if best else None,
-                                          file=file, probes=probes, note=note))
+                                          file=file, probes=probes, note=note,
+                                          facts=facts))

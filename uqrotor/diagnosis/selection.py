@@ -496,7 +496,8 @@ def _first_fit(lik: RunLikelihood, cause, view: View, *, standard_errors: bool):
     from uqrotor.diagnosis.inference import _starts
 
     top = max(float(np.max(np.asarray(r["speed"].values, dtype=float))) for r in lik.runs)
-    extra = start_points(cause, top)
+    extra = start_points(cause, top, float(getattr(lik.model, "seal_reference_speed",
+                                                   math.nan)))
     if not extra:
         return fit_cause(lik, cause, view, standard_errors=standard_errors)
     linear = tuple(getattr(cause, "linear", ()))

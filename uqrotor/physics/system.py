@@ -227,6 +227,22 @@ class RotorSystem:
         """Gyroscopic matrix G (skew), to be multiplied by the spin speed (rad/s)."""
         return self._pad(self.rotor.gyroscopic_matrix())
 
+    def speed_stiffness_matrix(self) -> np.ndarray:
+        """Stiffness growing with the spin speed (seals' ``cross_coupled_stiffness_per_speed``),
+        N/m per rad/s: the stiffness at speed ``Omega`` is ``stiffness_matrix() + Omega
+        speed_stiffness_matrix()``."""
+        k = np.zeros((self.n_dof, self.n_dof))
+        for sl in self.seals:
+            j = DOF_PER_NODE * sl.node
+            k[j:j + 2, j:j + 2] += sl.speed_stiffness
+        return k
+
+    @property
+    def has_speed_stiffness(self) -> bool:
+        """Whether any stiffness depends on the spin speed (a seal with
+        ``cross_coupled_stiffness_per_speed``)."""
+        return any(sl.cross_coupled_stiffness_per_speed != 0.0 for sl in self.seals)
+
     # ---------------------------------------------------------------- loads
     def translation_vector(self, direction: str) -> np.ndarray:
         """Unit rigid translation along ``direction`` ("x" or "y") of every node and pedestal."""

@@ -161,7 +161,7 @@ def solve_equilibrium(system: RotorSystem, speed: float, *, tol: float = 1e-10,
     if nb and speed <= 0:
         raise InvalidInputError(
             f"speed must be > 0 rad/s for a system with journal bearings, got {speed}")
-    k = system.stiffness_matrix()
+    k = system.stiffness_matrix() + speed * system.speed_stiffness_matrix()
     f = system.static_force()
     if initial is not None:
         q = np.array(initial, dtype=float)

@@ -64,7 +64,7 @@ class _CachedSystem:
     within one analysis call."""
 
     _CACHED = ("mass_matrix", "stiffness_matrix", "damping_matrix", "gyroscopic_matrix",
-               "static_force")
+               "speed_stiffness_matrix", "static_force")
 
     def __init__(self, system: RotorSystem):
         self._system = system
@@ -126,7 +126,7 @@ def linearized_matrices(system: RotorSystem, speed: float,
     """
     m = system.mass_matrix()
     c = system.damping_matrix() + speed * system.gyroscopic_matrix()
-    k = system.stiffness_matrix()
+    k = system.stiffness_matrix() + speed * system.speed_stiffness_matrix()
     if system.bearings:
         eq = equilibrium if equilibrium is not None else _equilibrium(system, speed)
         # 4x4 film blocks (x, y, tilt_x, tilt_y) for moment-coupled bearings, else 2x2

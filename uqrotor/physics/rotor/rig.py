@@ -103,7 +103,9 @@ RIG_KEYS: dict[str, dict[str, str]] = {
     "seals": {**_AT_NODE, "name": "seal name", "stiffness": "N/m (direct, pair or 2x2)",
               "damping": "N s/m (direct, pair or 2x2)",
               "cross_coupled_stiffness": "N/m, K = [[k, kc], [-kc, k]]",
-              "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]"},
+              "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]",
+              "cross_coupled_stiffness_per_speed": "N s/m: kc grows by this per rad/s of "
+              "spin speed (swirl ratio x seal damping)"},
     "bows": {"shape": "'arc' or 'kink'", "amplitude": "m", "angle_deg": "deg, rotor frame",
              "position": "m (arc: where amplitude is; kink: the bend)"},
 }
@@ -469,7 +471,9 @@ def parse_rig(data: dict, *, file: str = "<dict>", config_text: str = "") -> Rig
                             rd.numbers(t, "damping", path, default=0.0),
                             rd.number(t, "cross_coupled_stiffness", path, default=0.0),
                             rd.number(t, "cross_coupled_damping", path, default=0.0),
-                            tuple(rd.numbers(t, "force", path, default=[0.0, 0.0]))))
+                            tuple(rd.numbers(t, "force", path, default=[0.0, 0.0])),
+                            rd.number(t, "cross_coupled_stiffness_per_speed", path,
+                                      default=0.0)))
     bows = []
     for i, t in enumerate(rd.array_of_tables(data, "bows")):
         path = f"bows[{i}]"

@@ -214,6 +214,12 @@ class Seal:
         ``cc`` [N s/m], added as ``[[0, cc], [-cc, 0]]``.
     force : (float, float)
         Static force (Fx, Fy) on the rotor at the seal [N], global frame.
+    cross_coupled_stiffness_per_speed : float
+        ``kc1`` [N/m per rad/s = N s/m]: the part of the cross-coupled stiffness that grows
+        with the spin speed, ``kc(Omega) = kc + kc1 Omega`` (an annular or labyrinth seal
+        whose fluid swirl is a fraction of the surface speed: ``kc1 = f_swirl C`` with the
+        seal's direct damping ``C``, the whirl-frequency-ratio model; Childs 1993, ch. 4).
+        Added as ``Omega [[0, kc1], [-kc1, 0]]`` (:attr:`speed_stiffness`).
     """
 
     name: str
@@ -223,10 +229,14 @@ class Seal:
     cross_coupled_stiffness: float = 0.0
     cross_coupled_damping: float = 0.0
     force: tuple[float, float] = (0.0, 0.0)
+    cross_coupled_stiffness_per_speed: float = 0.0
 
     def __post_init__(self) -> None:
         check_int("node", self.node, 0)
         skew = np.array([[0.0, 1.0], [-1.0, 0.0]])
+        kc1 = check_finite("cross_coupled_stiffness_per_speed",
+                           self.cross_coupled_stiffness_per_speed, "N s/m")
+        object.__setattr__(self, "cross_coupled_stiffness_per_speed", kc1)
         kc = check_finite("cross_coupled_stiffness", self.cross_coupled_stiffness, "N/m")
         cc = check_finite("cross_coupled_damping", self.cross_coupled_damping, "N s/m")
         object.__setattr__(self, "cross_coupled_stiffness", kc)
@@ -234,6 +244,13 @@ class Seal:
         object.__setattr__(self, "stiffness", _matrix("stiffness", self.stiffness) + kc * skew)
         object.__setattr__(self, "damping", _matrix("damping", self.damping) + cc * skew)
         object.__setattr__(self, "force", _pair("force", self.force))
+
+    @property
+    def speed_stiffness(self) -> np.ndarray:
+        """The speed-proportional stiffness per rad/s, N/m / (rad/s): the seal's stiffness
+        at spin speed ``Omega`` is ``stiffness + Omega speed_stiffness``."""
+        kc1 = self.cross_coupled_stiffness_per_speed
+        return np.array([[0.0, kc1], [-kc1, 0.0]])
 
 
 @dataclass(frozen=True)

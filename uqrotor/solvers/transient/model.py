@@ -400,6 +400,13 @@ class TransientModel:
         Note: the FE model's highest natural frequencies bound the explicit RK4 step
         (``omega_max dt < 2.8``); a fine mesh may need a small step.
         """
+        if getattr(system, "has_speed_stiffness", False):
+            raise InvalidInputError(
+                "seals[].cross_coupled_stiffness_per_speed (a stiffness growing with the spin "
+                "speed) is not in the transient integrators yet, got a rig with "
+                f"{[s.name for s in system.seals if s.cross_coupled_stiffness_per_speed]}: "
+                "use the linear analyses (equilibrium, coefficients, stability, unbalance "
+                "response) or a constant cross_coupled_stiffness")
         n_nodes = int(system.rotor.n_nodes)
         offsets = np.asarray(system.bearing_offsets(), dtype=float).reshape(-1, 2)
         names = list(system.bearing_names())
