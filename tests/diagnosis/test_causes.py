@@ -152,6 +152,58 @@ def test_support_starts_place_the_housing_mode_across_the_measured_range():
         start_points(lib["support"], -1.0)
 
 
+def test_seal_cross_coupling_is_stated_at_the_reference_speed_and_bounded_by_its_swirl():
+    """The seal cause's cross-coupling grows with speed: written to the rig as
+    ``cross_coupled_stiffness_per_speed = kc / Omega_ref``, so the rig's stiffness at the
+    reference speed is the fitted ``kc``; facts without a forward model take the nominal
+    rig's linear threshold as the reference. The fit starts pair each cross-coupling with
+    the damping of swirl ratio 0.5; a cross-coupling beyond ``SEAL_MAX_SWIRL C Omega_ref``
+    is implausible."""
+    from uqrotor.diagnosis.causes import (
+        SEAL_MAX_SWIRL,
+        SEAL_START_CROSS,
+        SEAL_START_SWIRL,
+        RigFacts,
+        implausibility,
+        start_points,
+    )
+    from uqrotor.solvers.rig_runs import linear_threshold
+
+    doc = _doc(LAVAL)
+    facts = RigFacts.from_document(doc)
+    out = apply_parameters(doc, {"seal_cross_stiffness": 900.0, "seal_damping": 3.0},
+                           facts=facts)
+    ref = facts.seal_reference_speed
+    rig = parse_rig(doc)
+    lo, hi = rig.speed_range
+    thr = linear_threshold(rig, [lo + (1.25 * hi - lo) * i / 23 for i in range(24)])
+    assert ref == pytest.approx(thr.threshold_speed, rel=1e-9) and lo < ref < 1.25 * hi
+    seal = out["seals"][-1]
+    assert seal["cross_coupled_stiffness_per_speed"] == pytest.approx(900.0 / ref)
+    system = parse_rig(out).system
+    j = 4 * facts.seal_node
+    k_ref = system.speed_stiffness_matrix()[j, j + 1] * ref
+    assert k_ref == pytest.approx(900.0)
+    facts.seal_reference_speed = 2.0 * ref    # a forward model's reference is used as given
+    again = apply_parameters(doc, {"seal_cross_stiffness": 900.0}, facts=facts)
+    assert again["seals"][-1]["cross_coupled_stiffness_per_speed"] == pytest.approx(
+        450.0 / ref)
+
+    lib = _by_name(causes_for(doc))
+    pts = start_points(lib["seal"], hi, ref)
+    assert len(pts) == len(SEAL_START_CROSS) and start_points(lib["seal"], hi) == []
+    for q in pts:
+        assert q["seal_damping"] == pytest.approx(
+            q["seal_cross_stiffness"] / (SEAL_START_SWIRL * ref))
+    ok = {"seal_cross_stiffness": 900.0, "seal_damping": 900.0 / (0.9 * ref)}
+    assert implausibility(lib["seal"], ok, ref) == []
+    bad = {"seal_cross_stiffness": -900.0, "seal_damping": 900.0 / (1.5 * ref)}
+    msg = implausibility(lib["seal"], bad, ref)
+    assert len(msg) == 1 and "swirl ratio" in msg[0] and f"> {SEAL_MAX_SWIRL:g}" in msg[0]
+    assert "inf" in implausibility(lib["seal"], {"seal_cross_stiffness": 5.0}, ref)[0]
+    assert implausibility(lib["viscosity"], {"viscosity_factor": 3.0}, ref) == []
+
+
 def test_thermal_nests_viscosity():
     """thermal at viscosity_beta = 0 (the rig's isothermal film) is the viscosity cause: the
     verdict's nested rule needs that stated."""

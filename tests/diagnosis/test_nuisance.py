@@ -235,6 +235,30 @@ def test_readings_above_the_measured_onset_are_dropped():
     assert any("above the measured onset" in n for n in obs.notes)
 
 
+def test_readings_where_a_whirl_dominates_below_the_onset_are_dropped():
+    """A late onset reading: just below it the rotor already whirls with a sub-synchronous
+    orbit larger than its 1X; those speeds' 1X and dc readings are a limit cycle's and are
+    not used (a whirl smaller than the 1X, a precursor, keeps them)."""
+    runs = [S.empty_run("r", onset=300.0)]
+    model = S.StandinEvidenceModel(runs)
+    ds = S.synthesize(model, runs, {}, unbalance=U_TRUE, slow_roll=SLOW)[0]
+    ds["onset_speed"] = ((), 300.0)
+    s = ds["speed"].values
+    a1 = ds["amp_1x"].values
+    sub = np.full(a1.shape, np.nan)
+    below = np.flatnonzero(s <= 300.0)
+    whirling, precursor = below[-1], below[-2]
+    sub[whirling, 1] = 3.0 * a1[whirling, 1]
+    sub[precursor, :] = 0.5 * a1[precursor, :]
+    ds["subsync_amp"] = (("speed", "probe"), sub)
+    obs = N.collect_observations([ds])
+    kept = set(obs.speed_index[obs.kind == N.KIND_1X_RE].tolist())
+    assert whirling not in kept and precursor in kept
+    assert set(below.tolist()) - kept == {whirling}
+    assert any("sub-synchronous whirl larger than" in n for n in obs.notes)
+    assert N.collect_observations([ds], use_above_onset=True).n_raw > obs.n_raw
+
+
 def test_bad_inputs_name_the_field():
     runs = _runs(trial=False)
     ds = runs[0].copy()

@@ -15,12 +15,13 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from uqrotor.errors import ConfigError
+from uqrotor.errors import ConfigError, InvalidInputError
 from uqrotor.physics.rotor.elements import Disk, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rig import parse_rig
@@ -36,6 +37,7 @@ from uqrotor.physics.rotor.supports import (
 from uqrotor.physics.rotor.tolerances import expand_tolerances
 from uqrotor.physics.system import RotorSystem
 from uqrotor.solvers.modal import modal_analysis, stability_threshold, unbalance_response
+from uqrotor.solvers.transient import TransientModel
 
 ROOT = Path(__file__).resolve().parents[2]
 JEFFCOTT = ROOT / "data/rigs/pietkiewicz2017_jeffcott.toml"
@@ -110,6 +112,38 @@ def test_seal_cross_coupling_lowers_the_threshold_as_the_jeffcott_closed_form():
         assert thr - thresholds[0.0] == pytest.approx(-kc / (lam * c), rel=1e-3, abs=1e-6)
 
 
+def test_speed_proportional_seal_cross_coupling_follows_the_jeffcott_closed_form():
+    """An annular seal's cross-coupling grows with speed, ``kc = kc1 Omega`` (swirl ratio x
+    seal damping): the bounce mode of the rotor above goes unstable once ``(lam c + kc1)
+    Omega = c omega_n``, ``Omega_th = c omega_n / (lam c + kc1)``, whirl at ``omega_n``; the
+    equilibrium, the coefficients and the unbalance response take the stiffness at their
+    own speed (``stiffness_matrix() + Omega speed_stiffness_matrix()``)."""
+    from uqrotor.solvers.modal import linearized_matrices
+
+    k, c, lam = 1e6, 200.0, 0.5
+    brg = LinearBearing(k / 2, c / 2, lam)
+    rotor = _rigid_rotor(10.0, STIFF)
+    wn = math.sqrt(k / rotor.total_mass)
+    speeds = np.linspace(50.0, 2.5 * wn / lam, 60)
+    for kc1 in (0.1 * c, 0.4 * c):
+        seal = Seal("seal", 1, 0.0, 0.0, cross_coupled_stiffness_per_speed=kc1)
+        system = RotorSystem(rotor, bearings=[BearingSupport("a", 0, brg),
+                                              BearingSupport("b", 2, brg)],
+                             gravity=(0.0, 0.0), seals=[seal])
+        assert system.has_speed_stiffness
+        st = stability_threshold(system, speeds, n_modes=2)
+        # 1e-3 as above (the shaft is not quite rigid)
+        assert st.threshold_speed == pytest.approx(c * wn / (lam * c + kc1), rel=1e-3), kc1
+        assert st.whirl_frequency * 2 * math.pi == pytest.approx(wn, rel=3e-4)
+        _, _, kt = linearized_matrices(system, 300.0)
+        j = 4
+        dk = kt - linearized_matrices(replace(system, seals=()), 300.0)[2]
+        np.testing.assert_allclose(dk[j:j + 2, j:j + 2], [[0.0, 300.0 * kc1],
+                                                          [-300.0 * kc1, 0.0]], atol=1e-6)
+    with pytest.raises(InvalidInputError, match="cross_coupled_stiffness_per_speed"):
+        TransientModel.from_system(system)
+
+
 def test_seal_rig_keys_build_the_matrices_and_the_static_force():
     doc = tomllib.loads(JEFFCOTT.read_text())
     base = parse_rig(copy.deepcopy(doc)).system
@@ -124,6 +158,17 @@ def test_seal_rig_keys_build_the_matrices_and_the_static_force():
     np.testing.assert_allclose(dc[j:j + 2, j:j + 2], 50.0 * np.eye(2))
     df = s.static_force() - base.static_force()
     assert df[j] == 120.0 and np.count_nonzero(df) == 1
+    assert not s.has_speed_stiffness and not np.any(s.speed_stiffness_matrix())
+    doc["seals"][0]["cross_coupled_stiffness_per_speed"] = 40.0
+    s1 = parse_rig(copy.deepcopy(doc)).system
+    np.testing.assert_allclose(s1.speed_stiffness_matrix()[j:j + 2, j:j + 2],
+                               [[0.0, 40.0], [-40.0, 0.0]])
+    assert np.count_nonzero(s1.speed_stiffness_matrix()) == 2
+    np.testing.assert_allclose(s1.stiffness_matrix(), s.stiffness_matrix())
+    doc["seals"][0]["cross_coupled_stiffness_per_speed"] = float("nan")
+    with pytest.raises(ConfigError, match="cross_coupled_stiffness_per_speed"):
+        parse_rig(copy.deepcopy(doc))
+    del doc["seals"][0]["cross_coupled_stiffness_per_speed"]
     doc["seals"][0]["swirl"] = 0.5
     with pytest.raises(ConfigError, match=r"seals\[0\].swirl\] is not a \[\[seals\]\] key"):
         parse_rig(doc)

@@ -30,7 +30,8 @@ cause                parameters                             units    prior (tran
 ``support[b]``       the same four, ``...[b]``, one         (same)   (same); not in the
                      bearing's housing only                          default library
 ``seal``             ``seal_stiffness``,                    N/m      [-0.3, 0.5] k_ref
-                     ``seal_cross_stiffness``,              N/m      [-0.3, 0.3] k_ref
+                     ``seal_cross_stiffness`` (at the       N/m      [-0.3, 0.3] k_ref
+                     nominal onset speed, ~ speed),
                      ``seal_damping``,                      N s/m    [0, 0.6 sqrt(k_ref M)]
                      ``seal_force_x``                       N        [-0.5, 0.5] W
 ``misalignment``     ``offset_x[b]``, ``offset_y[b]`` of    m        [-10 c, 10 c] (linear)
@@ -74,9 +75,18 @@ Physics of each cause (the forward model implements it, the rig keys store it):
 * ``seal``: a linear seal element at one node (the heaviest disk, else mid-span; the
   ``node`` of :attr:`Cause.options`): force ``-K q - C q' + F`` with
   ``K = [[k, kc], [-kc, k]]``, ``C = c I``, ``F = (f_x, 0)`` (paper 000's lip seals: a
-  horizontal static force). ``kc > 0`` drives forward whirl: it lowers the onset speed and
-  moves the whirl frequency; ``k`` moves the critical speeds; ``f_x`` shifts the centreline
-  horizontally. Rig key: ``[[seals]]``.
+  horizontal static force). The cross-coupling of an annular or labyrinth seal comes from
+  the swirl of its fluid, a fraction of the surface speed, so it grows in proportion to the
+  speed (``kc = f_swirl c Omega``, the whirl-frequency-ratio model; Childs 1993): the
+  parameter ``seal_cross_stiffness`` is ``kc`` at the **reference speed**
+  :attr:`RigFacts.seal_reference_speed`, the nominal rig's linear onset speed (where a
+  seal's cross-coupling is what matters; the top measured speed when the nominal rig is
+  stable over the onset scan), and ``kc(Omega) = seal_cross_stiffness Omega / Omega_ref``.
+  A constant ``kc`` was the first version of this cause: it could not fit a seal whose
+  cross-coupling rises with speed (4 of 6 virtual-rig seal cases ``unknown``).
+  ``kc > 0`` drives forward whirl: it lowers the onset speed and moves the whirl frequency;
+  ``k`` moves the critical speeds; ``f_x`` shifts the centreline horizontally. Rig key:
+  ``[[seals]]`` with ``cross_coupled_stiffness_per_speed = kc / Omega_ref``.
 * ``misalignment``: bush offsets of one journal bearing of a statically indeterminate rig (at
   least three supports): the load share, the static centreline and the coefficients
   change. Only the offset relative to the line through the other supports matters (a rigid
@@ -128,6 +138,8 @@ __all__ = [
     "split_name",
     "probe_spec",
     "start_points",
+    "implausibility",
+    "SEAL_MAX_SWIRL",
     "support_stiffness_lower",
     "SUPPORT_STIFFNESS_FLOOR",
     "SUPPORT_START_FREQUENCIES",
@@ -433,6 +445,20 @@ class RigFacts:
                    rotor_mass=mass, first_frequency=w1, support_positions=supports,
                    interior=interior, seal_node=seal_node, pedestals=peds)
 
+    def reference_speed(self) -> float:
+        """:attr:`seal_reference_speed`, or when it is not set (facts built without a forward
+        model) the nominal rig's linear stability threshold over its ``[speed]`` range up
+        to 1.25 x its top (the forward model's onset scan), else that top speed (rad/s)."""
+        if self.seal_reference_speed > 0:
+            return float(self.seal_reference_speed)
+        from uqrotor.solvers.rig_runs import linear_threshold
+
+        lo, hi = self.rig.speed_range
+        st = linear_threshold(self.rig, np.linspace(lo, 1.25 * hi, 24))
+        thr = float(getattr(st, "threshold_speed", math.nan)) if st is not None else math.nan
+        self.seal_reference_speed = thr if math.isfinite(thr) and thr > 0 else float(hi)
+        return self.seal_reference_speed
+
     @property
     def weight(self) -> float:
         """Rotor weight, N."""
@@ -660,6 +686,36 @@ def start_points(cause: Cause, speed_max: float,
                         by_kind["pedestal_damping_ratio"].name: clip(
                             by_kind["pedestal_damping_ratio"], 0.05)})
     return out
+
+
+#: largest plausible swirl ratio of a seal's fluid, its circumferential speed over the shaft
+#: surface speed (``kc = f C Omega``): a fluid does not swirl faster than the shaft drags it
+#: (inlet swirl brakes and anti-swirl injection give f < 0.5 or negative, Childs 1993)
+SEAL_MAX_SWIRL = 1.0
+
+
+def implausibility(cause: Cause, params: Mapping[str, float],
+                   reference_speed: float = math.nan) -> list[str]:
+    """Why a cause's fitted parameters *together* are physically implausible (empty list:
+    plausible); bounds of single parameters are the priors' job.
+
+    ``seal``: the cross-coupling of a fluid seal is ``kc = f C Omega`` with the swirl ratio
+    ``|f| <= SEAL_MAX_SWIRL`` (:data:`SEAL_MAX_SWIRL`), so ``|seal_cross_stiffness| <=
+    SEAL_MAX_SWIRL seal_damping Omega_ref``: a fit that needs a cross-coupled stiffness
+    without the damping that comes with it has found a destabilising force, not a seal (the
+    virtual rig's stator-fixed radial force was fitted as a seal with C = 0, delta BIC 19).
+    """
+    if cause.kind != "seal" or not (math.isfinite(reference_speed) and reference_speed > 0):
+        return []
+    kc = float(params.get("seal_cross_stiffness", 0.0))
+    c = float(params.get("seal_damping", 0.0))
+    if kc == 0.0 or abs(kc) <= SEAL_MAX_SWIRL * c * reference_speed:
+        return []
+    f = abs(kc) / (c * reference_speed) if c > 0 else math.inf
+    return [f"seal_cross_stiffness {kc:.3g} N/m with seal_damping {c:.3g} N s/m needs a "
+            f"swirl ratio |kc| / (C Omega_ref) = {f:.3g} > {SEAL_MAX_SWIRL:g} at the "
+            f"reference speed {reference_speed:.4g} rad/s (a fluid swirling faster than the "
+            "shaft: outside physical plausibility)"]
 
 
 def _seal_starts(cause: Cause, reference_speed: float) -> list[dict[str, float]]:
@@ -952,15 +1008,10 @@ def apply_parameters(rig_document: Mapping, params: Mapping[str, float], *,
     seal_keys = ("seal_stiffness", "seal_cross_stiffness", "seal_damping", "seal_force_x")
     if any(p.get(k, 0.0) != 0.0 for k in seal_keys):
         kc = p.get("seal_cross_stiffness", 0.0)
-        if kc != 0.0 and not f.seal_reference_speed > 0:
-            raise InvalidInputError(
-                "seal_cross_stiffness is stated at the facts' seal_reference_speed, which "
-                f"must be > 0 rad/s, got {f.seal_reference_speed} (build the facts through "
-                "RigEvidenceModel)")
         doc.setdefault("seals", []).append({
             "name": "seal_found", "node": int(f.seal_node),
             "stiffness": p.get("seal_stiffness", 0.0),
-            "cross_coupled_stiffness_per_speed": kc / f.seal_reference_speed if kc else 0.0,
+            "cross_coupled_stiffness_per_speed": kc / f.reference_speed() if kc else 0.0,
             "damping": p.get("seal_damping", 0.0),
             "force": [p.get("seal_force_x", 0.0), 0.0]})
     # bow

@@ -56,6 +56,9 @@ class CandidateResult:
     notes : list of str
     residual_by_kind, residual_by_probe : dict
         RMS residual / sigma (fit on all runs).
+    implausible : list of str
+        Why the fitted parameters together are physically implausible
+        (:func:`uqrotor.diagnosis.causes.implausibility`; empty: plausible).
     """
 
     name: str
@@ -75,6 +78,7 @@ class CandidateResult:
     explained_fraction: float = math.nan
     gain: dict | None = None
     notes: list[str] = field(default_factory=list)
+    implausible: list[str] = field(default_factory=list)
     residual_by_kind: dict = field(default_factory=dict)
     residual_by_probe: dict = field(default_factory=dict)
     params: dict[str, float] = field(default_factory=dict)
@@ -426,6 +430,13 @@ def _score(res: CandidateResult, fit, allv: View, base_all, k: int) -> None:
     res.explained_fraction = _excess(base_all.chi2, fit.chi2, res.dof + k)
 
 
+def _implausible(lik: RunLikelihood, cause, params: dict[str, float]) -> list[str]:
+    from uqrotor.diagnosis.causes import implausibility
+
+    ref = float(getattr(getattr(lik, "model", None), "seal_reference_speed", math.nan))
+    return implausibility(cause, params, ref)
+
+
 def _status(res: CandidateResult, significance: float, screened_only: bool = False) -> None:
     why = []
     if not res.delta_bic >= significance:
@@ -436,6 +447,7 @@ def _status(res: CandidateResult, significance: float, screened_only: bool = Fal
     bound = [p["name"] for p in res.parameters if p["at_bound"]]
     if bound:
         why.append(f"{', '.join(bound)} at the prior bound (outside physical plausibility)")
+    why.extend(res.implausible)
     tol = [p for p in res.parameters if p["has_tolerance"]]
     if res.parameters and len(tol) == len(res.parameters) and all(
             p["within_tolerance"] for p in tol):
@@ -548,6 +560,7 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
           tolerances, rows)
     if ev_test is not None and base.screen.test is not None:
         res.gain = _gain(views.test_s, base.screen.test, ev_test, fitted, tested)
+    res.implausible = _implausible(lik, cause, f_all.params)
     _status(res, significance, screened_only=base.cause is not None)
     return res
 
@@ -629,6 +642,7 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     res.refined = True
     res.notes.append("refitted jointly with the toleranced parameters "
                      f"({', '.join(p.name for p in extra)}) inside their tolerance")
+    res.implausible = _implausible(lik, cause, f_all.params)
     _status(res, significance)
 
 
