@@ -125,6 +125,20 @@ def test_an_effect_seen_only_in_the_onset_is_found_through_it():
     assert math.isinf(p["static_force_x"]["std_error"])
 
 
+def test_a_seal_that_needs_a_fluid_faster_than_the_shaft_is_not_named():
+    """The same data with the forward model's seal reference speed known: the stand-in seal
+    has no damping, so its cross-coupling needs a swirl ratio kc / (C Omega_ref) beyond 1:
+    implausible, not the cause, and the verdict says why (an effect outside the library;
+    the stand-in's damping factor, which moves its onset alike, is left out)."""
+    lik = _case({"seal_cross_stiffness": 1500.0}, onset=100.0)
+    lik.model.seal_reference_speed = 100.0
+    d = diagnose_likelihood(lik, _causes(["stiffness", "seal", "bow", "probe_angle[p0]"]))
+    seal = next(c for c in d.candidates if c.name == "seal")
+    assert seal.implausible and not seal.supported and "swirl ratio" in seal.reason
+    assert seal.delta_bic > 10
+    assert d.verdict == "unknown" and d.cause is None, d.summary
+
+
 def test_designed_confound_is_ambiguous_until_the_separating_measurement_is_added():
     """Without gap readings a static+dynamic stiffness change and a dynamic-only one give the
     same 1X: ``ambiguous``, both named, and the separating measurement is the dc gap; with

@@ -528,7 +528,18 @@ def diagnose_likelihood(lik: RunLikelihood, causes, *, tolerances=(), fit_run: i
     dof0 = baseline.dof
     chi_txt = f"chi2/dof {baseline.chi2 / max(dof0, 1):.3g} (p {baseline.adequacy_p:.2g})"
     verdict, cause, amb, sep, params, gain = "none", None, [], None, [], None
-    if not supported:
+    # an effect the data establish (delta BIC above the significance) whose best physical
+    # fit is implausible (a seal's cross-coupling without its damping) is not "no effect":
+    # it is a force the library does not have
+    evident = [r for r in ranked if r.implausible and r.delta_bic >= significance]
+    if not supported and base_ok and evident:
+        verdict = "unknown"
+        e = evident[0]
+        summary = (f"an effect the library does not explain: {e.name} improves the fit "
+                   f"(delta BIC {e.delta_bic:.1f}) only with implausible parameters "
+                   f"({'; '.join(e.implausible)}); the nominal rig leaves {chi_txt}; "
+                   f"remaining residual (RMS / sigma) {_kind_text(baseline)}")
+    elif not supported:
         if base_ok:
             verdict = "none"
             summary = (f"the nominal rig with its parameters inside their tolerances explains "
