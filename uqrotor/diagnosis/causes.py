@@ -18,7 +18,7 @@ cause                parameters                             units    prior (tran
 ===================  =====================================  =======  ========================
 ``viscosity``        ``viscosity_factor``                   1        [0.25, 4] (log)
 ``thermal``          ``viscosity_factor``,                  1        [0.25, 4] (log)
-                     ``viscosity_beta``                     1/K      [0, 0.1] (linear)
+                     ``viscosity_beta`` (effective)         1/K      [0, 0.3] (linear)
 ``clearance``        ``radial_clearance[b]`` per journal    m        [0.5 c, 2 c] (linear),
                      bearing ``b``                                   clipped to c/R <= 0.02
 ``support``          ``pedestal_mass``,                     kg       [0.02, 5] x rotor mass
@@ -512,8 +512,9 @@ def _thermal(f: RigFacts) -> Cause:
     return Cause("thermal", "thermal", spec.description, (
         Parameter("viscosity_factor", "1", 0.25, 4.0, "log", 1.0,
                   "factor on the supply viscosity"),
-        Parameter("viscosity_beta", "1/K", 0.0, 0.1, "linear", beta0,
-                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s))")),
+        Parameter("viscosity_beta", "1/K", 0.0, THERMAL_BETA_MAX, "linear", beta0,
+                  "viscosity-temperature coefficient of mu = mu_s exp(-beta (T - T_s)), "
+                  "effective: it carries the heat balance's uncertainty too")),
         nests=(("viscosity", {"viscosity_beta": beta0}),))
 
 
@@ -638,8 +639,9 @@ def start_points(cause: Cause, speed_max: float,
     ``C = 0`` and the onset 20 % low, chi2 4841 against 494 at the truth). The seal starts
     therefore pair each cross-coupling :data:`SEAL_START_CROSS` x ``k_ref`` (at
     ``reference_speed``) with the damping of an annular seal of swirl ratio
-    :data:`SEAL_START_SWIRL`, ``C = kc / (f Omega_ref)``. Other causes: none (their generic
-    design covers their prior).
+    :data:`SEAL_START_SWIRL`, ``C = kc / (f Omega_ref)``. The thermal cause starts from the
+    coefficients :data:`THERMAL_START_BETA` at the nominal viscosity. Other causes: none
+    (their generic design covers their prior).
 
     Parameters
     ----------
@@ -656,6 +658,13 @@ def start_points(cause: Cause, speed_max: float,
     """
     if cause.kind == "seal" and cause.applicable:
         return _seal_starts(cause, reference_speed)
+    if cause.kind == "thermal" and cause.applicable:
+        par = {p.name: p for p in cause.parameters}
+        if "viscosity_beta" in par and "viscosity_factor" in par:
+            b = par["viscosity_beta"]
+            return [{"viscosity_factor": 1.0, "viscosity_beta": min(v, b.upper)}
+                    for v in THERMAL_START_BETA]
+        return []
     if cause.kind not in ("support", "support_one") or not cause.applicable:
         return []
     if not (math.isfinite(speed_max) and speed_max > 0):
@@ -716,6 +725,21 @@ def implausibility(cause: Cause, params: Mapping[str, float],
             f"swirl ratio |kc| / (C Omega_ref) = {f:.3g} > {SEAL_MAX_SWIRL:g} at the "
             f"reference speed {reference_speed:.4g} rad/s (a fluid swirling faster than the "
             "shaft: outside physical plausibility)"]
+
+
+#: 1/K: upper bound of the thermal cause's ``viscosity_beta``. A mineral oil's own
+#: coefficient is 0.02-0.06 1/K near 40 C; the candidate's heat balance (adiabatic film, all
+#: hot oil carried over, mean of inlet and outlet) sets the temperature rise only to a factor
+#: of a few (a bearing's feed flow, conduction to the housing and the effective-temperature
+#: fraction all move it; the virtual rig's heated films rose 5-12 K at the top speed where
+#: this balance gives ~2 K), and only ``beta x rise`` enters, so the bound allows the oil's
+#: largest coefficient times a rise 5 x the balance's
+THERMAL_BETA_MAX = 0.3
+#: 1/K: the thermal cause's placed starts (the temperature rise at the top speed sets the
+#: viscosity ratio there, exp(-beta dT): these span ratios from a few % to ~70 % on a
+#: rise of a few K; a generic design over [0, 0.3] starts only at 0.06 and 0.24, and
+#: from beta = 0 the fit stays on the viscosity factor)
+THERMAL_START_BETA = (0.01, 0.02, 0.04, 0.08, 0.16)
 
 
 def _seal_starts(cause: Cause, reference_speed: float) -> list[dict[str, float]]:
