@@ -202,6 +202,12 @@ def test_seal_cross_coupling_is_stated_at_the_reference_speed_and_bounded_by_its
     assert len(msg) == 1 and "swirl ratio" in msg[0] and f"> {SEAL_MAX_SWIRL:g}" in msg[0]
     assert "inf" in implausibility(lib["seal"], {"seal_cross_stiffness": 5.0}, ref)[0]
     assert implausibility(lib["viscosity"], {"viscosity_factor": 3.0}, ref) == []
+    # the thermal cause starts at the nominal viscosity from a spread of coefficients
+    from uqrotor.diagnosis.causes import THERMAL_START_BETA
+
+    th = start_points(lib["thermal"], hi)
+    assert [q["viscosity_beta"] for q in th] == list(THERMAL_START_BETA)
+    assert all(q["viscosity_factor"] == 1.0 for q in th)
 
 
 def test_thermal_nests_viscosity():

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uqrotor.errors import ConfigError, InvalidInputError
+from uqrotor.errors import ConfigError
 from uqrotor.physics.rotor.elements import Disk, ShaftElement
 from uqrotor.physics.rotor.material import Material
 from uqrotor.physics.rotor.rig import parse_rig
@@ -140,8 +140,9 @@ def test_speed_proportional_seal_cross_coupling_follows_the_jeffcott_closed_form
         dk = kt - linearized_matrices(replace(system, seals=()), 300.0)[2]
         np.testing.assert_allclose(dk[j:j + 2, j:j + 2], [[0.0, 300.0 * kc1],
                                                           [-300.0 * kc1, 0.0]], atol=1e-6)
-    with pytest.raises(InvalidInputError, match="cross_coupled_stiffness_per_speed"):
-        TransientModel.from_system(system)
+    np.testing.assert_allclose(TransientModel.from_system(system).stiffness_at(300.0),
+                               system.stiffness_matrix() + 300.0
+                               * system.speed_stiffness_matrix())
 
 
 def test_seal_rig_keys_build_the_matrices_and_the_static_force():
@@ -250,6 +251,55 @@ def test_bow_transient_settles_on_the_steady_bow_response():
     fit = np.linalg.lstsq(np.column_stack([np.cos(theta), -np.sin(theta)]), x[last],
                           rcond=None)[0]
     # 2e-3: the free motion has decayed to exp(-14) ~ 1e-6; RK4 phase error is far below
+    assert complex(fit[0], fit[1]) == pytest.approx(steady, rel=2e-3)
+
+
+def test_speed_proportional_seal_in_the_transients_is_the_constant_seal_at_that_speed():
+    """At constant speed a seal with ``kc = kc1 Omega`` is the constant seal ``kc1 Omega``:
+    the same history in every integrator (numba RK4 and HHT, the Python stepper), and the
+    orbit settles on the unbalance response that takes the seal at its speed."""
+    from uqrotor.physics.loads import SpeedProfile
+    from uqrotor.solvers.rig_runs import default_time_step
+    from uqrotor.solvers.transient import simulate_transient
+
+    steel = Material(youngs_modulus=2.1e11, density=7850.0, poisson_ratio=0.3)
+    rotor = Rotor([ShaftElement(0.25, 0.02, steel)] * 4, disks=[Disk(2, 5.0, 0.01, 0.005)],
+                  rayleigh_alpha=40.0)
+    # rad/s, N s/m: kc = 1.2e4 N/m, below the 2.9e4 N/m that would destabilise the first
+    # forward mode (~120 rad/s) against its Rayleigh damping 40 x ~6 kg
+    speed, kc1 = 80.0, 150.0
+
+    def system(seal):
+        return RotorSystem(rotor, supports=[SpringSupport("a", 0, 5e6, 0.0),
+                                            SpringSupport("b", 4, 5e6, 0.0)],
+                           gravity=(0.0, 0.0), unbalances=[Unbalance(2, 2e-6, 1.0)],
+                           seals=[seal])
+
+    per_speed = system(Seal("s", 2, 1e4, 5.0, cross_coupled_stiffness_per_speed=kc1))
+    constant = system(Seal("s", 2, 1e4, 5.0, cross_coupled_stiffness=kc1 * speed))
+    steady = unbalance_response(per_speed, [speed]).response[0, 2, 0]
+    assert steady == pytest.approx(unbalance_response(constant, [speed]).response[0, 2, 0],
+                                   rel=1e-12)
+    m_s, m_c = TransientModel.from_system(per_speed), TransientModel.from_system(constant)
+    assert m_s.kernel_stiffness().shape[0] == 2 and m_c.kernel_stiffness().shape[0] == 1
+    dt = default_time_step(m_s, speed)
+    for integrator, method in (("rk4", "numba"), ("hht", "numba"), ("rk4", "python")):
+        runs = [simulate_transient(m, SpeedProfile.constant(speed), 0.05, dt, save_every=4,
+                                   integrator=integrator, method=method)
+                for m in (m_s, m_c)]
+        a, b = (r.to_dataset()["displacement"].values for r in runs)
+        assert runs[0].status == 0 and runs[1].status == 0
+        # the same equations; the two differ only in the order of floating-point sums
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max())
+    res = simulate_transient(m_s, SpeedProfile.constant(speed), 0.7, dt, save_every=4)
+    ds = res.to_dataset()
+    x = ds["displacement"].sel(node=2, direction="x").values
+    t = ds["time"].values
+    last = t > 0.7 - 2 * math.pi / speed * 3
+    theta = speed * t[last]
+    fit = np.linalg.lstsq(np.column_stack([np.cos(theta), -np.sin(theta)]), x[last],
+                          rcond=None)[0]
+    # 2e-3 as the bow test above: the free motion has decayed
     assert complex(fit[0], fit[1]) == pytest.approx(steady, rel=2e-3)
 
 

@@ -146,7 +146,8 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
                unb_dof, unb_moment, unb_phase,
                rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
                brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
-    """``f = f_static + f_unbalance + f_rotating + f_bearing - K q - (C + omega G) v``;
+    """``f = f_static + f_unbalance + f_rotating + f_bearing - (K_0 + omega K_1) q - (C +
+    omega G) v`` (``K`` is ``(1, n, n)``, or ``(2, n, n)`` with the stiffness per rad/s);
     returns 0, or :data:`STATUS_CONTACT` when a table bearing is beyond its table."""
     n = q.size
     w, alpha, phi = speed_profile_branch(t, t_branch, profile)
@@ -155,8 +156,14 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
     for i in range(n):
         s = 0.0
         for j in range(n):
-            s += K[i, j] * q[j] + (C[i, j] + w * G[i, j]) * v[j]
+            s += K[0, i, j] * q[j] + (C[i, j] + w * G[i, j]) * v[j]
         f[i] -= s
+    if K.shape[0] > 1:  # stiffness growing with the speed (a seal's swirl)
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += K[1, i, j] * q[j]
+            f[i] -= w * s
     for u in range(unb_moment.size):
         psi = phi + unb_phase[u]
         c = math.cos(psi)
@@ -257,9 +264,12 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         Number of steps; the state is stored every ``save_every`` steps (and at the event).
     contact_ratio : float
         Eccentricity ratio that ends the run with status 2 (e.g. 0.98).
-    minv, K, C, G : ndarray (n, n)
-        Inverse mass matrix, stiffness (N/m), damping (N s/m), gyroscopic matrix (multiplied
-        by the current speed, N s/m per rad/s).
+    minv, C, G : ndarray (n, n)
+        Inverse mass matrix, damping (N s/m), gyroscopic matrix (multiplied by the current
+        speed, N s/m per rad/s).
+    K : ndarray (1, n, n) or (2, n, n)
+        Stiffness (N/m) and, as a second layer, the stiffness per rad/s of speed (a seal's
+        speed-proportional cross-coupling): ``K[0] + omega K[1]``.
     f_static : ndarray (n,)
         Static forces, N.
     unb_dof : int64 (n_u, 2); unb_moment, unb_phase : (n_u,)
@@ -532,7 +542,11 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
             for i in range(n):
                 for j in range(n):
                     J[i, j] = c_q * M[i, j] + (1.0 + alpha) * (
-                        K[i, j] + c_v * (C[i, j] + w1 * G[i, j]))
+                        K[0, i, j] + c_v * (C[i, j] + w1 * G[i, j]))
+            if K.shape[0] > 1:
+                for i in range(n):
+                    for j in range(n):
+                        J[i, j] += (1.0 + alpha) * w1 * K[1, i, j]
             _bearing_jacobian(q1, v1, w1, brg_dof, brg_param, brg_centre, brg_table, tab_i,
                               tab_p, tab_f, Kb, Cb)
             for b in range(n_b):

@@ -177,7 +177,7 @@ def default_time_step(model, max_speed: float, integrator: str = "rk4") -> float
         n = model.n_dof
         a = np.zeros((2 * n, 2 * n))
         a[:n, n:] = np.eye(n)
-        a[n:, :n] = -model.mass_inverse @ model.stiffness
+        a[n:, :n] = -model.mass_inverse @ model.stiffness_at(w)
         a[n:, n:] = -model.mass_inverse @ (model.damping + w * model.gyroscopic)
         rho = float(np.max(np.abs(np.linalg.eigvals(a))))
         if rho > 0.0:

@@ -169,7 +169,7 @@ class _PythonRHS:
         """Net force ``f`` (N) of the equation of motion and the bearing forces ``fb``."""
         m = self.model
         w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
-        f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
+        f = m.static_force - m.stiffness_at(w) @ q - (m.damping + w * m.gyroscopic) @ v
         if self.unb_moment.size:
             psi = phi + self.unb_phase
             c, s = np.cos(psi), np.sin(psi)
@@ -195,7 +195,8 @@ class _PythonRHS:
         """HHT Newton matrix ``c_q M + (1 + alpha)(K + K_b + c_v (C + w G + C_b))``."""
         m = self.model
         w = speed_profile_branch(t, self.t_branch, self.profile)[0]
-        J = c_q * m.mass + (1.0 + alpha) * (m.stiffness + c_v * (m.damping + w * m.gyroscopic))
+        J = c_q * m.mass + (1.0 + alpha) * (m.stiffness_at(w)
+                                            + c_v * (m.damping + w * m.gyroscopic))
         for a in m.bearings:
             if getattr(a, "moment", False):
                 kb, cb = a.coefficients(q, v, w)  # 4x4 over (x, y, tilt_x, tilt_y)

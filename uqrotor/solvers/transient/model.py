@@ -242,6 +242,10 @@ class TransientModel:
     dof_names : tuple of str
     nodes : tuple of (name, dof_x, dof_y)
         Translation DOF pairs reported as ``displacement(time, node, direction)``.
+    speed_stiffness : ndarray (n, n) or None
+        Stiffness per rad/s of spin speed (N/m / (rad/s): a seal's
+        ``cross_coupled_stiffness_per_speed``): the stiffness at ``omega(t)`` is
+        ``K + omega(t) K1``; None when nothing depends on the speed.
     """
 
     mass: np.ndarray
@@ -255,6 +259,7 @@ class TransientModel:
     dof_names: tuple[str, ...] = ()
     nodes: tuple[tuple[str, int, int], ...] = ()
     mass_inverse: np.ndarray = field(default=None, repr=False)
+    speed_stiffness: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.mass_inverse is None:  # constructed directly rather than by from_matrices
@@ -263,7 +268,7 @@ class TransientModel:
     @classmethod
     def from_matrices(cls, M, K, C=None, G=None, *, bearings=(), static_force=None,
                       unbalances=(), rotating_loads=(), dof_names=None,
-                      nodes=None) -> TransientModel:
+                      nodes=None, K1=None) -> TransientModel:
         """Validate and assemble a model.
 
         Parameters
@@ -283,12 +288,18 @@ class TransientModel:
             Default ``q0, q1, ...``.
         nodes : sequence of (name, dof_x, dof_y), optional
             Default: the bearing DOF pairs.
+        K1 : array_like (n, n), optional
+            Stiffness per rad/s of spin speed (``K + omega K1`` at speed ``omega``; None or
+            zero: none).
         """
         M = _as_square("M", M, None)
         n = M.shape[0]
         K = _as_square("K", K, n)
         C = np.zeros((n, n)) if C is None else _as_square("C", C, n)
         G = np.zeros((n, n)) if G is None else _as_square("G", G, n)
+        K1 = None if K1 is None else _as_square("K1", K1, n)
+        if K1 is not None and not np.any(K1):
+            K1 = None
         try:
             minv = np.linalg.inv(M)
         except np.linalg.LinAlgError:
@@ -384,7 +395,7 @@ class TransientModel:
                                dof("node dof_x", dx), dof("node dof_y", dy))
                               for nm, dx, dy in nodes)
         return cls(M, K, C, G, tuple(attached), f, tuple(unbalances), tuple(rotating_loads),
-                   names, node_list, minv)
+                   names, node_list, minv, K1)
 
     @classmethod
     def from_system(cls, system, *, rotating_loads=(), extra_unbalances=()) -> TransientModel:
@@ -400,13 +411,6 @@ class TransientModel:
         Note: the FE model's highest natural frequencies bound the explicit RK4 step
         (``omega_max dt < 2.8``); a fine mesh may need a small step.
         """
-        if getattr(system, "has_speed_stiffness", False):
-            raise InvalidInputError(
-                "seals[].cross_coupled_stiffness_per_speed (a stiffness growing with the spin "
-                "speed) is not in the transient integrators yet, got a rig with "
-                f"{[s.name for s in system.seals if s.cross_coupled_stiffness_per_speed]}: "
-                "use the linear analyses (equilibrium, coefficients, stability, unbalance "
-                "response) or a constant cross_coupled_stiffness")
         n_nodes = int(system.rotor.n_nodes)
         offsets = np.asarray(system.bearing_offsets(), dtype=float).reshape(-1, 2)
         names = list(system.bearing_names())
@@ -426,7 +430,9 @@ class TransientModel:
             system.gyroscopic_matrix(), bearings=attached, static_force=system.static_force(),
             unbalances=unbalances,
             rotating_loads=list(rotating_loads) + bow_rotating_loads(system),
-            nodes=[(i, 4 * i, 4 * i + 1) for i in range(n_nodes)])
+            nodes=[(i, 4 * i, 4 * i + 1) for i in range(n_nodes)],
+            K1=(system.speed_stiffness_matrix()
+                if getattr(system, "has_speed_stiffness", False) else None))
 
     @property
     def n_dof(self) -> int:
@@ -441,7 +447,20 @@ class TransientModel:
             static_force=self.static_force if static_force is None else static_force,
             unbalances=self.unbalances if unbalances is None else unbalances,
             rotating_loads=self.rotating_loads if rotating_loads is None else rotating_loads,
-            dof_names=self.dof_names, nodes=self.nodes)
+            dof_names=self.dof_names, nodes=self.nodes, K1=self.speed_stiffness)
+
+    def stiffness_at(self, speed: float) -> np.ndarray:
+        """Structural stiffness ``K + speed K1`` (N/m) at spin speed ``speed`` (rad/s)."""
+        if self.speed_stiffness is None:
+            return self.stiffness
+        return self.stiffness + float(speed) * self.speed_stiffness
+
+    def kernel_stiffness(self) -> np.ndarray:
+        """``(1, n, n)`` = ``[K]`` or ``(2, n, n)`` = ``[K, K1]``: the integrators' form (the
+        numba kernels add ``omega(t) K1 q`` when the second layer is there)."""
+        if self.speed_stiffness is None:
+            return self.stiffness[None]
+        return np.stack([self.stiffness, self.speed_stiffness])
 
     def bearing_forces(self, q, v, speed) -> np.ndarray:
         """Bearing film forces ``(n_bearings, 2)`` (N) at state ``(q, v)`` and speed (rad/s)."""
@@ -517,10 +536,11 @@ class TransientModel:
             q0 = check_array_finite("q_guess", q_guess, shape=(n,))
         fref = max(float(np.max(np.abs(self.static_force))), 1.0)
         zero = np.zeros(n)
+        k_w = self.stiffness_at(omega)
 
         def residual(z):
             q = z * scale
-            r = self.static_force - self.stiffness @ q
+            r = self.static_force - k_w @ q
             try:
                 fb = self.bearing_loads(q, zero, omega)
             except ContactError:
@@ -558,7 +578,7 @@ class TransientModel:
         for it in range(1, max_iterations + 1):
             if res < floor:
                 return z, res, it, "Newton converged"
-            J = self.stiffness.copy()
+            J = self.stiffness_at(omega).copy()
             q = z * scale
             try:
                 for a in self.bearings:

@@ -346,7 +346,7 @@ def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_rati
     (t, q, v, fb, fac, _, status, steps, event_time, newton_max,
      newton_total) = hht_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio, alpha,
-        newton_tolerance, max_newton, model.mass, model.stiffness, model.damping,
+        newton_tolerance, max_newton, model.mass, model.kernel_stiffness(), model.damping,
         model.gyroscopic, model.static_force, unb_dof, unb_moment, unb_phase, rot_dof,
         rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return ((t, q, v, fb, fac, status, steps, event_time),
@@ -359,7 +359,7 @@ def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, p
     brg = _bearing_arrays(model, contact_ratio)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
-        model.mass_inverse, model.stiffness, model.damping, model.gyroscopic,
+        model.mass_inverse, model.kernel_stiffness(), model.damping, model.gyroscopic,
         model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment,
         rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return t, q, v, fb, fac, status, steps, event_time
