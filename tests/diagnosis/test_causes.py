@@ -201,6 +201,13 @@ def test_seal_cross_coupling_is_stated_at_the_reference_speed_and_bounded_by_its
     msg = implausibility(lib["seal"], bad, ref)
     assert len(msg) == 1 and "swirl ratio" in msg[0] and f"> {SEAL_MAX_SWIRL:g}" in msg[0]
     assert "inf" in implausibility(lib["seal"], {"seal_cross_stiffness": 5.0}, ref)[0]
+    # only an established cross-coupling counts: an interval reaching 0 or the limit is not
+    assert implausibility(lib["seal"], bad, ref, {"seal_cross_stiffness": (-2e3, 1e2)}) == []
+    limit = SEAL_MAX_SWIRL * bad["seal_damping"] * ref
+    assert implausibility(lib["seal"], bad, ref,
+                          {"seal_cross_stiffness": (-2e3, -0.9 * limit)}) == []
+    assert implausibility(lib["seal"], bad, ref,
+                          {"seal_cross_stiffness": (-2e3, -1.1 * limit)}) != []
     assert implausibility(lib["viscosity"], {"viscosity_factor": 3.0}, ref) == []
     # the thermal cause starts at the nominal viscosity from a spread of coefficients
     from uqrotor.diagnosis.causes import THERMAL_START_BETA

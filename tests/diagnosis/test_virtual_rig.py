@@ -207,7 +207,8 @@ def test_measurement_layer_files_read_back(tmp_path):
 #: seeds 0 and 1 here (and fails); benchmarks/bench_diagnosis.py prints their confusion
 #: matrix
 CI_CASES = [("laval", "none"), ("laval", "viscosity"), ("laval", "support"),
-            ("laval", "unknown"), ("three_bearing", "none"), ("three_bearing", "misalignment")]
+            ("laval", "unknown"), ("three_bearing", "none"), ("three_bearing", "misalignment"),
+            ("jeffcott", "seal")]
 
 
 @pytest.fixture(scope="module")

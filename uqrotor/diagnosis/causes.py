@@ -704,7 +704,8 @@ SEAL_MAX_SWIRL = 1.0
 
 
 def implausibility(cause: Cause, params: Mapping[str, float],
-                   reference_speed: float = math.nan) -> list[str]:
+                   reference_speed: float = math.nan,
+                   intervals: Mapping[str, Sequence[float]] | None = None) -> list[str]:
     """Why a cause's fitted parameters *together* are physically implausible (empty list:
     plausible); bounds of single parameters are the priors' job.
 
@@ -713,12 +714,22 @@ def implausibility(cause: Cause, params: Mapping[str, float],
     SEAL_MAX_SWIRL seal_damping Omega_ref``: a fit that needs a cross-coupled stiffness
     without the damping that comes with it has found a destabilising force, not a seal (the
     virtual rig's stator-fixed radial force was fitted as a seal with C = 0, delta BIC 19).
+    Only a cross-coupling the data establish counts: with ``intervals`` (``{name: (lo,
+    hi)}``, the fit's 95 % intervals) the whole interval of ``seal_cross_stiffness`` must lie
+    beyond the limit (a cross-coupling whose interval reaches the limit, or 0, is not a
+    finding that needs a swirl; paper 000's lip seal: kc = 240 N/m, undetermined, C = 0).
     """
     if cause.kind != "seal" or not (math.isfinite(reference_speed) and reference_speed > 0):
         return []
     kc = float(params.get("seal_cross_stiffness", 0.0))
     c = float(params.get("seal_damping", 0.0))
-    if kc == 0.0 or abs(kc) <= SEAL_MAX_SWIRL * c * reference_speed:
+    limit = SEAL_MAX_SWIRL * c * reference_speed
+    low = abs(kc)
+    if intervals is not None and "seal_cross_stiffness" in intervals:
+        lo, hi = (float(v) for v in intervals["seal_cross_stiffness"])
+        low = 0.0 if lo <= 0.0 <= hi or not (math.isfinite(lo) and math.isfinite(hi)) \
+            else min(abs(lo), abs(hi))
+    if kc == 0.0 or low <= limit:
         return []
     f = abs(kc) / (c * reference_speed) if c > 0 else math.inf
     return [f"seal_cross_stiffness {kc:.3g} N/m with seal_damping {c:.3g} N s/m needs a "

@@ -430,11 +430,12 @@ def _score(res: CandidateResult, fit, allv: View, base_all, k: int) -> None:
     res.explained_fraction = _excess(base_all.chi2, fit.chi2, res.dof + k)
 
 
-def _implausible(lik: RunLikelihood, cause, params: dict[str, float]) -> list[str]:
+def _implausible(lik: RunLikelihood, cause, params: dict[str, float],
+                 rows: list[dict]) -> list[str]:
     from uqrotor.diagnosis.causes import implausibility
 
     ref = float(getattr(getattr(lik, "model", None), "seal_reference_speed", math.nan))
-    return implausibility(cause, params, ref)
+    return implausibility(cause, params, ref, {r["name"]: r["interval"] for r in rows})
 
 
 def _status(res: CandidateResult, significance: float, screened_only: bool = False) -> None:
@@ -560,7 +561,7 @@ def _fit_candidate(lik: RunLikelihood, cause, views, base: _Baseline,
           tolerances, rows)
     if ev_test is not None and base.screen.test is not None:
         res.gain = _gain(views.test_s, base.screen.test, ev_test, fitted, tested)
-    res.implausible = _implausible(lik, cause, f_all.params)
+    res.implausible = _implausible(lik, cause, f_all.params, rows)
     _status(res, significance, screened_only=base.cause is not None)
     return res
 
@@ -642,7 +643,7 @@ def _refine(lik: RunLikelihood, cause, res: CandidateResult, views, base: _Basel
     res.refined = True
     res.notes.append("refitted jointly with the toleranced parameters "
                      f"({', '.join(p.name for p in extra)}) inside their tolerance")
-    res.implausible = _implausible(lik, cause, f_all.params)
+    res.implausible = _implausible(lik, cause, f_all.params, rows)
     _status(res, significance)
 
 
