@@ -201,8 +201,9 @@ def test_measurement_layer_files_read_back(tmp_path):
 
 #: the diagnosing rigs use uqrotor's film table (model = "table", 120x30 grid), built into a
 #: temporary UQROTOR_CACHE at first use (10-20 s per bearing type)
-#: the CI set: 6 cases (10-30 s each on one core). It is a subset: on the whole set of 56
-#: cases the rates are below the targets (61 % right cause; docs/design/diagnosis_runs.md
+#: the CI set: 7 cases (5-30 s each on one core; the speed-proportional seal on the Jeffcott
+#: rig included). It is a subset: on the whole set of 56 cases the right-cause rate is below
+#: its target (77 %; `none` and `unknown` meet theirs; docs/design/diagnosis_runs.md
 #: sec. 2.7 says which causes fail and why). UQROTOR_VIRTUAL_RIG=full runs every case of
 #: seeds 0 and 1 here (and fails); benchmarks/bench_diagnosis.py prints their confusion
 #: matrix
