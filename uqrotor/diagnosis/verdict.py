@@ -14,15 +14,19 @@ For every candidate cause (:func:`uqrotor.diagnosis.causes.causes_for`) the proc
    rows; nuisances are common to all candidates and cancel);
 3. **status**: ``supported`` when ``delta BIC >= significance`` (10, "very strong" on Kass &
    Raftery's scale), no parameter at a prior bound away from its nominal (a fit that needs
-   parameters outside physical plausibility), not every parameter within its tolerance (no
-   finding), and the tested data confirm it (gain > 0; an interval wholly below 0 is
+   parameters outside physical plausibility), no implausible combination of parameters
+   (:func:`uqrotor.diagnosis.causes.implausibility`: a seal whose established cross-coupling
+   needs a fluid swirling faster than the shaft), not every parameter within its tolerance
+   (no finding), and the tested data confirm it (gain > 0; an interval wholly below 0 is
    "contradicted").
 
 Verdict:
 
 * ``none``: no candidate supported and the nominal model (with the tolerance band) is
   adequate (goodness-of-fit p >= :data:`ADEQUACY_P`);
-* ``unknown``: no candidate supported and the nominal model inadequate, or the best supported
+* ``unknown``: no candidate supported and the nominal model inadequate, or an effect the
+  data establish (delta BIC >= significance) only with implausible parameters (even when the
+  nominal model is adequate: a force the library lacks), or the best supported
   candidate inadequate and explaining less than :data:`EXPLAINED_FRACTION` of the nominal
   model's excess chi2 ``chi2_0 - dof``: nothing in the library explains the data; the
   remaining residual is shown per evidence kind and probe;
