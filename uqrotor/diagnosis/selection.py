@@ -430,12 +430,17 @@ def _score(res: CandidateResult, fit, allv: View, base_all, k: int) -> None:
     res.explained_fraction = _excess(base_all.chi2, fit.chi2, res.dof + k)
 
 
+def _seal_reference(lik: RunLikelihood) -> float:
+    """The forward model's seal reference speed, rad/s (NaN for a model without one)."""
+    return float(getattr(getattr(lik, "model", None), "seal_reference_speed", math.nan))
+
+
 def _implausible(lik: RunLikelihood, cause, params: dict[str, float],
                  rows: list[dict]) -> list[str]:
     from uqrotor.diagnosis.causes import implausibility
 
-    ref = float(getattr(getattr(lik, "model", None), "seal_reference_speed", math.nan))
-    return implausibility(cause, params, ref, {r["name"]: r["interval"] for r in rows})
+    return implausibility(cause, params, _seal_reference(lik),
+                          {r["name"]: r["interval"] for r in rows})
 
 
 def _status(res: CandidateResult, significance: float, screened_only: bool = False) -> None:
@@ -509,8 +514,7 @@ def _first_fit(lik: RunLikelihood, cause, view: View, *, standard_errors: bool):
     from uqrotor.diagnosis.inference import _starts
 
     top = max(float(np.max(np.asarray(r["speed"].values, dtype=float))) for r in lik.runs)
-    extra = start_points(cause, top, float(getattr(lik.model, "seal_reference_speed",
-                                                   math.nan)))
+    extra = start_points(cause, top, _seal_reference(lik))
     if not extra:
         return fit_cause(lik, cause, view, standard_errors=standard_errors)
     linear = tuple(getattr(cause, "linear", ()))
