@@ -169,7 +169,9 @@ class _PythonRHS:
         """Net force ``f`` (N) of the equation of motion and the bearing forces ``fb``."""
         m = self.model
         w, alpha, phi = speed_profile_branch(t, self.t_branch, self.profile)
-        f = m.static_force - m.stiffness_at(w) @ q - (m.damping + w * m.gyroscopic) @ v
+        f = m.static_force - m.stiffness @ q - (m.damping + w * m.gyroscopic) @ v
+        if m.speed_stiffness is not None:   # no n x n sum per force evaluation
+            f -= w * (m.speed_stiffness @ q)
         if self.unb_moment.size:
             psi = phi + self.unb_phase
             c, s = np.cos(psi), np.sin(psi)

@@ -431,8 +431,7 @@ class TransientModel:
             unbalances=unbalances,
             rotating_loads=list(rotating_loads) + bow_rotating_loads(system),
             nodes=[(i, 4 * i, 4 * i + 1) for i in range(n_nodes)],
-            K1=(system.speed_stiffness_matrix()
-                if getattr(system, "has_speed_stiffness", False) else None))
+            K1=getattr(system, "speed_stiffness_matrix", lambda: None)())
 
     @property
     def n_dof(self) -> int:
