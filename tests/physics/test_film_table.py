@@ -271,7 +271,6 @@ def test_key_separates_what_defines_a_table():
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    (dict(cavitation="jfo"), "cavitation must be 'reynolds' or 'none'"),
     (dict(thermal="thd", lubricant="ISO-VG-32", viscosity=None), "model must be 'finite'"),
     (dict(film_memory=True, cavitation="jfo"), "film_memory=True needs"),
 ])

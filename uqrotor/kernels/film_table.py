@@ -6,12 +6,14 @@ validates inputs and packs one table into three arrays:
 
 ``ti`` (int64, :data:`TI_SIZE`)
     ``[nc0, nc1, nc2, n_ch, off_t0, off_t1, off_t2, off_c, snc0, snc1, sn_ch, soff_t0,
-    soff_t1, soff_c]``: coefficient counts, channel count and offsets into ``tf`` of the force
-    spline (axes ``u, phi, beta``) and of the steady spline (axes ``u, phi``); every knot
-    vector has ``nc + 4`` entries.
+    soff_t1, soff_c, mode, nc3, off_t3]``: coefficient counts, channel count and offsets into
+    ``tf`` of the force spline (axes ``u, phi, beta``; mode :data:`MODE_JFO`: ``u, phi, beta,
+    gamma``) and of the steady spline (axes ``u, phi``); every knot vector has ``nc + 4``
+    entries.
 ``tp`` (float64, :data:`TP_SIZE`)
-    ``[eps_max, weight_power, phi0, phi_period, kappa]``; ``kappa = sin(dtheta/2) /
-    (dtheta/2)`` of the Reynolds grid (its face-difference Couette term carries it).
+    ``[eps_max, weight_power, phi0, phi_period, kappa, gamma_max]``; ``kappa = sin(dtheta/2)
+    / (dtheta/2)`` of the Reynolds grid (its face-difference Couette term carries it);
+    ``gamma_max`` the top of a JFO table's ``gamma`` axis (``atan(squeeze_ratio_max)``).
 ``tf`` (float64)
     Knot vectors and coefficients (C order ``[i0, i1, i2, channel]``), at the offsets above.
     Several tables can share one ``tf`` (offsets are absolute): the transient kernels take
@@ -28,6 +30,16 @@ uniform extended knots (scipy's ``bc_type='periodic'``), the ``u`` axis not-a-kn
 (its first nodes are mirror images at eps < 0, so the spline is not cut at eps = 0);
 evaluation is the Cox-de Boor recursion on the 4 non-zero cubic basis functions, with their
 derivatives (the interpolant is C2, so forces and their analytic Jacobian are continuous).
+
+Mode :data:`MODE_JFO` (the quasi-steady mass-conserving film, whose cavitated content is
+carried by the spin while the squeeze acts on the film fraction: the force is homogeneous of
+degree one in ``(omega, v_r, v_t)`` jointly, not in the squeeze vector alone): a fourth axis
+``gamma = atan2(s, omega)`` in ``[0, gamma_max]`` (0: spin without squeeze, pi / 2 would be
+squeeze without spin; non-periodic, not-a-knot), the force still per unit ``s``. The squeeze vector
+stays the polar pair ``(s, beta)`` because the force has a cone at ``s = 0`` (it vanishes
+there, and the mass-conserving film's topology changes along rays of ``beta``, not along
+lines of the Cartesian velocities). States with ``gamma > gamma_max`` (a squeeze-dominated
+film, or ``omega < 0``) return :data:`STATUS_VELOCITY_RANGE` (no extrapolation).
 """
 
 from __future__ import annotations
@@ -42,6 +54,11 @@ __all__ = [
     "TP_SIZE",
     "STATUS_OK",
     "STATUS_OUT_OF_RANGE",
+    "STATUS_VELOCITY_RANGE",
+    "MODE_REYNOLDS",
+    "MODE_JFO",
+    "spline4",
+    "table_dimensionless4",
     "spline3",
     "spline2",
     "table_dimensionless",
@@ -50,11 +67,16 @@ __all__ = [
     "table_steady",
 ]
 
-TI_SIZE = 14
-TP_SIZE = 5
+TI_SIZE = 17
+TP_SIZE = 6
 STATUS_OK = 0
 #: the eccentricity ratio is at or above the table's top (no extrapolation)
 STATUS_OUT_OF_RANGE = 3
+#: a JFO table's state is beyond its gamma axis (squeeze ratio, or a negative spin)
+STATUS_VELOCITY_RANGE = 4
+#: ``ti[14]``: a squeeze-vector table (Swift-Stieber or no cavitation) or a JFO table
+MODE_REYNOLDS = 0
+MODE_JFO = 1
 #: below this eccentricity ratio the Jacobian comes from central differences of the force
 #: (the polar chain rule has 1/eps factors that cancel only analytically)
 SMALL_ECCENTRICITY = 1e-3
@@ -224,6 +246,56 @@ def spline2(tf, nc0, nc1, nch, ot0, ot1, oc, x0, x1, val):
 
 
 @njit(cache=True)
+def spline4(tf, nc0, nc1, nc2, nc3, ot0, ot1, ot2, ot3, oc, x0, x1, x2, x3, out):
+    """Two-channel tensor cubic spline on axes (non-periodic, periodic, periodic,
+    non-periodic): ``out[ch, 0]`` the value, ``out[ch, 1 + axis]`` the gradient."""
+    t0 = tf[ot0:ot0 + nc0 + 4]
+    t1 = tf[ot1:ot1 + nc1 + 4]
+    t2 = tf[ot2:ot2 + nc2 + 4]
+    t3 = tf[ot3:ot3 + nc3 + 4]
+    i0, x0 = _span(t0, nc0, x0, False)
+    i1, x1 = _span(t1, nc1, x1, True)
+    i2, x2 = _span(t2, nc2, x2, True)
+    i3, x3 = _span(t3, nc3, x3, False)
+    a0, a1, a2, a3, da0, da1, da2, da3 = _basis(t0, i0, x0)
+    p0, p1, p2, p3, dp0, dp1, dp2, dp3 = _basis_uniform(t1, i1, x1)
+    q0, q1, q2, q3, dq0, dq1, dq2, dq3 = _basis_uniform(t2, i2, x2)
+    r0, r1, r2, r3, dr0, dr1, dr2, dr3 = _basis(t3, i3, x3)
+    ba = (a0, a1, a2, a3)
+    dba = (da0, da1, da2, da3)
+    bp = (p0, p1, p2, p3)
+    dbp = (dp0, dp1, dp2, dp3)
+    bq = (q0, q1, q2, q3)
+    dbq = (dq0, dq1, dq2, dq3)
+    for ch in range(2):
+        for k in range(5):
+            out[ch, k] = 0.0
+    for a in range(4):
+        ja = i0 - 3 + a
+        for b in range(4):
+            jb = i1 - 3 + b
+            for e in range(4):
+                je = i2 - 3 + e
+                w = ba[a] * bp[b] * bq[e]
+                wu = dba[a] * bp[b] * bq[e]
+                wp = ba[a] * dbp[b] * bq[e]
+                wq = ba[a] * bp[b] * dbq[e]
+                k = oc + (((ja * nc1 + jb) * nc2 + je) * nc3 + i3 - 3) * 2
+                for ch in range(2):
+                    c0 = tf[k + ch]
+                    c1 = tf[k + 2 + ch]
+                    c2 = tf[k + 4 + ch]
+                    c3 = tf[k + 6 + ch]
+                    sv = r0 * c0 + r1 * c1 + r2 * c2 + r3 * c3
+                    sd = dr0 * c0 + dr1 * c1 + dr2 * c2 + dr3 * c3
+                    out[ch, 0] += w * sv
+                    out[ch, 1] += wu * sv
+                    out[ch, 2] += wp * sv
+                    out[ch, 3] += wq * sv
+                    out[ch, 4] += w * sd
+
+
+@njit(cache=True)
 def _polar(x, y, vx, vy, omega, c, kappa):
     """``eps, cos phi, sin phi, phi, v_r, v_t, a, b, s, cos beta, sin beta``."""
     r = math.hypot(x, y)
@@ -280,20 +352,57 @@ def table_dimensionless(ti, tp, tf, eps, phi, beta, f, df):
 
 
 @njit(cache=True)
+def _eval_f4(ti, tp, tf, eps, phi, beta, gamma, out):
+    """JFO mode: ``out[ch, 0] = f_ch`` (eccentric frame, per ``mu s L R^3 / c^2``) and
+    ``out[ch, 1:5]`` its derivatives in ``(eps, phi, beta, gamma)``."""
+    u = -math.log1p(-eps)
+    spline4(tf, ti[0], ti[1], ti[2], ti[15], ti[4], ti[5], ti[6], ti[16], ti[7], u,
+            phi - tp[2], beta, gamma, out)
+    p = tp[1]
+    one_m = 1.0 - eps * eps
+    inv_w = 1.0 / (one_m * one_m) if p == 2.0 else one_m ** (-p)
+    du_de = 1.0 / (1.0 - eps)
+    dlogw = -2.0 * p * eps / one_m
+    for ch in range(2):
+        g = out[ch, 0]
+        out[ch, 0] = g * inv_w
+        out[ch, 1] = (out[ch, 1] * du_de - g * dlogw) * inv_w
+        for k in range(2, 5):
+            out[ch, k] *= inv_w
+
+
+@njit(cache=True)
+def table_dimensionless4(ti, tp, tf, eps, phi, beta, gamma, out):
+    """:func:`_eval_f4` (JFO mode) into ``out`` (2, 5)."""
+    _eval_f4(ti, tp, tf, eps, phi, beta, gamma, out)
+
+
+@njit(cache=True)
 def table_force(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c):
     """Film force on the journal ``(Fx, Fy, status)`` [N] from the table.
 
     Journal centre ``(x, y)`` [m] and velocity ``(vx, vy)`` [m/s] relative to the bush, spin
     ``omega`` [rad/s], viscosity ``mu`` [Pa s], journal radius, bearing length and radial
     clearance [m]. ``status`` is :data:`STATUS_OUT_OF_RANGE` (forces 0) when
-    ``eps >= eps_max``.
+    ``eps >= eps_max``, :data:`STATUS_VELOCITY_RANGE` (forces 0) for a JFO table's state
+    beyond its ``gamma`` axis.
     """
     eps, cp, sp, phi, vr, vt, a, b, s, cb, sb = _polar(x, y, vx, vy, omega, c, tp[4])
     if not eps < tp[0]:
         return 0.0, 0.0, STATUS_OUT_OF_RANGE
+    jfo = ti[14] == MODE_JFO
+    gamma = math.atan2(s, omega)
+    if jfo and not gamma <= tp[5]:
+        return 0.0, 0.0, STATUS_VELOCITY_RANGE
     if s == 0.0:
         return 0.0, 0.0, STATUS_OK
-    f0, f1, _, _, _, _, _, _ = _eval_f(ti, tp, tf, eps, phi, math.atan2(sb, cb))
+    if jfo:
+        out = np.empty((2, 5))
+        _eval_f4(ti, tp, tf, eps, phi, math.atan2(sb, cb), gamma, out)
+        f0 = out[0, 0]
+        f1 = out[1, 0]
+    else:
+        f0, f1, _, _, _, _, _, _ = _eval_f(ti, tp, tf, eps, phi, math.atan2(sb, cb))
     k0 = mu * length * radius * radius * radius / (c * c) * s
     fr = k0 * f0
     ft = k0 * f1
@@ -316,6 +425,10 @@ def table_force_jacobian(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c,
             jac[i, k] = 0.0
     if not eps < tp[0]:
         return 0.0, 0.0, STATUS_OUT_OF_RANGE
+    jfo = ti[14] == MODE_JFO
+    gamma = math.atan2(s, omega)
+    if jfo and not gamma <= tp[5]:
+        return 0.0, 0.0, STATUS_VELOCITY_RANGE
     if eps < SMALL_ECCENTRICITY:
         h = 1e-4 * c
         hv = h * max(abs(omega), 1.0)
@@ -330,9 +443,6 @@ def table_force_jacobian(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c,
             jac[1, k] = (fpy - fmy) / (2.0 * st[k])
         fx, fy, status = table_force(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c)
         return fx, fy, status
-    f = np.empty(2)
-    df = np.empty((2, 3))
-    table_dimensionless(ti, tp, tf, eps, phi, math.atan2(sb, cb), f, df)
     k0 = mu * length * radius * radius * radius / (c * c)
     r = eps * c
     # derivatives of the polar quantities w.r.t. q = (x, y, vx, vy)
@@ -340,6 +450,25 @@ def table_force_jacobian(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c,
     d_phi = np.array([-sp / r, cp / r, 0.0, 0.0])
     d_vr = np.array([vt * d_phi[0], vt * d_phi[1], cp, sp])
     d_vt = np.array([-vr * d_phi[0], -vr * d_phi[1], -sp, cp])
+    f = np.empty(2)
+    df = np.empty((2, 4))  # d/d(eps, phi, beta, gamma); gamma only in JFO mode
+    if jfo:
+        out = np.empty((2, 5))
+        _eval_f4(ti, tp, tf, eps, phi, math.atan2(sb, cb), gamma, out)
+        for ch in range(2):
+            f[ch] = out[ch, 0]
+            for j in range(4):
+                df[ch, j] = out[ch, 1 + j]
+        # d(gamma) = omega ds / (s^2 + omega^2) (the spin is not a state variable)
+        g_ds = omega / (s * s + omega * omega) if s > 0.0 or omega != 0.0 else 0.0
+    else:
+        df3 = np.empty((2, 3))
+        table_dimensionless(ti, tp, tf, eps, phi, math.atan2(sb, cb), f, df3)
+        for ch in range(2):
+            for j in range(3):
+                df[ch, j] = df3[ch, j]
+            df[ch, 3] = 0.0
+        g_ds = 0.0
     fr = k0 * s * f[0]
     ft = k0 * s * f[1]
     for k in range(4):
@@ -347,10 +476,11 @@ def table_force_jacobian(ti, tp, tf, x, y, vx, vy, omega, mu, radius, length, c,
         db = 2.0 * d_vr[k] / c
         ds = cb * da + sb * db
         s_dbeta = cb * db - sb * da  # s * d(beta)
+        s_dgamma = s * g_ds * ds
         dfr = k0 * (ds * f[0] + s * (df[0, 0] * d_eps[k] + df[0, 1] * d_phi[k])
-                    + df[0, 2] * s_dbeta)
+                    + df[0, 2] * s_dbeta + df[0, 3] * s_dgamma)
         dft = k0 * (ds * f[1] + s * (df[1, 0] * d_eps[k] + df[1, 1] * d_phi[k])
-                    + df[1, 2] * s_dbeta)
+                    + df[1, 2] * s_dbeta + df[1, 3] * s_dgamma)
         jac[0, k] = dfr * cp - dft * sp + (-fr * sp - ft * cp) * d_phi[k]
         jac[1, k] = dfr * sp + dft * cp + (fr * cp - ft * sp) * d_phi[k]
     return fr * cp - ft * sp, fr * sp + ft * cp, STATUS_OK

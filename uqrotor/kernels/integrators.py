@@ -32,7 +32,11 @@ import math
 import numpy as np
 from numba import njit
 
-from uqrotor.kernels.film_table import table_force, table_force_jacobian
+from uqrotor.kernels.film_table import (
+    STATUS_OUT_OF_RANGE,
+    table_force,
+    table_force_jacobian,
+)
 from uqrotor.kernels.short_bearing import short_bearing_force
 
 __all__ = [
@@ -57,6 +61,9 @@ RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
 STATUS_FINISHED = 0
 STATUS_CONTACT = 2
 STATUS_NONFINITE = 4
+#: a journal state left a film table's velocity range (a JFO table's squeeze ratio, or a
+#: negative spin): the run stops at the last accepted state rather than extrapolate
+STATUS_TABLE_RANGE = 5
 
 
 def rk4_step(fun, t, y, dt):
@@ -148,7 +155,8 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
                brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
     """``f = f_static + f_unbalance + f_rotating + f_bearing - (K_0 + omega K_1) q - (C +
     omega G) v`` (``K`` is ``(1, n, n)``, or ``(2, n, n)`` with the stiffness per rad/s);
-    returns 0, or :data:`STATUS_CONTACT` when a table bearing is beyond its table."""
+    returns 0, :data:`STATUS_CONTACT` when a table bearing is beyond its table's eccentricity
+    range, :data:`STATUS_TABLE_RANGE` beyond its velocity range (the larger code wins)."""
     n = q.size
     w, alpha, phi = speed_profile_branch(t, t_branch, profile)
     for i in range(n):
@@ -194,8 +202,10 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
             fx, fy, st = table_force(tab_i[k], tab_p[k], tab_f, rx, ry, vx, vy, w,
                                      brg_param[b, 3], brg_param[b, 0], brg_param[b, 1],
                                      brg_param[b, 2])
-            if st != 0:
-                status = STATUS_CONTACT
+            if st == STATUS_OUT_OF_RANGE:
+                status = max(status, STATUS_CONTACT)
+            elif st != 0:
+                status = STATUS_TABLE_RANGE
         out_fb[b, 0] = fx
         out_fb[b, 1] = fy
         f[ix] += fx
@@ -339,30 +349,34 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
             qs[i] = q[i] + 0.5 * dt * v[i]
             vs[i] = v[i] + 0.5 * dt * a1[i]
         v2 = vs.copy()
-        st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C,
+        s2 = _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C,
                             G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
                             rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
                             brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+        st = max(st, s2)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v2[i]
             vs[i] = v[i] + 0.5 * dt * a2[i]
         v3 = vs.copy()
-        st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C,
+        s2 = _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C,
                             G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
                             rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
                             brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+        st = max(st, s2)
         for i in range(n):
             qs[i] = q[i] + dt * v3[i]
             vs[i] = v[i] + dt * a3[i]
         v4 = vs.copy()
-        st += _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
+        s2 = _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
                             f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude,
                             rot_moment, rot_phase, rot_factor, brg_dof, brg_param, brg_centre,
                             brg_table, tab_i, tab_p, tab_f, profile)
+        st = max(st, s2)
         if st != 0:
-            # a stage left a film table (eps >= eps_max >= the contact ratio): contact,
-            # reported at the last accepted state (the step is not taken)
-            status = STATUS_CONTACT
+            # a stage left a film table: beyond eps_max (>= the contact ratio) it is contact,
+            # beyond the velocity range STATUS_TABLE_RANGE; reported at the last accepted
+            # state (the step is not taken)
+            status = st
             event_time = t
             _store(n_saved, t, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
                    fac_out)
@@ -518,17 +532,17 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         converged = False
         it = 0
         finite = True
-        out_of_table = False
+        out_of_table = 0
         while it < max_newton:
             it += 1
             for i in range(n):
                 a1[i] = c_q * (q1[i] - q[i] - dt * v[i]) - (0.5 - beta) / beta * a[i]
                 v1[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a1[i])
-            if _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static, unb_dof,
-                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
-                          rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
-                          tab_f, profile) != 0:
-                out_of_table = True
+            out_of_table = _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static,
+                                      unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude,
+                                      rot_moment, rot_phase, rot_factor, brg_dof, brg_param,
+                                      brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+            if out_of_table != 0:
                 break
             for i in range(n):
                 s = 0.0
@@ -577,8 +591,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         newton_total += it
         if it > newton_max:
             newton_max = it
-        if out_of_table:
-            status = STATUS_CONTACT
+        if out_of_table != 0:
+            status = out_of_table
             event_time = t
             _store(n_saved, t, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
                    fac_out)

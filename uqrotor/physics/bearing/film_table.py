@@ -68,6 +68,13 @@ _REF_VISCOSITY = 1.0  # Pa s of the reference solves (scales out)
 #: the steady outputs use this many times the force table's eps intervals
 STEADY_REFINEMENT = 4
 _memo: dict[str, FilmTable] = {}
+#: what a table can be built for ('jfo': the quasi-steady film, not its film memory)
+CAVITATION_MODELS = ("reynolds", "none", "jfo")
+#: settings that only JFO tables use (left out of the other tables' keys)
+_JFO_SETTINGS = ("n_gamma", "squeeze_ratio_max")
+#: the gamma = 0 nodes (spin without squeeze: the force per unit s is a limit there) are
+#: solved at this gamma; the force is smooth in gamma, so the node is off by O(1e-4)
+GAMMA_ZERO = 1e-4
 
 
 class FilmTableFallbackWarning(UqrotorWarning):
@@ -101,6 +108,14 @@ class TableSettings:
         The spline holds ``(1 - eps^2)^p f`` (the force grows like ``(1 - eps)^-(2..2.5)``).
     seed : int
         Seed of the check states.
+    n_gamma : int
+        JFO tables only: initial node count (>= 5) of ``gamma = atan2(s, omega)`` on
+        ``[0, atan(squeeze_ratio_max)]`` (0: spin without squeeze).
+    squeeze_ratio_max : float
+        JFO tables only: the largest squeeze-vector magnitude per unit spin ``s / omega``
+        tabulated, (0, 100]. Beyond it (a squeeze-dominated film, where the cavitated
+        content is barely transported and the force varies sharply) and at negative spins
+        the direct solve serves the state (transients: status 5).
     """
 
     eps_max: float = 0.98
@@ -113,6 +128,8 @@ class TableSettings:
     n_check: int = 400
     weight_power: float = 2.0
     seed: int = 20240611
+    n_gamma: int = 9
+    squeeze_ratio_max: float = 3.0
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -139,20 +156,24 @@ class TableSettings:
         set_(self, "n_check", check_int("n_check", self.n_check, minimum=10))
         set_(self, "weight_power", check_range("weight_power", self.weight_power, 0.0, 4.0))
         set_(self, "seed", check_int("seed", self.seed, minimum=0))
+        set_(self, "n_gamma", check_int("n_gamma", self.n_gamma, minimum=5))
+        set_(self, "squeeze_ratio_max", check_range("squeeze_ratio_max",
+                                                    self.squeeze_ratio_max, 0.0, 100.0,
+                                                    low_inclusive=False))
 
 
 # -- what can be tabulated ------------------------------------------------------------------
 def check_tabulable(geometry: BearingGeometry, cavitation: str, viscosity=None) -> None:
     """Raise InvalidInputError unless the film scales as the table assumes.
 
-    Needs ``cavitation`` 'reynolds' or 'none', zero gauge supply and cavitation pressures
-    (a fixed pressure does not scale with ``mu s``) and, if given, a constant viscosity.
+    Needs ``cavitation`` 'reynolds', 'none' or 'jfo' (the quasi-steady mass-conserving
+    film: a four-variable table), zero gauge supply and cavitation pressures (a fixed
+    pressure does not scale with ``mu omega``) and, if given, a constant viscosity.
     """
-    if cavitation not in ("reynolds", "none"):
+    if cavitation not in CAVITATION_MODELS:
         raise InvalidInputError(
-            f"cavitation must be 'reynolds' or 'none' for model 'table' (the mass-conserving "
-            f"film carries the film content and its pressure does not scale with the squeeze "
-            f"vector alone), got {cavitation!r}")
+            f"cavitation must be one of {', '.join(map(repr, CAVITATION_MODELS))} for model "
+            f"'table', got {cavitation!r}")
     if geometry.supply_pressure != 0.0 or geometry.cavitation_pressure != 0.0:
         raise InvalidInputError(
             f"supply_pressure and cavitation_pressure must be 0 Pa for model 'table' (a fixed "
@@ -193,7 +214,8 @@ def table_key(geometry: BearingGeometry, grid: Grid, cavitation: str, solver_tol
         "grid": [grid.n_theta, grid.n_axial],
         "cavitation": cavitation,
         "solver_tolerance": float(solver_tolerance),
-        "settings": asdict(settings),
+        "settings": {k: v for k, v in asdict(settings).items()
+                     if cavitation == "jfo" or k not in _JFO_SETTINGS},
     }
 
 
@@ -243,9 +265,32 @@ def _problem(setup) -> ReynoldsProblem:
     return prob
 
 
+def kappa_of(grid: Grid) -> float:
+    """``sin(dtheta / 2) / (dtheta / 2)`` of a grid: the factor its face-difference Couette
+    term puts on the spin (the squeeze vector is ``(eps kappa omega - 2 v_t / c, 2 v_r /
+    c)`` on that grid)."""
+    half = math.pi / grid.n_theta
+    return math.sin(half) / half
+
+
+def jfo_reference_state(eps, phi, beta, gamma, clearance, kappa):
+    """Journal state ``(x, y, vx, vy, omega)`` [m, m/s, rad/s] of a JFO table node: squeeze
+    vector ``s (cos beta, sin beta)`` with ``s = sin(gamma)`` and spin ``omega = cos(gamma)``
+    [rad/s] (``gamma = 0`` is solved at :data:`GAMMA_ZERO`)."""
+    g = max(gamma, GAMMA_ZERO)
+    s, w = math.sin(g), math.cos(g)
+    c = clearance
+    cp, sp = math.cos(phi), math.sin(phi)
+    vr = 0.5 * c * s * math.sin(beta)
+    vt = 0.5 * c * (eps * kappa * w - s * math.cos(beta))
+    return (eps * c * cp, eps * c * sp, vr * cp - vt * sp, vr * sp + vt * cp, w), s
+
+
 def _solve_lines(setup, lines):
-    """Dimensionless forces along lines of beta: ``lines`` = [(eps, phi, betas)], returns
-    a list of (n_beta, 2) arrays, total SOR sweeps and the largest residual.
+    """Dimensionless forces along lines of the last table axis: ``lines`` = [(eps, phi,
+    head, values)] (``head`` = () and ``values`` the betas of a squeeze-vector table;
+    ``head`` = (beta,) and ``values`` the gammas of a JFO table); returns a list of
+    (n_values, 2) arrays, total SOR sweeps and the largest residual.
 
     Calls the kernel directly (the states are valid by construction), warm-started along
     each line; a solve that does not converge raises ConvergenceError.
@@ -253,27 +298,35 @@ def _solve_lines(setup, lines):
     from uqrotor.kernels.reynolds import STATUS_CONVERGED
 
     prob = _problem(setup)
+    jfo = prob.cavitation == "jfo"
     c = prob.geometry.radial_clearance
     r, L = prob.geometry.radius, prob.geometry.length
     scale = _REF_VISCOSITY * L * r**3 / c**2
+    kappa = kappa_of(prob.grid)
     out, sweeps, worst = [], 0, 0.0
     state = np.zeros(9)
-    for eps, phi, betas in lines:
+    for eps, phi, head, values in lines:
         p = prob.initial_pressure()
         cold = True
-        vals = np.empty((len(betas), 2))
-        for k, beta in enumerate(betas):
-            x, y, vx, vy, _ = reference_state(eps, phi, beta, c)
-            state[0], state[1], state[4], state[5] = x, y, vx, vy
+        vals = np.empty((len(values), 2))
+        for k, v in enumerate(values):
+            s_k = 1.0
+            if jfo:
+                (x, y, vx, vy, w), s_k = jfo_reference_state(eps, phi, head[0], v, c, kappa)
+            else:
+                x, y, vx, vy, w = reference_state(eps, phi, v, c)
+            state[0], state[1], state[4], state[5], state[8] = x, y, vx, vy, w
             fx, fy, _, _, it, res, status, _ = prob._kernel(p, state, cold)
             if status != STATUS_CONVERGED:
+                where = (f"beta {head[0]:.6g} rad, gamma {v:.6g} rad" if jfo
+                         else f"beta {v:.6g} rad")
                 raise ConvergenceError(
-                    f"film table: Reynolds solve at eps {eps:.6g}, phi {phi:.6g} rad, beta "
-                    f"{beta:.6g} rad did not converge in {it} sweeps (residual {res:.3g}, "
-                    f"status {status}); refine the grid or raise max_iterations",
+                    f"film table: {prob.cavitation} solve at eps {eps:.6g}, phi {phi:.6g} rad, "
+                    f"{where} did not converge in {it} sweeps (residual {res:.3g}, status "
+                    f"{status}); refine the grid or raise max_iterations",
                     iterations=int(it), residual=float(res))
             cold = False
-            vals[k] = _eccentric((fx, fy), phi)
+            vals[k] = np.array(_eccentric((fx, fy), phi)) / s_k
             sweeps += int(it)
             worst = max(worst, float(res))
         out.append(vals / scale)
@@ -290,21 +343,34 @@ def _steady_point(setup, eps, phi):
     g = prob.geometry
     c, r, L = g.radial_clearance, g.radius, g.length
     x, y = eps * c * math.cos(phi), eps * c * math.sin(phi)
+    sol = None
+    if eps > 0.0:
+        sol = prob.solve(x, y, 0.0, 0.0, 1.0)
+        p, sweeps = sol.pressure, sol.iterations
+    else:
+        p, sweeps = np.zeros(prob.grid.shape), 0  # concentric, no squeeze: no pressure
+    mu = _REF_VISCOSITY
+    if prob.cavitation == "jfo":
+        # the mass-conserving film: shear on its film fraction, the supply inflow of the
+        # discrete balance; no energy equation runs on it (model 'table' refuses thermal
+        # models with 'jfo'), so dissipation is the friction power and leakage the side flow
+        fill = sol.film_fraction if sol is not None else None
+        post = film_outputs(prob, p, (x, y), 1.0, fill=fill)
+        q_in = (prob.flows(sol, x, y, 0.0, 0.0, 1.0)["supply_inflow"] if sol is not None
+                else 0.0)
+        torque = post["friction_torque"] * c / (mu * L * r**3)
+        side = post["side_flow"] / (c * r * r)
+        return np.array([torque, side, q_in / (c * r * r), torque,
+                         float(p.max()) * c * c / (mu * r * r), side]), sweeps
     ts = getattr(prob, "_table_flows", None)
     if ts is None:
         # the flows of the energy equation (dissipation, inlet flow); the lubricant is unused
         # by them (the viscosity comes from the problem)
         ts = prob._table_flows = ThermalSolver(prob, get_lubricant("ISO-VG-32"),
                                                "isothermal", 313.15)
-    if eps > 0.0:
-        sol = prob.solve(x, y, 0.0, 0.0, 1.0)
-        p, sweeps = sol.pressure, sol.iterations
-    else:
-        p, sweeps = np.zeros(prob.grid.shape), 0  # concentric, no squeeze: no pressure
     post = film_outputs(prob, p, (x, y), 1.0)
     cav = 1 if prob.cavitation == "reynolds" else 0
     dis, q_in, q_side = ts.flows(p, np.array([x, y, 0, 0, 0, 0, 0, 0, 1.0]), cav)
-    mu = _REF_VISCOSITY
     return np.array([post["friction_torque"] * c / (mu * L * r**3),
                      post["side_flow"] / (c * r * r), q_in / (c * r * r),
                      dis * c / (mu * L * r**3), float(p.max()) * c * c / (mu * r * r),
@@ -367,16 +433,17 @@ def _periodic_spline(x, values, period, axis):
 
 
 def _spline_coefficients(axes, values, periodic_lengths):
-    """Tensor cubic interpolation coefficients: axis 0 not-a-knot, the others periodic with
-    the given periods (uniform nodes). Returns ``(knots, coefficients)``."""
+    """Tensor cubic interpolation coefficients: axes with period 0 not-a-knot, the others
+    periodic with the given periods (uniform nodes). Returns ``(knots, coefficients)``."""
     from scipy.interpolate import make_interp_spline
 
     knots = []
     c = values
     for ax, x in enumerate(axes):
-        if ax == 0:
-            sp = make_interp_spline(x, c, k=3, axis=0)
-            t, c = np.asarray(sp.t, dtype=float), np.asarray(sp.c)
+        if not periodic_lengths[ax]:
+            sp = make_interp_spline(x, c, k=3, axis=ax)
+            # scipy keeps the interpolation axis first in the coefficients
+            t, c = np.asarray(sp.t, dtype=float), np.moveaxis(np.asarray(sp.c), 0, ax)
         else:
             t, c = _periodic_spline(x, c, periodic_lengths[ax], ax)
         knots.append(t)
@@ -385,9 +452,12 @@ def _spline_coefficients(axes, values, periodic_lengths):
 
 def _force_scale(g):
     """Error scale of each node: ``max(|g(u, phi, beta)|, |g(u, phi, 0)|)``, the local force
-    magnitude but never less than the steady force at the same position and ``s``."""
+    magnitude but never less than the steady force at the same position and ``s`` (JFO
+    tables: ``max(|g(u, phi, beta, gamma)|, |g(u, phi, 0, gamma)|)``)."""
     mag = np.linalg.norm(g, axis=-1)
-    return np.maximum(mag, mag[:, :, :1])
+    if mag.ndim == 3:  # (u, phi, beta): beta = 0 is node 0
+        return np.maximum(mag, mag[:, :, :1])
+    return np.maximum(mag, mag[:, :, :1, :])  # (u, phi, beta, gamma): beta = 0, same gamma
 
 
 class FilmTable:
@@ -404,7 +474,10 @@ class FilmTable:
     u, phi, beta : ndarray
         Nodes: ``u = -ln(1 - eps)`` (from 0 to ``-ln(1 - eps_max)``), ``phi`` relative to
         ``phi0`` over one period [rad], ``beta`` over [0, 2 pi) [rad].
-    values : ndarray (n_u, n_phi, n_beta, 2)
+    gamma : ndarray or None
+        JFO tables: nodes of ``gamma = atan2(s, omega)`` on ``[0, atan(squeeze_ratio_max)]``
+        [rad]; else None.
+    values : ndarray (n_u, n_phi, n_beta, 2), JFO (n_u, n_phi, n_beta, n_gamma, 2)
         ``f = (F_r, F_t) / (mu s L R^3 / c^2)`` at the nodes.
     steady_u : ndarray
         ``u`` nodes of the steady outputs (:data:`STEADY_REFINEMENT` x denser).
@@ -419,13 +492,18 @@ class FilmTable:
         ``n_check``, ``phi0``, ``phi_period``, ``accepted`` (the check met the tolerance).
     """
 
-    def __init__(self, key, u, phi, beta, values, steady_values, info, *, steady_u=None):
+    def __init__(self, key, u, phi, beta, values, steady_values, info, *, steady_u=None,
+                 gamma=None):
         self.key = key
         self.digest = _hash(key)
         self.u = np.asarray(u, dtype=float)
         self.steady_u = self.u if steady_u is None else np.asarray(steady_u, dtype=float)
         self.phi = np.asarray(phi, dtype=float)
         self.beta = np.asarray(beta, dtype=float)
+        self.jfo = key["cavitation"] == "jfo"
+        if self.jfo and gamma is None:
+            raise InvalidInputError("a JFO film table needs its gamma nodes, got None")
+        self.gamma = np.asarray(gamma, dtype=float) if self.jfo else None
         self.values = np.asarray(values, dtype=float)
         self.steady_values = np.asarray(steady_values, dtype=float)
         self.info = dict(info)
@@ -439,34 +517,49 @@ class FilmTable:
         return self.settings.eps_max
 
     @property
-    def shape(self) -> tuple[int, int, int]:
-        """Node counts (n_eps, n_phi, n_beta)."""
-        return self.values.shape[:3]
+    def shape(self) -> tuple[int, ...]:
+        """Node counts (n_eps, n_phi, n_beta), JFO: (n_eps, n_phi, n_beta, n_gamma)."""
+        return self.values.shape[:-1]
+
+    @property
+    def axes(self) -> tuple[np.ndarray, ...]:
+        """The node vectors: ``(u, phi, beta)``, JFO ``(u, phi, beta, gamma)``."""
+        if self.jfo:
+            return self.u, self.phi, self.beta, self.gamma
+        return self.u, self.phi, self.beta
+
+    @property
+    def periods(self) -> tuple[float, ...]:
+        """Period of each axis, 0 for the not-a-knot (non-periodic) ones."""
+        period = float(self.info["phi_period"])
+        return (0.0, period, 2.0 * math.pi, 0.0) if self.jfo else (0.0, period, 2.0 * math.pi)
 
     def __repr__(self) -> str:
         n = self.shape
         return (f"FilmTable({self.key['layout']}, L/D {self.key['length_to_diameter']:g}, grid "
                 f"{self.key['grid'][0]}x{self.key['grid'][1]}, {self.key['cavitation']}, nodes "
-                f"{n[0]}x{n[1]}x{n[2]}, eps < {self.eps_max:g}, check error "
+                f"{'x'.join(map(str, n))}, eps < {self.eps_max:g}, check error "
                 f"{self.info.get('check_error_max', math.nan):.2e})")
 
     def _pack(self):
         p = self.settings.weight_power
         w = _weight(self.u, p)
-        g = self.values * w[:, None, None, None]
+        g = self.values * w.reshape((-1,) + (1,) * (self.values.ndim - 1))
         gs = self.steady_values * _weight(self.steady_u, p)[:, None, None]
         period = float(self.info["phi_period"])
         # three mirror nodes at eps < 0, so the spline runs smoothly through eps = 0: the
         # state (-eps, phi, beta) is (eps, phi + pi, beta + pi) seen from the opposite frame,
-        # f(-eps, phi, beta) = -f(eps, phi + pi, beta + pi). (Not for the steady outputs:
-        # side flow and peak pressure grow like |eps|, a cone at the centre.)
-        n_phi, n_beta = self.phi.size, self.beta.size
+        # f(-eps, phi, beta) = -f(eps, phi + pi, beta + pi) (JFO: gamma unchanged). (Not for
+        # the steady outputs: side flow and peak pressure grow like |eps|, a cone at the
+        # centre.)
+        n_phi = self.phi.size
         k_phi = int(round((math.pi % period) / period * n_phi)) % n_phi
-        ghost = -np.roll(np.roll(g[1:4], -k_phi, axis=1), -(n_beta // 2), axis=2)[::-1]
+        ghost = -np.roll(np.roll(g[1:4], -k_phi, axis=1), -(self.beta.size // 2),
+                         axis=2)[::-1]
         u_ghost = -np.log1p(-np.expm1(-self.u[1:4]))[::-1]  # -ln(1 + eps_k)
         u_all = np.concatenate([u_ghost, self.u])
-        kn, cf = _spline_coefficients([u_all, self.phi, self.beta],
-                                      np.concatenate([ghost, g]), [0.0, period, 2.0 * math.pi])
+        kn, cf = _spline_coefficients([u_all, *self.axes[1:]], np.concatenate([ghost, g]),
+                                      list(self.periods))
         skn, scf = _spline_coefficients([self.steady_u, self.phi], gs, [0.0, period])
         parts, offs = [], []
         pos = 0
@@ -475,11 +568,16 @@ class FilmTable:
             parts.append(arr.ravel())
             pos += arr.size
         tf = np.concatenate(parts)
-        ti = np.array([cf.shape[0], cf.shape[1], cf.shape[2], cf.shape[3], offs[0], offs[1],
-                       offs[2], offs[3], scf.shape[0], scf.shape[1], scf.shape[2], offs[4],
-                       offs[5], offs[6]], dtype=np.int64)
+        nk = len(kn)  # force-spline knot vectors: offs[:nk], coefficients offs[nk]
+        ti = np.array([cf.shape[0], cf.shape[1], cf.shape[2], 2, offs[0], offs[1], offs[2],
+                       offs[nk], scf.shape[0], scf.shape[1], scf.shape[2], offs[nk + 1],
+                       offs[nk + 2], offs[nk + 3],
+                       kt.MODE_JFO if self.jfo else kt.MODE_REYNOLDS,
+                       cf.shape[3] if self.jfo else 0, offs[3] if self.jfo else 0],
+                      dtype=np.int64)
         half = math.pi / self.key["grid"][0]  # dtheta / 2
-        tp = np.array([self.eps_max, p, float(self.info["phi0"]), period, math.sin(half) / half])
+        tp = np.array([self.eps_max, p, float(self.info["phi0"]), period, math.sin(half) / half,
+                       float(self.gamma[-1]) if self.jfo else 0.0])
         self._ti, self._tp, self._tf = ti, tp, tf
 
     @property
@@ -503,8 +601,16 @@ class FilmTable:
             jac)
         return fx, fy, jac, st
 
-    def dimensionless(self, eps, phi, beta) -> np.ndarray:
-        """Interpolated ``f = (f_r, f_t)`` at one ``(eps, phi [rad], beta [rad])``."""
+    def dimensionless(self, eps, phi, *velocity) -> np.ndarray:
+        """Interpolated ``f = (f_r, f_t)`` at one ``(eps, phi [rad], beta [rad])``, JFO
+        tables at one ``(eps, phi, beta, gamma [rad])``."""
+        if self.jfo:
+            beta, gamma = velocity
+            out = np.empty((2, 5))
+            kt.table_dimensionless4(self._ti, self._tp, self._tf, float(eps), float(phi),
+                                    float(beta), float(gamma), out)
+            return out[:, 0].copy()
+        (beta,) = velocity
         f = np.empty(2)
         df = np.empty((2, 3))
         kt.table_dimensionless(self._ti, self._tp, self._tf, float(eps), float(phi),
@@ -536,10 +642,11 @@ class FilmTable:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+        extra = {"gamma": self.gamma} if self.jfo else {}
         np.savez_compressed(tmp, u=self.u, phi=self.phi, beta=self.beta, values=self.values,
                             steady_values=self.steady_values, steady_u=self.steady_u,
                             key=json.dumps(self.key, sort_keys=True),
-                            info=json.dumps(self.info, sort_keys=True))
+                            info=json.dumps(self.info, sort_keys=True), **extra)
         os.replace(tmp, path)
         return path
 
@@ -550,7 +657,7 @@ class FilmTable:
             key = json.loads(str(d["key"]))
             info = json.loads(str(d["info"]))
             return cls(key, d["u"], d["phi"], d["beta"], d["values"], d["steady_values"], info,
-                       steady_u=d["steady_u"])
+                       steady_u=d["steady_u"], gamma=d["gamma"] if "gamma" in d else None)
 
     # -- build -----------------------------------------------------------------------------------
     @classmethod
@@ -579,65 +686,66 @@ class FilmTable:
         cells = int(round(period / (2.0 * math.pi / grid.n_theta)))
         n_phi = settings.n_phi or max(8, cells + cells % 2)
         u_max = -math.log1p(-settings.eps_max)
+        jfo = cavitation == "jfo"
         u = np.linspace(0.0, u_max, settings.n_eps)
-        phi = np.arange(n_phi) * (period / n_phi)
-        beta = np.arange(settings.n_beta) * (2.0 * math.pi / settings.n_beta)
+        if jfo:
+            # the mass-conserving force is not smooth at the centre (it grows like eps |eps|
+            # where the cavitated zone shifts with eps): four extra nodes below the first one
+            u = np.union1d(u, u[1] * np.array([0.125, 0.25, 0.45, 0.7]))
+        axes = [u, np.arange(n_phi) * (period / n_phi),
+                np.arange(settings.n_beta) * (2.0 * math.pi / settings.n_beta)]
+        periods = (0.0, period, 2.0 * math.pi)
+        if jfo:
+            axes.append(np.linspace(0.0, math.atan(settings.squeeze_ratio_max),
+                                    settings.n_gamma))
+            periods += (0.0,)
         stats = {"n_solves": 0, "sweeps": 0, "max_residual": 0.0}
         key = table_key(geometry, grid, cavitation, solver_tolerance, settings)
         base_info = {"phi0": phi0, "phi_period": period}
 
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=0, desc="film table (Reynolds solves)", unit="solve",
+        bar = tqdm(total=0, desc=f"film table ({cavitation} solves)", unit="solve",
                    disable=None if progress else True, leave=False)
 
-        def solve(u_sel, phi_sel, beta_sel):
-            eps = -np.expm1(-u_sel)
-            lines = [(float(e), float(phi0 + p), beta_sel) for e in eps for p in phi_sel]
+        def solve(sel):
+            """Forces on the tensor grid of the node vectors ``sel`` (lines along the last)."""
+            eps = -np.expm1(-sel[0])
+            heads = [()] if len(sel) == 3 else [(float(r),) for r in sel[2]]
+            lines = [(float(e), float(phi0 + p), h, sel[-1]) for e in eps for p in sel[1]
+                     for h in heads]
             chunks = _chunks(lines, n_jobs)
             res = _run_parallel(_solve_lines, setup, chunks, n_jobs, bar,
-                                [len(ch) * beta_sel.size for ch in chunks])
+                                [len(ch) * sel[-1].size for ch in chunks])
             vals = [v for r in res for v in r[0]]
-            stats["n_solves"] += len(lines) * beta_sel.size
+            stats["n_solves"] += len(lines) * sel[-1].size
             stats["sweeps"] += sum(r[1] for r in res)
             stats["max_residual"] = max([stats["max_residual"]] + [r[2] for r in res])
-            return np.array(vals).reshape(eps.size, len(phi_sel), beta_sel.size, 2)
+            return np.array(vals).reshape(*(a.size for a in sel), 2)
 
-        values = solve(u, phi, beta)
+        values = solve(axes)
         while True:
-            zeros = np.zeros((4, phi.size, len(STEADY_CHANNELS)))
-            table = cls(key, u, phi, beta, values, zeros, base_info,
-                        steady_u=np.linspace(0.0, u_max, 4))
+            zeros = np.zeros((4, axes[1].size, len(STEADY_CHANNELS)))
+            table = cls(key, axes[0], axes[1], axes[2], values, zeros, base_info,
+                        steady_u=np.linspace(0.0, u_max, 4),
+                        gamma=axes[3] if jfo else None)
             check, points = cls._check(setup, table, settings, n_jobs, bar)
             stats["n_solves"] += check["n_check"]
             fail = points["error"] > points["tolerance"]
             if not fail.any():
                 break
-            g = values * _weight(u, settings.weight_power)[:, None, None, None]
-            local = {ax: _local_estimate(ax, (u, phi, beta), g, (0.0, period, 2 * math.pi),
-                                         points, fail) for ax in range(3)}
+            g = values * _weight(axes[0], settings.weight_power).reshape(
+                (-1,) + (1,) * (values.ndim - 1))
+            local = {ax: _local_estimate(ax, axes, g, periods, points, fail)
+                     for ax in range(len(axes))}
             worst = max(local, key=local.get)
+            # (the eps axis' factor 1 is the rule the squeeze-vector tables were built to)
             if values[..., 0].size * (2 if worst else 1) > settings.max_nodes:
                 break
-            # refine the worst axis: halve its spacing (solves at the new nodes only)
-            if worst == 0:
-                v_new = solve(0.5 * (u[:-1] + u[1:]), phi, beta)
-                merged = np.empty((2 * u.size - 1, *values.shape[1:]))
-                merged[0::2], merged[1::2] = values, v_new
-                u = np.linspace(0.0, u_max, 2 * u.size - 1)
-            elif worst == 1:
-                v_new = solve(u, phi + 0.5 * (period / phi.size), beta)
-                merged = np.empty((values.shape[0], 2 * phi.size, *values.shape[2:]))
-                merged[:, 0::2], merged[:, 1::2] = values, v_new
-                phi = np.arange(2 * phi.size) * (period / (2 * phi.size))
-            else:
-                v_new = solve(u, phi, beta + 0.5 * (2.0 * math.pi / beta.size))
-                merged = np.empty((*values.shape[:2], 2 * beta.size, 2))
-                merged[:, :, 0::2], merged[:, :, 1::2] = values, v_new
-                beta = np.arange(2 * beta.size) * (2.0 * math.pi / (2 * beta.size))
-            values = merged
+            values, axes = _refine(values, axes, periods, [worst], solve)
         # steady outputs (2-D: cheap) on 4x the eps nodes: side flow and peak pressure grow
         # like eps from the centre, a cone the force normalisation does not have
+        u, phi = axes[0], axes[1]
         u_s = np.linspace(0.0, u_max, STEADY_REFINEMENT * (u.size - 1) + 1)
         pts = [(float(e), float(phi0 + p)) for e in -np.expm1(-u_s) for p in phi]
         chunks = _chunks(pts, n_jobs, limit=256)
@@ -649,10 +757,11 @@ class FilmTable:
         stats["sweeps"] += sum(r[1] for r in res)
         stats["n_solves"] += len(pts)
         info = {**stats, **check, **base_info, "n_jobs": n_jobs,
-                "shape": [u.size, phi.size, beta.size],
+                "shape": [a.size for a in axes],
                 "accepted": bool(not fail.any()),
                 "build_seconds": time.perf_counter() - t_start}
-        table = cls(key, u, phi, beta, values, steady, info, steady_u=u_s)
+        table = cls(key, u, phi, axes[2], values, steady, info, steady_u=u_s,
+                    gamma=axes[3] if jfo else None)
         if not info["accepted"]:
             warnings.warn(
                 f"film table reached its node budget ({settings.max_nodes}) with check errors "
@@ -666,8 +775,9 @@ class FilmTable:
     def _check(setup, table, settings, n_jobs, bar):
         """Force errors of the table at random states against direct solves.
 
-        ``n_check`` states uniform in ``(u, phi, beta)`` and ``n_check / 4`` steady states
-        (``beta = 0``, the equilibria): error ``|f_table - f_direct|`` over
+        ``n_check`` states uniform in ``(u, phi, beta)`` (JFO: ``(u, phi, beta, gamma)``) and
+        ``n_check / 4`` steady states (``beta = 0``, JFO also ``gamma = atan(eps kappa)``: the
+        equilibria): error ``|f_table - f_direct|`` over
         ``max(|f_direct|, |f(eps, phi, 0)|)`` (the local force magnitude, but never less than
         the steady force at the same position and squeeze magnitude). Returns the summary
         (``check_error_max``, ``_p99``, ``_max_eps95`` over eps <= 0.95, ``_max_top`` above,
@@ -682,14 +792,28 @@ class FilmTable:
         eps = -np.expm1(-uu)
         phi0 = table.info["phi0"]
         ph = rng.uniform(0.0, table.info["phi_period"], n + n_steady)
-        be = np.concatenate([rng.uniform(0.0, 2.0 * math.pi, n), np.zeros(n_steady)])
-        lines = [(float(e), float(phi0 + p), np.array([b])) for e, p, b in zip(eps, ph, be)]
+        vel = [np.concatenate([rng.uniform(0.0, 2.0 * math.pi, n), np.zeros(n_steady)])]
+        names = ("beta",)
+        if table.jfo:
+            # the steady states: no velocity, s = eps kappa omega
+            kappa = float(table.packed[1][4])
+            vel.append(np.concatenate([rng.uniform(0.0, float(table.gamma[-1]), n),
+                                       np.arctan(eps[n:] * kappa)]))
+            names = ("beta", "gamma")
+        heads = list(zip(*vel[:-1])) if table.jfo else [()] * (n + n_steady)
+        lines = [(float(e), float(phi0 + p), h, np.array([v]))
+                 for e, p, h, v in zip(eps, ph, heads, vel[-1])]
         chunks = _chunks(lines, n_jobs, limit=256)
         res = _run_parallel(_solve_lines, setup, chunks, n_jobs, bar, [len(c) for c in chunks])
         direct = np.array([v[0] for r in res for v in r[0]])
-        tab = np.array([table.dimensionless(e, phi0 + p, b) for e, p, b in zip(eps, ph, be)])
-        steady = np.array([np.linalg.norm(table.dimensionless(e, phi0 + p, 0.0))
-                           for e, p in zip(eps, ph)])
+        tab = np.array([table.dimensionless(e, phi0 + p, *v)
+                        for e, p, *v in zip(eps, ph, *vel)])
+        if table.jfo:
+            rest = [(0.0, math.atan(e * kappa)) for e in eps]
+        else:
+            rest = [(0.0,)] * eps.size
+        steady = np.array([np.linalg.norm(table.dimensionless(e, phi0 + p, *r))
+                           for e, p, r in zip(eps, ph, rest)])
         mag = np.linalg.norm(direct, axis=1)
         diff = np.linalg.norm(tab - direct, axis=1)
         err = diff / np.maximum(mag, steady)
@@ -703,13 +827,43 @@ class FilmTable:
             "check_error_max_steady": float(err[n:].max()),
             "check_local_error_p50": float(np.median(diff / mag)),
             "n_check": int(n + n_steady)}
-        return summary, {"u": uu, "phi": ph, "beta": be, "error": err, "tolerance": tol}
+        return summary, {"u": uu, "phi": ph, **dict(zip(names, vel)), "error": err,
+                         "tolerance": tol}
 
 
 def _weight(u, p):
     """Spline weight ``(1 - eps^2)^p`` at ``u = -ln(1 - eps)``."""
     eps = -np.expm1(-np.asarray(u, dtype=float))
     return (1.0 - eps * eps) ** p
+
+
+def _refine(values, axes, periods, which, solve):
+    """Halve the node spacing of the axes ``which`` (solves at the new nodes only): a
+    periodic axis gains the nodes shifted by half a spacing, the others the midpoints.
+    Returns the merged ``(values, axes)``."""
+    axes = list(axes)
+    for ax in which:
+        x = axes[ax]
+        if periods[ax]:
+            new = x + 0.5 * (periods[ax] / x.size)
+            merged_x = np.arange(2 * x.size) * (periods[ax] / (2 * x.size))
+        else:
+            new = 0.5 * (x[:-1] + x[1:])
+            merged_x = np.empty(2 * x.size - 1)
+            merged_x[0::2], merged_x[1::2] = x, new
+        sel = list(axes)
+        sel[ax] = new
+        v_new = solve(sel)
+        shape = list(values.shape)
+        shape[ax] = merged_x.size
+        merged = np.empty(shape)
+        idx_old = [slice(None)] * values.ndim
+        idx_new = [slice(None)] * values.ndim
+        idx_old[ax], idx_new[ax] = slice(0, None, 2), slice(1, None, 2)
+        merged[tuple(idx_old)], merged[tuple(idx_new)] = values, v_new
+        values = merged
+        axes[ax] = merged_x
+    return values, axes
 
 
 def _local_estimate(axis, axes, g, periods, points, fail) -> float:
@@ -719,12 +873,12 @@ def _local_estimate(axis, axes, g, periods, points, fail) -> float:
     from scipy.interpolate import BSpline, make_interp_spline
 
     x = axes[axis]
-    if x.size < (7 if axis == 0 else 8):
+    if x.size < (8 if periods[axis] else 7):
         return 0.0
     keep = np.take(g, np.arange(0, x.size, 2), axis=axis)
     left = np.take(g, np.arange(1, x.size, 2), axis=axis)
-    if axis == 0:
-        est = make_interp_spline(x[0::2], keep, k=3, axis=0)(x[1::2])
+    if not periods[axis]:
+        est = make_interp_spline(x[0::2], keep, k=3, axis=axis)(x[1::2])
     else:
         t, c = _periodic_spline(x[0::2], keep, periods[axis], axis)
         est = np.moveaxis(BSpline(t, np.moveaxis(c, axis, 0), 3,
@@ -732,16 +886,17 @@ def _local_estimate(axis, axes, g, periods, points, fail) -> float:
     scale = np.take(_force_scale(g), np.arange(1, x.size, 2), axis=axis)
     err = np.linalg.norm(est - left, axis=-1) / np.maximum(scale, 1e-300)
     idx = []
-    for ax, name in enumerate(("u", "phi", "beta")):
+    names = ("u", "phi", "beta", "gamma")[:len(axes)]
+    for ax, name in enumerate(names):
         xs = axes[ax] if ax != axis else axes[ax][1::2]
         q = points[name][fail]
-        if ax == 0:
+        if not periods[ax]:
             k = np.abs(q[:, None] - xs[None, :]).argmin(axis=1)
         else:
             d = (q[:, None] - xs[None, :] + 0.5 * periods[ax]) % periods[ax] - 0.5 * periods[ax]
             k = np.abs(d).argmin(axis=1)
         idx.append(k)
-    return float(np.max(err[idx[0], idx[1], idx[2]]))
+    return float(np.max(err[tuple(idx)]))
 
 
 def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "reynolds", *,

@@ -26,7 +26,7 @@ import warnings
 import numpy as np
 
 from uqrotor.errors import ConvergenceError, EquilibriumError, InvalidInputError
-from uqrotor.kernels.film_table import STATUS_OK
+from uqrotor.kernels.film_table import STATUS_OK, STATUS_VELOCITY_RANGE
 from uqrotor.physics.bearing.film_table import (
     FilmTable,
     FilmTableFallbackWarning,
@@ -61,7 +61,8 @@ class TableFilm:
     fallbacks : dict
         Calls served by the direct Reynolds solve instead of the table, by reason:
         ``'eccentricity'`` (at or above the table's ``eps_max``), ``'tilt'`` (a tilted
-        journal). The first of each reason warns (:class:`FilmTableFallbackWarning`).
+        journal), ``'velocity'`` (a JFO table's state beyond its squeeze ratio, or at a
+        negative spin). The first of each reason warns (:class:`FilmTableFallbackWarning`).
     calls : int
         Table evaluations.
     """
@@ -86,7 +87,7 @@ class TableFilm:
         self._args = dict(solver_tolerance=solver_tolerance, max_iterations=max_iterations,
                           settings=settings, cache=cache, n_jobs=n_jobs, progress=progress)
         self._table = table
-        self.fallbacks = {"eccentricity": 0, "tilt": 0}
+        self.fallbacks = {"eccentricity": 0, "tilt": 0, "velocity": 0}
         self.calls = 0
         self._warned: set = set()
 
@@ -127,15 +128,28 @@ def _viscosity(bearing) -> float:
     return float(bearing.problem.viscosity.flat[0])
 
 
+def _count_fallback(bearing, status, x, y, speed) -> None:
+    """Count one state the table cannot serve, by its reason."""
+    tf = bearing.table_film
+    c = bearing.radial_clearance
+    if status == STATUS_VELOCITY_RANGE:
+        tf.fallback("velocity",
+                    f"squeeze-vector magnitude above {tf.table.settings.squeeze_ratio_max:g} "
+                    f"times the spin {speed:.4g} rad/s (or a negative spin): beyond the JFO "
+                    f"table")
+        return
+    tf.fallback("eccentricity",
+                f"eccentricity ratio {math.hypot(x, y) / c:.4g} >= the table's eps_max "
+                f"{tf.table.eps_max:g}")
+
+
 def table_force(bearing, x, y, vx, vy, speed) -> tuple[float, float]:
     """Film force (Fx, Fy) [N] of a table bearing (state validated by the caller)."""
     tf = bearing.table_film
     fx, fy, status = tf.force(x, y, vx, vy, speed, _viscosity(bearing))
     if status == STATUS_OK:
         return fx, fy
-    eps = math.hypot(x, y) / bearing.radial_clearance
-    tf.fallback("eccentricity",
-                f"eccentricity ratio {eps:.4g} >= the table's eps_max {tf.table.eps_max:g}")
+    _count_fallback(bearing, status, x, y, speed)
     return bearing.direct_force(x, y, vx, vy, speed)
 
 
@@ -144,9 +158,7 @@ def table_coefficients(bearing, x, y, speed, vx=0.0, vy=0.0):
     tf = bearing.table_film
     _, _, jac, status = tf.force_jacobian(x, y, vx, vy, speed, _viscosity(bearing))
     if status != STATUS_OK:
-        tf.fallback("eccentricity",
-                    f"eccentricity ratio {math.hypot(x, y) / bearing.radial_clearance:.4g} >= "
-                    f"the table's eps_max {tf.table.eps_max:g}")
+        _count_fallback(bearing, status, x, y, speed)
         sol = bearing.problem.solve(x, y, vx, vy, speed)
         return bearing._finite_coefficients(sol, x, y, vx, vy, speed)
     return -jac[:, :2].copy(), -jac[:, 2:].copy()

@@ -41,6 +41,9 @@ STATUS_MESSAGES = {
     1: "A bearing force solve or the implicit (HHT) Newton iteration did not converge.",
     2: "Journal contact: eccentricity ratio reached the contact limit.",
     4: "Non-finite state: reduce the time step (or the journal left the clearance).",
+    5: "A table bearing left its film table's velocity range (a JFO table: squeeze "
+       "vector above squeeze_ratio_max times the spin, or a negative spin): raise "
+       "squeeze_ratio_max or use model 'finite'.",
 }
 
 
@@ -107,8 +110,9 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
     for short bearings; Python path with modified Newton for bearings with
     ``coefficients_at``). The run stops with status 2 when any
     bearing reaches ``contact_ratio`` (reported in ``events["contact"]``), status 4 on a
-    non-finite state. Step size: resolve the fastest relevant period (bearing-film modes,
-    the running speed) with >= ~50 steps; see docs/design/transient.md.
+    non-finite state, status 5 when a table bearing leaves its table's velocity range (the
+    JFO table, ``events["table_range"]``). Step size: resolve the fastest relevant period
+    (bearing-film modes, the running speed) with >= ~50 steps; see docs/design/transient.md.
 
     Parameters
     ----------
@@ -255,6 +259,8 @@ def simulate_transient(model: TransientModel, speed, t_end: float, dt: float, *,
         events["contact"] = float(event_time)
     elif status == 4:
         events["nonfinite"] = float(event_time)
+    elif status == 5:
+        events["table_range"] = float(event_time)
     message = STATUS_MESSAGES[int(status)]
     if status:
         message += f" (t = {event_time:.6g} s)"
@@ -329,7 +335,7 @@ def _bearing_arrays(model, contact_ratio=0.98):
     for k, t in enumerate(tables):
         ti, tp, tf = t.packed
         tab_i[k] = ti
-        tab_i[k, [4, 5, 6, 7, 11, 12, 13]] += pos  # offsets into the shared tab_f
+        tab_i[k, [4, 5, 6, 7, 11, 12, 13, 16]] += pos  # offsets into the shared tab_f
         tab_p[k] = tp
         parts.append(tf)
         pos += tf.size
