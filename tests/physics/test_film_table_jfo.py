@@ -3,10 +3,10 @@ on, table vs direct JFO solves at states the build never saw, equilibrium / coef
 threshold against the direct JFO film, the analytic Jacobian, the range (squeeze ratio,
 negative spin) with its fallback, keys and settings.
 
-The table here is small (the two-groove bearing on a 36x9 grid, 2 % build tolerance: about
-half a minute to build) and shared per module; the bundled bearing's 72x17 JFO table and the
-transients are measured in ``benchmarks/bench_film_table.py`` and
-``tests/transient/test_film_table_jfo_transient.py``.
+The table is the session's ``jfo_film_table`` (tests/conftest.py: the bundled bearing on the
+coarse 36x9 grid with the default JFO settings); transients with it are checked in
+``tests/transient/test_film_table_jfo_transient.py``, the bundled bearing's 72x17 JFO table
+is measured in ``benchmarks/bench_film_table.py``.
 """
 
 from __future__ import annotations
@@ -21,9 +21,10 @@ from uqrotor import BearingGeometry, JournalBearing
 from uqrotor.errors import InvalidInputError
 from uqrotor.kernels.film_table import STATUS_OK, STATUS_VELOCITY_RANGE
 from uqrotor.physics.bearing.film_table import (
+    JFO_SETTINGS,
     FilmTableFallbackWarning,
     TableSettings,
-    film_table_for,
+    default_settings,
     kappa_of,
     table_key,
 )
@@ -35,17 +36,13 @@ MU = 0.02
 TWO_GROOVE = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=C,
                              layout="two-axial-groove", groove_width_deg=20.0)
 GRID = Grid(36, 9)
-#: a small JFO table (36x9 grid, 8 % build tolerance up to eps 0.95: the build's check is
-#: a worst case over random states; what the tests need is measured on new states below)
-SMALL = TableSettings(eps_max=0.95, tolerance=8e-2, top_tolerance=0.15, n_check=100,
-                      n_beta=16, max_nodes=400_000)
 
 
 @pytest.fixture(scope="module")
-def table(tmp_path_factory):
-    return film_table_for(TWO_GROOVE, GRID, "jfo", settings=SMALL,
-                          cache=tmp_path_factory.mktemp("jfo_tables"), n_jobs=2,
-                          progress=False)
+def table(jfo_film_table):
+    assert jfo_film_table.key["grid"] == [GRID.n_theta, GRID.n_axial]
+    assert jfo_film_table.key["length_to_diameter"] == 0.5
+    return jfo_film_table
 
 
 @pytest.fixture(scope="module")
@@ -92,9 +89,9 @@ def test_jfo_force_is_homogeneous_in_spin_and_velocity():
 def test_jfo_table_forces_match_the_direct_solve(table):
     """200 states the build never saw (eps <= 0.9, squeeze vector of any direction up to 3x
     the spin) against the direct JFO solve on the same grid, error over max(|F|, the steady
-    force at the same position and squeeze magnitude): measured max 1.6 %, median 0.02 %
-    on this small 36x9 table; bounds 3 % and 0.1 % (its build tolerance is 8 %; the bundled
-    72x17 table: benchmarks/bench_film_table.py)."""
+    force at the same position and squeeze magnitude). The build's criterion is 0.5 % at
+    all but 5 % of its check states (kinks where the film's topology changes); measured on
+    these states max 0.3 %, median 0.01 %; bounds 1 % and 0.05 %."""
     prob = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="jfo")
     g = TWO_GROOVE
     kappa = kappa_of(GRID)
@@ -110,15 +107,15 @@ def test_jfo_table_forces_match_the_direct_solve(table):
         steady = MU * s * g.length * g.radius**3 / C**2 * np.hypot(
             *table.dimensionless(eps, ph, 0.0, math.atan(eps * kappa)))
         errs.append(np.hypot(fx - fd[0], fy - fd[1]) / max(np.hypot(*fd), steady))
-    assert max(errs) <= 3e-2, max(errs)
-    assert np.median(errs) <= 1e-3, np.median(errs)
+    assert max(errs) <= 1e-2, max(errs)
+    assert np.median(errs) <= 5e-4, np.median(errs)
 
 
 def test_jfo_table_reproduces_the_mass_conserving_steady_film(table):
     """Steady states where mass conservation matters: the JFO film re-forms later than the
     Swift-Stieber film (the content from the cavitated zone is short of a full film), and
-    the steady forces differ by 0.4-6 % on this grid. The small JFO table follows the JFO
-    solve within 1 % (measured 0.01-0.64 %): a table built from the wrong film would fail."""
+    the steady forces differ by 0.4-6 % on this grid. The JFO table follows the JFO solve
+    within 0.5 %: a table built from the wrong film would fail."""
     jfo = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="jfo")
     rey = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="reynolds")
     g = TWO_GROOVE
@@ -128,27 +125,28 @@ def test_jfo_table_reproduces_the_mass_conserving_steady_film(table):
         fr = np.array(rey.solve(x, y, 0.0, 0.0, 400.0).force)
         assert np.hypot(*(fj - fr)) > 4e-3 * np.hypot(*fj)
         ft = np.array(table.force(x, y, 0.0, 0.0, 400.0, MU, g.radius, g.length, C)[:2])
-        assert np.hypot(*(ft - fj)) <= 1e-2 * np.hypot(*fj), (ft, fj)
+        assert np.hypot(*(ft - fj)) <= 5e-3 * np.hypot(*fj), (ft, fj)
 
 
-@pytest.mark.parametrize("rpm", [1500.0, 4000.0])
-def test_jfo_table_equilibrium_coefficients_and_threshold(bearings, rpm):
+@pytest.mark.parametrize("rpm,tol", [(1500.0, 5e-2), (4000.0, 5e-3), (7000.0, 5e-3)])
+def test_jfo_table_equilibrium_coefficients_and_threshold(bearings, rpm, tol):
     """Equilibrium of the JFO table within 0.1 % in eccentricity and 0.1 deg in attitude of
-    the direct JFO film; the 8 coefficients within 5 % of the largest of each matrix and
-    Lund's threshold within 3 % (the direct coefficients are finite differences of the
-    direct film, whose cavitation set moves node by node on this coarse grid; the table's
-    are the derivative of its smooth interpolant: see the Reynolds table's 3 % / 1.5 %
-    in test_film_table.py)."""
+    the direct JFO film, friction power within 0.1 %. The 8 coefficients (of the largest of
+    each matrix) and Lund's threshold within ``tol``: measured 0.04 % / 0.04 % at 4000 rpm and
+    0.004 % at 7000 rpm; at 1500 rpm (eps 0.5) 2.0 % and 2.9 %, where the direct film's
+    coefficients are finite differences across a cavitation set that moves node by node on
+    this coarse grid, and the table's the derivative of its smooth interpolant (the
+    Reynolds table's 3 % / 1.5 % on the same grid, test_film_table.py)."""
     tab, fin = bearings
     w = rpm * math.pi / 30
     ot, of = tab.equilibrium(1373.0, w), fin.equilibrium(1373.0, w)
     assert ot.converged and ot.grid.endswith("(table)")
     assert ot.eccentricity_ratio == pytest.approx(of.eccentricity_ratio, rel=1e-3)
     assert abs(ot.attitude_angle_deg - of.attitude_angle_deg) < 0.1
-    assert np.abs(ot.stiffness - of.stiffness).max() < 5e-2 * np.abs(of.stiffness).max()
-    assert np.abs(ot.damping - of.damping).max() < 5e-2 * np.abs(of.damping).max()
-    assert ot.threshold_speed_rpm == pytest.approx(of.threshold_speed_rpm, rel=3e-2)
-    assert ot.friction_power == pytest.approx(of.friction_power, rel=1e-2)
+    assert np.abs(ot.stiffness - of.stiffness).max() < tol * np.abs(of.stiffness).max()
+    assert np.abs(ot.damping - of.damping).max() < tol * np.abs(of.damping).max()
+    assert ot.threshold_speed_rpm == pytest.approx(of.threshold_speed_rpm, rel=tol)
+    assert ot.friction_power == pytest.approx(of.friction_power, rel=1e-3)
 
 
 def test_jfo_jacobian_is_the_derivative_of_the_force(table):
@@ -196,19 +194,23 @@ def test_squeeze_dominated_states_fall_back_and_are_counted(table):
 
 
 def test_jfo_keys_and_settings():
-    base = table_key(TWO_GROOVE, GRID, "reynolds", 1e-5, SMALL)
-    jfo = table_key(TWO_GROOVE, GRID, "jfo", 1e-5, SMALL)
+    base = table_key(TWO_GROOVE, GRID, "reynolds", 1e-5, TableSettings())
+    jfo = table_key(TWO_GROOVE, GRID, "jfo", 1e-5, JFO_SETTINGS)
     assert jfo != base and jfo["settings"]["squeeze_ratio_max"] == 3.0
     # the JFO-only settings stay out of the other tables' keys (their caches stay valid)
-    assert "n_gamma" not in base["settings"] and "squeeze_ratio_max" not in base["settings"]
-    wider = TableSettings(eps_max=0.95, tolerance=8e-2, top_tolerance=0.15, n_check=100,
-                          n_beta=16, max_nodes=400_000, squeeze_ratio_max=5.0)
-    assert table_key(TWO_GROOVE, GRID, "jfo", 1e-5, wider) != jfo
+    for k in ("n_gamma", "squeeze_ratio_max", "max_fail_fraction"):
+        assert k not in base["settings"]
+    wider = TableSettings(squeeze_ratio_max=5.0)
+    assert table_key(TWO_GROOVE, GRID, "jfo", 1e-5, wider) != table_key(
+        TWO_GROOVE, GRID, "jfo", 1e-5, TableSettings())
     assert table_key(TWO_GROOVE, GRID, "reynolds", 1e-5, wider) == base
+    assert default_settings("jfo") is JFO_SETTINGS and default_settings("none") == TableSettings()
     with pytest.raises(InvalidInputError, match="n_gamma must be"):
         TableSettings(n_gamma=3)
     with pytest.raises(InvalidInputError, match="squeeze_ratio_max must lie in"):
         TableSettings(squeeze_ratio_max=0.0)
+    with pytest.raises(InvalidInputError, match="max_fail_fraction must lie in"):
+        TableSettings(max_fail_fraction=0.5)
     with pytest.raises(InvalidInputError, match="film_memory=True needs"):
         JournalBearing(TWO_GROOVE, MU, model="table", cavitation="jfo", film_memory=True,
                        table_cache=False)

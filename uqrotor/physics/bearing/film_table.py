@@ -44,6 +44,10 @@ from uqrotor.validation import check_int, check_range
 
 __all__ = [
     "TABLE_VERSION",
+    "JFO_SETTINGS",
+    "default_settings",
+    "kappa_of",
+    "jfo_reference_state",
     "TableSettings",
     "FilmTable",
     "FilmTableFallbackWarning",
@@ -71,7 +75,7 @@ _memo: dict[str, FilmTable] = {}
 #: what a table can be built for ('jfo': the quasi-steady film, not its film memory)
 CAVITATION_MODELS = ("reynolds", "none", "jfo")
 #: settings that only JFO tables use (left out of the other tables' keys)
-_JFO_SETTINGS = ("n_gamma", "squeeze_ratio_max")
+_JFO_SETTINGS = ("n_gamma", "squeeze_ratio_max", "max_fail_fraction")
 #: the gamma = 0 nodes (spin without squeeze: the force per unit s is a limit there) are
 #: solved at this gamma; the force is smooth in gamma, so the node is off by O(1e-4)
 GAMMA_ZERO = 1e-4
@@ -111,6 +115,10 @@ class TableSettings:
     n_gamma : int
         JFO tables only: initial node count (>= 5) of ``gamma = atan2(s, omega)`` on
         ``[0, atan(squeeze_ratio_max)]`` (0: spin without squeeze).
+    max_fail_fraction : float
+        Fraction of the check states allowed above their tolerance, [0, 0.2] (0: the
+        largest error meets it). The JFO default allows a few: its force has kinks where
+        the film's topology changes, which no smooth interpolant resolves to 0.5 %.
     squeeze_ratio_max : float
         JFO tables only: the largest squeeze-vector magnitude per unit spin ``s / omega``
         tabulated, (0, 100]. Beyond it (a squeeze-dominated film, where the cavitated
@@ -130,6 +138,7 @@ class TableSettings:
     seed: int = 20240611
     n_gamma: int = 9
     squeeze_ratio_max: float = 3.0
+    max_fail_fraction: float = 0.0
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -157,9 +166,26 @@ class TableSettings:
         set_(self, "weight_power", check_range("weight_power", self.weight_power, 0.0, 4.0))
         set_(self, "seed", check_int("seed", self.seed, minimum=0))
         set_(self, "n_gamma", check_int("n_gamma", self.n_gamma, minimum=5))
+        set_(self, "max_fail_fraction", check_range("max_fail_fraction",
+                                                    self.max_fail_fraction, 0.0, 0.2))
         set_(self, "squeeze_ratio_max", check_range("squeeze_ratio_max",
                                                     self.squeeze_ratio_max, 0.0, 100.0,
                                                     low_inclusive=False))
+
+
+#: the defaults of a JFO table: 0.5 % (the squeeze-vector tables' criterion) at all but 5 %
+#: of the check states, 5 % above eps 0.95. The mass-conserving force has kinks where the
+#: film's topology changes (cavitated zones appear, re-formation moves with the squeeze), so
+#: the worst of the random check states stays at a few % while the median error is
+#: 0.01-0.03 % (docs/design/film_table.md, "JFO tables")
+JFO_SETTINGS = TableSettings(tolerance=5e-3, top_tolerance=5e-2, max_fail_fraction=0.05,
+                             n_check=1000)
+
+
+def default_settings(cavitation: str) -> TableSettings:
+    """The settings a table is built to when none are given: :class:`TableSettings` (the
+    squeeze-vector films), :data:`JFO_SETTINGS` for 'jfo'."""
+    return JFO_SETTINGS if cavitation == "jfo" else TableSettings()
 
 
 # -- what can be tabulated ------------------------------------------------------------------
@@ -674,7 +700,7 @@ class FilmTable:
         (until the node budget: then a warning). Parallel over ``n_jobs`` joblib workers
         (default: all cores; 1: in this process).
         """
-        settings = TableSettings() if settings is None else settings
+        settings = default_settings(cavitation) if settings is None else settings
         check_tabulable(geometry, cavitation)
         t_start = time.perf_counter()
         n_jobs = (os.cpu_count() or 1) if n_jobs is None else check_int("n_jobs", n_jobs,
@@ -732,7 +758,7 @@ class FilmTable:
             check, points = cls._check(setup, table, settings, n_jobs, bar)
             stats["n_solves"] += check["n_check"]
             fail = points["error"] > points["tolerance"]
-            if not fail.any():
+            if fail.mean() <= settings.max_fail_fraction:
                 break
             g = values * _weight(axes[0], settings.weight_power).reshape(
                 (-1,) + (1,) * (values.ndim - 1))
@@ -758,7 +784,8 @@ class FilmTable:
         stats["n_solves"] += len(pts)
         info = {**stats, **check, **base_info, "n_jobs": n_jobs,
                 "shape": [a.size for a in axes],
-                "accepted": bool(not fail.any()),
+                "accepted": bool(fail.mean() <= settings.max_fail_fraction),
+                "check_fail_fraction": float(fail.mean()),
                 "build_seconds": time.perf_counter() - t_start}
         table = cls(key, u, phi, axes[2], values, steady, info, steady_u=u_s,
                     gamma=axes[3] if jfo else None)
@@ -909,7 +936,7 @@ def film_table_for(geometry: BearingGeometry, grid: Grid, cavitation: str = "rey
     shows a tqdm bar and then its time, solves, nodes and check error on stderr (when stderr
     is a terminal and ``progress``); the same numbers are in ``table.info``.
     """
-    settings = TableSettings() if settings is None else settings
+    settings = default_settings(cavitation) if settings is None else settings
     if not isinstance(settings, TableSettings):
         raise InvalidInputError(f"settings must be a TableSettings, got {settings!r}")
     if cache is not None and cache is not False and not isinstance(cache, (str, os.PathLike)):
