@@ -144,7 +144,7 @@ def _relative_state(q, v, brg_dof, brg_centre, b):
 @njit(cache=True)
 def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
                unb_dof, unb_moment, unb_phase,
-               rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+               rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
                brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
     """``f = f_static + f_unbalance + f_rotating + f_bearing - (K_0 + omega K_1) q - (C +
     omega G) v`` (``K`` is ``(1, n, n)``, or ``(2, n, n)`` with the stiffness per rad/s);
@@ -175,7 +175,8 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
         k = k_fac[r]
         if k > n_fac - 1:
             k = n_fac - 1
-        p = (rot_magnitude[r] + rot_moment[r] * w * w) * rot_factor[r, k]
+        p = (rot_magnitude[r] + (rot_per_speed[r] + rot_moment[r] * w) * w) * \
+            rot_factor[r, k]
         psi = phi + rot_phase[r]
         f[rot_dof[r, 0]] += p * math.cos(psi)
         f[rot_dof[r, 1]] += p * math.sin(psi)
@@ -209,12 +210,13 @@ def _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static,
 @njit(cache=True)
 def _acceleration(t, t_branch, q, v, k_fac, out_a, out_fb, minv, K, C, G, f_static,
                   unb_dof, unb_moment, unb_phase,
-                  rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                  rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
                   brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile):
     n = q.size
     f = np.empty(n)
     status = _net_force(t, t_branch, q, v, k_fac, f, out_fb, K, C, G, f_static, unb_dof,
-                        unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                        unb_moment, unb_phase, rot_dof, rot_magnitude, rot_per_speed, rot_moment,
+                        rot_phase,
                         rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
                         tab_f, profile)
     for i in range(n):
@@ -248,7 +250,7 @@ def _in_contact(q, brg_dof, brg_param, brg_centre, contact_ratio):
 def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
                           minv, K, C, G, f_static,
                           unb_dof, unb_moment, unb_phase,
-                          rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                          rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
                           rot_interval, brg_dof, brg_param, brg_centre, brg_table, tab_i,
                           tab_p, tab_f, profile):
     """Integrate the rotor-bearing equations with fixed-step RK4 and short-bearing or
@@ -274,8 +276,9 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         Static forces, N.
     unb_dof : int64 (n_u, 2); unb_moment, unb_phase : (n_u,)
         Unbalance DOF pairs, moments m e (kg m), phases (rad).
-    rot_dof : int64 (n_r, 2); rot_magnitude, rot_moment, rot_phase : (n_r,)
-        Rotating loads: constant part (N), coefficient of omega^2 (kg m), phase (rad).
+    rot_dof : int64 (n_r, 2); rot_magnitude, rot_per_speed, rot_moment, rot_phase : (n_r,)
+        Rotating loads: constant part (N), coefficient of omega (N s/rad), coefficient of
+        omega^2 (kg m), phase (rad).
     rot_factor : (n_r, n_fac); rot_interval : (n_r,)
         k-1 factors per update interval (s); the last factor is held beyond the sequence.
     brg_dof : int64 (n_b, 4); brg_param : (n_b, 4); brg_centre : (n_b, 2)
@@ -322,7 +325,8 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
 
     _set_factors(0, dt, rot_interval, n_fac, k_fac)
     _acceleration(t0, t0, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof, unb_moment,
-                  unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                  unb_phase, rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase,
+                  rot_factor,
                   brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
     _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
@@ -332,7 +336,8 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         _set_factors(step, dt, rot_interval, n_fac, k_fac)
         # stage 1 (a1 from the previous step's end state is not reused: k_fac may change)
         st = _acceleration(t, t + 0.5 * dt, q, v, k_fac, a1, fb, minv, K, C, G, f_static,
-                           unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment,
+                           unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude, rot_per_speed,
+                           rot_moment,
                            rot_phase, rot_factor, brg_dof, brg_param, brg_centre, brg_table,
                            tab_i, tab_p, tab_f, profile)
         for i in range(n):
@@ -341,22 +346,23 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         v2 = vs.copy()
         st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a2, fb_tmp, minv, K, C,
                             G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
-                            rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
-                            brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+                            rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
+                            brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         for i in range(n):
             qs[i] = q[i] + 0.5 * dt * v2[i]
             vs[i] = v[i] + 0.5 * dt * a2[i]
         v3 = vs.copy()
         st += _acceleration(t + 0.5 * dt, t + 0.5 * dt, qs, vs, k_fac, a3, fb_tmp, minv, K, C,
                             G, f_static, unb_dof, unb_moment, unb_phase, rot_dof,
-                            rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof,
-                            brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+                            rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
+                            brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         for i in range(n):
             qs[i] = q[i] + dt * v3[i]
             vs[i] = v[i] + dt * a3[i]
         v4 = vs.copy()
         st += _acceleration(t + dt, t + 0.5 * dt, qs, vs, k_fac, a4, fb_tmp, minv, K, C, G,
                             f_static, unb_dof, unb_moment, unb_phase, rot_dof, rot_magnitude,
+                            rot_per_speed,
                             rot_moment, rot_phase, rot_factor, brg_dof, brg_param, brg_centre,
                             brg_table, tab_i, tab_p, tab_f, profile)
         if st != 0:
@@ -387,7 +393,8 @@ def rk4_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio,
         if step % save_every == 0 or contact or step == n_steps:
             _set_factors(step, dt, rot_interval, n_fac, k_fac)
             _acceleration(t_new, t_new, q, v, k_fac, a1, fb, minv, K, C, G, f_static, unb_dof,
-                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_per_speed,
+                          rot_moment, rot_phase,
                           rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
                           tab_f, profile)
             _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,
@@ -442,7 +449,7 @@ def _bearing_jacobian(q, v, w, brg_dof, brg_param, brg_centre, brg_table, tab_i,
 def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, alpha,
                           newton_tolerance, max_newton, M, K, C, G, f_static,
                           unb_dof, unb_moment, unb_phase,
-                          rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                          rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor,
                           rot_interval, brg_dof, brg_param, brg_centre, brg_table, tab_i,
                           tab_p, tab_f, profile):
     """Implicit HHT-alpha (Newmark for ``alpha = 0``) with short-bearing or film-table
@@ -496,8 +503,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
     newton_total = 0
     _set_factors(0, dt, rot_interval, n_fac, k_fac)
     _net_force(t0, t0, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment, unb_phase,
-               rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor, brg_dof, brg_param,
-               brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
+               rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase, rot_factor, brg_dof,
+               brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
     a = np.linalg.solve(M, f0)
     _store(0, t0, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out, fac_out)
     n_saved = 1
@@ -511,7 +518,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         # f at the step start with this step's k-1 factor and profile piece
         _set_factors(step, dt, rot_interval, n_fac, k_fac)
         _net_force(t, tb, q, v, k_fac, f0, fb, K, C, G, f_static, unb_dof, unb_moment,
-                   unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase, rot_factor,
+                   unb_phase, rot_dof, rot_magnitude, rot_per_speed, rot_moment, rot_phase,
+                   rot_factor,
                    brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p, tab_f, profile)
         w1 = speed_profile_branch(t1, tb, profile)[0]
         q1 = q + dt * v + 0.5 * dt * dt * a  # constant-acceleration predictor
@@ -525,7 +533,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
                 a1[i] = c_q * (q1[i] - q[i] - dt * v[i]) - (0.5 - beta) / beta * a[i]
                 v1[i] = v[i] + dt * ((1.0 - gamma) * a[i] + gamma * a1[i])
             if _net_force(t1, tb, q1, v1, k_fac, f1, fb, K, C, G, f_static, unb_dof,
-                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                          unb_moment, unb_phase, rot_dof, rot_magnitude, rot_per_speed,
+                          rot_moment, rot_phase,
                           rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
                           tab_f, profile) != 0:
                 out_of_table = True
@@ -607,7 +616,8 @@ def hht_short_bearing_run(q0, v0, t0, dt, n_steps, save_every, contact_ratio, al
         if step % save_every == 0 or contact or step == n_steps:
             _set_factors(step, dt, rot_interval, n_fac, k_fac)
             _net_force(t_new, t_new, q, v, k_fac, f1, fb, K, C, G, f_static, unb_dof,
-                       unb_moment, unb_phase, rot_dof, rot_magnitude, rot_moment, rot_phase,
+                       unb_moment, unb_phase, rot_dof, rot_magnitude, rot_per_speed, rot_moment,
+                       rot_phase,
                        rot_factor, brg_dof, brg_param, brg_centre, brg_table, tab_i, tab_p,
                        tab_f, profile)
             _store(n_saved, t_new, q, v, fb, rot_factor, k_fac, t_out, q_out, v_out, fb_out,

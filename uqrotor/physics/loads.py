@@ -252,9 +252,11 @@ class Unbalance:
 class RotatingLoad:
     """Transverse force rotating with the shaft: ``P (cos(phi + phase), sin(phi + phase))``.
 
-    The magnitude is ``P = magnitude + unbalance_moment * omega^2`` (N): a constant force,
-    a centrifugal-like force (the base force of Pietkiewicz et al. 2017: 0.0257 kg at 0.18 m,
-    ``unbalance_moment = 0.0257 * 0.18``), or both.
+    The magnitude is ``P = magnitude + magnitude_per_speed * omega + unbalance_moment *
+    omega^2`` (N): a constant force, a centrifugal-like force (the base force of Pietkiewicz
+    et al. 2017: 0.0257 kg at 0.18 m, ``unbalance_moment = 0.0257 * 0.18``), a force growing
+    with the speed (the shaft damping on a residual bow's rotation,
+    :func:`uqrotor.solvers.transient.model.bow_rotating_loads`), or a sum.
 
     Parameters
     ----------
@@ -266,6 +268,8 @@ class RotatingLoad:
         Coefficient of ``omega^2``, kg m, >= 0. Default 0.
     phase : float, optional
         Angle of the force at shaft angle 0, rad. Default 0.
+    magnitude_per_speed : float, optional
+        Coefficient of ``omega``, N s/rad, >= 0. Default 0.
     """
 
     dof_x: int
@@ -273,6 +277,7 @@ class RotatingLoad:
     magnitude: float = 0.0
     unbalance_moment: float = 0.0
     phase: float = 0.0
+    magnitude_per_speed: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dof_x", _check_dof("dof_x", self.dof_x))
@@ -284,6 +289,8 @@ class RotatingLoad:
         object.__setattr__(self, "unbalance_moment", check_nonnegative(
             "unbalance_moment", self.unbalance_moment, "kg m"))
         object.__setattr__(self, "phase", check_finite("phase", self.phase, "rad"))
+        object.__setattr__(self, "magnitude_per_speed", check_nonnegative(
+            "magnitude_per_speed", self.magnitude_per_speed, "N s/rad"))
 
     @classmethod
     def pietkiewicz2017(cls, dof_x: int, dof_y: int, phase: float = 0.0) -> RotatingLoad:
@@ -292,7 +299,8 @@ class RotatingLoad:
 
     def base_magnitude(self, speed):
         """Deterministic magnitude P at ``speed`` (rad/s), N."""
-        return self.magnitude + self.unbalance_moment * np.asarray(speed, dtype=float) ** 2
+        w = np.asarray(speed, dtype=float)
+        return self.magnitude + (self.magnitude_per_speed + self.unbalance_moment * w) * w
 
     def force(self, angle, speed, factor=1.0):
         """Force (Fx, Fy) in N at shaft angle (rad) and speed (rad/s), times ``factor``."""

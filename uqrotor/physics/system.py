@@ -7,8 +7,10 @@ DOF layout (docs/design/rotor_model.md): the rotor DOFs ``4 * node + (0: x, 1: y
     M q'' + (C + Omega G) q' + K q = f_gravity + f_static + f_unbalance(t) + f_bow(t) + f_bearings
 
 ``K`` and ``C`` hold the shaft, the spring supports, the seals and the pedestal-to-ground
-springs and dampers (``f_static`` the seals' static forces, ``f_bow = K_shaft q_bow(t)`` the
-elastic force of a residual bow, :mod:`uqrotor.physics.rotor.bow`); the journal bearings
+springs and dampers (``f_static`` the seals' static forces, ``f_bow = K_shaft q_bow(t) +
+beta K_shaft q_bow'(t)`` the elastic and the shaft-damping force of a residual bow: the
+shaft's stiffness-proportional damping acts on its deformation rate ``q' - q_bow'``,
+:mod:`uqrotor.physics.rotor.bow`); the journal bearings
 are *not* in them (nonlinear forces, see :meth:`RotorSystem.bearing_force_vector` and
 :meth:`RotorSystem.bearing_matrices`). Moment-coupled bearings (``BearingSupport.moment``)
 also see the journal's rotations as a film tilt and apply their film moment to them:
@@ -326,13 +328,29 @@ class RotorSystem:
             q += b.complex_amplitude * self.bow_shape_vector(b.shape, b.position)
         return q
 
-    def bow_force_shape(self) -> np.ndarray:
-        """Complex bow forcing ``K_shaft Q_bow`` (N): the load ``Re[f exp(i theta)]`` that a
-        residual bow puts on the rotor (speed-independent amplitude, turning with it)."""
+    def bow_force_shape(self, speed: float | None = None) -> np.ndarray:
+        """Complex bow forcing (N): the load ``Re[f exp(i theta)]`` that a residual bow puts
+        on the rotor, turning with it.
+
+        ``speed=None``: the elastic part ``K_shaft Q_bow`` alone (speed-independent). At a
+        spin speed ``speed`` (rad/s): the whole synchronous forcing ``(K_shaft + i speed beta
+        K_shaft) Q_bow``, the elastic force plus the shaft's stiffness-proportional damping
+        on the bow's rotation (:meth:`bow_damping_force_shape`; module
+        :mod:`uqrotor.physics.rotor.bow`)."""
         if not self.bows:
             return np.zeros(self.n_dof, dtype=complex)
-        return self._pad(self.rotor.stiffness_matrix()).astype(complex) @ \
+        f = self._pad(self.rotor.stiffness_matrix()).astype(complex) @ \
             self.bow_displacement_shape()
+        if speed is None:
+            return f
+        return f * (1.0 + 1j * float(speed) * self.rotor.rayleigh_beta)
+
+    def bow_damping_force_shape(self) -> np.ndarray:
+        """Complex ``beta K_shaft Q_bow`` (N s): the shaft's stiffness-proportional damping
+        acts on the deformation rate ``q' - q_bow'`` and ``q_bow' = Re[i theta' Q_bow
+        exp(i theta)]``, so the bow adds the load ``Re[i theta' beta K_shaft Q_bow
+        exp(i theta)]`` (zero without bows or without ``rayleigh_beta``)."""
+        return self.rotor.rayleigh_beta * self.bow_force_shape()
 
     # ------------------------------------------------------------- bearings
     def bearing_moment_coupled(self) -> list[bool]:

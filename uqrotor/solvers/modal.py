@@ -430,7 +430,8 @@ def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") ->
 
     Solves ``(K_t - Omega^2 M + i Omega C_t) Q = Omega^2 f0 + f_bow`` at each speed with
     ``f0`` from :meth:`RotorSystem.unbalance_force_shape`, the bow forcing ``f_bow =
-    K_shaft Q_bow`` (:meth:`RotorSystem.bow_force_shape`, zero without ``bows``) and the
+    (1 + i Omega beta) K_shaft Q_bow`` (elastic force and shaft damping on the bow's
+    rotation, :meth:`RotorSystem.bow_force_shape`, zero without ``bows``) and the
     bearings linearised at the equilibrium of that speed. ``Q`` is the shaft's actual
     (bowed) position, what the probes read.
     """
@@ -438,6 +439,7 @@ def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") ->
     f0 = system.unbalance_force_shape()
     bow = getattr(system, "bows", ())
     fb = system.bow_force_shape() if bow else np.zeros_like(f0)
+    fbd = system.bow_damping_force_shape() if bow else np.zeros_like(f0)
     nn = system.rotor.n_nodes
     resp = np.full((s.size, nn, 2), np.nan + 0j)
     probes = np.full((s.size, len(system.probes)), np.nan + 0j)
@@ -453,7 +455,7 @@ def unbalance_response(system: RotorSystem, speeds, *, config_text: str = "") ->
         if eq is not None:
             q0 = eq.displacement
         m, c, k = linearized_matrices(system, w, eq)
-        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0 + fb)
+        q = np.linalg.solve(k - w * w * m + 1j * w * c, w * w * f0 + fb + 1j * w * fbd)
         resp[i] = q[: 4 * nn].reshape(nn, 4)[:, :2]
         probes[i] = pv @ q
     msg = "ok" if not failed else f"equilibrium failed at speeds {failed} rad/s"

@@ -140,7 +140,8 @@ class _PythonRHS:
         self.model = model
         self.profile = profile.as_array()
         (self.unb_dof, self.unb_moment, self.unb_phase, self.rot_dof, self.rot_mag,
-         self.rot_moment, self.rot_phase, self.rot_factor, self.rot_interval) = packed
+         self.rot_per_speed, self.rot_moment, self.rot_phase, self.rot_factor,
+         self.rot_interval) = packed
         self.dt = dt
         self.n = model.n_dof
         self.k_fac = np.zeros(self.rot_mag.size, dtype=int)
@@ -178,7 +179,8 @@ class _PythonRHS:
             np.add.at(f, self.unb_dof[:, 0], self.unb_moment * (w * w * c + alpha * s))
             np.add.at(f, self.unb_dof[:, 1], self.unb_moment * (w * w * s - alpha * c))
         if self.rot_mag.size:
-            p = (self.rot_mag + self.rot_moment * w * w) * self.factors()
+            p = (self.rot_mag + (self.rot_per_speed + self.rot_moment * w) * w) * \
+                self.factors()
             psi = phi + self.rot_phase
             np.add.at(f, self.rot_dof[:, 0], p * np.cos(psi))
             np.add.at(f, self.rot_dof[:, 1], p * np.sin(psi))

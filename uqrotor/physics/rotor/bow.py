@@ -5,24 +5,56 @@ the stationary frame that shape turns with the shaft angle ``theta``: with the c
 amplitude ``b = amplitude exp(i angle)`` (``angle`` the rotor-frame angle of the high spot,
 measured like the unbalance phases), node ``n`` at ``z`` sits at
 ``x + i y = b s(z) exp(i theta)`` with the shape function ``s`` (1 at its reference point).
-The shaft's elastic force is ``-K_shaft (q - q_bow(t))``, so the bow drives the rotor with
-``K_shaft q_bow(t)``: a rotating load of constant amplitude at the running speed, whose
-response turns phase through the critical from the slow-roll value (the bow itself, in phase
-with the high spot) to the opposite side, unlike an unbalance (whose forcing grows as
-``Omega^2`` and whose response starts at zero). The probes read the bowed shaft itself (the
-DOFs are the shaft's actual position): at slow roll, with the bow vanishing at the supports
-of a statically determinate rotor, the reading is exactly the bow at the probe.
+
+Forces. The shaft's elastic force acts on its deformation, ``-K_shaft (q - q_bow(t))``, and
+so does its stiffness-proportional (Rayleigh ``beta``) damping:
+``-beta K_shaft (q' - q_bow'(t))`` with ``q_bow' = i theta' q_bow`` (the bow turns rigidly
+with the shaft). The bow therefore drives the rotor with
+
+    f_bow(t) = Re[(K_shaft + i theta' beta K_shaft) Q_bow exp(i theta)]
+
+(:meth:`uqrotor.physics.system.RotorSystem.bow_force_shape` and
+:meth:`~uqrotor.physics.system.RotorSystem.bow_damping_force_shape`); the mass-proportional
+part ``alpha M`` and every external damper (supports, pedestals, seals, films) act on the
+absolute motion ``q'`` and take no bow term. Why the damping term: uqrotor's shaft damping
+is a stationary-frame Kelvin-Voigt model, ``beta K_shaft`` being the viscous part of the
+same element whose elastic part is ``K_shaft``; it has no force on a rigid motion (``K_shaft``
+annihilates it), i.e. it damps the *deformation*, and the deformation of a bowed shaft is
+``q - q_bow``. Without the term a stress-free bowed shaft rolling in its own shape
+(``q = q_bow(t)``, zero strain at every instant) would feel the damping force
+``-i Omega beta K_shaft Q_bow`` and need power to keep turning, which a strain-free body
+cannot dissipate; with it the deflection ``e = q - q_bow`` obeys the bow-free equation
+``(K - Omega^2 M + i Omega C) e = (Omega^2 M - K_ext - i Omega C_ext) Q_bow`` (``K_ext``,
+``C_ext`` the parts of ``K`` and ``C`` other than the shaft's ``K_shaft`` and ``beta
+K_shaft``: supports, seals, ``alpha M``, the films): the bow acts as the unbalance of the
+bowed mass plus the external elements' pull on the bowed line, and the shaft damps only
+its deflection (a Jeffcott disk on rigid supports: ``X = k (1 + i Omega beta) b /
+(k - m Omega^2 + i Omega (c + beta k))``). (A rotating-frame internal damping would instead act on
+``q' - Omega J q`` and give no force in synchronous whirl, bowed or not; uqrotor does not
+model that and neither term is then changed by the bow.)
+
+The response to ``f_bow`` turns phase through the critical from the slow-roll value (the
+bow itself, in phase with the high spot) to the opposite side, unlike an unbalance (whose
+forcing grows as ``Omega^2`` and whose response starts at zero). The probes read the bowed
+shaft itself (the DOFs are the shaft's actual position): at slow roll, with the bow
+vanishing at the supports of a statically determinate rotor, the reading is exactly the bow
+at the probe.
 
 Complex DOF convention (as :meth:`uqrotor.physics.system.RotorSystem.unbalance_force_shape`):
 a real signal is ``Re[Q exp(i theta)]`` per DOF, so for a rotating vector of amplitude
 ``b s`` the x DOF holds ``b s``, the y DOF ``-i b s``, ``rot_y = dx/dz`` holds ``b s'`` and
 ``rot_x = -dy/dz`` holds ``i b s'``.
 
-Shapes (``shape`` key of ``[[bows]]``):
+Shapes (``shape`` key of ``[[bows]]``), zero at the two outermost supports ``z1 < z2``
+(journal bearings and spring supports) and 1 at ``position`` (default mid-way):
 
-* ``"arc"``: constant curvature (a permanent or thermal bend, the usual residual bow): the
-  parabola through zero at the two outermost supports ``z1 < z2`` (journal bearings and
-  spring supports), 1 at ``position`` (default mid-way), continued over the overhangs;
+* ``"arc"``: constant curvature (a uniform thermal gradient along the whole shaft, a
+  permanent bend): the parabola through zero at the supports, continued over the overhangs;
+* ``"half-sine"``: ``sin(pi (z - z1) / (z2 - z1))`` between the supports (divided by its
+  value at ``position``), the overhangs continued as the straight tangent lines: curvature
+  largest mid-span and vanishing at the supports and in the overhangs, the first-bending-
+  mode-like bow of a rotor sagged by gravity or bent thermally at standstill (the bending
+  moment or the temperature difference is largest mid-span and nil at the bearings);
 * ``"kink"``: a bend at ``position`` (a damaged or badly straightened shaft): straight lines
   from zero at the outermost supports to 1 at ``position``.
 """
@@ -39,7 +71,7 @@ from uqrotor.validation import check_choice, check_finite, check_nonnegative
 
 __all__ = ["BOW_SHAPES", "Bow", "bow_shape"]
 
-BOW_SHAPES = ("arc", "kink")
+BOW_SHAPES = ("arc", "half-sine", "kink")
 
 
 @dataclass(frozen=True)
@@ -49,7 +81,7 @@ class Bow:
     Parameters
     ----------
     shape : str
-        ``"arc"`` or ``"kink"`` (module docstring).
+        ``"arc"``, ``"half-sine"`` or ``"kink"`` (module docstring).
     amplitude : float
         Bow at ``position`` [m], >= 0.
     angle : float
@@ -97,6 +129,12 @@ def bow_shape(shape: str, z: np.ndarray, supports: tuple[float, float],
     if shape == "arc":
         norm = (zr - z1) * (z2 - zr)
         return (z - z1) * (z2 - z) / norm, (z1 + z2 - 2 * z) / norm
+    if shape == "half-sine":
+        k = math.pi / (z2 - z1)
+        norm = math.sin(k * (zr - z1))
+        zc = np.clip(z, z1, z2)  # the tangent lines beyond the supports
+        s = (np.sin(k * (zc - z1)) + k * np.cos(k * (zc - z1)) * (z - zc)) / norm
+        return s, k * np.cos(k * (zc - z1)) / norm
     left = z <= zr
     s = np.where(left, (z - z1) / (zr - z1), (z2 - z) / (z2 - zr))
     ds = np.where(left, 1.0 / (zr - z1), -1.0 / (z2 - zr))

@@ -106,8 +106,9 @@ RIG_KEYS: dict[str, dict[str, str]] = {
               "cross_coupled_damping": "N s/m", "force": "[F_x, F_y] static force [N]",
               "cross_coupled_stiffness_per_speed": "N s/m: kc grows by this per rad/s of "
               "spin speed (swirl ratio x seal damping)"},
-    "bows": {"shape": "'arc' or 'kink'", "amplitude": "m", "angle_deg": "deg, rotor frame",
-             "position": "m (arc: where amplitude is; kink: the bend)"},
+    "bows": {"shape": "'arc', 'half-sine' or 'kink'", "amplitude": "m",
+             "angle_deg": "deg, rotor frame",
+             "position": "m (arc, half-sine: where amplitude is; kink: the bend)"},
 }
 
 

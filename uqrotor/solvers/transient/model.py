@@ -707,16 +707,22 @@ def jeffcott_rotor(disk_mass: float, shaft_stiffness: float, bearings, *,
 
 
 def bow_rotating_loads(system) -> list[RotatingLoad]:
-    """The elastic force of a system's residual bows as rotating loads (N, N m).
+    """The forces of a system's residual bows as rotating loads (N, N m).
 
-    ``K_shaft Q_bow`` (:meth:`uqrotor.physics.system.RotorSystem.bow_force_shape`) turns
-    with the shaft: per node the force pair ``(x, y)`` is ``|F| (cos, sin)(theta + arg F_x)``
-    and the moment pair ``(rot_x, rot_y)`` is ``|M| (cos, sin)(theta + arg M_roty + pi/2)``
-    (``rot_x = -dy/dz``). Empty for a system without ``bows``.
+    The elastic force ``K_shaft Q_bow`` (:meth:`uqrotor.physics.system.RotorSystem.
+    bow_force_shape`) turns with the shaft: per node the force pair ``(x, y)`` is
+    ``|F| (cos, sin)(theta + arg F_x)`` and the moment pair ``(rot_x, rot_y)`` is
+    ``|M| (cos, sin)(theta + arg M_roty + pi/2)`` (``rot_x = -dy/dz``). The shaft's
+    stiffness-proportional damping on the bow's rotation, ``Re[i theta' beta K_shaft Q_bow
+    exp(i theta)]`` (:meth:`~uqrotor.physics.system.RotorSystem.bow_damping_force_shape`,
+    module :mod:`uqrotor.physics.rotor.bow`), is a load of the same kind growing with the
+    speed (``magnitude_per_speed``), a quarter turn ahead. Empty for a system without
+    ``bows``.
     """
     if not getattr(system, "bows", ()):
         return []
     f = system.bow_force_shape()
+    fd = system.bow_damping_force_shape()
     scale = float(np.max(np.abs(f))) if f.size else 0.0
     out = []
     for n in range(int(system.rotor.n_nodes)):
@@ -727,7 +733,14 @@ def bow_rotating_loads(system) -> list[RotatingLoad]:
                                     f"stiffness at node {n})")
         if abs(fx) > 1e-14 * scale:
             out.append(RotatingLoad(j, j + 1, float(abs(fx)), 0.0, float(np.angle(fx))))
+            if fd[j] != 0:
+                out.append(RotatingLoad(j, j + 1, 0.0, 0.0, float(np.angle(fd[j]) + np.pi / 2),
+                                        magnitude_per_speed=float(abs(fd[j]))))
         if abs(my) > 1e-14 * scale:
             out.append(RotatingLoad(j + 2, j + 3, float(abs(my)), 0.0,
                                     float(np.angle(my) + np.pi / 2)))
+            if fd[j + 3] != 0:
+                out.append(RotatingLoad(j + 2, j + 3, 0.0, 0.0,
+                                        float(np.angle(fd[j + 3]) + np.pi),
+                                        magnitude_per_speed=float(abs(fd[j + 3]))))
     return out

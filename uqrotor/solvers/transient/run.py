@@ -77,6 +77,7 @@ def _pack_loads(model: TransientModel, sequences):
     bases = [r if isinstance(r, RotatingLoad) else r.load for r in model.rotating_loads]
     rot_dof = np.array([[b.dof_x, b.dof_y] for b in bases], dtype=np.int64).reshape(-1, 2)
     rot_mag = np.array([b.magnitude for b in bases], dtype=float)
+    rot_per_speed = np.array([b.magnitude_per_speed for b in bases], dtype=float)
     rot_moment = np.array([b.unbalance_moment for b in bases], dtype=float)
     rot_phase = np.array([b.phase for b in bases], dtype=float)
     n_fac = max([1] + [s.factor.size for s in sequences if s is not None])
@@ -87,7 +88,7 @@ def _pack_loads(model: TransientModel, sequences):
             rot_factor[i, :s.factor.size] = s.factor
             rot_factor[i, s.factor.size:] = s.factor[-1]
             rot_interval[i] = s.update_interval
-    return (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase,
+    return (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_per_speed, rot_moment, rot_phase,
             rot_factor, rot_interval)
 
 
@@ -340,26 +341,27 @@ def _bearing_arrays(model, contact_ratio=0.98):
 
 def _run_numba_hht(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed,
                    alpha, newton_tolerance, max_newton):
-    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
-     rot_interval) = packed
+    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_per_speed, rot_moment, rot_phase,
+     rot_factor, rot_interval) = packed
     brg = _bearing_arrays(model, contact_ratio)
     (t, q, v, fb, fac, _, status, steps, event_time, newton_max,
      newton_total) = hht_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio, alpha,
         newton_tolerance, max_newton, model.mass, model.kernel_stiffness(), model.damping,
         model.gyroscopic, model.static_force, unb_dof, unb_moment, unb_phase, rot_dof,
-        rot_mag, rot_moment, rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
+        rot_mag, rot_per_speed, rot_moment, rot_phase, rot_factor, rot_interval, *brg,
+        profile.as_array())
     return ((t, q, v, fb, fac, status, steps, event_time),
             {"max": int(newton_max), "total": int(newton_total)})
 
 
 def _run_numba(model, profile, q0, v0, dt, n_steps, save_every, contact_ratio, packed):
-    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment, rot_phase, rot_factor,
-     rot_interval) = packed
+    (unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_per_speed, rot_moment, rot_phase,
+     rot_factor, rot_interval) = packed
     brg = _bearing_arrays(model, contact_ratio)
     t, q, v, fb, fac, _, status, steps, event_time = rk4_short_bearing_run(
         q0.copy(), v0.copy(), 0.0, dt, n_steps, save_every, contact_ratio,
         model.mass_inverse, model.kernel_stiffness(), model.damping, model.gyroscopic,
-        model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_moment,
-        rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
+        model.static_force, unb_dof, unb_moment, unb_phase, rot_dof, rot_mag, rot_per_speed,
+        rot_moment, rot_phase, rot_factor, rot_interval, *brg, profile.as_array())
     return t, q, v, fb, fac, status, steps, event_time
