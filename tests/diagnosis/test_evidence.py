@@ -131,14 +131,42 @@ def test_planes_and_the_project_unbalance_response(laval_runs):
     assert pred.bow_response[1].shape == (7, 4) and pred.dc[0].shape == (14, 5)
 
 
+@pytest.mark.parametrize("method", ["tabulated", "full"])
+def test_half_sine_bow_with_shaft_damping_is_the_project_bow_response(method):
+    """The bow cause's response (the half-sine, its forcing ``(1 + i Omega beta) K_shaft
+    Q_bow``) is :func:`unbalance_response` of the rig with that ``[[bows]]`` block: the
+    Laval rig with a shaft damping 40 x its own (``Omega beta`` up to 0.35, so a missing
+    damping term would be 10-30 % off), both forward-model paths."""
+    doc = _doc(LAVAL)
+    doc["damping"]["rayleigh_beta"] = 1e-3
+    probes = LAVAL_PROBES[:4]
+    run = make_run(np.linspace(400.0, 3300.0, 12), probes)
+    b = {"bow_amplitude": 3e-5, "bow_angle": 0.7}
+    m = RigEvidenceModel(doc, str(LAVAL), [run], linear_method=method)
+    pred = m.predict(b)
+    assert pred.status == 0, pred.message
+    bowed = copy.deepcopy(doc)
+    bowed["bows"] = [{"shape": "half-sine", "amplitude": 3e-5, "angle_deg": math.degrees(0.7)}]
+    ref = unbalance_response(parse_rig(bowed).system, run["speed"].values).probe_response
+    ours = pred.fixed_response[0] + pred.unbalance_response[0] @ m.stated_unbalance
+    # 2e-4: the project's equilibrium tolerance (as test_extend)
+    np.testing.assert_allclose(ours, ref, rtol=2e-4, atol=1e-6 * np.abs(ref).max())
+    # the profiled form is the same: bow_response per unit complex bow
+    z = 3e-5 * np.exp(0.7j)
+    np.testing.assert_allclose(pred.bow_response[0] * z + pred.unbalance_response[0]
+                               @ m.stated_unbalance, ref, rtol=2e-4,
+                               atol=1e-6 * np.abs(ref).max())
+
+
 def test_bow_slow_roll_and_housing_relative_probes(laval_runs):
-    """At slow roll the unit arc bow reads the arc at each probe (0 at the bearings, 1 at
-    mid-span, s(0.2) = 0.2 x 0.38 / 0.145^2 off-node) along its sensing angle; a probe on
-    housing 'bearing1' reads relative to the pedestal the support cause adds."""
+    """At slow roll the unit bow of the cause (the half-sine) reads the half-sine at each
+    probe (0 at the bearings, 1 at mid-span, s(0.2) = sin(pi 0.2 / 0.58) off-node: the
+    Hermite interpolation of the nodal shape) along its sensing angle; a probe on housing
+    'bearing1' reads relative to the pedestal the support cause adds."""
     slow = make_run([5.0, 10.0], LAVAL_PROBES)
     m = RigEvidenceModel(_doc(LAVAL), str(LAVAL), [slow])
     b = m.predict({}).bow_response[0][0]
-    s02 = 0.2 * (0.58 - 0.2) / 0.29 ** 2
+    s02 = math.sin(math.pi * 0.2 / 0.58)
     expect = np.array([0.0, 0.0, 1.0, np.exp(-0.5j * math.pi), s02 * np.exp(-0.25j * math.pi)])
     np.testing.assert_allclose(b, expect, atol=2e-3)  # at 5 rpm the film still bends it a bit
     support = {"pedestal_mass": 1.0, "pedestal_stiffness_x": 5e4, "pedestal_stiffness_y": 5e4,

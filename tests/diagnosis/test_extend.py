@@ -41,6 +41,7 @@ def test_written_rig_reproduces_the_model_prediction(tmp_path):
         assert key in written
     assert written["bearings"][0]["pedestal"] == "bearing1_housing"
     assert written["bows"][0]["angle_deg"] == pytest.approx(math.degrees(-0.6))
+    assert written["bows"][0]["shape"] == "half-sine"  # the bow cause's shape
     rig = load_rig(path)
     assert rig.name == "decastro2008_laval_extended"
     assert any("extended by uqrotor diagnose" in a for a in rig.assumed)

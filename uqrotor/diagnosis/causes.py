@@ -96,12 +96,27 @@ Physics of each cause (the forward model implements it, the rig keys store it):
   determinate rig: does not apply (an offset moves the journal with its bush and changes
   nothing else). The bush tilt (issue 10) is not a parameter yet. Rig key: the bearing's
   ``offset``.
-* ``bow``: a residual bow of constant curvature (``[[bows]] shape = "arc"``: zero at the two
-  outermost supports, ``bow_amplitude`` at mid-span between them, high spot at rotor angle
-  ``bow_angle`` in the frame of the unbalance phases). The bowed shaft's elastic force
-  ``K_shaft q_bow exp(i Omega t)`` excites a 1X response that turns phase through the
+* ``bow``: a residual bow of the half-sine shape (``[[bows]] shape = "half-sine"``,
+  :data:`BOW_SHAPE`: ``sin(pi (z - z1) / (z2 - z1))`` between the two outermost supports,
+  ``bow_amplitude`` at mid-span between them, the overhangs straight tangent lines; high
+  spot at rotor angle ``bow_angle`` in the frame of the unbalance phases). The bowed
+  shaft's elastic force and the shaft's stiffness-proportional damping on the bow's
+  rotation, ``(1 + i Omega beta) K_shaft q_bow exp(i Omega t)``
+  (:mod:`uqrotor.physics.rotor.bow`), excite a 1X response that turns phase through the
   critical unlike an unbalance, and the probes read the bowed shaft: at slow roll the bow
-  itself.
+  itself. Why the half-sine rather than the constant-curvature arc: the residual bows a
+  machine acquires in service, the gravity sag of a rotor left standing (creep) and the
+  thermal bow of a rotor stopped hot or heated unevenly (a rub, casing stratification),
+  are curved where the bending moment or the temperature difference across the shaft is,
+  largest mid-span and nil at the bearings and over the overhangs (little moment, outside
+  the heated casing): a uniform shaft's sag under its weight is within 0.7 % of the bow
+  amplitude of the half-sine (the arc is up to 5.6 % off it), and the
+  half-sine is the first bending mode of a shaft on pinned supports, the component of any
+  bow that the first critical amplifies. An arc needs a uniform gradient along the whole
+  shaft, overhangs included (a rig may still state one: ``[[bows]] shape = "arc"``). Both
+  shapes have the same two parameters; a fit of both with a choice by BIC was not made (it
+  would widen the look-elsewhere of the nominal cases for a shape difference that, on a
+  two-support rig, shows mainly in the overhangs' slow roll).
 * ``probe_angle[p]``: probe ``p``'s sensing axis is ``angle_offset[p]`` off its stated angle
   (both the 1X and the dc reading of that probe change). Rig key: the probe's ``angle_deg``
   (a measurement probe the rig lacks is added to ``[[probes]]``).
@@ -144,10 +159,13 @@ __all__ = [
     "SUPPORT_STIFFNESS_FLOOR",
     "SUPPORT_START_FREQUENCIES",
     "SUPPORT_START_RATIOS",
+    "BOW_SHAPE",
 ]
 
 #: m/s^2
 _G = 9.80665
+#: ``[[bows]] shape`` of the ``bow`` cause (module docstring: why the half-sine)
+BOW_SHAPE = "half-sine"
 _DEG = math.pi / 180.0
 
 
@@ -319,8 +337,8 @@ CAUSES: dict[str, CauseSpec] = {s.kind: s for s in (
               "indeterminate rig", (("offset_x[b]", "m", "horizontal bush offset"),
                                     ("offset_y[b]", "m", "vertical bush offset")),
               per="bearing"),
-    CauseSpec("bow", "residual shaft bow (constant curvature): dynamic 1X response and "
-              "slow-roll runout", (("bow_amplitude", "m", "bow at mid-span"),
+    CauseSpec("bow", "residual shaft bow (half-sine, first-mode-like): dynamic 1X response "
+              "and slow-roll runout", (("bow_amplitude", "m", "bow at mid-span"),
                                    ("bow_angle", "rad", "rotor angle of the high spot"))),
     CauseSpec("probe_angle", "a probe's sensing angle is off its stated value",
               (("angle_offset[p]", "rad", "sensing-angle error of probe p"),), per="probe"),
@@ -826,14 +844,14 @@ def _bow(f: RigFacts) -> Cause:
     spec = CAUSES["bow"]
     if len(f.support_positions) < 2:
         return Cause("bow", "bow", spec.description, (), False,
-                     "the arc bow needs two supports to vanish at")
+                     "the bow needs two supports to vanish at")
     return Cause("bow", "bow", spec.description, (
         Parameter("bow_amplitude", "m", 0.0, 5.0 * f.c_min, "linear", 0.0,
                   "bow at mid-span between the outermost supports"),
         Parameter("bow_angle", "rad", -math.pi, math.pi, "linear", 0.0,
                   "rotor angle of the bow's high spot (frame of the unbalance phases)")),
         linear=("bow_amplitude", "bow_angle"),
-        options={"shape": "arc", "supports": (f.support_positions[0],
+        options={"shape": BOW_SHAPE, "supports": (f.support_positions[0],
                                               f.support_positions[-1])})
 
 
@@ -1052,7 +1070,7 @@ def apply_parameters(rig_document: Mapping, params: Mapping[str, float], *,
     # bow
     if p.get("bow_amplitude", 0.0) != 0.0:
         doc.setdefault("bows", []).append({
-            "shape": "arc", "amplitude": p["bow_amplitude"],
+            "shape": BOW_SHAPE, "amplitude": p["bow_amplitude"],
             "angle_deg": math.degrees(p.get("bow_angle", 0.0))})
     # probe angles
     rig_probes = doc.setdefault("probes", [])

@@ -11,7 +11,8 @@ nominal), per run over its speeds and probes:
   positions, then the runs' ``added_unbalances`` positions: :attr:`RigEvidenceModel.planes`);
 * ``fixed_response``: the 1X reading not linear in those (the rig's own ``[[bows]]``, and the
   bow cause when ``bow_amplitude`` is given as a parameter);
-* ``bow_response``: the reading per unit complex arc bow (``[[bows]] shape = "arc"``; the
+* ``bow_response``: the reading per unit complex bow of the cause's shape
+  (:data:`uqrotor.diagnosis.causes.BOW_SHAPE`, ``[[bows]] shape = "half-sine"``; the
   dynamic response plus the bowed shaft read by the probe);
 * ``dc``: the static shaft position along each probe axis (absolute, m);
 * ``onset_speed`` (rad/s, ``inf`` when stable up to 1.25x the top measured speed) and
@@ -40,6 +41,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from uqrotor.diagnosis.causes import (
+    BOW_SHAPE,
     Cause,
     RigFacts,
     apply_parameters,
@@ -76,7 +78,8 @@ class Prediction:
     fixed_response : list of ndarray (n_speed, n_probe) complex
         m.
     bow_response : list of ndarray (n_speed, n_probe) complex, or None
-        m per m of complex arc bow (None when the rig has fewer than two supports).
+        m per m of complex bow of the cause's shape (``causes.BOW_SHAPE``; None when the
+        rig has fewer than two supports).
     dc : list of ndarray (n_speed, n_probe)
         m, absolute static position along each probe axis.
     onset_speed : float
@@ -477,9 +480,11 @@ class RigEvidenceModel:
         fr = lin.bow_force(st, unit=False)
         npl = len(self.planes)
         rhs = [w * w * fu[None]]
+        # the bow forcing at each speed: elastic + shaft damping on the bow's rotation
+        bow_factor = 1.0 + 1j * lin.shaft_beta * s_all
         for extra in (fb, fr):
             if extra is not None:
-                rhs.append(np.broadcast_to(extra[None, :, None], (s_all.size, n, 1)))
+                rhs.append(bow_factor[:, None, None] * extra[None, :, None])
         sol = np.linalg.solve(d, np.concatenate(rhs, axis=2))
         y = rows[None] @ sol
         unb = y[:, :, :npl]
@@ -540,8 +545,9 @@ class RigEvidenceModel:
         fu = self._forcing(n, z)
         ks = np.zeros((n, n))
         ks[: sysm.rotor.n_dof, : sysm.rotor.n_dof] = sysm.rotor.stiffness_matrix()
-        fb = ks @ sysm.bow_shape_vector("arc") if len(self.facts.support_positions) >= 2 \
+        fb = ks @ sysm.bow_shape_vector(BOW_SHAPE) if len(self.facts.support_positions) >= 2 \
             else None
+        beta = float(sysm.rotor.rayleigh_beta)  # shaft damping on the bows' rotation
         rig_bows = self.facts.rig.system.bows
         fr = None
         if rig_bows:
@@ -561,8 +567,9 @@ class RigEvidenceModel:
             q0, its = eq.displacement, its + eq.iterations
             dc[i] = rows @ eq.displacement
             m, c, k = linearized_matrices(sysm, float(w), eq)
-            rhs = [w * w * fu] + ([fb[:, None]] if fb is not None else []) + (
-                [fr[:, None]] if fr is not None else [])
+            bf = 1.0 + 1j * w * beta
+            rhs = [w * w * fu] + ([bf * fb[:, None]] if fb is not None else []) + (
+                [bf * fr[:, None]] if fr is not None else [])
             y = rows @ np.linalg.solve(k - w * w * m + 1j * w * c, np.hstack(rhs))
             unb[i] = y[:, :npl]
             j = npl

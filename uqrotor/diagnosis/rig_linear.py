@@ -23,7 +23,8 @@ onset, without re-parsing the rig or rebuilding a bearing:
   Newton with the film Jacobian ``-K_b``, warm-started from speed to speed. Same solution as
   :func:`uqrotor.solvers.equilibrium.solve_equilibrium` (tested).
 * **responses.** One complex LU per speed for all right-hand sides (unbalance planes, the
-  unit bow ``K_shaft Q_bow``, the rig's own bows).
+  unit bow ``(1 + i Omega beta) K_shaft Q_bow``: elastic force and the shaft's Rayleigh
+  damping on the bow's rotation, :mod:`uqrotor.physics.rotor.bow`; the rig's own bows).
 * **stability.** Eigenvalues of a Rayleigh-Ritz reduction of the linearised system on the
   undamped modes of the rotor on ``k0`` springs (up to 6x the top speed, at least 8) plus
   the static attachment shapes ``H B`` of the journals: the onset is the lowest speed where
@@ -40,6 +41,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
+from uqrotor.diagnosis.causes import BOW_SHAPE
 from uqrotor.errors import ConvergenceError, EquilibriumError, InvalidInputError
 from uqrotor.kernels.short_bearing import short_bearing_coefficients, short_bearing_force
 from uqrotor.physics.rotor.rotor import DOF_PER_NODE
@@ -363,6 +365,9 @@ class RigLinearModel:
         self._f0 = bare.static_force()
         self._k10 = bare.speed_stiffness_matrix() if bare.has_speed_stiffness else None
         self._ks0 = system.rotor.stiffness_matrix()
+        #: the shaft's stiffness-proportional damping factor (s): a bow's forcing is
+        #: ``(1 + i Omega beta) K_shaft Q_bow`` (:mod:`uqrotor.physics.rotor.bow`)
+        self.shaft_beta = float(system.rotor.rayleigh_beta)
         self.z = system.rotor.node_positions
         self.n_rotor = system.rotor.n_dof
         g = np.asarray(system.gravity, dtype=float)
@@ -370,7 +375,7 @@ class RigLinearModel:
         self._nominal_pedestals = {p.name: p for p in system.pedestals}
         self._bow_unit = None
         try:
-            self._bow_unit = system.bow_shape_vector("arc")[: self.n_rotor]
+            self._bow_unit = system.bow_shape_vector(BOW_SHAPE)[: self.n_rotor]
         except InvalidInputError:
             self._bow_unit = None
         self._rig_bow = system.bow_displacement_shape()[: self.n_rotor] if system.bows \
@@ -607,7 +612,10 @@ class RigLinearModel:
 
     # -------------------------------------------------------------------- responses
     def bow_force(self, st: Structure, unit: bool = True) -> np.ndarray | None:
-        """``K_shaft Q_bow`` (n,) of the unit arc bow (``unit``) or of the rig's own bows."""
+        """``K_shaft Q_bow`` (n,) of the unit bow of the cause's shape
+        (:data:`uqrotor.diagnosis.causes.BOW_SHAPE`, ``unit``) or of the rig's own bows: the
+        elastic part; the forcing at speed ``Omega`` is ``(1 + i Omega shaft_beta)`` times
+        it (the shaft damping on the bow's rotation)."""
         q = self._bow_unit if unit else self._rig_bow
         if q is None:
             return None
