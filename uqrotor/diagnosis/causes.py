@@ -37,6 +37,7 @@ cause                parameters                             units    prior (tran
 ``misalignment``     ``offset_x[b]``, ``offset_y[b]`` of    m        [-10 c, 10 c] (linear)
                      the interior journal bearing ``b``
 ``bow``              ``bow_amplitude``, ``bow_angle``       m, rad   [0, 5 c_min], [-pi, pi]
+                     of a half-sine bow (:data:`BOW_SHAPE`)
                      (linear in the complex bow: the
                      forward model gives the response per
                      unit bow, :attr:`Cause.linear`)
