@@ -31,7 +31,7 @@ JFO_TEST_GRID = "36x9"
 def jfo_film_table(tmp_path_factory):
     """The JFO film table (``cavitation="jfo"``, :data:`JFO_SETTINGS`) of the bundled
     paper-004 bearing on the coarse :data:`JFO_TEST_GRID`, built once per session into a tmp
-    cache (about 1.4 M JFO solves, 25-45 s on 2 workers); every table bearing of that
+    cache (about 2.8 M JFO solves, 40-60 s on 2 workers); every table bearing of that
     geometry, grid and cavitation model in this process then takes it from the memo."""
     from uqrotor.physics.bearing.film_table import film_table_for
     from uqrotor.physics.bearing.grid import parse_grid

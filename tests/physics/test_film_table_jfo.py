@@ -90,8 +90,9 @@ def test_jfo_table_forces_match_the_direct_solve(table):
     """200 states the build never saw (eps <= 0.9, squeeze vector of any direction up to 3x
     the spin) against the direct JFO solve on the same grid, error over max(|F|, the steady
     force at the same position and squeeze magnitude). The build's criterion is 0.5 % at
-    all but 5 % of its check states (kinks where the film's topology changes); measured on
-    these states max 0.3 %, median 0.01 %; bounds 1 % and 0.05 %."""
+    all but 2 % of its check states (kinks where the film's topology changes); measured on
+    these states max 0.56 %, 99th percentile 0.22 %, median 0.009 %; bounds 1 % and
+    0.05 %."""
     prob = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="jfo")
     g = TWO_GROOVE
     kappa = kappa_of(GRID)
@@ -115,7 +116,7 @@ def test_jfo_table_reproduces_the_mass_conserving_steady_film(table):
     """Steady states where mass conservation matters: the JFO film re-forms later than the
     Swift-Stieber film (the content from the cavitated zone is short of a full film), and
     the steady forces differ by 0.4-6 % on this grid. The JFO table follows the JFO solve
-    within 0.5 %: a table built from the wrong film would fail."""
+    within 0.5 % (measured <= 0.07 %): a table built from the wrong film would fail."""
     jfo = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="jfo")
     rey = ReynoldsProblem(TWO_GROOVE, GRID, MU, cavitation="reynolds")
     g = TWO_GROOVE
@@ -132,8 +133,8 @@ def test_jfo_table_reproduces_the_mass_conserving_steady_film(table):
 def test_jfo_table_equilibrium_coefficients_and_threshold(bearings, rpm, tol):
     """Equilibrium of the JFO table within 0.1 % in eccentricity and 0.1 deg in attitude of
     the direct JFO film, friction power within 0.1 %. The 8 coefficients (of the largest of
-    each matrix) and Lund's threshold within ``tol``: measured 0.04 % / 0.04 % at 4000 rpm and
-    0.004 % at 7000 rpm; at 1500 rpm (eps 0.5) 2.0 % and 2.9 %, where the direct film's
+    each matrix) and Lund's threshold within ``tol``: measured 0.07 % / 0.09 % at 4000 rpm and
+    0.001 % at 7000 rpm; at 1500 rpm (eps 0.48) 2.3 % and 3.3 %, where the direct film's
     coefficients are finite differences across a cavitation set that moves node by node on
     this coarse grid, and the table's the derivative of its smooth interpolant (the
     Reynolds table's 3 % / 1.5 % on the same grid, test_film_table.py)."""

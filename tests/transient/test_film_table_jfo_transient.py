@@ -44,9 +44,10 @@ def rigs(jfo_film_table):
 def test_jfo_orbit_matches_the_direct_film(rigs):
     """0.5 s at 5000 rpm from the static equilibrium (the whirl grows out of the start
     transient to eps 0.81): the journal orbits of the JFO table (numba) and of the direct JFO
-    film differ by at most 1.5 % of the clearance. Measured 1.03 %; the direct JFO film at
+    film differ by at most 1.5 % of the clearance. Measured 1.16 %; the direct JFO film at
     SOR tolerance 1e-4 instead of 1e-5 differs from itself by 0.91 % (the growing whirl
-    amplifies every force difference), so the bound is the direct film's own resolution."""
+    amplifies every force difference), so the bound is the direct film's own resolution.
+    (The bundled 72x17 grid's JFO table: 0.75 %, docs/design/film_table.md.)"""
     table, finite = rigs
     kw = dict(speed_start=5000 * RPM, duration=0.5, output_step=1e-4)
     a = simulate_rig(table, **kw)
@@ -63,7 +64,7 @@ def test_jfo_runup_onset_matches_the_direct_film(rigs):
     """A k-1 run-up 4000 -> 4900 rpm in 0.96 s (seed 1): the detected onset with the JFO
     table is within 1 % of the direct JFO film's (measured: both 4455 rpm), same
     classification (whirl); the orbits differ by at most 2 % of the clearance (measured
-    1.4 %)."""
+    1.33 %; on the 72x17 grid both onsets are 4531 rpm and the orbits differ by 0.2 %)."""
     table, finite = rigs
     kw = dict(speed_start=4000 * RPM, speed_stop=4900 * RPM, duration=0.96, k1=True, seed=1,
               output_step=2e-4)

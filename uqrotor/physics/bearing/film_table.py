@@ -173,13 +173,13 @@ class TableSettings:
                                                     low_inclusive=False))
 
 
-#: the defaults of a JFO table: 0.5 % (the squeeze-vector tables' criterion) at all but 5 %
-#: of the check states, 5 % above eps 0.95. The mass-conserving force has kinks where the
-#: film's topology changes (cavitated zones appear, re-formation moves with the squeeze), so
-#: the worst of the random check states stays at a few % while the median error is
-#: 0.01-0.03 % (docs/design/film_table.md, "JFO tables")
-JFO_SETTINGS = TableSettings(tolerance=5e-3, top_tolerance=5e-2, max_fail_fraction=0.05,
-                             n_check=1000)
+#: the defaults of a JFO table: 0.5 % (the squeeze-vector tables' criterion) at all but 2 %
+#: of 1000 check states, 5 % above eps 0.95, up to 3 M nodes. The mass-conserving force has
+#: kinks where the film's topology changes (cavitated zones appear, re-formation moves with
+#: the squeeze), so the worst of the random check states stays at a few % while the median
+#: error is 0.01-0.03 % (docs/design/film_table.md, "JFO tables")
+JFO_SETTINGS = TableSettings(tolerance=5e-3, top_tolerance=5e-2, max_fail_fraction=0.02,
+                             n_check=1000, max_nodes=3_000_000)
 
 
 def default_settings(cavitation: str) -> TableSettings:
@@ -765,8 +765,8 @@ class FilmTable:
             local = {ax: _local_estimate(ax, axes, g, periods, points, fail)
                      for ax in range(len(axes))}
             worst = max(local, key=local.get)
-            # (the eps axis' factor 1 is the rule the squeeze-vector tables were built to)
-            if values[..., 0].size * (2 if worst else 1) > settings.max_nodes:
+            # every refinement (about) doubles the nodes
+            if values[..., 0].size * 2 > settings.max_nodes:
                 break
             values, axes = _refine(values, axes, periods, [worst], solve)
         # steady outputs (2-D: cheap) on 4x the eps nodes: side flow and peak pressure grow
