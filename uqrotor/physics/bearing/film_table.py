@@ -11,6 +11,11 @@ independent check against direct solves meets the tolerance, and interpolates it
 tensor cubic spline (:mod:`uqrotor.kernels.film_table`). Steady-film outputs (friction
 torque, side and inlet flow, dissipation, peak pressure) are tabulated over ``(eps, phi)``.
 
+The quasi-steady mass-conserving film (``cavitation="jfo"``) carries its cavitated content
+with the spin alone, so its force depends on the spin and the squeeze separately: a fourth
+variable ``gamma = atan2(s, omega)`` (up to ``atan(squeeze_ratio_max)``), the same spline in
+four dimensions, and its own default settings (:data:`JFO_SETTINGS`).
+
 Tables are keyed by a hash of everything that defines them (the clearance-, size- and
 viscosity-free geometry, the Reynolds grid, the cavitation model, the solver tolerance and
 the table settings) and cached on disk (:func:`cache_directory`). Design, the scaling

@@ -300,9 +300,10 @@ class JournalBearing:
         'reynolds' and zero supply and cavitation pressures only); ``table``: the
         ``finite`` film on ``grid`` from a cached dimensionless force table
         (:mod:`uqrotor.physics.bearing.film_table`; aligned journal, constant or
-        ``effective`` viscosity, cavitation 'reynolds' or 'none', zero supply and cavitation
-        pressures; states beyond the table's ``eps_max`` and tilted journals use the direct
-        solve, counted in :attr:`table_film` ``.fallbacks``).
+        ``effective`` viscosity, cavitation 'reynolds', 'none' or 'jfo' (quasi-steady: a
+        four-variable table), zero supply and cavitation pressures; states beyond the
+        table's range and tilted journals use the direct solve, counted in
+        :attr:`table_film` ``.fallbacks``).
     grid : Grid or str, optional
         Reynolds grid, e.g. ``'64x16'``; default :func:`default_grid` (layout-aware).
     cavitation : {'reynolds', 'none', 'jfo'}
