@@ -606,8 +606,8 @@ class FilmTable:
                        kt.MODE_JFO if self.jfo else kt.MODE_REYNOLDS,
                        cf.shape[3] if self.jfo else 0, offs[3] if self.jfo else 0],
                       dtype=np.int64)
-        half = math.pi / self.key["grid"][0]  # dtheta / 2
-        tp = np.array([self.eps_max, p, float(self.info["phi0"]), period, math.sin(half) / half,
+        kappa = kappa_of(Grid(*self.key["grid"]))
+        tp = np.array([self.eps_max, p, float(self.info["phi0"]), period, kappa,
                        float(self.gamma[-1]) if self.jfo else 0.0])
         self._ti, self._tp, self._tf = ti, tp, tf
 
