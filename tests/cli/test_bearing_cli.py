@@ -251,6 +251,25 @@ def test_cavitation_option_reaches_the_bearing(capsys):
     assert "elrod" in capsys.readouterr().err
 
 
+def test_table_model_takes_the_cavitation_option(capsys, jfo_film_table):
+    """--model table --cavitation jfo builds (here: takes from the session memo) the JFO table
+    and answers with it: the JSON row is the JFO table bearing's equilibrium to round-off
+    (the option reaches the table model), within 0.1 % of the direct JFO film."""
+    args = BASE + ["--speed-rpm", "4000", "--layout", "two-axial-groove",
+                   "--groove-width-deg", "20", "--grid", "36x9", "--model", "table", "--json"]
+    code, out, err = run_cli(capsys, args + ["--cavitation", "jfo"])
+    assert code == 0, err
+    row = json.loads(out)
+    geom = BearingGeometry(diameter=0.1, length=0.05, radial_clearance=90e-6,
+                           layout="two-axial-groove", groove_width_deg=20.0)
+    w = 4000 * math.pi / 30
+    tab = JournalBearing(geom, 0.02, model="table", cavitation="jfo", grid="36x9",
+                         film_table=jfo_film_table).equilibrium(1373.0, w)
+    fin = JournalBearing(geom, 0.02, cavitation="jfo", grid="36x9").equilibrium(1373.0, w)
+    assert row["eccentricity_ratio"] == pytest.approx(tab.eccentricity_ratio, rel=1e-9)
+    assert row["eccentricity_ratio"] == pytest.approx(fin.eccentricity_ratio, rel=1e-3)
+
+
 def test_paper001_bundled_config_is_starved_under_jfo(capsys):
     """data/bearings/smolik_poorly_lubricated.toml (paper 001: one 5 mm bore in the load
     zone) runs with its JFO film; the mass-conserving film is starved upstream of the load

@@ -40,10 +40,11 @@ null = stable at all speeds), converged, iterations, residual; max_temperature_C
 outlet_temperature_C, power_loss_W, effective_viscosity_Pa_s, thermal_iterations (null when
 isothermal) and, with --tilt-rad, tilt_rad and moment_N_m (film moment Mx, My on the journal).
 
-Cavitation (--cavitation, finite model): reynolds (default; Swift-Stieber condition, p >= p_cav
-by projection), none (full Sommerfeld, negative pressures kept), jfo (mass-conserving
-Jakobsson-Floberg-Olsson / Elrod-Adams: film rupture and reformation conserve mass; needed for
-starved bearings fed through small holes, papers 001/003; isothermal only).
+Cavitation (--cavitation, finite and table models): reynolds (default; Swift-Stieber
+condition, p >= p_cav by projection), none (full Sommerfeld, negative pressures kept), jfo
+(mass-conserving Jakobsson-Floberg-Olsson / Elrod-Adams: film rupture and reformation conserve
+mass; needed for starved bearings fed through small holes, papers 001/003; isothermal only;
+with --model table the quasi-steady film from a four-variable table).
 
 Thermal models (--thermal): isothermal (default), effective (one film temperature from the
 global heat balance), thd (2-D energy equation, adiabatic walls). The oil: --lubricant NAME
@@ -122,7 +123,7 @@ def register(subparsers) -> None:
                    help="finite: Reynolds by SOR (default); short: Ocvirk closed form; table: "
                         "the finite film from a cached force table (built on first use)")
     n.add_argument("--cavitation", choices=CAVITATION_MODELS,
-                   help="film cavitation model (finite model; default reynolds)")
+                   help="film cavitation model (finite and table models; default reynolds)")
     n.add_argument("--grid", type=grid_text, metavar="MxN",
                    help="Reynolds grid, angle x axial nodes (default: layout-aware, 64x17 / "
                         "72x17 with nodes on the groove edges)")
