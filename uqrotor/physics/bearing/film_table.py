@@ -699,10 +699,11 @@ class FilmTable:
         """Build a table from Reynolds solves (no cache; see :func:`film_table_for`).
 
         Grid rule: start from ``settings``' node counts; check the spline against direct
-        solves at random states (:meth:`_check`); while an error exceeds its tolerance
-        (``tolerance`` up to eps 0.95, ``top_tolerance`` above), halve the node spacing of the
-        axis whose leave-every-other-node error estimate is largest near the failing states
-        (until the node budget: then a warning). Parallel over ``n_jobs`` joblib workers
+        solves at random states (:meth:`_check`); while more than ``max_fail_fraction`` of
+        them (default none) exceed their tolerance (``tolerance`` up to eps 0.95,
+        ``top_tolerance`` above), halve the node spacing of the axis whose
+        leave-every-other-node error estimate is largest near the failing states (until the
+        node budget: then a warning). Parallel over ``n_jobs`` joblib workers
         (default: all cores; 1: in this process).
         """
         settings = default_settings(cavitation) if settings is None else settings
@@ -799,7 +800,9 @@ class FilmTable:
                 f"film table reached its node budget ({settings.max_nodes}) with check errors "
                 f"{info['check_error_max_eps95']:.3g} (eps <= 0.95, tolerance "
                 f"{settings.tolerance:g}) and {info['check_error_max_top']:.3g} (above, "
-                f"tolerance {settings.top_tolerance:g}); raise max_nodes or the tolerances",
+                f"tolerance {settings.top_tolerance:g}), {info['check_fail_fraction']:.1%} of the "
+                f"check states above their tolerance (allowed "
+                f"{settings.max_fail_fraction:.1%}); raise max_nodes or the tolerances",
                 FilmTableFallbackWarning, stacklevel=2)
         return table
 
