@@ -83,11 +83,12 @@ def test_jfo_runup_onset_matches_the_direct_film(rigs):
 def test_jfo_table_beyond_its_range_stops_the_numba_run(rigs):
     """A journal state the JFO table does not hold (a squeeze vector above 3x the spin: here
     a start at 300 rpm with a large journal velocity) stops the numba run with status 5 at
-    the last accepted state, never an extrapolated force; the Python path serves it with the
-    direct solve (counted)."""
+    the last accepted state, never an extrapolated force (a campaign sample records it as
+    status 4, 'other error'); the Python path serves it with the direct solve (counted)."""
     from uqrotor.physics.bearing.film_table import FilmTableFallbackWarning
     from uqrotor.solvers.transient import simulate_transient
     from uqrotor.solvers.transient.model import TransientModel
+    from uqrotor.solvers.transient.run import campaign_status
 
     table, _ = rigs
     model = TransientModel.from_system(table.system)
@@ -100,6 +101,9 @@ def test_jfo_table_beyond_its_range_stops_the_numba_run(rigs):
     res = simulate_transient(model, w, 1e-3, 1e-5, initial_state=(q0, v0), method="numba")
     assert res.status == 5 and "velocity range" in res.message
     assert res.events["table_range"] == pytest.approx(0.0)
+    # a campaign records it as 'other error' (its convention has no status 5)
+    assert campaign_status(res.status) == 4
+    assert [campaign_status(k) for k in (0, 1, 2, 4)] == [0, 1, 2, 4]
     with pytest.warns(FilmTableFallbackWarning, match="beyond the JFO table"):
         py = simulate_transient(model, w, 2e-5, 1e-5, initial_state=(q0, v0),
                                 method="python")

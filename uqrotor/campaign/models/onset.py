@@ -53,6 +53,7 @@ from uqrotor.campaign.models.registry import ConfigKey
 from uqrotor.campaign.models.rotor import _BASE_DEFAULTS, ROTOR_DEFAULTS, ROTOR_KEYS, RotorModel
 from uqrotor.physics.loads import PERTURBATION_INTERVAL, PERTURBATION_LEVEL, SPEED_PROFILES
 from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
+from uqrotor.solvers.transient.run import campaign_status
 from uqrotor.validation import check_choice, check_nonnegative, check_positive, check_range
 
 __all__ = ["OnsetModel", "ONSET_DEFAULTS", "onset_qois"]
@@ -216,7 +217,7 @@ class OnsetModel(RotorModel):
         out: dict[str, Any] = {k: float("nan") for k in self.outputs}
         out["max_runup_eccentricity_ratio"] = float(sim.dataset["eccentricity_ratio"].max())
         if sim.status != 0:
-            out.update(status=sim.status, message=sim.message)
+            out.update(status=campaign_status(sim.status), message=sim.message)
             return out
         loc = str(r.get("location", "bearing1"))
         summary, o = onset_summary(sim.dataset, loc,

@@ -32,6 +32,7 @@ from uqrotor.solvers.rig_runs import (
     rigid_support_frequency,
     simulate_rig,
 )
+from uqrotor.solvers.transient.run import campaign_status
 from uqrotor.validation import check_choice, check_positive, read_text_file
 
 __all__ = ["RotorModel", "BearingTables", "ROTOR_DEFAULTS", "RIG_TABLES"]
@@ -476,7 +477,7 @@ class RotorModel:
                float(sim.dataset["eccentricity_ratio"].max())}
         if sim.status != 0:
             return {**res, "onset_speed": float("nan"), "onset_class": float("nan"),
-                    "status": sim.status, "message": sim.message}
+                    "status": campaign_status(sim.status), "message": sim.message}
         summary, o = onset_summary(sim.dataset, natural_frequency=rigid_support_frequency(rig))
         return {**res, "onset_speed": float(o.onset_speed) if o.detected else float("nan"),
                 "onset_class": _CLASSES[summary["classification"]]}

@@ -47,6 +47,12 @@ STATUS_MESSAGES = {
 }
 
 
+def campaign_status(status: int) -> int:
+    """A transient's status in the campaign convention (docs/design/schema.md: 0 ok, 1 not
+    converged, 2 contact, 3 timeout, 4 other error): the table-range stop (5) is 4."""
+    return 4 if int(status) == 5 else int(status)
+
+
 # --------------------------------------------------------------------------------------------
 # simulation
 # --------------------------------------------------------------------------------------------
