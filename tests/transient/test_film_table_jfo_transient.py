@@ -18,27 +18,26 @@ import pytest
 from uqrotor.physics.rotor.rig import parse_rig
 from uqrotor.solvers.rig_runs import onset_summary, rigid_support_frequency, simulate_rig
 
-#: the grid of the session's ``jfo_film_table`` (tests/conftest.py JFO_TEST_GRID)
-JFO_TEST_GRID = "36x9"
 RIG = "data/rigs/pietkiewicz2017_jeffcott.toml"
 RPM = math.pi / 30.0
 C = 90e-6
 
 
-def _jfo_rig(model: str):
+def _jfo_rig(model: str, grid: str):
     text = open(RIG, encoding="utf-8").read()
     doc = tomllib.loads(text)
     for b in doc["bearings"]:
-        b.update(model=model, cavitation="jfo", grid=JFO_TEST_GRID)
+        b.update(model=model, cavitation="jfo", grid=grid)
     return parse_rig(doc, file=RIG, config_text=text)
 
 
 @pytest.fixture(scope="module")
 def rigs(jfo_film_table):
-    table = _jfo_rig("table")
+    grid = "x".join(map(str, jfo_film_table.key["grid"]))  # the session table's grid
+    table = _jfo_rig("table", grid)
     for b in table.system.bearings:
         assert b.bearing.table_film.table is jfo_film_table
-    return table, _jfo_rig("finite")
+    return table, _jfo_rig("finite", grid)
 
 
 def test_jfo_orbit_matches_the_direct_film(rigs):
